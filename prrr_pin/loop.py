@@ -1,0 +1,114 @@
+"""The step loop: from q0, choose qd_k, integrate, record, N times.
+
+Each step k at t_k = k dt:
+
+    terms = model terms at q_k                  x_k, J_k, D_k, g_k
+    v_k   = xd_d(t_k) + K (x_d(t_k) - x_k)       feedback; K = 0 is the paper's open loop
+    box   = velocity box at q_k
+    qd_k  = method.solve(terms, v_k, box)
+    q_k+1 = q_k (+) qd_k dt                      pin.integrate
+
+q[k] and x[k] belong to t[k]; qdot[k] acts on [t[k], t[k+1]].
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .limits import VelocityBox
+from .methods import Method
+from .model import RobotModel
+from .trajectories import Trajectory
+
+
+@dataclass
+class Recording:
+    """A run's arrays; N steps (fewer if the run was interrupted)."""
+
+    t: np.ndarray  #: (N+1,) time [s]
+    q: np.ndarray  #: (N+1, nq) configuration
+    qdot: np.ndarray  #: (N, nv) joint velocity applied on [t_k, t_k+1]
+    qdot_min: np.ndarray  #: (N, nv) lower side of the velocity box of each step
+    qdot_max: np.ndarray  #: (N, nv) upper side of the velocity box of each step
+    x: np.ndarray  #: (N+1, m) frame position on the task axes [m]
+    x_des: np.ndarray  #: (N+1, m) desired position [m]
+    xdot_des: np.ndarray  #: (N+1, m) desired velocity [m/s]
+    status: np.ndarray  #: (N,) :class:`~prrr_pin.methods.Status` of each step
+    solve_time: np.ndarray  #: (N,) wall time of method.solve [s]
+    interrupted: bool = False
+
+    @property
+    def n_steps(self) -> int:
+        return self.qdot.shape[0]
+
+    def truncated(self, n: int) -> Recording:
+        """The first n steps (copies), for a run stopped early."""
+        return Recording(
+            t=self.t[: n + 1].copy(), q=self.q[: n + 1].copy(), qdot=self.qdot[:n].copy(),
+            qdot_min=self.qdot_min[:n].copy(), qdot_max=self.qdot_max[:n].copy(),
+            x=self.x[: n + 1].copy(), x_des=self.x_des[: n + 1].copy(),
+            xdot_des=self.xdot_des[: n + 1].copy(), status=self.status[:n].copy(),
+            solve_time=self.solve_time[:n].copy(), interrupted=True,
+        )
+
+
+def simulate(
+    model: RobotModel,
+    method: Method,
+    trajectory: Trajectory,
+    q0: np.ndarray,
+    dt: float,
+    n_steps: int,
+    box: VelocityBox,
+    K: np.ndarray | float = 0.0,
+    on_progress: Callable[[int], None] | None = None,
+) -> Recording:
+    """Run ``n_steps`` steps of ``dt`` seconds from ``q0``.
+
+    ``K`` is the feedback gain [1/s], scalar or one per task axis. ``on_progress(k)`` is called
+    about a hundred times in a run. Ctrl-C (KeyboardInterrupt) ends the run early and returns
+    the steps done so far, with ``interrupted`` set.
+    """
+    nq, nv, m = model.nq, model.nv, model.n_task
+    t = np.arange(n_steps + 1) * dt
+    x_des, xdot_des = trajectory.sample(t)
+    rec = Recording(
+        t=t, q=np.empty((n_steps + 1, nq)), qdot=np.empty((n_steps, nv)),
+        qdot_min=np.empty((n_steps, nv)), qdot_max=np.empty((n_steps, nv)),
+        x=np.empty((n_steps + 1, m)), x_des=x_des, xdot_des=xdot_des,
+        status=np.empty(n_steps, dtype=np.int8), solve_time=np.empty(n_steps),
+    )
+    gain = np.broadcast_to(np.asarray(K, dtype=float), (m,)).copy()
+    feedback = bool(np.any(gain != 0.0))
+    report_every = max(1, n_steps // 100)
+    clock = time.perf_counter
+    rec.q[0] = q0
+    done = 0
+    try:
+        for k in range(n_steps):
+            q = rec.q[k]
+            terms = model.compute_terms(q)
+            rec.x[k] = terms.x
+            v = xdot_des[k] + gain * (x_des[k] - terms.x) if feedback else xdot_des[k]
+            lower, upper = box.update(q)
+            rec.qdot_min[k] = lower
+            rec.qdot_max[k] = upper
+            start = clock()
+            qdot, status = method.solve(terms, v, lower, upper)
+            rec.solve_time[k] = clock() - start
+            rec.qdot[k] = qdot
+            rec.status[k] = status
+            rec.q[k + 1] = model.integrate(q, qdot, dt)
+            done = k + 1
+            if on_progress is not None and k % report_every == 0:
+                on_progress(k)
+        if on_progress is not None:
+            on_progress(n_steps)
+    except KeyboardInterrupt:
+        rec = rec.truncated(done)
+    rec.x[done] = model.frame_position(rec.q[done])
+    return rec

@@ -1,0 +1,280 @@
+"""The paper's three ways to choose the joint velocity of one step.
+
+All share one signature, ``solve(terms, v, lower, upper) -> (qdot, status)``: the model terms at
+q, the commanded task velocity v (m,) [m/s], the velocity box (nv,) each. Notation of ERRATA.md:
+W = wk D(q) (``metric="mass"``) or wk I (``metric="identity"``), c = wp g(q).
+
+- :class:`Analytic`: the closed form of the equality-constrained problem (eq. 8-10, ERRATA sign);
+  it ignores the box.
+- :class:`BoundedQP`: the same problem with the box, on proxsuite (eq. 28-32, ERRATA).
+- :class:`DriftQP`: the task as a weighted least-squares term, so the box can never make it
+  infeasible (eq. 33-38, ERRATA); paired with v = xd_d + K e it corrects drift.
+
+A returned joint velocity is always finite. A step whose problem could not be solved returns
+zero velocity with status ``FAILED``: an unsolved iterate never reaches the integrator.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Literal, Protocol
+
+import numpy as np
+from proxsuite import proxqp
+from scipy.linalg import lapack
+
+from .model import ModelTerms
+
+Metric = Literal["identity", "mass"]
+
+# LAPACK directly: numpy.linalg costs about 12 us a call on 4x4 systems, these about 2 us
+_cholesky_solve = lapack.dposv  # (a, b) -> (cholesky factor, a^-1 b, info)
+_symmetric_eigenvalues = lapack.dsyev  # (a, compute_v=0) -> (ascending eigenvalues, _, info)
+
+
+class Status(IntEnum):
+    """What happened in one step; recorded for every step."""
+
+    SOLVED = 0  #: the method's problem solved as posed
+    DAMPED = 1  #: analytic, near a singular configuration: damped, J qd = v only approximately
+    SCALED = 2  #: qp, J qd = v infeasible in the box: solved for the largest feasible alpha v
+    FAILED = 3  #: no solution; qdot is zero for this step
+
+
+class Method(Protocol):
+    name: str
+
+    def solve(
+        self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> tuple[np.ndarray, Status]: ...
+
+
+@dataclass(frozen=True)
+class Energy:
+    """Weights of the cost wk/2 qd^T D qd + wp g^T qd (eq. 1); ``metric`` picks D(q) or I."""
+
+    wk: float = 1.0
+    wp: float = 0.0
+    metric: Metric = "mass"
+
+    def __post_init__(self) -> None:
+        if not self.wk > 0.0:
+            raise ValueError(f"wk must be positive (it weights the metric), got {self.wk}")
+        if self.metric not in ("identity", "mass"):
+            raise ValueError(f"metric must be 'identity' or 'mass', got {self.metric!r}")
+
+    def fill(self, terms: ModelTerms, W: np.ndarray, c: np.ndarray) -> None:
+        """W = wk D (or wk I) and c = wp g, written in place."""
+        if self.metric == "mass":
+            np.multiply(terms.D, self.wk, out=W)
+        else:
+            W[:] = 0.0
+            W.flat[:: W.shape[0] + 1] = self.wk
+        np.multiply(terms.g, self.wp, out=c)
+
+
+class Analytic:
+    """Closed form of min 1/2 qd^T W qd + c^T qd s.t. J qd = v (eq. 8-10 with ERRATA):
+
+        B = (J W^-1 J^T)^-1,   G = W^-1 J^T B,   qd = G v - (I - G J) W^-1 c
+
+    computed as qd = W^-1 J^T B (v + J W^-1 c) - W^-1 c with two Cholesky solves. Near a
+    singular configuration J W^-1 J^T loses rank; its eigenvalues are then floored at
+    ``singular_tol`` times the largest (B = (J W^-1 J^T + mu I)^-1 with mu >= 0 the smallest
+    shift that does it: damped least squares) and the step reports ``DAMPED``.
+    The velocity box is not used.
+    """
+
+    name = "analytic"
+
+    def __init__(self, nv: int, m: int, energy: Energy, singular_tol: float = 1e-4):
+        self.energy = energy
+        self.singular_tol = singular_tol
+        self._W = np.zeros((nv, nv))
+        self._c = np.zeros(nv)
+        self._rhs = np.zeros((nv, m + 1))
+        self._diag = np.arange(m)
+
+    def solve(
+        self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> tuple[np.ndarray, Status]:
+        J, m = terms.J, terms.J.shape[0]
+        self.energy.fill(terms, self._W, self._c)
+        self._rhs[:, :m] = J.T
+        self._rhs[:, m] = self._c
+        _, X, info = _cholesky_solve(self._W, self._rhs)  # [W^-1 J^T | W^-1 c]
+        if info != 0:  # W not positive definite: a URDF without proper inertias
+            return np.zeros_like(self._c), Status.FAILED
+        Winv_Jt, Winv_c = X[:, :m], X[:, m]
+        A = J @ Winv_Jt
+        eig, _, _ = _symmetric_eigenvalues(A, compute_v=0)
+        floor = max(self.singular_tol * eig[-1], 1e-12)
+        status = Status.SOLVED
+        if eig[0] < floor:
+            A[self._diag, self._diag] += floor - eig[0]
+            status = Status.DAMPED
+        _, y, info = _cholesky_solve(A, v + J @ Winv_c)
+        if info != 0:
+            return np.zeros_like(self._c), Status.FAILED
+        return Winv_Jt @ y - Winv_c, status
+
+
+def _proxqp(n: int, n_eq: int) -> proxqp.dense.QP:
+    """A dense box-constrained proxsuite QP, to absolute tolerance 1e-9 on the residuals and
+    on the duality gap. Without the gap test proxsuite stopped 1.6e-6 short of an active
+    bound with an objective 2e-4 above cvxopt's (measured here on a random 4-DoF box QP)."""
+    qp = proxqp.dense.QP(n, n_eq, 0, True)
+    qp.settings.eps_abs = 1e-9
+    qp.settings.eps_rel = 0.0
+    qp.settings.check_duality_gap = True
+    qp.settings.eps_duality_gap_abs = 1e-9
+    qp.settings.eps_duality_gap_rel = 0.0
+    qp.settings.verbose = False
+    return qp
+
+
+_SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
+_WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+_COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+
+
+class _QPBase:
+    """Builds a proxsuite problem once (``init`` on the first step), then ``update`` + ``solve``.
+
+    A solve warm-starts from the previous result when that one was solved, and starts from
+    proxsuite's equality-constrained guess otherwise: measured here, warm-starting from no
+    result or from an infeasible one made proxsuite report feasible problems infeasible or run
+    to its iteration limit. proxsuite's dense solver reads only the lower triangle of H: every
+    H given here is full and symmetric.
+    """
+
+    def __init__(self, qp: proxqp.dense.QP):
+        self.qp = qp
+        self._ready = False
+        self._warm = False
+        self.iterations = 0  #: solver iterations of the last solve
+
+    def _solve(self, H, g, A, b, lower, upper) -> bool:
+        qp = self.qp
+        if self._ready:
+            qp.update(H=H, g=g, A=A, b=b, l_box=lower, u_box=upper)
+        else:
+            qp.init(H, g, A, b, None, None, None, lower, upper)
+            self._ready = True
+        qp.solve()
+        info = qp.results.info
+        self.iterations = info.iter
+        solved = info.status == _SOLVED and math.isfinite(float(qp.results.x.sum()))
+        if solved != self._warm:
+            self._warm = solved
+            qp.settings.initial_guess = _WARM if solved else _COLD
+        return solved
+
+
+class BoundedQP(_QPBase):
+    """min 1/2 qd^T W qd + c^T qd  s.t.  J qd = v,  lower <= qd <= upper  (eq. 28-32, ERRATA).
+
+    When no joint velocity inside the box gives J qd = v (the solver reports it), the command
+    is scaled along its own direction: the step takes the largest alpha in [0, 1] for which
+    J qd = alpha v has a solution in the box, and among those solutions the one of least
+    energy (:class:`_LargestScale`). The task direction is kept and the arm slows down; the
+    step reports ``SCALED`` and :attr:`alpha` holds alpha.
+    """
+
+    name = "qp"
+
+    def __init__(self, nv: int, m: int, energy: Energy):
+        super().__init__(_proxqp(nv, m))
+        self.energy = energy
+        self.alpha = 1.0  #: scale applied to v in the last step
+        self._W = np.zeros((nv, nv))
+        self._c = np.zeros(nv)
+        self._scaling = _LargestScale(nv, m)
+
+    def solve(
+        self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> tuple[np.ndarray, Status]:
+        W, c, J = self._W, self._c, terms.J
+        self.energy.fill(terms, W, c)
+        self.alpha = 1.0
+        if self._solve(W, c, J, v, lower, upper):
+            return self.qp.results.x.copy(), Status.SOLVED
+        scaled = self._scaling.solve(W, c, J, v, lower, upper)
+        if scaled is None:
+            return np.zeros_like(c), Status.FAILED
+        qdot, self.alpha = scaled
+        return qdot, Status.SCALED
+
+
+class _LargestScale(_QPBase):
+    """max alpha - eps (1/2 qd^T W qd + c^T qd)  s.t.  J qd = alpha v,  box,  0 <= alpha <= 1.
+
+    A QP in z = (qd, alpha): alpha as large as the box allows, the energy (weighted by the
+    small ``eps``) only choosing among the joint velocities that reach it. qd = 0, alpha = 0
+    is feasible whenever the box holds zero, so this problem always has a solution there.
+    """
+
+    def __init__(self, nv: int, m: int, eps: float = 1e-6):
+        super().__init__(_proxqp(nv + 1, m))
+        # feasible by construction: proxsuite's infeasibility test at its default threshold
+        # (1e-4) fired here on feasible steps (measured: 42 of 6283 on the paper's circle)
+        self.qp.settings.eps_primal_inf = 1e-12
+        self.eps = eps
+        self._H = np.zeros((nv + 1, nv + 1))
+        self._g = np.zeros(nv + 1)
+        self._g[-1] = -1.0
+        self._A = np.zeros((m, nv + 1))
+        self._b = np.zeros(m)
+        self._lower = np.zeros(nv + 1)
+        self._upper = np.ones(nv + 1)
+
+    def solve(
+        self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray,
+        lower: np.ndarray, upper: np.ndarray,
+    ) -> tuple[np.ndarray, float] | None:
+        """(qd, alpha), or None when the solver fails."""
+        np.multiply(W, self.eps, out=self._H[:-1, :-1])
+        np.multiply(c, self.eps, out=self._g[:-1])
+        self._A[:, :-1] = J
+        self._A[:, -1] = -v
+        self._lower[:-1] = lower
+        self._upper[:-1] = upper
+        if not self._solve(self._H, self._g, self._A, self._b, self._lower, self._upper):
+            return None
+        z = self.qp.results.x
+        return z[:-1].copy(), float(z[-1])
+
+
+class DriftQP(_QPBase):
+    """The task as a least-squares term (eq. 33-38, ERRATA drift correction):
+
+        min 1/2 qd^T (W + wt J^T J) qd + (c - wt J^T v)^T qd   s.t.  lower <= qd <= upper
+
+    i.e. the energy plus wt/2 |J qd - v|^2. ``wt`` [task weight] sets how hard tracking is
+    pushed against the energy terms: too small and gravity wins (the arm sags off the path),
+    too large and the Hessian is ill-conditioned and costs solver iterations.
+    """
+
+    name = "drift_qp"
+
+    def __init__(self, nv: int, m: int, energy: Energy, task_weight: float = 100.0):
+        if not task_weight > 0.0:
+            raise ValueError(f"task weight wt must be positive, got {task_weight}")
+        super().__init__(_proxqp(nv, 0))
+        self.energy = energy
+        self.task_weight = task_weight
+        self._H = np.zeros((nv, nv))
+        self._g = np.zeros(nv)
+
+    def solve(
+        self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> tuple[np.ndarray, Status]:
+        H, g, J, wt = self._H, self._g, terms.J, self.task_weight
+        self.energy.fill(terms, H, g)
+        H += wt * (J.T @ J)
+        g -= wt * (J.T @ v)
+        if self._solve(H, g, None, None, lower, upper):
+            return self.qp.results.x.copy(), Status.SOLVED
+        return np.zeros_like(g), Status.FAILED

@@ -1,0 +1,79 @@
+"""Desired task-space trajectories: x_d(t) [m] and its derivative xd_d(t) [m/s].
+
+Every trajectory starts at the frame's start position, so that the error e = x_d - x is zero at
+t = 0 and any later error is tracking error. ``sample`` is vectorised over time: the step loop
+evaluates the whole reference once, before the first step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+
+class Trajectory(Protocol):
+    start: np.ndarray
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N,) times [s] -> x_d (N, m) [m] and xd_d (N, m) [m/s]."""
+        ...
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A circle through ``start`` in the plane of two task axes.
+
+    x_d(t) = c + r (cos(phi + w t), sin(phi + w t)) on the axes ``plane``, with the centre
+    c = start - r (cos phi, sin phi); the other task axes hold their start value.
+    ``phase`` phi is the angle of the start point seen from the centre [rad], ``omega`` w the
+    angular speed [rad/s] (positive: counter-clockwise from the first plane axis to the second).
+    """
+
+    start: np.ndarray
+    radius: float = 1.0
+    omega: float = 1.0
+    phase: float = np.pi / 2
+    plane: tuple[int, int] = (0, 1)
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        angle = self.phase + self.omega * t
+        x_des = np.tile(self.start, (t.size, 1))
+        xdot_des = np.zeros_like(x_des)
+        a, b = self.plane
+        x_des[:, a] += self.radius * (np.cos(angle) - np.cos(self.phase))
+        x_des[:, b] += self.radius * (np.sin(angle) - np.sin(self.phase))
+        xdot_des[:, a] = -self.radius * self.omega * np.sin(angle)
+        xdot_des[:, b] = self.radius * self.omega * np.cos(angle)
+        return x_des, xdot_des
+
+
+def paper_circle(start: np.ndarray, plane: tuple[int, int] = (0, 1)) -> Circle:
+    """The paper's command xd_d(t) = (-cos t, -sin t) from the start point (Sec. 4.1).
+
+    Integrated, x_d(t) = start + (-sin t, cos t - 1): a unit circle below the start point,
+    period 2 pi s (ERRATA, experiments).
+    """
+    return Circle(start=start, radius=1.0, omega=1.0, phase=np.pi / 2, plane=plane)
+
+
+@dataclass(frozen=True)
+class Line:
+    """A straight move from ``start`` to ``goal`` in ``duration`` seconds, then a hold.
+
+    Minimum-jerk time law s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, tau = t / duration:
+    zero velocity and acceleration at both ends (the paper's "initial to desired point").
+    """
+
+    start: np.ndarray
+    goal: np.ndarray
+    duration: float
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        tau = np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0)
+        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+        sdot = 30.0 * tau**2 * (1.0 - tau) ** 2 / self.duration
+        delta = np.asarray(self.goal, dtype=float) - self.start
+        return self.start + s[:, None] * delta, sdot[:, None] * delta

@@ -1,0 +1,248 @@
+"""The three methods against independent oracles: the KKT system, numpy's pseudo-inverse,
+cvxopt (the paper's solver), and scipy's linear programming for the scaling policy."""
+
+from __future__ import annotations
+
+import cvxopt
+import numpy as np
+import pytest
+from conftest import Q_START, random_prrr_q
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+
+from prrr_pin.methods import Analytic, BoundedQP, DriftQP, Energy, Status
+from prrr_pin.model import ModelTerms, RobotModel
+
+cvxopt.solvers.options["show_progress"] = False
+cvxopt.solvers.options["abstol"] = 1e-11
+cvxopt.solvers.options["reltol"] = 1e-11
+cvxopt.solvers.options["feastol"] = 1e-11
+WIDE = np.full(4, 1e3)
+MASS = Energy(wk=1.0, wp=0.5, metric="mass")
+
+
+def random_terms(rng: np.random.Generator, n: int = 4, m: int = 2) -> ModelTerms:
+    R = rng.standard_normal((n, n))
+    return ModelTerms(
+        x=np.zeros(m), J=rng.standard_normal((m, n)), D=R @ R.T + 0.5 * np.eye(n),
+        g=rng.standard_normal(n),
+    )
+
+
+def metric(energy: Energy, terms: ModelTerms) -> tuple[np.ndarray, np.ndarray]:
+    n = terms.D.shape[0]
+    W = energy.wk * (terms.D if energy.metric == "mass" else np.eye(n))
+    return W, energy.wp * terms.g
+
+
+def kkt_solution(W, c, J, v) -> np.ndarray:
+    """ERRATA eq. 7, solved directly: [[W, J^T], [J, 0]] [qd, lambda] = [-c, v]."""
+    n, m = W.shape[0], J.shape[0]
+    K = np.block([[W, J.T], [J, np.zeros((m, m))]])
+    return np.linalg.solve(K, np.r_[-c, v])[:n]
+
+
+def cvxopt_qp(W, c, J, v, lower, upper) -> np.ndarray:
+    """eq. 25-32 as the paper solved it: G = [I; -I], h = [qd_max; -qd_min]."""
+    n = W.shape[0]
+    G = np.vstack([np.eye(n), -np.eye(n)])
+    h = np.r_[upper, -lower]
+    sol = cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (W, c, G, h, J, v)))
+    assert sol["status"] == "optimal"
+    return np.array(sol["x"]).ravel()
+
+
+# -- analytic -------------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("energy", [MASS, Energy(2.0, 0.0, "mass"), Energy(1.0, 0.3, "identity")])
+def test_analytic_solves_the_kkt_system(prrr: RobotModel, seed: int, energy: Energy) -> None:
+    rng = np.random.default_rng(seed)
+    terms = prrr.compute_terms(random_prrr_q(rng))
+    v = rng.standard_normal(2)
+    qdot, status = Analytic(4, 2, energy).solve(terms, v, -WIDE, WIDE)
+    assert status == Status.SOLVED
+    W, c = metric(energy, terms)
+    np.testing.assert_allclose(qdot, kkt_solution(W, c, terms.J, v), atol=1e-10)
+    np.testing.assert_allclose(terms.J @ qdot, v, atol=1e-10)
+
+
+def test_analytic_matches_the_papers_closed_form(prrr: RobotModel) -> None:
+    """ERRATA eq. 8-10 term by term: G = W^-1 J^T B, qd = G v - (I - G J) W^-1 c."""
+    terms = prrr.compute_terms(Q_START)
+    v = np.array([-1.0, 0.0])
+    W, c = metric(MASS, terms)
+    Winv = np.linalg.inv(W)
+    B = np.linalg.inv(terms.J @ Winv @ terms.J.T)
+    G = Winv @ terms.J.T @ B
+    expected = G @ v - (np.eye(4) - G @ terms.J) @ Winv @ c
+    qdot, _ = Analytic(4, 2, MASS).solve(terms, v, -WIDE, WIDE)
+    np.testing.assert_allclose(qdot, expected, atol=1e-12)
+
+
+def test_the_null_space_term_moves_the_arm_down_the_potential(prrr: RobotModel) -> None:
+    """ERRATA's sign: with v = 0 the joint velocity lowers U (g . qd < 0)."""
+    terms = prrr.compute_terms(Q_START)
+    qdot, _ = Analytic(4, 2, MASS).solve(terms, np.zeros(2), -WIDE, WIDE)
+    assert terms.g @ qdot < 0.0
+    np.testing.assert_allclose(terms.J @ qdot, 0.0, atol=1e-12)
+
+
+@settings(max_examples=50, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_identity_metric_without_potential_is_the_pseudo_inverse(prrr: RobotModel, seed) -> None:
+    rng = np.random.default_rng(seed)
+    terms = prrr.compute_terms(random_prrr_q(rng))
+    v = rng.uniform(-2, 2, 2)
+    qdot, status = Analytic(4, 2, Energy(1.0, 0.0, "identity")).solve(terms, v, -WIDE, WIDE)
+    if status == Status.SOLVED:
+        np.testing.assert_allclose(qdot, np.linalg.pinv(terms.J) @ v, atol=1e-9)
+
+
+@pytest.mark.parametrize("q", [[0.0, np.pi / 2, 0.0, 0.0], [0.3, -np.pi / 2, 0.0, 0.0]])
+def test_analytic_at_a_singular_configuration_is_damped_and_finite(prrr, q) -> None:
+    """Arm straight up or down: the revolute joints cannot move the tip vertically."""
+    terms = prrr.compute_terms(np.array(q))
+    for energy in (MASS, Energy(1.0, 0.0, "identity")):
+        qdot, status = Analytic(4, 2, energy).solve(terms, np.array([0.0, -1.0]), -WIDE, WIDE)
+        assert status == Status.DAMPED
+        assert np.all(np.isfinite(qdot))
+
+
+def test_analytic_reports_a_metric_that_is_not_positive_definite() -> None:
+    terms = random_terms(np.random.default_rng(0))
+    terms.D = -terms.D
+    qdot, status = Analytic(4, 2, MASS).solve(terms, np.ones(2), -WIDE, WIDE)
+    assert status == Status.FAILED
+    np.testing.assert_array_equal(qdot, 0.0)
+
+
+# -- bounded QP ------------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", range(6))
+def test_qp_equals_analytic_where_no_bound_is_active(prrr: RobotModel, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    terms = prrr.compute_terms(random_prrr_q(rng))
+    v = rng.uniform(-1, 1, 2)
+    expected, _ = Analytic(4, 2, MASS).solve(terms, v, -WIDE, WIDE)
+    qdot, status = BoundedQP(4, 2, MASS).solve(terms, v, -WIDE, WIDE)
+    assert status == Status.SOLVED
+    np.testing.assert_allclose(qdot, expected, atol=1e-7)
+
+
+def feasible_box_problem(seed: int):
+    """A random QP with an active box, made feasible by construction."""
+    rng = np.random.default_rng(seed)
+    terms = random_terms(rng)
+    upper = rng.uniform(0.2, 1.0, 4)
+    lower = -rng.uniform(0.2, 1.0, 4)
+    inside = rng.uniform(lower, upper)
+    v = terms.J @ inside
+    terms.g = terms.g * 5.0  # a strong linear term pushes the optimum onto the box
+    return terms, v, lower, upper
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_qp_agrees_with_cvxopt_and_meets_kkt_with_active_bounds(seed) -> None:
+    terms, v, lower, upper = feasible_box_problem(seed)
+    qdot, status = BoundedQP(4, 2, MASS).solve(terms, v, lower, upper)
+    assert status == Status.SOLVED
+    W, c = metric(MASS, terms)
+    np.testing.assert_allclose(qdot, cvxopt_qp(W, c, terms.J, v, lower, upper), atol=1e-6)
+    # KKT, multipliers recovered from qd alone: W qd + c + J^T y + z = 0, z on active bounds
+    np.testing.assert_allclose(terms.J @ qdot, v, atol=1e-8)
+    assert np.all(qdot >= lower - 1e-8) and np.all(qdot <= upper + 1e-8)
+    at_upper = qdot >= upper - 1e-7
+    at_lower = qdot <= lower + 1e-7
+    active = at_upper | at_lower
+    basis = np.hstack([terms.J.T, np.eye(4)[:, active]])
+    mult, *_ = np.linalg.lstsq(basis, -(W @ qdot + c), rcond=None)
+    np.testing.assert_allclose(basis @ mult, -(W @ qdot + c), atol=1e-6)
+    z = np.zeros(4)
+    z[active] = mult[2:]
+    assert np.all(z[at_upper] >= -1e-6) and np.all(z[at_lower] <= 1e-6)  # complementarity, sign
+
+
+def test_qp_scales_an_infeasible_command_along_its_direction(prrr: RobotModel) -> None:
+    terms = prrr.compute_terms(Q_START)
+    limit = np.array([0.5, 1.0, 1.0, 1.0])
+    v = np.array([-1.0, 0.0])  # the paper's command at t = 0: more than the box allows
+    method = BoundedQP(4, 2, MASS)
+    qdot, status = method.solve(terms, v, -limit, limit)
+    assert status == Status.SCALED
+    # largest feasible alpha, by scipy's LP: max alpha s.t. J qd = alpha v, box
+    lp = linprog(
+        np.r_[np.zeros(4), -1.0], A_eq=np.hstack([terms.J, -v[:, None]]), b_eq=np.zeros(2),
+        bounds=[(-a, a) for a in limit] + [(0.0, 1.0)],
+    )
+    alpha = lp.x[-1]
+    assert 0.5 < alpha < 1.0
+    assert method.alpha == pytest.approx(alpha, abs=1e-5)
+    np.testing.assert_allclose(terms.J @ qdot, method.alpha * v, atol=1e-7)
+    assert np.all(np.abs(qdot) <= limit + 1e-9)
+    # the next, feasible, step is solved again as posed
+    qdot, status = method.solve(terms, 0.5 * v, -limit, limit)
+    assert status == Status.SOLVED
+    np.testing.assert_allclose(terms.J @ qdot, 0.5 * v, atol=1e-8)
+
+
+def test_qp_without_a_feasible_box_fails_with_zero_velocity(prrr: RobotModel) -> None:
+    terms = prrr.compute_terms(Q_START)
+    lower = np.array([0.1, 0.1, 0.1, 0.1])  # zero is outside the box: even alpha = 0 fails
+    qdot, status = BoundedQP(4, 2, MASS).solve(terms, np.array([-1.0, 0.0]), lower, lower + 0.01)
+    assert status == Status.FAILED
+    np.testing.assert_array_equal(qdot, 0.0)
+
+
+@pytest.mark.parametrize("energy", [MASS, Energy(1.0, 0.0, "identity")])
+def test_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel, energy: Energy) -> None:
+    """Warm starts across changing problems give the same answers as fresh solves."""
+    method = BoundedQP(4, 2, energy)
+    limit = np.array([0.5, 1.0, 1.0, 1.0])
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        terms = prrr.compute_terms(random_prrr_q(rng))
+        v = rng.uniform(-0.4, 0.4, 2)
+        qdot, status = method.solve(terms, v, -limit, limit)
+        W, c = metric(energy, terms)
+        if status == Status.SOLVED:
+            np.testing.assert_allclose(qdot, cvxopt_qp(W, c, terms.J, v, -limit, limit), atol=1e-6)
+        else:
+            assert status == Status.SCALED
+            np.testing.assert_allclose(terms.J @ qdot, method.alpha * v, atol=1e-7)
+
+
+# -- drift-corrected QP ------------------------------------------------------------------------
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), wt=st.sampled_from([1.0, 100.0, 1e4]))
+def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
+    terms, v, lower, upper = feasible_box_problem(seed)
+    v = v * 3.0
+    qdot, status = DriftQP(4, 2, MASS, wt).solve(terms, v, lower, upper)
+    assert status == Status.SOLVED
+    W, c = metric(MASS, terms)
+    H = W + wt * terms.J.T @ terms.J
+    f = c - wt * terms.J.T @ v
+    G = np.vstack([np.eye(4), -np.eye(4)])
+    sol = cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (H, f, G, np.r_[upper, -lower])))
+    np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+
+
+def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:
+    terms = prrr.compute_terms(Q_START)
+    v = np.array([0.2, -0.3])
+    qdot, _ = DriftQP(4, 2, MASS, 1e6).solve(terms, v, -WIDE, WIDE)
+    np.testing.assert_allclose(terms.J @ qdot, v, atol=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: Energy(wk=0.0), "wk"),
+        (lambda: Energy(metric="euclid"), "metric"),
+        (lambda: DriftQP(4, 2, MASS, 0.0), "task weight"),
+    ],
+)
+def test_bad_parameters_are_refused(make, match) -> None:
+    with pytest.raises(ValueError, match=match):
+        make()
