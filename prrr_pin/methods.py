@@ -211,12 +211,15 @@ class BoundedQP(_QPBase):
 class _LargestScale(_QPBase):
     """max alpha - eps (1/2 qd^T W qd + c^T qd)  s.t.  J qd = alpha v,  box,  0 <= alpha <= 1.
 
-    A QP in z = (qd, alpha): alpha as large as the box allows, the energy (weighted by the
-    small ``eps``) only choosing among the joint velocities that reach it. qd = 0, alpha = 0
-    is feasible whenever the box holds zero, so this problem always has a solution there.
+    A QP in z = (qd, alpha): alpha as large as the box allows, the energy (weighted by
+    ``eps``) choosing among the joint velocities that reach it. The energy term must not be
+    too small: at eps = 1e-6 the solver hopped between equally good box corners from one step
+    to the next (joint-velocity total variation 1995 on the paper's bounded circle), at 1e-3 it
+    did not (21) and tracking changed by 1e-4 m. qd = 0, alpha = 0 is feasible whenever the box
+    holds zero, so this problem always has a solution there.
     """
 
-    def __init__(self, nv: int, m: int, eps: float = 1e-6):
+    def __init__(self, nv: int, m: int, eps: float = 1e-3):
         super().__init__(_proxqp(nv + 1, m))
         # feasible by construction: proxsuite's infeasibility test at its default threshold
         # (1e-4) fired here on feasible steps (measured: 42 of 6283 on the paper's circle)
@@ -254,12 +257,13 @@ class DriftQP(_QPBase):
 
     i.e. the energy plus wt/2 |J qd - v|^2. ``wt`` [task weight] sets how hard tracking is
     pushed against the energy terms: too small and gravity wins (the arm sags off the path),
-    too large and the Hessian is ill-conditioned and costs solver iterations.
+    too large and the problem is stiff near singular configurations (the joint velocities
+    chatter) and costs solver iterations. README: measured trade-off on the paper's circle.
     """
 
     name = "drift_qp"
 
-    def __init__(self, nv: int, m: int, energy: Energy, task_weight: float = 100.0):
+    def __init__(self, nv: int, m: int, energy: Energy, task_weight: float = 300.0):
         if not task_weight > 0.0:
             raise ValueError(f"task weight wt must be positive, got {task_weight}")
         super().__init__(_proxqp(nv, 0))

@@ -61,7 +61,7 @@ def test_feedback_error_decays_as_exp_minus_gain_times_t(prrr: RobotModel, K: fl
 
 def test_drift_qp_keeps_every_step_inside_the_box(prrr: RobotModel) -> None:
     limit = np.array([0.5, 1.0, 1.0, 1.0])
-    rec = run(prrr, DriftQP(4, 2, Energy(1.0, 0.5, "mass"), 1000.0), 1500, K=10.0, limit=limit)
+    rec = run(prrr, DriftQP(4, 2, Energy(1.0, 0.5, "mass"), 300.0), 1500, K=10.0, limit=limit)
     assert np.all(rec.qdot >= rec.qdot_min - 1e-9) and np.all(rec.qdot <= rec.qdot_max + 1e-9)
     assert np.all(np.abs(rec.qdot) <= limit + 1e-9)
     assert np.isclose(np.abs(rec.qdot).max(axis=0), limit, atol=1e-6).any()  # bounds do bite

@@ -1,0 +1,138 @@
+"""The ``prrr-pin`` command: run, compare and validate experiment files."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from . import plots
+from .config import ConfigError, load_config
+from .experiment import Experiment, build
+from .loop import Recording
+from .results import metrics, write_run
+
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+
+def _prepare(config_path: str) -> tuple[Experiment, str]:
+    config, text = load_config(config_path)
+    return build(config, source=config_path), text
+
+
+def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float]:
+    n_steps = exp.config.trajectory.n_steps
+    show = not quiet and sys.stderr.isatty()
+    with tqdm(total=n_steps, desc=label, unit="step", delay=1.0, disable=not show,
+              leave=False) as bar:
+        start = time.perf_counter()
+        rec = exp.run(on_progress=lambda k: bar.update(k - bar.n))
+        return rec, time.perf_counter() - start
+
+
+def _summary(exp: Experiment, rec: Recording, wall: float) -> dict[str, Any]:
+    return {
+        "name": exp.config.name,
+        "config": exp.config.model_dump(mode="json"),
+        "joint_names": exp.model.joint_names,
+        "task_axes": list(exp.model.task_axes),
+        "interrupted": rec.interrupted,
+        "metrics": metrics(rec, wall),
+    }
+
+
+def _report(out_dir: Path, summary: dict[str, Any]) -> str:
+    m = summary["metrics"]
+    counts = ", ".join(f"{k.lower()} {v}" for k, v in m["status_counts"].items() if v)
+    return (
+        f"{out_dir}: {m['steps']} steps ({counts}); tracking error"
+        f" max {m['tracking_error_max']:.3g} m, final {m['tracking_error_final']:.3g} m;"
+        f" solve median {m['solve_time_median_us']:.1f} us;"
+        f" bound violation {m['bound_violation_max']:.2g}"
+    )
+
+
+def _run_one(config_path: str, out_dir: Path, quiet: bool) -> tuple[Recording, dict[str, Any]]:
+    exp, text = _prepare(config_path)
+    rec, wall = _execute(exp, Path(config_path).stem, quiet)
+    summary = _summary(exp, rec, wall)
+    write_run(out_dir, rec, summary, text)
+    plots.save_all([(Path(config_path).stem, rec)], summary["joint_names"],
+                   summary["task_axes"], out_dir / "plots")
+    if not quiet:
+        print(_report(out_dir, summary))
+    return rec, summary
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    out_dir = Path(args.out) if args.out else Path("results") / Path(args.config).stem
+    rec, _ = _run_one(args.config, out_dir, args.quiet)
+    return EXIT_INTERRUPTED if rec.interrupted else 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    prepared = [_prepare(path) for path in args.configs]  # every file checked before any run
+    joints = {tuple(exp.model.joint_names) for exp, _ in prepared}
+    if len(joints) > 1:
+        raise ConfigError("compare: the configs use robots with different joints")
+    out_dir = Path(args.out)
+    runs, interrupted = [], False
+    for path in args.configs:
+        rec, summary = _run_one(path, out_dir / Path(path).stem, args.quiet)
+        runs.append((Path(path).stem, rec))
+        interrupted |= rec.interrupted
+        if interrupted:
+            break
+    plots.save_all(runs, summary["joint_names"], summary["task_axes"], out_dir / "plots")
+    if not args.quiet:
+        print(f"{out_dir / 'plots'}: {len(runs)} runs compared")
+    return EXIT_INTERRUPTED if interrupted else 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    exp, _ = _prepare(args.config)
+    c = exp.config
+    print(
+        f"{args.config}: ok ({c.ik.method}, {exp.model.nv}-DoF {Path(c.robot.urdf).name}, "
+        f"frame {c.robot.frame}, {c.trajectory.type}, {c.trajectory.n_steps} steps)"
+    )
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="prrr-pin", description="Energy-optimal inverse kinematics experiments."
+    )
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run one experiment file")
+    run.add_argument("config", help="experiment YAML file")
+    run.add_argument("--out", help="output folder (default: results/<config name>)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar, no report")
+    run.set_defaults(func=cmd_run)
+    compare = sub.add_parser("compare", help="run several files and overlay their plots")
+    compare.add_argument("configs", nargs="+", help="experiment YAML files")
+    compare.add_argument("--out", required=True, help="output folder")
+    compare.add_argument("--quiet", action="store_true", help="no progress bar, no report")
+    compare.set_defaults(func=cmd_compare)
+    validate = sub.add_parser("validate", help="check a file without running it")
+    validate.add_argument("config", help="experiment YAML file")
+    validate.set_defaults(func=cmd_validate)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as exc:
+        print(f"prrr-pin: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,140 @@
+"""The experiment file: a YAML schema, validated on load, every default filled in.
+
+Checks that need the robot (lengths against nq and nv, frame names, limits) are made when the
+experiment is built (:mod:`prrr_pin.experiment`); both raise :class:`ConfigError` with a
+one-line message that names the file and the key path.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+Axis = Literal["x", "y", "z"]
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class ConfigError(ValueError):
+    """A configuration that cannot be run; the message is one line for the user."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class RobotConfig(_Strict):
+    urdf: Path  #: relative paths resolve against the config file's folder
+    frame: str = "ee"  #: the end-effector frame
+    task_axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
+    q0: list[FiniteFloat] | None = None  #: start configuration (nq); default: the neutral one
+
+
+class IKConfig(_Strict):
+    method: Literal["analytic", "qp", "drift_qp"]
+    metric: Literal["identity", "mass"] = "mass"
+    wk: PositiveFloat = 1.0  #: weight of the kinetic term
+    wp: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 0.0  #: weight of the potential
+    K: Annotated[float, Field(ge=0.0)] | list[Annotated[float, Field(ge=0.0)]] = 0.0  #: [1/s]
+    wt: PositiveFloat = 300.0  #: drift_qp's task weight
+    qdot_min: list[FiniteFloat] | None = None  #: both omitted: minus/plus the URDF limits
+    qdot_max: list[FiniteFloat] | None = None
+    position_limits: bool = True  #: narrow the box near the URDF's joint position limits
+    limit_gain: Annotated[float, Field(gt=0.0, le=1.0)] = 0.5
+    singular_tol: PositiveFloat = 1e-4  #: analytic's damping threshold
+
+    @model_validator(mode="after")
+    def _bounds_pair(self) -> IKConfig:
+        if (self.qdot_min is None) != (self.qdot_max is None):
+            raise ValueError("give both qdot_min and qdot_max, or neither")
+        if self.qdot_min is not None and self.qdot_max is not None:
+            if len(self.qdot_min) != len(self.qdot_max):
+                raise ValueError("qdot_min and qdot_max differ in length")
+            pairs = zip(self.qdot_min, self.qdot_max, strict=True)
+            bad = [i for i, (low, high) in enumerate(pairs) if low > high]
+            if bad:
+                raise ValueError(f"qdot_min above qdot_max at joint index {bad[0]}")
+        return self
+
+
+class _Timing(_Strict):
+    dt: PositiveFloat = 1e-3  #: step [s]
+    duration: PositiveFloat = 2 * math.pi  #: run length [s]
+
+    @property
+    def n_steps(self) -> int:
+        return max(1, round(self.duration / self.dt))
+
+
+class PaperCircleConfig(_Timing):
+    """xd_d(t) = (-cos t, -sin t) from the start point, in the plane of ``plane``."""
+
+    type: Literal["paper_circle"]
+    plane: tuple[Axis, Axis] | None = None  #: default: the first two task axes
+
+
+class CircleConfig(_Timing):
+    type: Literal["circle"]
+    radius: PositiveFloat = 1.0  #: [m]
+    omega: FiniteFloat = 1.0  #: angular speed [rad/s]
+    phase: FiniteFloat = math.pi / 2  #: angle of the start point from the centre [rad]
+    plane: tuple[Axis, Axis] | None = None
+
+
+class LineConfig(_Timing):
+    type: Literal["line"]
+    goal: list[FiniteFloat]  #: the end point on the task axes [m]
+    move_time: PositiveFloat  #: time to reach the goal [s]; the run may hold it after
+
+
+TrajectoryConfig = Annotated[
+    PaperCircleConfig | CircleConfig | LineConfig, Field(discriminator="type")
+]
+
+
+class ExperimentConfig(_Strict):
+    name: str | None = None
+    robot: RobotConfig
+    ik: IKConfig
+    trajectory: TrajectoryConfig
+
+
+def _key_path(loc: tuple) -> str:
+    parts = [str(p) for p in loc if p not in ("paper_circle", "circle", "line")]
+    text = ""
+    for p in parts:
+        text += f"[{p}]" if p.isdigit() else (f".{p}" if text else p)
+    return text or "(top level)"
+
+
+def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:
+    """Read and validate a YAML file: (config, the file's text). Raises ConfigError."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ConfigError(f"{path}: not valid YAML{where}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping with robot, ik and trajectory")
+    try:
+        config = ExperimentConfig.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        more = len(exc.errors()) - 1
+        tail = f" (and {more} more)" if more else ""
+        message = first["msg"].removeprefix("Value error, ")
+        raise ConfigError(f"{path}: {_key_path(first['loc'])}: {message}{tail}") from None
+    if not config.robot.urdf.is_absolute():
+        robot = config.robot.model_copy(update={"urdf": (path.parent / config.robot.urdf)})
+        config = config.model_copy(update={"robot": robot})
+    return config, text

@@ -1,0 +1,103 @@
+"""A validated config becomes a robot model, a trajectory, a method and a velocity box: one run.
+
+This is the one place that turns configuration into solver objects.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import ConfigError, ExperimentConfig, LineConfig, PaperCircleConfig
+from .limits import VelocityBox
+from .loop import Recording, simulate
+from .methods import Analytic, BoundedQP, DriftQP, Energy, Method
+from .model import ModelError, RobotModel
+from .trajectories import Circle, Line, Trajectory, paper_circle
+
+
+@dataclass
+class Experiment:
+    config: ExperimentConfig
+    model: RobotModel
+    q0: np.ndarray
+    trajectory: Trajectory
+    method: Method
+    box: VelocityBox
+    K: np.ndarray
+
+    def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
+        timing = self.config.trajectory
+        return simulate(
+            self.model, self.method, self.trajectory, self.q0, timing.dt, timing.n_steps,
+            self.box, self.K, on_progress,
+        )
+
+
+def _vector(values: list[float], size: int, key: str, what: str) -> np.ndarray:
+    if len(values) != size:
+        raise ConfigError(f"{key}: {len(values)} values, the robot needs {size} ({what})")
+    return np.array(values, dtype=float)
+
+
+def build(config: ExperimentConfig, source: str = "config") -> Experiment:
+    """Check the config against the robot and build the run.
+
+    Raises ConfigError, its message prefixed with ``source`` (the config file's name).
+    """
+    try:
+        return _build(config)
+    except (ConfigError, ModelError) as exc:
+        raise ConfigError(f"{source}: {exc}") from None
+
+
+def _build(config: ExperimentConfig) -> Experiment:
+    robot, ik, traj = config.robot, config.ik, config.trajectory
+    try:
+        model = RobotModel.from_urdf(robot.urdf, robot.frame, robot.task_axes)
+    except ModelError as exc:
+        raise ConfigError(f"robot: {exc}") from None
+    nq, nv, m = model.nq, model.nv, model.n_task
+    q0 = model.neutral() if robot.q0 is None else _vector(robot.q0, nq, "robot.q0", "nq")
+    if not model.within_limits(q0):
+        raise ConfigError(f"robot.q0: outside the joint position limits of {model.source}")
+    if ik.qdot_min is None or ik.qdot_max is None:
+        qdot_min, qdot_max = -model.velocity_limit, model.velocity_limit
+    else:
+        qdot_min = _vector(ik.qdot_min, nv, "ik.qdot_min", "nv")
+        qdot_max = _vector(ik.qdot_max, nv, "ik.qdot_max", "nv")
+    if isinstance(ik.K, list):
+        K = _vector(ik.K, m, "ik.K", "one per task axis")
+    else:
+        K = np.full(m, ik.K)
+    trajectory = _trajectory(traj, model.frame_position(q0), robot.task_axes)
+
+    energy = Energy(wk=ik.wk, wp=ik.wp, metric=ik.metric)
+    method: Method
+    if ik.method == "analytic":
+        method = Analytic(nv, m, energy, ik.singular_tol)
+    elif ik.method == "qp":
+        method = BoundedQP(nv, m, energy)
+    else:
+        method = DriftQP(nv, m, energy, ik.wt)
+    limits = model.position_limits if ik.position_limits else None
+    box = VelocityBox(qdot_min, qdot_max, traj.dt, limits, ik.limit_gain)
+    return Experiment(config, model, q0, trajectory, method, box, K)
+
+
+def _trajectory(traj, start: np.ndarray, axes: list[str]) -> Trajectory:
+    if isinstance(traj, LineConfig):
+        goal = _vector(traj.goal, len(axes), "trajectory.goal", "one per task axis")
+        return Line(start, goal, traj.move_time)
+    plane_axes = traj.plane or tuple(axes[:2])
+    if len(plane_axes) < 2 or plane_axes[0] == plane_axes[1]:
+        raise ConfigError("trajectory.plane: a circle needs two distinct task axes")
+    missing = [a for a in plane_axes if a not in axes]
+    if missing:
+        raise ConfigError(f"trajectory.plane: axis {missing[0]} is not among robot.task_axes")
+    plane = (axes.index(plane_axes[0]), axes.index(plane_axes[1]))
+    if isinstance(traj, PaperCircleConfig):
+        return paper_circle(start, plane)
+    return Circle(start, traj.radius, traj.omega, traj.phase, plane)

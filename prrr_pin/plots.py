@@ -1,0 +1,98 @@
+"""Figures of recorded runs: joint angles, joint velocities with their bounds, the path in the
+task plane, tracking error. Every figure takes a list of labelled runs, so one run and a
+comparison of several are drawn by the same code."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from .loop import Recording
+
+Run = tuple[str, Recording]  # (label, recording)
+
+
+def _per_joint(runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str, bounds: bool):
+    n = len(names)
+    fig, axes = plt.subplots(n, 1, figsize=(8, 1.7 * n + 0.6), sharex=True, squeeze=False)
+    for j, ax in enumerate(axes[:, 0]):
+        for i, (label, rec) in enumerate(runs):
+            t = rec.t if what == "q" else rec.t[:-1]
+            line, = ax.plot(t, getattr(rec, what)[:, j], label=label, lw=1.3)
+            if bounds and np.isfinite(rec.qdot_max[:, j]).any():
+                style = {"color": line.get_color(), "lw": 0.8, "ls": "--"}
+                ax.plot(t, rec.qdot_max[:, j], **style, label="bounds" if i == 0 else None)
+                ax.plot(t, rec.qdot_min[:, j], **style)
+        ax.set_ylabel(f"{names[j]} [{ylabel}]")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("t [s]")
+    axes[0, 0].legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def joint_angles(runs: Sequence[Run], joint_names: Sequence[str]):
+    return _per_joint(runs, joint_names, "q", "m or rad", bounds=False)
+
+
+def joint_velocities(runs: Sequence[Run], joint_names: Sequence[str]):
+    return _per_joint(runs, joint_names, "qdot", "m/s or rad/s", bounds=True)
+
+
+def path(runs: Sequence[Run], task_axes: Sequence[str]):
+    """The frame's path against the desired one, in the plane of the first two task axes."""
+    fig, ax = plt.subplots(figsize=(6, 6))
+    a, b = (0, 1) if len(task_axes) > 1 else (0, 0)
+    first = runs[0][1]
+    ax.plot(first.x_des[:, a], first.x_des[:, b], "k--", lw=1.0, label="desired")
+    for label, rec in runs:
+        ax.plot(rec.x[:, a], rec.x[:, b], lw=1.4, label=label)
+    ax.plot(first.x[0, a], first.x[0, b], "ko", ms=4, label="start")
+    ax.set_xlabel(f"{task_axes[a]} [m]")
+    ax.set_ylabel(f"{task_axes[b]} [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def tracking_error(runs: Sequence[Run]):
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for label, rec in runs:
+        error = np.linalg.norm(rec.x - rec.x_des, axis=1)
+        ax.semilogy(rec.t, np.maximum(error, 1e-12), lw=1.3, label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("|x_d - x| [m]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def save_all(
+    runs: Sequence[Run], joint_names: Sequence[str], task_axes: Sequence[str], out_dir: Path
+) -> list[Path]:
+    """Write the four figures as PNG into ``out_dir``; returns their paths."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    figures = {
+        "joint_angles": joint_angles(runs, joint_names),
+        "joint_velocities": joint_velocities(runs, joint_names),
+        "path": path(runs, task_axes),
+        "tracking_error": tracking_error(runs),
+    }
+    written = []
+    for name, fig in figures.items():
+        target = out_dir / f"{name}.png"
+        tmp = out_dir / f".{name}.tmp.png"
+        fig.savefig(tmp, dpi=110)
+        plt.close(fig)
+        tmp.replace(target)
+        written.append(target)
+    return written

@@ -1,0 +1,77 @@
+"""A recorded run on disk: ``trajectory.npz`` (arrays), ``summary.json`` (config and metrics),
+``config.yaml`` (the file as given). Each file is written whole: to a temporary name, then
+renamed, so a reader never sees half a file."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .loop import Recording
+from .methods import Status
+
+ARRAYS = (
+    "t", "q", "qdot", "qdot_min", "qdot_max", "x", "x_des", "xdot_des", "status", "solve_time",
+)
+
+
+class ResultsError(ValueError):
+    """A folder that holds no readable run."""
+
+
+def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
+    """Tracking error [m], bound violation, status counts, solve times [us] of a run."""
+    error = np.linalg.norm(rec.x - rec.x_des, axis=1)
+    over = np.maximum(rec.qdot - rec.qdot_max, rec.qdot_min - rec.qdot)
+    solve_us = rec.solve_time * 1e6
+    return {
+        "steps": rec.n_steps,
+        "tracking_error_max": float(error.max()),
+        "tracking_error_rms": float(np.sqrt(np.mean(error**2))),
+        "tracking_error_final": float(error[-1]),
+        "bound_violation_max": float(max(over.max(), 0.0)) if over.size else 0.0,
+        "status_counts": {s.name: int(np.sum(rec.status == s)) for s in Status},
+        "solve_time_median_us": float(np.median(solve_us)) if solve_us.size else 0.0,
+        "solve_time_p95_us": float(np.percentile(solve_us, 95)) if solve_us.size else 0.0,
+        "wall_time_s": wall_time,
+    }
+
+
+def _write_whole(path: Path, write) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "wb") as f:
+        write(f)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def write_run(
+    out_dir: Path, rec: Recording, summary: dict[str, Any], config_text: str
+) -> None:
+    """Write the three files of a run into ``out_dir`` (created if needed)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    arrays = {name: getattr(rec, name) for name in ARRAYS}
+    _write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
+    text = json.dumps(summary, indent=2, default=str) + "\n"
+    _write_whole(out_dir / "summary.json", lambda f: f.write(text.encode()))
+    _write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
+
+
+def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
+    """(recording, summary) of a run folder. Raises ResultsError."""
+    run_dir = Path(run_dir)
+    npz, summary_file = run_dir / "trajectory.npz", run_dir / "summary.json"
+    if not npz.is_file() or not summary_file.is_file():
+        raise ResultsError(f"{run_dir}: no run here (trajectory.npz and summary.json missing)")
+    try:
+        with np.load(npz) as data:
+            arrays = {name: data[name] for name in ARRAYS}
+        summary = json.loads(summary_file.read_text())
+    except (OSError, ValueError, KeyError) as exc:
+        raise ResultsError(f"{run_dir}: unreadable run ({type(exc).__name__}: {exc})") from None
+    return Recording(**arrays, interrupted=bool(summary.get("interrupted", False))), summary

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Install prrr_pin into .venv (created if missing) and run all of the paper's experiments into
+# results/: one folder per experiment (arrays, summary, plots) and two comparisons.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+python3 -m venv .venv
+.venv/bin/python -m pip install --quiet --upgrade pip
+.venv/bin/python -m pip install --quiet -e .
+run=.venv/bin/prrr-pin
+for config in configs/*.yaml; do
+    "$run" run "$config" --out "results/$(basename "$config" .yaml)"
+done
+"$run" compare configs/case1_pseudoinverse.yaml configs/case2_energy.yaml \
+    configs/case2_no_potential.yaml --out results/compare_analytic --quiet
+"$run" compare configs/bounded_qp.yaml configs/drift_corrected.yaml \
+    --out results/compare_bounded --quiet
+echo "results/: one folder per experiment; results/compare_*/plots overlay the methods"

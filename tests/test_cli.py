@@ -1,0 +1,181 @@
+"""The prrr-pin command end to end: shipped configs run, bad input exits 2 with one line and
+writes nothing, results round-trip, SIGINT keeps partial results."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROOT
+
+from prrr_pin.cli import main
+from prrr_pin.results import read_run
+
+CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+
+
+def short_copy(config: Path, folder: Path, duration: float = 0.3, **ik) -> Path:
+    """The config with a short duration (and ik overrides), urdf path made absolute."""
+    data = yaml.safe_load(config.read_text())
+    data["robot"]["urdf"] = str((config.parent / data["robot"]["urdf"]).resolve())
+    data["trajectory"]["duration"] = duration
+    data["ik"].update(ik)
+    target = folder / config.name
+    target.write_text(yaml.safe_dump(data))
+    return target
+
+
+def test_every_shipped_config_validates() -> None:
+    assert len(CONFIGS) >= 6
+    for config in CONFIGS:
+        assert main(["validate", str(config)]) == 0
+
+
+@pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
+def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    assert main(["run", str(short_copy(config, tmp_path)), "--out", str(out), "--quiet"]) == 0
+    rec, summary = read_run(out)
+    n = round(0.3 / summary["config"]["trajectory"]["dt"])
+    assert rec.t.shape == (n + 1,) and rec.q.shape == (n + 1, 4) and rec.qdot.shape == (n, 4)
+    assert rec.x.shape == rec.x_des.shape == rec.xdot_des.shape == (n + 1, 2)
+    assert rec.status.shape == (n,)
+    assert summary["joint_names"] == ["q0", "q1", "q2", "q3"]
+    assert summary["config"]["ik"]["wk"] == 1.0  # defaults are filled in
+    assert summary["metrics"]["steps"] == n and not summary["interrupted"]
+    assert sum(summary["metrics"]["status_counts"].values()) == n
+    error = np.linalg.norm(rec.x - rec.x_des, axis=1)
+    assert summary["metrics"]["tracking_error_max"] == pytest.approx(error.max())
+    for name in ("joint_angles", "joint_velocities", "path", "tracking_error"):
+        assert (out / "plots" / f"{name}.png").stat().st_size > 1000
+    assert (out / "config.yaml").read_text() == (tmp_path / config.name).read_text()
+
+
+def test_the_paper_claims_hold_on_the_full_circle(tmp_path: Path) -> None:
+    """Pseudo-inverse tracks; open-loop bounded QP drifts; drift-corrected QP converges."""
+    final = {}
+    for stem in ("case1_pseudoinverse", "bounded_qp", "drift_corrected"):
+        out = tmp_path / stem
+        config = ROOT / "configs" / f"{stem}.yaml"
+        assert main(["run", str(config), "--out", str(out), "--quiet"]) == 0
+        final[stem] = json.loads((out / "summary.json").read_text())["metrics"]
+    assert final["case1_pseudoinverse"]["tracking_error_max"] < 5e-3
+    assert final["bounded_qp"]["status_counts"]["SCALED"] > 0
+    assert final["bounded_qp"]["tracking_error_final"] > 0.1
+    assert final["drift_corrected"]["tracking_error_final"] < 1e-2
+    for stem in ("bounded_qp", "drift_corrected"):
+        assert final[stem]["bound_violation_max"] < 1e-8
+        assert final[stem]["status_counts"]["FAILED"] == 0
+
+
+def test_compare_overlays_runs(tmp_path: Path) -> None:
+    a = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path)
+    b = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path)
+    out = tmp_path / "cmp"
+    assert main(["compare", str(a), str(b), "--out", str(out), "--quiet"]) == 0
+    assert (out / "plots" / "path.png").is_file()
+    read_run(out / "bounded_qp")
+    read_run(out / "drift_corrected")
+
+
+def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
+    base = yaml.safe_load((ROOT / "configs" / "bounded_qp.yaml").read_text())
+    base["robot"]["urdf"] = str(ROOT / "urdf" / "prrr.urdf")
+
+    def variant(path: list[str], value) -> dict:
+        data = json.loads(json.dumps(base))
+        node = data
+        for key in path[:-1]:
+            node = node[key]
+        if value is KeyError:
+            del node[path[-1]]
+        else:
+            node[path[-1]] = value
+        return data
+
+    return {
+        "misspelled key": (variant(["ik", "methd"], "qp"), "ik.methd"),
+        "unknown method": (variant(["ik", "method"], "newton"), "ik.method"),
+        "wrong type": (variant(["ik", "wk"], "heavy"), "ik.wk"),
+        "negative wk": (variant(["ik", "wk"], -1.0), "ik.wk"),
+        "q0 length": (variant(["robot", "q0"], [0.0, 0.5, -1.0]), "robot.q0"),
+        "bounds length": (
+            variant(["ik", "qdot_min"], [-1.0] * 3) | {"ik": base["ik"] | {
+                "qdot_min": [-1.0] * 3, "qdot_max": [1.0] * 3}},
+            "ik.qdot_min",
+        ),
+        "min above max": (
+            variant(["ik", "qdot_min"], None) | {"ik": base["ik"] | {
+                "qdot_min": [-1.0, 2.0, -1.0, -1.0], "qdot_max": [1.0] * 4}},
+            "qdot_min above qdot_max",
+        ),
+        "dt not positive": (variant(["trajectory", "dt"], 0.0), "trajectory.dt"),
+        "duration not positive": (variant(["trajectory", "duration"], -1.0), "trajectory.duration"),
+        "missing urdf": (variant(["robot", "urdf"], str(tmp / "none.urdf")), "none.urdf"),
+        "unknown frame": (variant(["robot", "frame"], "gripper"), "frames: "),
+        "q0 outside limits": (variant(["robot", "q0"], [0.0, 0.5, 2.9, 0.0]), "robot.q0"),
+        "missing section": (variant(["ik"], KeyError), "ik"),
+    }
+
+
+def test_bad_input_exits_2_with_one_line_and_keeps_existing_results(tmp_path, capsys) -> None:
+    out = tmp_path / "out"
+    good = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path)
+    assert main(["run", str(good), "--out", str(out), "--quiet"]) == 0
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    capsys.readouterr()
+    for case, (data, expected) in bad_configs(tmp_path).items():
+        config = tmp_path / f"bad_{case.replace(' ', '_')}.yaml"
+        config.write_text(yaml.safe_dump(data))
+        for argv in (["run", str(config), "--out", str(out)], ["validate", str(config)]):
+            assert main(argv) == 2, case
+            err = capsys.readouterr().err
+            assert err.count("\n") == 1 and err.startswith("prrr-pin: error: "), (case, err)
+            assert str(config) in err and expected in err, (case, err)
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+
+
+def test_unreadable_and_non_yaml_files(tmp_path, capsys) -> None:
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("robot: [unclosed\n")
+    assert main(["validate", str(broken)]) == 2
+    assert "not valid YAML" in capsys.readouterr().err
+    assert main(["validate", str(tmp_path / "absent.yaml")]) == 2
+    assert "absent.yaml" in capsys.readouterr().err
+
+
+def test_the_installed_command_reports_without_traceback(tmp_path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "prrr_pin.cli", "run", str(tmp_path / "absent.yaml")],
+        capture_output=True, text=True,
+    )
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_sigint_leaves_readable_partial_results(tmp_path: Path) -> None:
+    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path, duration=600.0)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "prrr_pin.cli", "run", str(config), "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(6.0)  # imports, model, then a few thousand steps
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    rec, summary = read_run(out)
+    assert summary["interrupted"] is True and rec.interrupted
+    n = rec.n_steps
+    assert 0 < n < 600_000 and summary["metrics"]["steps"] == n
+    assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,)
+    assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
+    assert os.path.getsize(out / "plots" / "path.png") > 1000
