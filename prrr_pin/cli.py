@@ -57,21 +57,23 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
     )
 
 
-def _run_one(config_path: str, out_dir: Path, quiet: bool) -> tuple[Recording, dict[str, Any]]:
-    exp, text = _prepare(config_path)
-    rec, wall = _execute(exp, Path(config_path).stem, quiet)
+def _run_one(
+    exp: Experiment, text: str, label: str, out_dir: Path, quiet: bool
+) -> tuple[Recording, dict[str, Any]]:
+    rec, wall = _execute(exp, label, quiet)
     summary = _summary(exp, rec, wall)
     write_run(out_dir, rec, summary, text)
-    plots.save_all([(Path(config_path).stem, rec)], summary["joint_names"],
-                   summary["task_axes"], out_dir / "plots")
+    plots.save_all([(label, rec)], summary["joint_names"], summary["task_axes"], out_dir / "plots")
     if not quiet:
         print(_report(out_dir, summary))
     return rec, summary
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    out_dir = Path(args.out) if args.out else Path("results") / Path(args.config).stem
-    rec, _ = _run_one(args.config, out_dir, args.quiet)
+    label = Path(args.config).stem
+    out_dir = Path(args.out) if args.out else Path("results") / label
+    exp, text = _prepare(args.config)
+    rec, _ = _run_one(exp, text, label, out_dir, args.quiet)
     return EXIT_INTERRUPTED if rec.interrupted else 0
 
 
@@ -82,9 +84,10 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise ConfigError("compare: the configs use robots with different joints")
     out_dir = Path(args.out)
     runs, interrupted = [], False
-    for path in args.configs:
-        rec, summary = _run_one(path, out_dir / Path(path).stem, args.quiet)
-        runs.append((Path(path).stem, rec))
+    for path, (exp, text) in zip(args.configs, prepared, strict=True):
+        label = Path(path).stem
+        rec, summary = _run_one(exp, text, label, out_dir / label, args.quiet)
+        runs.append((label, rec))
         interrupted |= rec.interrupted
         if interrupted:
             break

@@ -10,7 +10,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import ConfigError, ExperimentConfig, LineConfig, PaperCircleConfig
+from .config import (
+    ConfigError,
+    ExperimentConfig,
+    LineConfig,
+    PaperCircleConfig,
+    TrajectoryConfig,
+)
 from .limits import VelocityBox
 from .loop import Recording, simulate
 from .methods import Analytic, BoundedQP, DriftQP, Energy, Method
@@ -87,7 +93,7 @@ def _build(config: ExperimentConfig) -> Experiment:
     return Experiment(config, model, q0, trajectory, method, box, K)
 
 
-def _trajectory(traj, start: np.ndarray, axes: list[str]) -> Trajectory:
+def _trajectory(traj: TrajectoryConfig, start: np.ndarray, axes: list[str]) -> Trajectory:
     if isinstance(traj, LineConfig):
         goal = _vector(traj.goal, len(axes), "trajectory.goal", "one per task axis")
         return Line(start, goal, traj.move_time)
