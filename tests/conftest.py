@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yourdfpy
+from hypothesis import settings
 
 from prrr_pin.model import RobotModel
 
@@ -50,3 +52,10 @@ def paper_jacobian(q: np.ndarray) -> np.ndarray:
 
 def random_prrr_q(rng: np.random.Generator) -> np.ndarray:
     return np.r_[rng.uniform(-2.0, 2.0), rng.uniform(-2.5, 2.5, 3)]
+
+
+# CI runs the property tests on hypothesis's fixed example sequence, so a red CI reproduces;
+# locally every run draws new examples.
+settings.register_profile("ci", derandomize=True, database=None)
+if os.environ.get("CI"):
+    settings.load_profile("ci")

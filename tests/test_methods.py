@@ -9,7 +9,7 @@ import pytest
 from conftest import Q_START, random_prrr_q
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.optimize import linprog
+from scipy.optimize import linprog, minimize
 
 from prrr_pin.methods import Analytic, BoundedQP, DriftQP, Energy, Status
 from prrr_pin.model import ModelTerms, RobotModel
@@ -225,7 +225,16 @@ def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
     f = c - wt * terms.J.T @ v
     G = np.vstack([np.eye(4), -np.eye(4)])
     sol = cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (H, f, G, np.r_[upper, -lower])))
-    np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+    if sol["status"] == "optimal":
+        expected = np.array(sol["x"]).ravel()
+    else:  # cvxopt stalls on some stiff (wt = 1e4) problems: scipy's L-BFGS-B as the oracle
+        fit = minimize(
+            lambda x: 0.5 * x @ H @ x + f @ x, np.clip(0.0, lower, upper), jac=lambda x: H @ x + f,
+            bounds=list(zip(lower, upper, strict=True)), method="L-BFGS-B",
+            options={"ftol": 1e-15, "gtol": 1e-12},
+        )
+        expected = fit.x
+    np.testing.assert_allclose(qdot, expected, atol=1e-6)
 
 
 def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:
