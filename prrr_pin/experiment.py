@@ -55,7 +55,7 @@ def build(config: ExperimentConfig, source: str = "config") -> Experiment:
     """
     try:
         return _build(config)
-    except (ConfigError, ModelError) as exc:
+    except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
 
 

@@ -18,14 +18,16 @@ from .loop import Recording
 Run = tuple[str, Recording]  # (label, recording)
 
 
-def _per_joint(runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str, bounds: bool):
-    n = len(names)
+def _per_joint(runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str):
+    """One panel per column of ``rec.q`` or ``rec.qdot``; qdot panels draw the box too."""
+    n = getattr(runs[0][1], what).shape[1]
+    names = list(names) if len(names) == n else [f"{what}[{j}]" for j in range(n)]
     fig, axes = plt.subplots(n, 1, figsize=(8, 1.7 * n + 0.6), sharex=True, squeeze=False)
     for j, ax in enumerate(axes[:, 0]):
         for i, (label, rec) in enumerate(runs):
             t = rec.t if what == "q" else rec.t[:-1]
             line, = ax.plot(t, getattr(rec, what)[:, j], label=label, lw=1.3)
-            if bounds and np.isfinite(rec.qdot_max[:, j]).any():
+            if what == "qdot" and np.isfinite(rec.qdot_max[:, j]).any():
                 style = {"color": line.get_color(), "lw": 0.8, "ls": "--"}
                 ax.plot(t, rec.qdot_max[:, j], **style, label="bounds" if i == 0 else None)
                 ax.plot(t, rec.qdot_min[:, j], **style)
@@ -38,11 +40,11 @@ def _per_joint(runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str
 
 
 def joint_angles(runs: Sequence[Run], joint_names: Sequence[str]):
-    return _per_joint(runs, joint_names, "q", "m or rad", bounds=False)
+    return _per_joint(runs, joint_names, "q", "m or rad")
 
 
 def joint_velocities(runs: Sequence[Run], joint_names: Sequence[str]):
-    return _per_joint(runs, joint_names, "qdot", "m/s or rad/s", bounds=True)
+    return _per_joint(runs, joint_names, "qdot", "m/s or rad/s")
 
 
 def path(runs: Sequence[Run], task_axes: Sequence[str]):
