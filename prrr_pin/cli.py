@@ -1,4 +1,4 @@
-"""The ``prrr-pin`` command: run, compare and validate experiment files."""
+"""The ``prrr-pin`` command: run, compare and validate experiment files; replay recorded runs."""
 
 from __future__ import annotations
 
@@ -11,10 +11,13 @@ from typing import Any
 from tqdm import tqdm
 
 from . import plots
-from .config import ConfigError, load_config
-from .experiment import Experiment, build
+from .config import ConfigError, load_config, parse_config
+from .experiment import Experiment, build, load_robot
 from .loop import Recording
-from .results import metrics, write_run
+from .model import ModelError
+from .replay import ReplayError, ReplayRun, show, write_html
+from .results import ResultsError, metrics, read_run, write_run
+from .server import MeshcatServer, ServerError
 
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
@@ -58,14 +61,20 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
 
 
 def _run_one(
-    exp: Experiment, text: str, label: str, out_dir: Path, quiet: bool
+    exp: Experiment, text: str, label: str, out_dir: Path, quiet: bool, replay: bool
 ) -> tuple[Recording, dict[str, Any]]:
     rec, wall = _execute(exp, label, quiet)
     summary = _summary(exp, rec, wall)
     write_run(out_dir, rec, summary, text)
     plots.save_all([(label, rec)], summary["joint_names"], summary["task_axes"], out_dir / "plots")
+    replay_file, note = out_dir / "replay.html", ""
+    if replay:
+        size = write_html(replay_file, [ReplayRun(label, exp.model, rec)], exp.config.name or label)
+        note = f"; replay.html {size / 1e6:.1f} MB"
+    else:
+        replay_file.unlink(missing_ok=True)  # an older run's replay would show the wrong motion
     if not quiet:
-        print(_report(out_dir, summary))
+        print(_report(out_dir, summary) + note)
     return rec, summary
 
 
@@ -73,7 +82,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     label = Path(args.config).stem
     out_dir = Path(args.out) if args.out else Path("results") / label
     exp, text = _prepare(args.config)
-    rec, _ = _run_one(exp, text, label, out_dir, args.quiet)
+    rec, _ = _run_one(exp, text, label, out_dir, args.quiet, not args.no_replay)
     return EXIT_INTERRUPTED if rec.interrupted else 0
 
 
@@ -86,15 +95,38 @@ def cmd_compare(args: argparse.Namespace) -> int:
     runs, interrupted = [], False
     for path, (exp, text) in zip(args.configs, prepared, strict=True):
         label = Path(path).stem
-        rec, summary = _run_one(exp, text, label, out_dir / label, args.quiet)
-        runs.append((label, rec))
+        rec, summary = _run_one(exp, text, label, out_dir / label, args.quiet, not args.no_replay)
+        runs.append(ReplayRun(label, exp.model, rec))
         interrupted |= rec.interrupted
         if interrupted:
             break
-    plots.save_all(runs, summary["joint_names"], summary["task_axes"], out_dir / "plots")
+    labelled = [(run.label, run.recording) for run in runs]
+    plots.save_all(labelled, summary["joint_names"], summary["task_axes"], out_dir / "plots")
+    if not args.no_replay:
+        write_html(out_dir / "replay.html", runs, "compare: " + ", ".join(r.label for r in runs))
     if not args.quiet:
-        print(f"{out_dir / 'plots'}: {len(runs)} runs compared")
+        print(f"{out_dir}: {len(runs)} runs compared (plots/, replay.html)")
     return EXIT_INTERRUPTED if interrupted else 0
+
+
+def _recorded(run_dir: str) -> ReplayRun:
+    rec, summary = read_run(run_dir)
+    config = parse_config(summary.get("config"), str(Path(run_dir) / "summary.json"))
+    return ReplayRun(Path(run_dir).resolve().name, load_robot(config.robot), rec)
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    runs = [_recorded(run_dir) for run_dir in args.run_dirs]
+    with MeshcatServer(args.port) as server:
+        show(server.zmq_url, runs, args.loop)
+        print(f"replay at {server.web_url} (Ctrl-C stops the server)", flush=True)
+        try:
+            while server.alive():
+                time.sleep(0.2)
+        except KeyboardInterrupt:
+            print("replay stopped", file=sys.stderr)
+            return 0
+    raise ServerError("the meshcat server stopped on its own")
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -116,15 +148,22 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("config", help="experiment YAML file")
     run.add_argument("--out", help="output folder (default: results/<config name>)")
     run.add_argument("--quiet", action="store_true", help="no progress bar, no report")
+    run.add_argument("--no-replay", action="store_true", help="do not write replay.html")
     run.set_defaults(func=cmd_run)
     compare = sub.add_parser("compare", help="run several files and overlay their plots")
     compare.add_argument("configs", nargs="+", help="experiment YAML files")
     compare.add_argument("--out", required=True, help="output folder")
     compare.add_argument("--quiet", action="store_true", help="no progress bar, no report")
+    compare.add_argument("--no-replay", action="store_true", help="do not write replay.html")
     compare.set_defaults(func=cmd_compare)
     validate = sub.add_parser("validate", help="check a file without running it")
     validate.add_argument("config", help="experiment YAML file")
     validate.set_defaults(func=cmd_validate)
+    replay = sub.add_parser("replay", help="serve recorded runs to the browser, live")
+    replay.add_argument("run_dirs", nargs="+", metavar="DIR", help="run folders (overlaid)")
+    replay.add_argument("--port", type=int, help="HTTP port on 127.0.0.1 (default: a free one)")
+    replay.add_argument("--loop", action="store_true", help="play the motion over and over")
+    replay.set_defaults(func=cmd_replay)
     return p
 
 
@@ -132,9 +171,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
         return args.func(args)
-    except ConfigError as exc:
+    except (ConfigError, ModelError, ResultsError, ReplayError, ServerError) as exc:
         print(f"prrr-pin: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("prrr-pin: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -124,17 +124,23 @@ def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         raise ConfigError(f"{path}: not valid YAML{where}") from None
+    config = parse_config(data, str(path))
+    if not config.robot.urdf.is_absolute():  # recorded absolute, so a run replays from anywhere
+        urdf = (path.parent / config.robot.urdf).resolve()
+        robot = config.robot.model_copy(update={"urdf": urdf})
+        config = config.model_copy(update={"robot": robot})
+    return config, text
+
+
+def parse_config(data: object, source: str) -> ExperimentConfig:
+    """Validate a parsed experiment (a YAML file's, or a run's summary). Raises ConfigError."""
     if not isinstance(data, dict):
-        raise ConfigError(f"{path}: expected a mapping with robot, ik and trajectory")
+        raise ConfigError(f"{source}: expected a mapping with robot, ik and trajectory")
     try:
-        config = ExperimentConfig.model_validate(data)
+        return ExperimentConfig.model_validate(data)
     except ValidationError as exc:
         first = exc.errors()[0]
         more = len(exc.errors()) - 1
         tail = f" (and {more} more)" if more else ""
         message = first["msg"].removeprefix("Value error, ")
-        raise ConfigError(f"{path}: {_key_path(first['loc'])}: {message}{tail}") from None
-    if not config.robot.urdf.is_absolute():
-        robot = config.robot.model_copy(update={"urdf": (path.parent / config.robot.urdf)})
-        config = config.model_copy(update={"robot": robot})
-    return config, text
+        raise ConfigError(f"{source}: {_key_path(first['loc'])}: {message}{tail}") from None

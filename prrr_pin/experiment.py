@@ -15,6 +15,7 @@ from .config import (
     ExperimentConfig,
     LineConfig,
     PaperCircleConfig,
+    RobotConfig,
     TrajectoryConfig,
 )
 from .limits import VelocityBox
@@ -59,12 +60,17 @@ def build(config: ExperimentConfig, source: str = "config") -> Experiment:
         raise ConfigError(f"{source}: {exc}") from None
 
 
-def _build(config: ExperimentConfig) -> Experiment:
-    robot, ik, traj = config.robot, config.ik, config.trajectory
+def load_robot(robot: RobotConfig) -> RobotModel:
+    """The robot model a config's ``robot`` section names. Raises ConfigError."""
     try:
-        model = RobotModel.from_urdf(robot.urdf, robot.frame, robot.task_axes)
+        return RobotModel.from_urdf(robot.urdf, robot.frame, robot.task_axes)
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
+
+
+def _build(config: ExperimentConfig) -> Experiment:
+    robot, ik, traj = config.robot, config.ik, config.trajectory
+    model = load_robot(robot)
     nq, nv, m = model.nq, model.nv, model.n_task
     q0 = model.neutral() if robot.q0 is None else _vector(robot.q0, nq, "robot.q0", "nq")
     if not model.within_limits(q0):

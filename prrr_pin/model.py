@@ -49,10 +49,18 @@ class PositionLimits:
 class RobotModel:
     """A fixed-base robot and one task: the position of ``frame`` along ``task_axes``."""
 
-    def __init__(self, model: pin.Model, frame: str, task_axes: Sequence[str], source: str):
+    def __init__(
+        self,
+        model: pin.Model,
+        frame: str,
+        task_axes: Sequence[str],
+        source: str,
+        urdf: Path | None = None,
+    ):
         self.model = model
         self.data = model.createData()
         self.source = source
+        self.urdf = urdf  #: the URDF file the model was read from, for its visuals
         if not model.existFrame(frame):
             names = ", ".join(f.name for f in model.frames if f.name != "universe")
             raise ModelError(f"{source}: no frame '{frame}' (frames: {names})")
@@ -83,7 +91,7 @@ class RobotModel:
         except (RuntimeError, ValueError) as exc:
             first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else "parse error"
             raise ModelError(f"{path}: not a usable URDF ({first_line})") from None
-        return cls(model, frame, task_axes, source=str(path))
+        return cls(model, frame, task_axes, source=str(path), urdf=path)
 
     # -- sizes and names -------------------------------------------------------------------
     @property
@@ -151,6 +159,29 @@ class RobotModel:
         pin.forwardKinematics(self.model, self.data, q)
         placement = pin.updateFramePlacement(self.model, self.data, self.frame_id)
         return placement.translation[self._rows].copy()
+
+    def frame_pose(self, q: np.ndarray) -> np.ndarray:
+        """(4, 4) homogeneous pose of the task frame in the world frame [m]."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id).homogeneous
+
+    def joint_origins(self, q: np.ndarray) -> np.ndarray:
+        """(n_joints, 3) world positions of the joint frames [m], the base first."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return np.array([placement.translation for placement in self.data.oMi])
+
+    def visual_model(self) -> pin.GeometryModel:
+        """The URDF's visual geometry, ``package://`` meshes resolved from its folder up."""
+        if self.urdf is None:
+            raise ModelError(f"{self.source}: no URDF file to read visuals from")
+        package_dirs = [str(d) for d in self.urdf.resolve().parents]
+        try:
+            return pin.buildGeomFromUrdf(
+                self.model, str(self.urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            )
+        except (RuntimeError, ValueError) as exc:
+            first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else "load error"
+            raise ModelError(f"{self.urdf}: visuals not loadable ({first_line})") from None
 
     def integrate(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> np.ndarray:
         """q (+) qdot dt on the configuration manifold (plain addition for 1-DoF joints)."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, BinaryIO
@@ -42,7 +43,8 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
     }
 
 
-def _write_whole(path: Path, write: Callable[[BinaryIO], object]) -> None:
+def write_whole(path: Path, write: Callable[[BinaryIO], object]) -> None:
+    """Write a file through ``write(f)`` to a temporary name, then rename it into place."""
     tmp = path.with_name(f".{path.name}.tmp")
     with open(tmp, "wb") as f:
         write(f)
@@ -57,10 +59,10 @@ def write_run(
     """Write the three files of a run into ``out_dir`` (created if needed)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = {name: getattr(rec, name) for name in ARRAYS}
-    _write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
+    write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
     text = json.dumps(summary, indent=2, default=str) + "\n"
-    _write_whole(out_dir / "summary.json", lambda f: f.write(text.encode()))
-    _write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
+    write_whole(out_dir / "summary.json", lambda f: f.write(text.encode()))
+    write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
 
 
 def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
@@ -72,7 +74,22 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     try:
         with np.load(npz) as data:
             arrays = {name: data[name] for name in ARRAYS}
+    except KeyError as exc:
+        raise ResultsError(f"{npz}: no array {exc} (not a run prrr_pin wrote)") from None
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise ResultsError(f"{npz}: not a readable numpy archive ({type(exc).__name__})") from None
+    try:
         summary = json.loads(summary_file.read_text())
-    except (OSError, ValueError, KeyError) as exc:
-        raise ResultsError(f"{run_dir}: unreadable run ({type(exc).__name__}: {exc})") from None
+    except (OSError, ValueError) as exc:
+        raise ResultsError(f"{summary_file}: not readable JSON ({type(exc).__name__})") from None
+    n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
+    per_step = ("qdot_min", "qdot_max", "status", "solve_time")
+    per_sample = ("t", "q", "x", "x_des", "xdot_des")
+    if (
+        n < 0
+        or any(arrays[name].shape[:1] != (n,) for name in per_step)
+        or any(arrays[name].shape[:1] != (n + 1,) for name in per_sample)
+        or not isinstance(summary, dict)
+    ):
+        raise ResultsError(f"{npz}: arrays of inconsistent lengths (not a run prrr_pin wrote)")
     return Recording(**arrays, interrupted=bool(summary.get("interrupted", False))), summary

@@ -14,4 +14,5 @@ done
     configs/case2_no_potential.yaml --out results/compare_analytic --quiet
 "$run" compare configs/bounded_qp.yaml configs/drift_corrected.yaml \
     --out results/compare_bounded --quiet
-echo "results/: one folder per experiment; results/compare_*/plots overlay the methods"
+echo "results/: one folder per experiment (open its replay.html in a browser);"
+echo "results/compare_*/: plots and a replay.html that overlay the methods"

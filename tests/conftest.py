@@ -59,3 +59,80 @@ def random_prrr_q(rng: np.random.Generator) -> np.ndarray:
 settings.register_profile("ci", derandomize=True, database=None)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+
+# -- headless Chromium for the replay tests ------------------------------------------------
+CHROMIUM = Path("/usr/bin/chromium")  # Debian's package; .ci/run installs it
+# software WebGL, headless, and no connection attempts to Google's hosts (a closed network)
+CHROMIUM_FLAGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+    "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
+]
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """Headless Chromium (Playwright). Skipped where chromium is absent, unless
+    PRRR_PIN_BROWSER_TESTS=required (CI), where its absence fails the tests."""
+    if not CHROMIUM.exists():
+        message = f"{CHROMIUM} not found (Debian: apt-get install chromium)"
+        if os.environ.get("PRRR_PIN_BROWSER_TESTS") == "required":
+            pytest.fail(message)
+        pytest.skip(message)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(
+            executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_FLAGS
+        )
+        yield chromium
+        chromium.close()
+
+
+def screenshot(page) -> np.ndarray:
+    """(600, 800, 3) RGB pixels of the page, after two animation frames (one full render)."""
+    from io import BytesIO
+
+    from PIL import Image
+
+    page.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+    return np.asarray(Image.open(BytesIO(page.screenshot())).convert("RGB")).astype(int)
+
+
+def changed_pixels(a: np.ndarray, b: np.ndarray) -> int:
+    """Pixels whose colour differs by more than 30 (of 255) in some channel."""
+    return int(np.sum(np.abs(a - b).max(axis=2) > 30))
+
+
+def meshcat_command(page, path: str, prop: str, value) -> None:
+    """Apply one meshcat set_property command in the page and let it render."""
+    page.evaluate(
+        "([path, prop, value]) => viewer.handle_command("
+        "{type: 'set_property', path: path, property: prop, value: value})",
+        [path, prop, value],
+    )
+
+
+def listening_addresses(pid: int) -> list[tuple[str, int]]:
+    """(address, port) of the TCP sockets process ``pid`` listens on, read from /proc."""
+    inodes = set()
+    for fd in Path(f"/proc/{pid}/fd").iterdir():
+        target = os.readlink(fd)
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    found = []
+    for table in ("tcp", "tcp6"):
+        for line in Path(f"/proc/{pid}/net/{table}").read_text().splitlines()[1:]:
+            fields = line.split()
+            local, state, inode = fields[1], fields[3], fields[9]
+            if state == "0A" and inode in inodes:  # 0A: LISTEN
+                address, port = local.split(":")
+                raw = bytes.fromhex(address)
+                if table == "tcp":
+                    ip = ".".join(str(b) for b in raw[::-1])  # little-endian IPv4
+                else:
+                    words = [raw[i:i + 4][::-1].hex() for i in range(0, 16, 4)]
+                    ip = ":".join(w[j:j + 4] for w in words for j in (0, 4))
+                found.append((ip, int(port, 16)))
+    return found

@@ -1,11 +1,13 @@
 """The prrr-pin command end to end: shipped configs run, bad input exits 2 with one line and
-writes nothing, results round-trip, SIGINT keeps partial results."""
+writes nothing, results round-trip, SIGINT keeps partial results, recorded runs replay live."""
 
 from __future__ import annotations
 
 import json
 import os
+import select
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -14,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, changed_pixels, listening_addresses, meshcat_command, screenshot
 
 from prrr_pin.cli import main
 from prrr_pin.results import read_run
@@ -57,6 +59,7 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     for name in ("joint_angles", "joint_velocities", "path", "tracking_error"):
         assert (out / "plots" / f"{name}.png").stat().st_size > 1000
     assert (out / "config.yaml").read_text() == (tmp_path / config.name).read_text()
+    assert 0.85e6 < (out / "replay.html").stat().st_size < 1.5e6
 
 
 def test_the_paper_claims_hold_on_the_full_circle(tmp_path: Path) -> None:
@@ -84,6 +87,17 @@ def test_compare_overlays_runs(tmp_path: Path) -> None:
     assert (out / "plots" / "path.png").is_file()
     read_run(out / "bounded_qp")
     read_run(out / "drift_corrected")
+    both = (out / "replay.html").read_text()
+    assert "bounded_qp: end-effector trace" in both and "drift_corrected: end-effector" in both
+
+
+def test_no_replay_flag_writes_none_and_removes_a_stale_one(tmp_path: Path) -> None:
+    config = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path)
+    out = tmp_path / "out"
+    assert main(["run", str(config), "--out", str(out), "--quiet"]) == 0
+    assert (out / "replay.html").is_file()
+    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
+    assert not (out / "replay.html").exists()
 
 
 def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
@@ -179,3 +193,82 @@ def test_sigint_leaves_readable_partial_results(tmp_path: Path) -> None:
     assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,)
     assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
     assert os.path.getsize(out / "plots" / "path.png") > 1000
+
+
+def read_line(stream, timeout_s: float) -> str:
+    ready, _, _ = select.select([stream], [], [], timeout_s)
+    assert ready, f"no output within {timeout_s} s"
+    return stream.readline()
+
+
+def children(pid: int) -> list[int]:
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # a process that ended meanwhile
+        if int(fields[1]) == pid:  # the field after the state: the parent's pid
+            found.append(int(stat.parent.name))
+    return found
+
+
+def test_replay_serves_a_run_on_loopback_until_ctrl_c(browser, tmp_path: Path) -> None:
+    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path, duration=2.0)
+    out = tmp_path / "drift"
+    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "prrr_pin.cli", "replay", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        line = read_line(proc.stdout, 60.0)
+        assert line.startswith("replay at http://127.0.0.1:"), line
+        url = line.split()[2]
+        (server,) = children(proc.pid)
+        assert {ip for ip, _ in listening_addresses(server)} == {"127.0.0.1"}
+        page = browser.new_page(viewport={"width": 800, "height": 600})
+        page.goto(url)
+        page.wait_for_function(  # the websocket delivered the animation and all six visuals
+            "window.viewer && viewer.animator.duration > 0 && Object.keys(viewer.scene_tree"
+            ".find(['meshcat', 'drift', 'robot', 'visuals']).children).length === 6",
+            timeout=30_000,
+        )
+        page.evaluate("viewer.animator.pause(); viewer.animator.seek(0)")
+        with_arm = screenshot(page)
+        meshcat_command(page, "/meshcat/drift/robot", "visible", False)
+        # measured 13953 changed pixels here, every run; a third of it as the threshold
+        assert changed_pixels(with_arm, screenshot(page)) > 4600
+        page.close()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=20)
+        assert proc.returncode == 0 and "replay stopped" in err, err
+        assert not Path(f"/proc/{server}").exists()
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+def test_replay_bad_input_exits_2_with_one_line(tmp_path: Path, capsys) -> None:
+    config = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path)
+    run_dir = tmp_path / "run"
+    assert main(["run", str(config), "--out", str(run_dir), "--quiet", "--no-replay"]) == 0
+    corrupt = tmp_path / "corrupt"
+    corrupt.mkdir()
+    (corrupt / "summary.json").write_bytes((run_dir / "summary.json").read_bytes())
+    (corrupt / "trajectory.npz").write_bytes(b"PK\x03\x04 not really a zip archive")
+    capsys.readouterr()
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = str(taken.getsockname()[1])
+        cases = {
+            "no run": ([str(tmp_path)], "no run here"),
+            "corrupt arrays": ([str(corrupt)], "trajectory.npz: not a readable numpy archive"),
+            "port in use": ([str(run_dir), "--port", port], f"port {port} on 127.0.0.1"),
+        }
+        for case, (argv, expected) in cases.items():
+            assert main(["replay", *argv]) == 2, case
+            err = capsys.readouterr().err
+            assert err.count("\n") == 1 and err.startswith("prrr-pin: error: "), (case, err)
+            assert expected in err, (case, err)

@@ -1,0 +1,201 @@
+"""replay.html: the scene's commands against the run (paper's closed-form kinematics as the
+oracle), then the page itself in headless Chromium: the arm, its motion and the path are drawn."""
+
+from __future__ import annotations
+
+import base64
+import os
+import re
+from pathlib import Path
+
+import meshcat
+import numpy as np
+import pytest
+import umsgpack
+from conftest import (
+    PRRR_URDF,
+    Q_START,
+    changed_pixels,
+    meshcat_command,
+    paper_fk,
+    screenshot,
+)
+from PIL import Image
+
+from prrr_pin.config import parse_config
+from prrr_pin.experiment import build
+from prrr_pin.replay import (
+    FPS,
+    READY_FLAG,
+    CommandLog,
+    ReplayRun,
+    frame_steps,
+    load_scene,
+    node_name,
+    write_html,
+)
+
+ROOT_NODE = "/meshcat/short_run"  # node_name("short run")
+VISUALS = ("world_0", "carriage_0", "link1_0", "link2_0", "link3_0", "ee_0")
+
+
+def short_run(label: str = "short run", K: float = 10.0) -> ReplayRun:
+    """3 s of the paper's circle (about half of it) with the drift-corrected QP."""
+    config = parse_config(
+        {
+            "robot": {"urdf": str(PRRR_URDF), "q0": Q_START.tolist()},
+            "ik": {"method": "drift_qp", "K": K},
+            "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 3.0},
+        },
+        "test",
+    )
+    exp = build(config)
+    return ReplayRun(label, exp.model, exp.run())
+
+
+@pytest.fixture(scope="module")
+def run() -> ReplayRun:
+    return short_run()
+
+
+@pytest.fixture(scope="module")
+def page_file(run: ReplayRun, tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("replay") / "replay.html"
+    write_html(path, [run], "short run")
+    return path
+
+
+def commands(page_file: Path) -> list[dict]:
+    """The meshcat commands a page applies, decoded."""
+    text = page_file.read_text()
+    block = text[text.index("const commands = [") :]
+    packed = re.findall(r'^"([A-Za-z0-9+/=]+)",?$', block, re.MULTILINE)
+    return [umsgpack.unpackb(base64.b64decode(p)) for p in packed]
+
+
+def line_points(command: dict) -> np.ndarray:
+    array = command["object"]["geometries"][0]["data"]["attributes"]["position"]["array"]
+    return np.frombuffer(array.data, dtype=np.float32).reshape(-1, 3)
+
+
+def test_frame_steps_sample_at_30_fps_and_keep_the_last_sample() -> None:
+    t = np.arange(1001) * 0.001  # 1 s at 1 kHz
+    steps = frame_steps(t)
+    assert steps[0] == 0 and steps[-1] == 1000 and len(steps) == 31
+    np.testing.assert_allclose(np.diff(t[steps]), 1 / FPS, atol=0.001)
+    assert list(frame_steps(np.array([0.0]))) == [0]
+
+
+def test_node_names_have_no_separators() -> None:
+    assert node_name("short run") == "short_run"
+    assert node_name("a/b c") == "a_b_c"
+    assert node_name("") == "run"
+
+
+def test_page_draws_robot_paths_and_frame_marker(run: ReplayRun, page_file: Path) -> None:
+    cmds = commands(page_file)
+    objects = {c["path"]: c for c in cmds if c["type"] == "set_object"}
+    for name in VISUALS:
+        assert f"{ROOT_NODE}/robot/visuals/{name}" in objects
+    assert not [p for p in objects if "/collisions/" in p]  # visuals only
+    rec = run.recording
+    desired = line_points(objects[f"{ROOT_NODE}/desired"])
+    actual = line_points(objects[f"{ROOT_NODE}/actual"])
+    assert len(desired) == len(actual) == len(rec.t)  # 1501 samples, under the 2000 cap
+    # the paper's plane is the URDF's x-z plane: y stays 0
+    np.testing.assert_allclose(desired[:, [0, 2]], rec.x_des, atol=1e-6)
+    np.testing.assert_allclose(desired[:, 1], 0.0, atol=1e-6)
+    # the trace is the forward kinematics of the recorded q (ERRATA eq. 14, not Pinocchio)
+    fk = np.array([paper_fk(q) for q in rec.q])
+    np.testing.assert_allclose(actual[:, [0, 2]], fk, atol=1e-5)
+    assert f"{ROOT_NODE}/ee_frame" in objects
+
+
+def test_animation_plays_the_run_at_real_time_speed(run: ReplayRun, page_file: Path) -> None:
+    (anim,) = [c for c in commands(page_file) if c["type"] == "set_animation"]
+    assert anim["options"]["play"] is True
+    clips = {a["path"]: a["clip"] for a in anim["animations"]}
+    assert {f"{ROOT_NODE}/robot/visuals/{n}" for n in VISUALS} <= set(clips)
+    rec, steps = run.recording, frame_steps(run.recording.t)
+    ee = {track["name"]: track["keys"] for track in clips[f"{ROOT_NODE}/ee_frame"]["tracks"]}
+    assert clips[f"{ROOT_NODE}/ee_frame"]["fps"] == FPS
+    times = np.array([key["time"] for key in ee[".position"]])
+    np.testing.assert_array_equal(times, np.arange(len(steps)))
+    assert times[-1] / FPS == pytest.approx(rec.t[-1], abs=1 / FPS)  # real time
+    for frame in (0, len(steps) // 2, len(steps) - 1):
+        position = np.array(ee[".position"][frame]["value"])
+        np.testing.assert_allclose(position[[0, 2]], paper_fk(rec.q[steps[frame]]), atol=1e-9)
+
+
+def test_loop_repeats_the_animation_without_end(run: ReplayRun) -> None:
+    log = CommandLog()
+    load_scene(meshcat.Visualizer(window=log), [run], loop=True)
+    (anim,) = [c for c in map(umsgpack.unpackb, log.commands) if c["type"] == "set_animation"]
+    assert anim["options"] == {"play": True, "repetitions": np.inf}
+
+
+def test_page_is_standalone_and_small(page_file: Path) -> None:
+    text = page_file.read_text()
+    assert "<script src" not in text and "http" not in text.split("<script>")[0]
+    assert f"window.{READY_FLAG} = true" in text
+    assert page_file.stat().st_size < 1.5e6  # meshcat's viewer (0.85 MB) and the scene
+
+
+def test_second_run_is_drawn_as_a_translucent_arm(run: ReplayRun, tmp_path: Path) -> None:
+    other = short_run("open loop", K=0.0)
+    path = tmp_path / "both.html"
+    write_html(path, [run, other], "both")
+    objects = {c["path"]: c for c in commands(path) if c["type"] == "set_object"}
+    first = objects[f"{ROOT_NODE}/robot/visuals/link1_0"]["object"]["materials"][0]
+    second = objects["/meshcat/open_loop/robot/visuals/link1_0"]["object"]["materials"][0]
+    assert not first["transparent"] and first["opacity"] == 1.0
+    assert second["transparent"] and second["opacity"] == pytest.approx(0.35)
+    assert "/meshcat/open_loop/actual" in objects and "/meshcat/open_loop/desired" in objects
+
+
+# -- in the browser ------------------------------------------------------------------------
+# Thresholds: a third of what this scene measured at 800x600, the same in repeated runs (arm
+# 14871 changed pixels, start against end 11425, the desired path, a 1-pixel line, 743): far
+# above the zero of an object that is not drawn, far below what a drawn one gives.
+ARM_PIXELS, MOTION_PIXELS, PATH_PIXELS = 4900, 3800, 240
+
+
+@pytest.fixture()
+def page(browser, page_file: Path):
+    page = browser.new_page(viewport={"width": 800, "height": 600})
+    page.goto(page_file.as_uri())
+    page.wait_for_function(f"window.{READY_FLAG} === true", timeout=30_000)
+    page.evaluate("viewer.animator.pause(); viewer.animator.seek(0)")
+    yield page
+    page.close()
+
+
+def test_empty_scene_is_rendered_not_blank(page) -> None:
+    """Without WebGL the page never sets its flag (the viewer throws); with it, the scene
+    without our objects still shows meshcat's gradient background and grid."""
+    meshcat_command(page, "/meshcat", "visible", False)
+    empty = screenshot(page)
+    assert empty.std() > 10.0
+    assert len(np.unique(empty.reshape(-1, 3), axis=0)) > 100
+
+
+def test_arm_is_drawn(page) -> None:
+    with_arm = screenshot(page)
+    if os.environ.get("PRRR_PIN_SCREENSHOTS"):  # the README's picture comes from here
+        Image.fromarray(with_arm.astype(np.uint8)).save(os.environ["PRRR_PIN_SCREENSHOTS"])
+    meshcat_command(page, f"{ROOT_NODE}/robot", "visible", False)
+    assert changed_pixels(with_arm, screenshot(page)) > ARM_PIXELS
+
+
+def test_start_and_end_of_the_motion_differ(run: ReplayRun, page) -> None:
+    start = screenshot(page)
+    page.evaluate(f"viewer.animator.seek({run.recording.t[-1]})")
+    assert changed_pixels(start, screenshot(page)) > MOTION_PIXELS
+
+
+def test_desired_path_is_drawn(page) -> None:
+    for node in ("robot", "actual", "ee_frame"):  # the desired path alone remains
+        meshcat_command(page, f"{ROOT_NODE}/{node}", "visible", False)
+    with_path = screenshot(page)
+    meshcat_command(page, f"{ROOT_NODE}/desired", "visible", False)
+    assert changed_pixels(with_path, screenshot(page)) > PATH_PIXELS
