@@ -112,7 +112,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def _recorded(run_dir: str) -> ReplayRun:
     rec, summary = read_run(run_dir)
     config = parse_config(summary.get("config"), str(Path(run_dir) / "summary.json"))
-    return ReplayRun(Path(run_dir).resolve().name, load_robot(config.robot), rec)
+    return ReplayRun(Path(run_dir).resolve().name, load_robot(config.robot)[0], rec)
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
@@ -133,7 +133,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     exp, _ = _prepare(args.config)
     c = exp.config
     print(
-        f"{args.config}: ok ({c.ik.method}, {exp.model.nv}-DoF {Path(c.robot.urdf).name}, "
+        f"{args.config}: ok ({c.ik.method}, {exp.model.nv}-DoF {exp.model.source}, "
         f"frame {c.robot.frame}, {c.trajectory.type}, {c.trajectory.n_steps} steps)"
     )
     return 0

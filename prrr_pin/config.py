@@ -28,10 +28,19 @@ class _Strict(BaseModel):
 
 
 class RobotConfig(_Strict):
-    urdf: Path  #: relative paths resolve against the config file's folder
+    urdf: Path | None = None  #: relative paths resolve against the config file's folder
+    example_robot_data: str | None = None  #: or a robot of example-robot-data, by name
     frame: str = "ee"  #: the end-effector frame
     task_axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
-    q0: list[FiniteFloat] | None = None  #: start configuration (nq); default: the neutral one
+    orientation: bool = False  #: a pose task: the frame's orientation too
+    locked_joints: dict[str, FiniteFloat] = {}  #: joint name -> value held [rad or m]
+    q0: list[FiniteFloat] | None = None  #: start (nq); default: the SRDF's or the neutral one
+
+    @model_validator(mode="after")
+    def _one_source(self) -> RobotConfig:
+        if (self.urdf is None) == (self.example_robot_data is None):
+            raise ValueError("give exactly one of urdf and example_robot_data")
+        return self
 
 
 class IKConfig(_Strict):
@@ -64,6 +73,10 @@ class IKConfig(_Strict):
 class _Timing(_Strict):
     dt: PositiveFloat = 1e-3  #: step [s]
     duration: PositiveFloat = 2 * math.pi  #: run length [s]
+    #: pose tasks: a goal orientation (URDF roll, pitch, yaw [rad], world frame) reached in
+    #: ``rotate_time``; default: the start orientation held
+    goal_rpy: tuple[FiniteFloat, FiniteFloat, FiniteFloat] | None = None
+    rotate_time: PositiveFloat = 2.0  #: [s]
 
     @property
     def n_steps(self) -> int:
@@ -125,9 +138,9 @@ def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:
         where = f" at line {mark.line + 1}" if mark is not None else ""
         raise ConfigError(f"{path}: not valid YAML{where}") from None
     config = parse_config(data, str(path))
-    if not config.robot.urdf.is_absolute():  # recorded absolute, so a run replays from anywhere
-        urdf = (path.parent / config.robot.urdf).resolve()
-        robot = config.robot.model_copy(update={"urdf": urdf})
+    urdf = config.robot.urdf
+    if urdf is not None and not urdf.is_absolute():  # recorded absolute: replays from anywhere
+        robot = config.robot.model_copy(update={"urdf": (path.parent / urdf).resolve()})
         config = config.model_copy(update={"robot": robot})
     return config, text
 

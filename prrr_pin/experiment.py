@@ -22,7 +22,7 @@ from .limits import VelocityBox
 from .loop import Recording, simulate
 from .methods import Analytic, BoundedQP, DriftQP, Energy, Method
 from .model import ModelError, RobotModel
-from .trajectories import Circle, Line, Trajectory, paper_circle
+from .trajectories import Circle, Line, Orientation, Trajectory, paper_circle, rpy_matrix
 
 
 @dataclass
@@ -34,12 +34,13 @@ class Experiment:
     method: Method
     box: VelocityBox
     K: np.ndarray
+    orientation: Orientation | None = None  #: the desired orientation of a pose task
 
     def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
         timing = self.config.trajectory
         return simulate(
             self.model, self.method, self.trajectory, self.q0, timing.dt, timing.n_steps,
-            self.box, self.K, on_progress,
+            self.box, self.K, on_progress, self.orientation,
         )
 
 
@@ -60,19 +61,25 @@ def build(config: ExperimentConfig, source: str = "config") -> Experiment:
         raise ConfigError(f"{source}: {exc}") from None
 
 
-def load_robot(robot: RobotConfig) -> RobotModel:
-    """The robot model a config's ``robot`` section names. Raises ConfigError."""
+def load_robot(robot: RobotConfig) -> tuple[RobotModel, np.ndarray]:
+    """The robot model a config's ``robot`` section names, and its default start: the SRDF's
+    reference posture for example-robot-data, the neutral configuration for a URDF file.
+    Raises ConfigError."""
+    task = (robot.frame, robot.task_axes, robot.orientation, robot.locked_joints)
     try:
-        return RobotModel.from_urdf(robot.urdf, robot.frame, robot.task_axes)
+        if robot.example_robot_data is not None:
+            return RobotModel.from_example_robot_data(robot.example_robot_data, *task)
+        model = RobotModel.from_urdf(robot.urdf, *task)
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
+    return model, model.neutral()
 
 
 def _build(config: ExperimentConfig) -> Experiment:
     robot, ik, traj = config.robot, config.ik, config.trajectory
-    model = load_robot(robot)
+    model, q_default = load_robot(robot)
     nq, nv, m = model.nq, model.nv, model.n_task
-    q0 = model.neutral() if robot.q0 is None else _vector(robot.q0, nq, "robot.q0", "nq")
+    q0 = q_default if robot.q0 is None else _vector(robot.q0, nq, "robot.q0", "nq")
     if not model.within_limits(q0):
         raise ConfigError(f"robot.q0: outside the joint position limits of {model.source}")
     if ik.qdot_min is None or ik.qdot_max is None:
@@ -80,10 +87,7 @@ def _build(config: ExperimentConfig) -> Experiment:
     else:
         qdot_min = _vector(ik.qdot_min, nv, "ik.qdot_min", "nv")
         qdot_max = _vector(ik.qdot_max, nv, "ik.qdot_max", "nv")
-    if isinstance(ik.K, list):
-        K = _vector(ik.K, m, "ik.K", "one per task axis")
-    else:
-        K = np.full(m, ik.K)
+    K = _vector(ik.K, m, "ik.K", "one per task row") if isinstance(ik.K, list) else np.full(m, ik.K)
     trajectory = _trajectory(traj, model.frame_position(q0), robot.task_axes)
 
     energy = Energy(wk=ik.wk, wp=ik.wp, metric=ik.metric)
@@ -96,7 +100,17 @@ def _build(config: ExperimentConfig) -> Experiment:
         method = DriftQP(nv, m, energy, ik.wt)
     limits = model.position_limits if ik.position_limits else None
     box = VelocityBox(qdot_min, qdot_max, traj.dt, limits, ik.limit_gain)
-    return Experiment(config, model, q0, trajectory, method, box, K)
+    return Experiment(config, model, q0, trajectory, method, box, K, _orientation(traj, model, q0))
+
+
+def _orientation(traj: TrajectoryConfig, model: RobotModel, q0: np.ndarray) -> Orientation | None:
+    if not model.orientation:
+        if traj.goal_rpy is not None:
+            raise ConfigError("trajectory.goal_rpy: only for pose tasks (robot.orientation: true)")
+        return None
+    start = model.frame_pose(q0)[:3, :3]
+    goal = start if traj.goal_rpy is None else rpy_matrix(traj.goal_rpy)
+    return Orientation(start, goal, traj.rotate_time)
 
 
 def _trajectory(traj: TrajectoryConfig, start: np.ndarray, axes: list[str]) -> Trajectory:

@@ -4,6 +4,7 @@ Each step k at t_k = k dt:
 
     terms = model terms at q_k                  x_k, J_k, D_k, g_k
     v_k   = xd_d(t_k) + K (x_d(t_k) - x_k)       feedback; K = 0 is the paper's open loop
+            (pose tasks, 3 more rows: ff_k - K e_k, e_k = log3(R_d^T R_k); model.orientation_task)
     box   = velocity box at q_k
     qd_k  = method.solve(terms, v_k, box)
     q_k+1 = q_k (+) qd_k dt                      pin.integrate
@@ -22,7 +23,7 @@ import numpy as np
 from .limits import VelocityBox
 from .methods import Method
 from .model import RobotModel
-from .trajectories import Trajectory
+from .trajectories import Orientation, Trajectory
 
 
 @dataclass
@@ -39,6 +40,8 @@ class Recording:
     xdot_des: np.ndarray  #: (N+1, m) desired velocity [m/s]
     status: np.ndarray  #: (N,) :class:`~prrr_pin.methods.Status` of each step
     solve_time: np.ndarray  #: (N,) wall time of method.solve [s]
+    #: (N+1, 3) pose tasks: e = log3(R_d^T R) [rad]; (N+1, 0) for position tasks
+    orientation_error: np.ndarray
     interrupted: bool = False
 
     @property
@@ -52,7 +55,8 @@ class Recording:
             qdot_min=self.qdot_min[:n].copy(), qdot_max=self.qdot_max[:n].copy(),
             x=self.x[: n + 1].copy(), x_des=self.x_des[: n + 1].copy(),
             xdot_des=self.xdot_des[: n + 1].copy(), status=self.status[:n].copy(),
-            solve_time=self.solve_time[:n].copy(), interrupted=True,
+            solve_time=self.solve_time[:n].copy(),
+            orientation_error=self.orientation_error[: n + 1].copy(), interrupted=True,
         )
 
 
@@ -66,24 +70,32 @@ def simulate(
     box: VelocityBox,
     K: np.ndarray | float = 0.0,
     on_progress: Callable[[int], None] | None = None,
+    orientation: Orientation | None = None,
 ) -> Recording:
     """Run ``n_steps`` steps of ``dt`` seconds from ``q0``.
 
-    ``K`` is the feedback gain [1/s], scalar or one per task axis. ``on_progress(k)`` is called
+    ``K`` is the feedback gain [1/s], scalar or one per task row. ``orientation`` is the desired
+    orientation of a pose task (required for one, refused otherwise). ``on_progress(k)`` is called
     about a hundred times in a run. Ctrl-C (KeyboardInterrupt) ends the run early and returns
     the steps done so far, with ``interrupted`` set.
     """
-    nq, nv, m = model.nq, model.nv, model.n_task
+    nq, nv, m, p = model.nq, model.nv, model.n_task, len(model.task_axes)
+    if (orientation is not None) != model.orientation:
+        raise ValueError("give an orientation trajectory exactly for a pose task")
     t = np.arange(n_steps + 1) * dt
     x_des, xdot_des = trajectory.sample(t)
     rec = Recording(
         t=t, q=np.empty((n_steps + 1, nq)), qdot=np.empty((n_steps, nv)),
         qdot_min=np.empty((n_steps, nv)), qdot_max=np.empty((n_steps, nv)),
-        x=np.empty((n_steps + 1, m)), x_des=x_des, xdot_des=xdot_des,
+        x=np.empty((n_steps + 1, p)), x_des=x_des, xdot_des=xdot_des,
         status=np.empty(n_steps, dtype=np.int8), solve_time=np.empty(n_steps),
+        orientation_error=np.zeros((n_steps + 1, m - p)),
     )
     gain = np.broadcast_to(np.asarray(K, dtype=float), (m,)).copy()
     feedback = bool(np.any(gain != 0.0))
+    if orientation is not None:
+        R_des, w_des = orientation.sample(t)
+        v = np.empty(m)
     report_every = max(1, n_steps // 100)
     clock = time.perf_counter
     rec.q[0] = q0
@@ -93,7 +105,13 @@ def simulate(
             q = rec.q[k]
             terms = model.compute_terms(q)
             rec.x[k] = terms.x
-            v = xdot_des[k] + gain * (x_des[k] - terms.x) if feedback else xdot_des[k]
+            if orientation is None:
+                v = xdot_des[k] + gain * (x_des[k] - terms.x) if feedback else xdot_des[k]
+            else:
+                e, feed_forward = model.orientation_task(terms, R_des[k], w_des[k])
+                rec.orientation_error[k] = e
+                v[:p] = xdot_des[k] + gain[:p] * (x_des[k] - terms.x)
+                v[p:] = feed_forward - gain[p:] * e
             lower, upper = box.update(q)
             rec.qdot_min[k] = lower
             rec.qdot_max[k] = upper
@@ -111,4 +129,7 @@ def simulate(
     except KeyboardInterrupt:
         rec = rec.truncated(done)
     rec.x[done] = model.frame_position(rec.q[done])
+    if orientation is not None:
+        final = model.compute_terms(rec.q[done])
+        rec.orientation_error[done] = model.orientation_task(final, R_des[done], w_des[done])[0]
     return rec

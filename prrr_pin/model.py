@@ -1,4 +1,5 @@
-"""Robot model: a URDF in Pinocchio, and the terms the IK methods need at a configuration q.
+"""Robot model: a URDF (a file, or a robot of example-robot-data) in Pinocchio, and the terms
+the IK methods need at a configuration q.
 
 This is the one module that knows Pinocchio's API. Everything above it works with the plain
 numpy arrays of :class:`ModelTerms`.
@@ -6,8 +7,8 @@ numpy arrays of :class:`ModelTerms`.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -27,10 +28,12 @@ class ModelTerms:
     :meth:`RobotModel.compute_terms` returns the same object at every call, with new arrays.
     """
 
-    x: np.ndarray  #: (m,) frame position on the task axes, world frame [m]
-    J: np.ndarray  #: (m, nv) task Jacobian, world-aligned: xdot = J qdot
+    x: np.ndarray  #: (p,) frame position on the task axes, world frame [m]
+    J: np.ndarray  #: (m, nv) task Jacobian: p rows world-aligned (xdot = J qdot), then for a
+    #: pose task 3 rows of the frame's angular velocity in its own (local) axes
     D: np.ndarray  #: (nv, nv) joint-space inertia (CRBA), symmetric positive definite
     g: np.ndarray  #: (nv,) generalized gravity g(q) = dU/dq [N or N m]
+    R: np.ndarray = field(default_factory=lambda: np.eye(3))  #: (3, 3) frame orientation
 
 
 @dataclass(frozen=True)
@@ -46,8 +49,18 @@ class PositionLimits:
     upper: np.ndarray
 
 
+@dataclass(frozen=True)
+class _Reduction:
+    """Joints locked at fixed values: the full model and what ``pin.buildReducedModel`` needs."""
+
+    full: pin.Model
+    joint_ids: list[int]
+    q_full: np.ndarray  #: the full configuration holding the locked values
+
+
 class RobotModel:
-    """A fixed-base robot and one task: the position of ``frame`` along ``task_axes``."""
+    """A fixed-base robot and one task on ``frame``: its position along ``task_axes`` and, with
+    ``orientation``, its orientation too (a pose task)."""
 
     def __init__(
         self,
@@ -56,11 +69,15 @@ class RobotModel:
         task_axes: Sequence[str],
         source: str,
         urdf: Path | None = None,
+        orientation: bool = False,
+        reduction: _Reduction | None = None,
     ):
+        _refuse_floating_base(model, source)
         self.model = model
         self.data = model.createData()
         self.source = source
         self.urdf = urdf  #: the URDF file the model was read from, for its visuals
+        self._reduction = reduction
         if not model.existFrame(frame):
             names = ", ".join(f.name for f in model.frames if f.name != "universe")
             raise ModelError(f"{source}: no frame '{frame}' (frames: {names})")
@@ -70,10 +87,11 @@ class RobotModel:
         if bad or not task_axes or len(set(task_axes)) != len(task_axes):
             raise ModelError(f"task_axes {list(task_axes)}: pick distinct axes among x, y, z")
         self.task_axes = tuple(task_axes)
+        self.orientation = orientation
         self._rows = _row_selector([TASK_AXES.index(a) for a in task_axes])
-        m, nv = len(task_axes), model.nv
+        p, nv = len(task_axes), model.nv
         self._terms = ModelTerms(
-            x=np.zeros(m), J=np.zeros((m, nv)), D=np.zeros((nv, nv)), g=np.zeros(nv)
+            x=np.zeros(p), J=np.zeros((self.n_task, nv)), D=np.zeros((nv, nv)), g=np.zeros(nv)
         )
         #: (nv,) joint speed limits from the URDF [m/s or rad/s]; inf where none is given
         self.velocity_limit = self._velocity_limits()
@@ -81,8 +99,19 @@ class RobotModel:
         self.position_limits = self._position_limits()
 
     @classmethod
-    def from_urdf(cls, path: str | Path, frame: str, task_axes: Sequence[str]) -> RobotModel:
-        """Load a fixed-base URDF file (gravity along -z, Pinocchio's default)."""
+    def from_urdf(
+        cls,
+        path: str | Path,
+        frame: str,
+        task_axes: Sequence[str],
+        orientation: bool = False,
+        locked_joints: Mapping[str, float] | None = None,
+        q_reference: np.ndarray | None = None,
+    ) -> RobotModel:
+        """Load a fixed-base URDF file (gravity along -z, Pinocchio's default).
+
+        ``locked_joints`` (name -> value [rad or m]) are removed from the model, held at their
+        value; the other joints of ``q_reference`` (default: neutral) do not matter."""
         path = Path(path)
         if not path.is_file():
             raise ModelError(f"{path}: no such URDF file")
@@ -91,7 +120,42 @@ class RobotModel:
         except (RuntimeError, ValueError) as exc:
             first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else "parse error"
             raise ModelError(f"{path}: not a usable URDF ({first_line})") from None
-        return cls(model, frame, task_axes, source=str(path), urdf=path)
+        reduction = None
+        if locked_joints:
+            reduction = _lock(model, locked_joints, q_reference, str(path))
+            model = pin.buildReducedModel(model, reduction.joint_ids, reduction.q_full)
+        return cls(model, frame, task_axes, str(path), path, orientation, reduction)
+
+    @classmethod
+    def from_example_robot_data(
+        cls,
+        name: str,
+        frame: str,
+        task_axes: Sequence[str],
+        orientation: bool = False,
+        locked_joints: Mapping[str, float] | None = None,
+    ) -> tuple[RobotModel, np.ndarray]:
+        """A robot shipped by example-robot-data, by name ("ur5", "panda", ...), and its
+        reference posture from the robot's SRDF (without the locked joints)."""
+        import example_robot_data  # the loaders package; slow to import, so only when asked
+
+        try:
+            robot, q_reference, urdf, _ = example_robot_data.load_full(name)
+        except ValueError as exc:
+            raise ModelError(f"example_robot_data: {exc}") from None
+        source = f"example_robot_data '{name}'"
+        _refuse_floating_base(robot.model, source)  # its URDF alone would read as fixed-base
+        model = cls.from_urdf(urdf, frame, task_axes, orientation, locked_joints, q_reference)
+        model.source = source
+        return model, model.reduce(q_reference)
+
+    def reduce(self, q_full: np.ndarray) -> np.ndarray:
+        """The configuration of this (possibly reduced) model from a full one."""
+        if self._reduction is None:
+            return q_full.copy()
+        full = self._reduction.full
+        kept = [j for j in range(1, full.njoints) if j not in self._reduction.joint_ids]
+        return np.concatenate([q_full[full.idx_qs[j] : full.idx_qs[j] + full.nqs[j]] for j in kept])
 
     # -- sizes and names -------------------------------------------------------------------
     @property
@@ -104,7 +168,8 @@ class RobotModel:
 
     @property
     def n_task(self) -> int:
-        return len(self.task_axes)
+        """Rows of the task: one per position axis, and 3 more for a pose task."""
+        return len(self.task_axes) + (3 if self.orientation else 0)
 
     @property
     def joint_names(self) -> list[str]:
@@ -149,10 +214,33 @@ class RobotModel:
         placement = pin.updateFramePlacement(model, data, self.frame_id)
         # each call below returns a new array: the terms never alias Pinocchio's data
         terms.x = placement.translation[rows].copy()  # translation is a view into data
-        terms.J = pin.getFrameJacobian(model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)[rows]
+        J6 = pin.getFrameJacobian(model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        if self.orientation:
+            terms.R = placement.rotation.copy()
+            terms.J = np.vstack([J6[rows], terms.R.T @ J6[3:]])  # angular rows in local axes
+        else:
+            terms.J = J6[rows]
         terms.D = pin.crba(model, data, q)  # pin >= 3 fills the whole symmetric matrix
         terms.g = pin.computeGeneralizedGravity(model, data, q)
         return terms
+
+    @staticmethod
+    def orientation_task(
+        terms: ModelTerms, R_des: np.ndarray, w_des: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The orientation rows of a pose task: e = log3(R_des^T R), the rotation [rad] that
+        takes the desired orientation to the actual one, in the desired frame's axes.
+
+        With R = R_des exp(e), de/dt = Jlog3(R_des^T R) (w - R^T R_des w_des) for the frame's
+        local angular velocity w and the desired one w_des (its own axes). This turns the last
+        three rows of ``terms.J`` (w = J qdot) into de/dq in place and returns
+        (e, the feed-forward Jlog3 R^T R_des w_des), so that J qdot = feed-forward - K e gives
+        de/dt = -K e."""
+        R_err = R_des.T @ terms.R
+        e = pin.log3(R_err)
+        Jlog = pin.Jlog3(R_err)
+        terms.J[-3:] = Jlog @ terms.J[-3:]
+        return e, Jlog @ (R_err.T @ w_des)
 
     def frame_position(self, q: np.ndarray) -> np.ndarray:
         """(m,) position of the task frame on the task axes [m] (a new array)."""
@@ -175,17 +263,52 @@ class RobotModel:
         if self.urdf is None:
             raise ModelError(f"{self.source}: no URDF file to read visuals from")
         package_dirs = [str(d) for d in self.urdf.resolve().parents]
+        full = self.model if self._reduction is None else self._reduction.full
         try:
-            return pin.buildGeomFromUrdf(
-                self.model, str(self.urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            geometry = pin.buildGeomFromUrdf(
+                full, str(self.urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
             )
         except (RuntimeError, ValueError) as exc:
             first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else "load error"
             raise ModelError(f"{self.urdf}: visuals not loadable ({first_line})") from None
+        if self._reduction is not None:
+            r = self._reduction
+            _, geometry = pin.buildReducedModel(r.full, geometry, r.joint_ids, r.q_full)
+        return geometry
 
     def integrate(self, q: np.ndarray, qdot: np.ndarray, dt: float) -> np.ndarray:
         """q (+) qdot dt on the configuration manifold (plain addition for 1-DoF joints)."""
         return pin.integrate(self.model, q, qdot * dt)
+
+
+def _lock(
+    model: pin.Model, locked: Mapping[str, float], q_reference: np.ndarray | None, source: str
+) -> _Reduction:
+    q_full = pin.neutral(model) if q_reference is None else np.array(q_reference, dtype=float)
+    ids = []
+    for name, value in locked.items():
+        if not model.existJointName(name):
+            names = ", ".join(model.names[1:])
+            raise ModelError(f"{source}: no joint '{name}' to lock (joints: {names})")
+        joint = model.joints[model.getJointId(name)]
+        if joint.nq != 1:
+            raise ModelError(f"{source}: joint '{name}' is not 1-DoF, it cannot be locked")
+        q_full[joint.idx_q] = value
+        ids.append(model.getJointId(name))
+    return _Reduction(model, sorted(ids), q_full)
+
+
+def _refuse_floating_base(model: pin.Model, source: str) -> None:
+    """The methods assume a fixed base and joints of one degree of freedom each (revolute,
+    prismatic, continuous); anything else is refused rather than answered wrongly."""
+    for joint, name in zip(model.joints[1:], model.names[1:], strict=True):
+        kind = joint.shortname()
+        if joint.nv != 1:
+            what = "a floating base" if "FreeFlyer" in kind else f"a {kind} joint"
+            raise ModelError(
+                f"{source}: joint '{name}' is {what}; prrr_pin handles fixed-base robots with "
+                "1-DoF joints only"
+            )
 
 
 def _row_selector(rows: list[int]) -> slice | np.ndarray:

@@ -1,6 +1,6 @@
 """Figures of recorded runs: joint angles, joint velocities with their bounds, the path in the
-task plane, tracking error. Every figure takes a list of labelled runs, so one run and a
-comparison of several are drawn by the same code."""
+task plane, tracking error (position, and orientation for pose tasks). Every figure takes a
+list of labelled runs, so one run and a comparison of several are drawn by the same code."""
 
 from __future__ import annotations
 
@@ -48,10 +48,11 @@ def joint_velocities(runs: Sequence[Run], joint_names: Sequence[str]):
 
 
 def path(runs: Sequence[Run], task_axes: Sequence[str]):
-    """The frame's path against the desired one, in the plane of the first two task axes."""
+    """The frame's path against the desired one, in the plane of the two task axes along which
+    the desired path moves most."""
     fig, ax = plt.subplots(figsize=(6, 6))
-    a, b = (0, 1) if len(task_axes) > 1 else (0, 0)
     first = runs[0][1]
+    a, b = (0, 0) if len(task_axes) == 1 else sorted(np.argsort(-np.ptp(first.x_des, axis=0))[:2])
     ax.plot(first.x_des[:, a], first.x_des[:, b], "k--", lw=1.0, label="desired")
     for label, rec in runs:
         ax.plot(rec.x[:, a], rec.x[:, b], lw=1.4, label=label)
@@ -66,14 +67,23 @@ def path(runs: Sequence[Run], task_axes: Sequence[str]):
 
 
 def tracking_error(runs: Sequence[Run]):
-    fig, ax = plt.subplots(figsize=(8, 3.5))
+    """Position error [m]; and, for pose tasks, the orientation error angle |e| [rad]."""
+    pose = any(rec.orientation_error.shape[1] for _, rec in runs)
+    fig, axes = plt.subplots(2 if pose else 1, 1, figsize=(8, 5.5 if pose else 3.5), sharex=True,
+                             squeeze=False)
     for label, rec in runs:
         error = np.linalg.norm(rec.x - rec.x_des, axis=1)
-        ax.semilogy(rec.t, np.maximum(error, 1e-12), lw=1.3, label=label)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("|x_d - x| [m]")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+        axes[0, 0].semilogy(rec.t, np.maximum(error, 1e-12), lw=1.3, label=label)
+        if pose and rec.orientation_error.shape[1]:
+            angle = np.linalg.norm(rec.orientation_error, axis=1)
+            axes[1, 0].semilogy(rec.t, np.maximum(angle, 1e-12), lw=1.3, label=label)
+    axes[0, 0].set_ylabel("|x_d - x| [m]")
+    if pose:
+        axes[1, 0].set_ylabel("|log3(R_d^T R)| [rad]")
+    for ax in axes[:, 0]:
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("t [s]")
     fig.tight_layout()
     return fig
 

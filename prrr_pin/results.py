@@ -18,6 +18,7 @@ from .methods import Status
 
 ARRAYS = (
     "t", "q", "qdot", "qdot_min", "qdot_max", "x", "x_des", "xdot_des", "status", "solve_time",
+    "orientation_error",
 )
 
 
@@ -26,11 +27,12 @@ class ResultsError(ValueError):
 
 
 def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
-    """Tracking error [m], bound violation, status counts, solve times [us] of a run."""
+    """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, solve
+    times [us] of a run."""
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
     over = np.maximum(rec.qdot - rec.qdot_max, rec.qdot_min - rec.qdot)
     solve_us = rec.solve_time * 1e6
-    return {
+    summary = {
         "steps": rec.n_steps,
         "tracking_error_max": float(error.max()),
         "tracking_error_rms": float(np.sqrt(np.mean(error**2))),
@@ -41,6 +43,11 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
         "solve_time_p95_us": float(np.percentile(solve_us, 95)) if solve_us.size else 0.0,
         "wall_time_s": wall_time,
     }
+    if rec.orientation_error.shape[1]:  # a pose task
+        angle = np.linalg.norm(rec.orientation_error, axis=1)
+        summary["orientation_error_max"] = float(angle.max())
+        summary["orientation_error_final"] = float(angle[-1])
+    return summary
 
 
 def write_whole(path: Path, write: Callable[[BinaryIO], object]) -> None:
@@ -84,7 +91,7 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
         raise ResultsError(f"{summary_file}: not readable JSON ({type(exc).__name__})") from None
     n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
     per_step = ("qdot_min", "qdot_max", "status", "solve_time")
-    per_sample = ("t", "q", "x", "x_des", "xdot_des")
+    per_sample = ("t", "q", "x", "x_des", "xdot_des", "orientation_error")
     if (
         n < 0
         or any(arrays[name].shape[:1] != (n,) for name in per_step)

@@ -1,4 +1,5 @@
-"""Desired task-space trajectories: x_d(t) [m] and its derivative xd_d(t) [m/s].
+"""Desired task-space trajectories: x_d(t) [m] and its derivative xd_d(t) [m/s]; for pose tasks
+also an orientation R_d(t) and its angular velocity.
 
 Every trajectory starts at the frame's start position, so that the error e = x_d - x is zero at
 t = 0 and any later error is tracking error. ``sample`` is vectorised over time: the step loop
@@ -7,10 +8,12 @@ evaluates the whole reference once, before the first step.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 
 class Trajectory(Protocol):
@@ -72,8 +75,39 @@ class Line:
     duration: float
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        tau = np.clip(np.asarray(t, dtype=float) / self.duration, 0.0, 1.0)
-        s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
-        sdot = 30.0 * tau**2 * (1.0 - tau) ** 2 / self.duration
+        s, sdot = minimum_jerk(t, self.duration)
         delta = np.asarray(self.goal, dtype=float) - self.start
         return self.start + s[:, None] * delta, sdot[:, None] * delta
+
+
+def minimum_jerk(t: np.ndarray, duration: float) -> tuple[np.ndarray, np.ndarray]:
+    """s(t) from 0 to 1 in ``duration`` [s], then 1, and ds/dt [1/s]."""
+    tau = np.clip(np.asarray(t, dtype=float) / duration, 0.0, 1.0)
+    s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+    return s, 30.0 * tau**2 * (1.0 - tau) ** 2 / duration
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """A desired orientation for pose tasks: from ``start`` to ``goal`` (3x3 rotations, world
+    frame) about one fixed axis, minimum-jerk in ``duration`` seconds, then held.
+
+    R_d(t) = R_0 exp(s(t) w) with w = log(R_0^T R_goal); its angular velocity, in its own axes,
+    is ds/dt w [rad/s]. ``goal = start`` holds the start orientation.
+    """
+
+    start: np.ndarray
+    goal: np.ndarray
+    duration: float = 1.0
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N,) times [s] -> R_d (N, 3, 3) and its angular velocity (N, 3) [rad/s]."""
+        w = Rotation.from_matrix(self.start.T @ self.goal).as_rotvec()
+        s, sdot = minimum_jerk(t, self.duration)
+        R = self.start @ Rotation.from_rotvec(s[:, None] * w).as_matrix()
+        return R, sdot[:, None] * w
+
+
+def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
+    """The rotation of URDF roll, pitch, yaw [rad]: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return Rotation.from_euler("xyz", rpy).as_matrix()  # lower case: fixed (extrinsic) axes
