@@ -1,4 +1,5 @@
-"""The ``prrr-pin`` command: run, compare and validate experiment files; replay recorded runs."""
+"""The ``prrr-pin`` command: run, compare and validate experiment files; replay recorded runs;
+inspect a robot."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from tqdm import tqdm
 from . import plots
 from .config import ConfigError, load_config, parse_config
 from .experiment import Experiment, build, load_robot
+from .inspection import inspect
 from .loop import Recording
 from .model import ModelError
 from .replay import ReplayError, ReplayRun, show, write_html
@@ -23,9 +25,13 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
-def _prepare(config_path: str) -> tuple[Experiment, str]:
+def _prepare(config_path: str, replay: bool = False) -> tuple[Experiment, str]:
+    """The experiment of a file, checked; with ``replay``, its visuals too (before any run)."""
     config, text = load_config(config_path)
-    return build(config, source=config_path), text
+    exp = build(config, source=config_path)
+    if replay:
+        exp.model.visual_model()
+    return exp, text
 
 
 def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float]:
@@ -81,13 +87,14 @@ def _run_one(
 def cmd_run(args: argparse.Namespace) -> int:
     label = Path(args.config).stem
     out_dir = Path(args.out) if args.out else Path("results") / label
-    exp, text = _prepare(args.config)
+    exp, text = _prepare(args.config, not args.no_replay)
     rec, _ = _run_one(exp, text, label, out_dir, args.quiet, not args.no_replay)
     return EXIT_INTERRUPTED if rec.interrupted else 0
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    prepared = [_prepare(path) for path in args.configs]  # every file checked before any run
+    # every file checked before any run
+    prepared = [_prepare(path, not args.no_replay) for path in args.configs]
     joints = {tuple(exp.model.joint_names) for exp, _ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
@@ -139,6 +146,14 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_inspect(args: argparse.Namespace) -> int:
+    report = inspect(args.robot)
+    print("\n".join(report.lines))
+    for warning in report.warnings:
+        print(f"warning: {warning}")
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="prrr-pin", description="Energy-optimal inverse kinematics experiments."
@@ -164,6 +179,9 @@ def parser() -> argparse.ArgumentParser:
     replay.add_argument("--port", type=int, help="HTTP port on 127.0.0.1 (default: a free one)")
     replay.add_argument("--loop", action="store_true", help="play the motion over and over")
     replay.set_defaults(func=cmd_replay)
+    inspect_ = sub.add_parser("inspect", help="joints, frames and mass of a robot, with warnings")
+    inspect_.add_argument("robot", help="a URDF file or an example-robot-data name (ur5, ...)")
+    inspect_.set_defaults(func=cmd_inspect)
     return p
 
 

@@ -50,6 +50,20 @@ class PositionLimits:
 
 
 @dataclass(frozen=True)
+class JointInfo:
+    """One joint as Pinocchio reads it: kind (RZ, PX, RUBZ, ...), sizes, URDF limits."""
+
+    name: str
+    kind: str
+    nq: int
+    nv: int
+    lower: float  #: [rad or m]
+    upper: float
+    velocity: float  #: [rad/s or m/s]; 0 where the URDF gives none
+    effort: float  #: [N m or N]
+
+
+@dataclass(frozen=True)
 class _Reduction:
     """Joints locked at fixed values: the full model and what ``pin.buildReducedModel`` needs."""
 
@@ -78,6 +92,7 @@ class RobotModel:
         self.source = source
         self.urdf = urdf  #: the URDF file the model was read from, for its visuals
         self._reduction = reduction
+        self._visuals: pin.GeometryModel | None = None
         if not model.existFrame(frame):
             names = ", ".join(f.name for f in model.frames if f.name != "universe")
             raise ModelError(f"{source}: no frame '{frame}' (frames: {names})")
@@ -179,6 +194,26 @@ class RobotModel:
     def neutral(self) -> np.ndarray:
         return pin.neutral(self.model)
 
+    def joints(self) -> list[JointInfo]:
+        """The moving joints as Pinocchio reads them, in the order of q."""
+        m = self.model
+        return [
+            JointInfo(
+                name, joint.shortname().removeprefix("JointModel"), joint.nq, joint.nv,
+                float(m.lowerPositionLimit[joint.idx_q]), float(m.upperPositionLimit[joint.idx_q]),
+                float(m.velocityLimit[joint.idx_v]), float(m.effortLimit[joint.idx_v]),
+            )
+            for joint, name in zip(m.joints[1:], m.names[1:], strict=True)
+        ]
+
+    def frame_names(self) -> list[str]:
+        """Names of the frames a task can use (links and fixed joints' children)."""
+        return [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+
+    def total_mass(self) -> float:
+        """[kg]"""
+        return float(pin.computeTotalMass(self.model))
+
     # -- limits from the URDF ----------------------------------------------------------------
     def _velocity_limits(self) -> np.ndarray:
         limit = np.array(self.model.velocityLimit, dtype=float)
@@ -259,7 +294,13 @@ class RobotModel:
         return np.array([placement.translation for placement in self.data.oMi])
 
     def visual_model(self) -> pin.GeometryModel:
-        """The URDF's visual geometry, ``package://`` meshes resolved from its folder up."""
+        """The URDF's visual geometry, ``package://`` meshes resolved from its folder up
+        (read once)."""
+        if self._visuals is None:
+            self._visuals = self._read_visuals()
+        return self._visuals
+
+    def _read_visuals(self) -> pin.GeometryModel:
         if self.urdf is None:
             raise ModelError(f"{self.source}: no URDF file to read visuals from")
         package_dirs = [str(d) for d in self.urdf.resolve().parents]

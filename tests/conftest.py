@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yourdfpy
 from hypothesis import settings
 
 from prrr_pin.model import RobotModel
@@ -21,11 +20,6 @@ Q_START = np.array([0.0, 0.5, -1.0, 0.8])
 @pytest.fixture(scope="session")
 def prrr() -> RobotModel:
     return RobotModel.from_urdf(PRRR_URDF, "ee", ["x", "z"])
-
-
-@pytest.fixture(scope="session")
-def prrr_yourdf() -> yourdfpy.URDF:
-    return yourdfpy.URDF.load(str(PRRR_URDF), load_meshes=False, build_collision_scene_graph=False)
 
 
 def paper_fk(q: np.ndarray) -> np.ndarray:

@@ -27,7 +27,8 @@ CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 def short_copy(config: Path, folder: Path, duration: float = 0.3, **ik) -> Path:
     """The config with a short duration (and ik overrides), urdf path made absolute."""
     data = yaml.safe_load(config.read_text())
-    data["robot"]["urdf"] = str((config.parent / data["robot"]["urdf"]).resolve())
+    if "urdf" in data["robot"]:
+        data["robot"]["urdf"] = str((config.parent / data["robot"]["urdf"]).resolve())
     data["trajectory"]["duration"] = duration
     data["ik"].update(ik)
     target = folder / config.name
@@ -47,10 +48,14 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     assert main(["run", str(short_copy(config, tmp_path)), "--out", str(out), "--quiet"]) == 0
     rec, summary = read_run(out)
     n = round(0.3 / summary["config"]["trajectory"]["dt"])
-    assert rec.t.shape == (n + 1,) and rec.q.shape == (n + 1, 4) and rec.qdot.shape == (n, 4)
-    assert rec.x.shape == rec.x_des.shape == rec.xdot_des.shape == (n + 1, 2)
+    nq = len(summary["joint_names"])  # every joint of these robots is 1-DoF: nq = nv
+    p = len(summary["task_axes"])
+    assert rec.t.shape == (n + 1,) and rec.q.shape == (n + 1, nq) and rec.qdot.shape == (n, nq)
+    assert rec.x.shape == rec.x_des.shape == rec.xdot_des.shape == (n + 1, p)
     assert rec.status.shape == (n,)
-    assert summary["joint_names"] == ["q0", "q1", "q2", "q3"]
+    pose = summary["config"]["robot"]["orientation"]
+    assert rec.orientation_error.shape == (n + 1, 3 if pose else 0)
+    assert ("orientation_error_max" in summary["metrics"]) == pose
     assert summary["config"]["ik"]["wk"] == 1.0  # defaults are filled in
     assert summary["metrics"]["steps"] == n and not summary["interrupted"]
     assert sum(summary["metrics"]["status_counts"].values()) == n
@@ -59,7 +64,7 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     for name in ("joint_angles", "joint_velocities", "path", "tracking_error"):
         assert (out / "plots" / f"{name}.png").stat().st_size > 1000
     assert (out / "config.yaml").read_text() == (tmp_path / config.name).read_text()
-    assert 0.85e6 < (out / "replay.html").stat().st_size < 1.5e6
+    assert (out / "replay.html").stat().st_size > 0.85e6  # meshcat's viewer and a scene
 
 
 def test_the_paper_claims_hold_on_the_full_circle(tmp_path: Path) -> None:
@@ -77,6 +82,22 @@ def test_the_paper_claims_hold_on_the_full_circle(tmp_path: Path) -> None:
     for stem in ("bounded_qp", "drift_corrected"):
         assert final[stem]["bound_violation_max"] < 1e-8
         assert final[stem]["status_counts"]["FAILED"] == 0
+
+
+def test_other_robots_track_their_circles(tmp_path: Path) -> None:
+    """UR5 (3-D position task) and Panda (pose task, fingers locked), the full circles: within
+    3 mm and, for the Panda, 1 mrad (measured: 1.4 mm, 1.5 mm and 0.24 mrad)."""
+    for stem in ("ur5_circle", "panda_circle"):
+        out = tmp_path / stem
+        config = ROOT / "configs" / f"{stem}.yaml"
+        assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
+        rec, summary = read_run(out)
+        m = summary["metrics"]
+        assert m["tracking_error_max"] < 3e-3 and m["status_counts"]["SOLVED"] == m["steps"]
+        assert m["bound_violation_max"] < 1e-8
+        assert np.ptp(rec.x, axis=0).max() > 0.19  # the circle was travelled, not skipped
+    assert m["orientation_error_max"] < 1e-3
+    assert summary["joint_names"] == [f"panda_joint{i}" for i in range(1, 8)]
 
 
 def test_compare_overlays_runs(tmp_path: Path) -> None:

@@ -1,0 +1,91 @@
+"""prrr-pin inspect: what Pinocchio and yourdfpy read, and a warning for each thing a robot
+file lacks (inertias, velocity limits, meshes) or where the two readers disagree."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from conftest import PRRR_URDF
+
+from prrr_pin.cli import main
+from prrr_pin.inspection import inspect
+from prrr_pin.model import ModelError
+
+
+def prrr_variant(tmp_path: Path, old: str, new: str) -> Path:
+    text = PRRR_URDF.read_text()
+    assert old in text
+    target = tmp_path / "variant.urdf"
+    target.write_text(text.replace(old, new, 1))
+    return target
+
+
+def test_the_prrr_reads_alike_in_both_libraries() -> None:
+    report = inspect(str(PRRR_URDF))
+    assert report.warnings == []
+    assert "nq 4, nv 4, total mass 6.500 kg" in report.lines[0]  # 2 + 2 + 1.5 + 1 kg
+    rows = {line.split()[0]: line.split() for line in report.lines[2:6]}
+    assert rows["q0"][1] == "PX" and rows["q0"][2:5] == ["-3", "3", "0.5"]
+    assert rows["q2"][2:5] == ["-2.6", "2.6", "1"]
+    assert report.lines[-1].startswith("frames: ") and "ee" in report.lines[-1]
+
+
+def test_a_mimic_joint_is_flagged() -> None:
+    warnings = inspect("panda").warnings
+    assert any("panda_finger_joint2 mimics panda_finger_joint1" in w for w in warnings)
+
+
+def test_a_moving_link_without_inertia_is_flagged(tmp_path: Path) -> None:
+    text = PRRR_URDF.read_text()
+    start = text.index('<link name="link3">')
+    inertial = text[text.index("<inertial>", start) : text.index("</inertial>", start) + 11]
+    warnings = inspect(str(prrr_variant(tmp_path, inertial, ""))).warnings
+    assert any("link link3: moved by q3 but has no inertial data" in w for w in warnings)
+    assert any("D(q) is singular" in w for w in warnings)  # q3 then moves no mass
+
+
+def test_a_missing_velocity_limit_is_flagged(tmp_path: Path) -> None:
+    urdf = prrr_variant(tmp_path, 'velocity="0.5"', 'velocity="0"')
+    assert any("joint q0: no velocity limit" in w for w in inspect(str(urdf)).warnings)
+
+
+def test_a_missing_mesh_is_flagged_and_a_run_that_would_replay_it_refused(
+    tmp_path: Path, capsys
+) -> None:
+    text = PRRR_URDF.read_text()
+    start = text.index('<link name="link1">')
+    box = text[text.index("<box", start) : text.index("/>", text.index("<box", start)) + 2]
+    urdf = prrr_variant(tmp_path, box, '<mesh filename="package://nowhere/link1.stl"/>')
+    assert any("no replay meshes" in w for w in inspect(str(urdf)).warnings)
+    config = tmp_path / "run.yaml"
+    config.write_text(
+        f"robot: {{urdf: {urdf}, q0: [0.0, 0.5, -1.0, 0.8]}}\n"
+        "ik: {method: analytic}\ntrajectory: {type: paper_circle, duration: 0.1}\n"
+    )
+    out = tmp_path / "out"
+    assert main(["run", str(config), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "visuals not loadable" in err
+    assert not out.exists()  # refused before anything was written
+    assert main(["run", str(config), "--out", str(out), "--no-replay", "--quiet"]) == 0
+
+
+def test_a_typo_in_the_file_is_one_line_and_exit_2(tmp_path: Path, capsys) -> None:
+    urdf = prrr_variant(tmp_path, '<joint name="q1"', '<joint name="q1"<')
+    assert main(["inspect", str(urdf)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "variant.urdf" in err
+
+
+def test_a_floating_base_is_refused(tmp_path: Path) -> None:
+    urdf = prrr_variant(tmp_path, 'type="prismatic"', 'type="floating"')
+    with pytest.raises(ModelError, match="floating base"):
+        inspect(str(urdf))
+
+
+def test_the_command_prints_the_table(capsys) -> None:
+    assert main(["inspect", "ur5"]) == 0
+    out = capsys.readouterr().out
+    assert "example_robot_data 'ur5'" in out and "shoulder_pan_joint" in out
+    assert "tool0" in out and "warning" not in out
