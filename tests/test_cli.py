@@ -158,6 +158,14 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         "unknown frame": (variant(["robot", "frame"], "gripper"), "frames: "),
         "q0 outside limits": (variant(["robot", "q0"], [0.0, 0.5, 2.9, 0.0]), "robot.q0"),
         "missing section": (variant(["ik"], KeyError), "ik"),
+        "two robot sources": (variant(["robot", "example_robot_data"], "ur5"), "exactly one"),
+        "unknown locked joint": (
+            variant(["robot", "locked_joints"], {"gripper": 0.0}), "no joint 'gripper' to lock"
+        ),
+        "orientation goal without a pose task": (
+            variant(["trajectory", "goal_rpy"], [0.0, 0.0, 1.0]), "trajectory.goal_rpy"
+        ),
+        "K length": (variant(["ik", "K"], [1.0, 1.0, 1.0]), "ik.K"),
     }
 
 

@@ -6,12 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import Q_START
+from scipy.spatial.transform import Rotation
 
 from prrr_pin.limits import VelocityBox
 from prrr_pin.loop import simulate
 from prrr_pin.methods import Analytic, DriftQP, Energy, Status
 from prrr_pin.model import RobotModel
-from prrr_pin.trajectories import Line, paper_circle
+from prrr_pin.trajectories import Line, Orientation, paper_circle
 
 DT = 1e-3
 FREE = np.full(4, np.inf)
@@ -78,3 +79,34 @@ def test_ctrl_c_keeps_the_steps_done(prrr: RobotModel) -> None:
     assert 300 <= n < 1000
     assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,) and rec.status.shape == (n,)
     np.testing.assert_allclose(rec.x[n], prrr.frame_position(rec.q[n]))
+
+
+def test_pose_task_reaches_a_goal_orientation_while_holding_position() -> None:
+    """Panda, fingers locked: hold the hand's centre, turn it 0.4 rad in 1 s; the error decays
+    and the goal is reached (measured with scipy's rotations, not Pinocchio's)."""
+    locked = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
+    model, q0 = RobotModel.from_example_robot_data(
+        "panda", "panda_hand_tcp", ["x", "y", "z"], orientation=True, locked_joints=locked
+    )
+    start = model.frame_pose(q0)
+    goal = start[:3, :3] @ Rotation.from_rotvec([0.0, 0.0, 0.4]).as_matrix()
+    hold = Line(start[:3, 3], start[:3, 3], duration=1.0)
+    limit = model.velocity_limit
+    box = VelocityBox(-limit, limit, 0.002, model.position_limits)
+    method = DriftQP(7, 6, Energy(1.0, 0.0, "mass"), task_weight=300.0)
+    rec = simulate(model, method, hold, q0, 0.002, 750, box, 10.0,
+                   orientation=Orientation(start[:3, :3], goal, 1.0))
+    assert rec.orientation_error.shape == (751, 3)
+    assert np.all(rec.status == Status.SOLVED)
+    final = model.frame_pose(rec.q[-1])
+    angle = np.linalg.norm(Rotation.from_matrix(goal.T @ final[:3, :3]).as_rotvec())
+    assert angle < 1e-3 and np.linalg.norm(rec.orientation_error[-1]) == pytest.approx(angle)
+    assert np.linalg.norm(final[:3, 3] - start[:3, 3]) < 1e-3
+    turned = np.linalg.norm(Rotation.from_matrix(start[:3, :3].T @ final[:3, :3]).as_rotvec())
+    assert turned == pytest.approx(0.4, abs=1e-3)
+
+
+def test_pose_task_needs_an_orientation_and_a_position_task_refuses_one(prrr) -> None:
+    with pytest.raises(ValueError, match="pose task"):
+        run(prrr, Analytic(4, 2, Energy(1.0, 0.0, "identity")), 10,
+            orientation=Orientation(np.eye(3), np.eye(3)))

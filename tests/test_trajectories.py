@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
-from prrr_pin.trajectories import Circle, Line, paper_circle
+from prrr_pin.trajectories import Circle, Line, Orientation, paper_circle, rpy_matrix
 
 START = np.array([2.15, 0.27])
 
@@ -61,3 +62,28 @@ def test_line_moves_smoothly_from_start_to_goal_and_holds() -> None:
     peak = 30 / 16 / 2.0  # s'(1/2) / T of the minimum-jerk law
     np.testing.assert_allclose(xdot_des[1], peak * (goal - START))
     assert_velocity_is_derivative(line, np.linspace(0.01, 1.99, 40))
+
+
+def test_orientation_goes_from_start_to_goal_with_its_angular_velocity() -> None:
+    start = Rotation.from_euler("xyz", [0.1, -0.4, 0.3]).as_matrix()
+    goal = rpy_matrix([0.6, 0.2, -0.5])
+    np.testing.assert_allclose(goal, Rotation.from_euler("xyz", [0.6, 0.2, -0.5]).as_matrix())
+    traj = Orientation(start, goal, duration=2.0)
+    t = np.linspace(0.0, 3.0, 31)
+    R, w = traj.sample(t)
+    np.testing.assert_allclose(R[0], start, atol=1e-12)
+    np.testing.assert_allclose(R[-1], goal, atol=1e-12)  # reached at 2 s, then held
+    np.testing.assert_allclose(w[t >= 2.0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(w[0], 0.0, atol=1e-12)  # minimum jerk: starts at rest
+    h = 1e-6  # w is the angular velocity in R's own axes: R^T dR/dt = [w]x
+    Rp, Rm = traj.sample(t + h)[0], traj.sample(t - h)[0]
+    skew = np.einsum("nji,njk->nik", R, (Rp - Rm) / (2 * h))
+    np.testing.assert_allclose(np.stack([skew[:, 2, 1], skew[:, 0, 2], skew[:, 1, 0]], 1), w,
+                               atol=1e-6)
+
+
+def test_held_orientation_stays_put() -> None:
+    start = Rotation.from_euler("xyz", [0.1, -0.4, 0.3]).as_matrix()
+    R, w = Orientation(start, start).sample(np.linspace(0, 5, 11))
+    np.testing.assert_allclose(R, np.broadcast_to(start, R.shape), atol=1e-12)
+    np.testing.assert_array_equal(w, 0.0)
