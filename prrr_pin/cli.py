@@ -61,7 +61,8 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
     return (
         f"{out_dir}: {m['steps']} steps ({counts}); tracking error"
         f" max {m['tracking_error_max']:.3g} m, final {m['tracking_error_final']:.3g} m;"
-        f" solve median {m['solve_time_median_us']:.1f} us;"
+        f" step median {m['step_time_median_us']:.1f} us"
+        f" (solver {m['phase_median_us']['solver']:.1f} us);"
         f" bound violation {m['bound_violation_max']:.2g}"
     )
 
@@ -182,10 +183,17 @@ def parser() -> argparse.ArgumentParser:
     inspect_ = sub.add_parser("inspect", help="joints, frames and mass of a robot, with warnings")
     inspect_.add_argument("robot", help="a URDF file or an example-robot-data name (ur5, ...)")
     inspect_.set_defaults(func=cmd_inspect)
+    # listed for --help; main hands its options to prrr_pin.benchmark unparsed
+    sub.add_parser("bench", help="per-step cost against pink and the floor (see bench --help)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["bench"]:
+        from .benchmark import main as bench_main  # imports pink when present: only when asked
+
+        return bench_main(argv[1:])
     args = parser().parse_args(argv)
     try:
         return args.func(args)

@@ -25,6 +25,10 @@ from .methods import Method
 from .model import RobotModel
 from .trajectories import Orientation, Trajectory
 
+#: A step's phases: model terms; assembly (command, velocity box and the method's own
+#: arithmetic); the numerical solver (method.solver_time); integration; recording the arrays.
+PHASES = ("terms", "assembly", "solver", "integrate", "record")
+
 
 @dataclass
 class Recording:
@@ -39,7 +43,8 @@ class Recording:
     x_des: np.ndarray  #: (N+1, m) desired position [m]
     xdot_des: np.ndarray  #: (N+1, m) desired velocity [m/s]
     status: np.ndarray  #: (N,) :class:`~prrr_pin.methods.Status` of each step
-    solve_time: np.ndarray  #: (N,) wall time of method.solve [s]
+    #: (N, 5) wall time of each step's phases [s], the columns of :data:`PHASES`
+    step_time: np.ndarray
     #: (N+1, 3) pose tasks: e = log3(R_d^T R) [rad]; (N+1, 0) for position tasks
     orientation_error: np.ndarray
     interrupted: bool = False
@@ -55,7 +60,7 @@ class Recording:
             qdot_min=self.qdot_min[:n].copy(), qdot_max=self.qdot_max[:n].copy(),
             x=self.x[: n + 1].copy(), x_des=self.x_des[: n + 1].copy(),
             xdot_des=self.xdot_des[: n + 1].copy(), status=self.status[:n].copy(),
-            solve_time=self.solve_time[:n].copy(),
+            step_time=self.step_time[:n].copy(),
             orientation_error=self.orientation_error[: n + 1].copy(), interrupted=True,
         )
 
@@ -88,7 +93,7 @@ def simulate(
         t=t, q=np.empty((n_steps + 1, nq)), qdot=np.empty((n_steps, nv)),
         qdot_min=np.empty((n_steps, nv)), qdot_max=np.empty((n_steps, nv)),
         x=np.empty((n_steps + 1, p)), x_des=x_des, xdot_des=xdot_des,
-        status=np.empty(n_steps, dtype=np.int8), solve_time=np.empty(n_steps),
+        status=np.empty(n_steps, dtype=np.int8), step_time=np.zeros((n_steps, len(PHASES))),
         orientation_error=np.zeros((n_steps + 1, m - p)),
     )
     gain = np.broadcast_to(np.asarray(K, dtype=float), (m,)).copy()
@@ -102,9 +107,10 @@ def simulate(
     done = 0
     try:
         for k in range(n_steps):
+            start = clock()
             q = rec.q[k]
             terms = model.compute_terms(q)
-            rec.x[k] = terms.x
+            got_terms = clock()
             if orientation is None:
                 v = xdot_des[k] + gain * (x_des[k] - terms.x) if feedback else xdot_des[k]
             else:
@@ -113,17 +119,24 @@ def simulate(
                 v[:p] = xdot_des[k] + gain[:p] * (x_des[k] - terms.x)
                 v[p:] = feed_forward - gain[p:] * e
             lower, upper = box.update(q)
+            qdot, status = method.solve(terms, v, lower, upper)
+            solved = clock()
+            rec.q[k + 1] = model.integrate(q, qdot, dt)
+            integrated = clock()
+            rec.x[k] = terms.x
             rec.qdot_min[k] = lower
             rec.qdot_max[k] = upper
-            start = clock()
-            qdot, status = method.solve(terms, v, lower, upper)
-            rec.solve_time[k] = clock() - start
             rec.qdot[k] = qdot
             rec.status[k] = status
-            rec.q[k + 1] = model.integrate(q, qdot, dt)
             done = k + 1
             if on_progress is not None and k % report_every == 0:
                 on_progress(k)
+            phases = rec.step_time[k]
+            phases[0] = got_terms - start
+            phases[1] = solved - got_terms - method.solver_time
+            phases[2] = method.solver_time
+            phases[3] = integrated - solved
+            phases[4] = clock() - integrated
         if on_progress is not None:
             on_progress(n_steps)
     except KeyboardInterrupt:

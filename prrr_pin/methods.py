@@ -12,11 +12,14 @@ W = wk D(q) (``metric="mass"``) or wk I (``metric="identity"``), c = wp g(q).
 
 A returned joint velocity is always finite. A step whose problem could not be solved returns
 zero velocity with status ``FAILED``: an unsolved iterate never reaches the integrator.
+Each method keeps ``solver_time``, the wall time [s] its last solve spent in the numerical
+solver (LAPACK, or proxsuite's update and solve); the rest of ``solve`` is assembly.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Literal, Protocol
@@ -30,6 +33,7 @@ from .model import ModelTerms
 Metric = Literal["identity", "mass"]
 
 # LAPACK directly: numpy.linalg costs about 12 us a call on 4x4 systems, these about 2 us
+_clock = time.perf_counter
 _cholesky_solve = lapack.dposv  # (a, b) -> (cholesky factor, a^-1 b, info)
 _symmetric_eigenvalues = lapack.dsyev  # (a, compute_v=0) -> (ascending eigenvalues, _, info)
 
@@ -45,6 +49,7 @@ class Status(IntEnum):
 
 class Method(Protocol):
     name: str
+    solver_time: float
 
     def solve(
         self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
@@ -96,6 +101,7 @@ class Analytic:
         self._c = np.zeros(nv)
         self._rhs = np.zeros((nv, m + 1))
         self._diag = np.arange(m)
+        self.solver_time = 0.0
 
     def solve(
         self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
@@ -104,18 +110,25 @@ class Analytic:
         self.energy.fill(terms, self._W, self._c)
         self._rhs[:, :m] = J.T
         self._rhs[:, m] = self._c
+        start = _clock()
         _, X, info = _cholesky_solve(self._W, self._rhs)  # [W^-1 J^T | W^-1 c]
+        self.solver_time = _clock() - start
         if info != 0:  # W not positive definite: a URDF without proper inertias
             return np.zeros_like(self._c), Status.FAILED
         Winv_Jt, Winv_c = X[:, :m], X[:, m]
         A = J @ Winv_Jt
+        start = _clock()
         eig, _, _ = _symmetric_eigenvalues(A, compute_v=0)
+        self.solver_time += _clock() - start
         floor = max(self.singular_tol * eig[-1], 1e-12)
         status = Status.SOLVED
         if eig[0] < floor:
             A[self._diag, self._diag] += floor - eig[0]
             status = Status.DAMPED
-        _, y, info = _cholesky_solve(A, v + J @ Winv_c)
+        b = v + J @ Winv_c
+        start = _clock()
+        _, y, info = _cholesky_solve(A, b)
+        self.solver_time += _clock() - start
         if info != 0:
             return np.zeros_like(self._c), Status.FAILED
         return Winv_Jt @ y - Winv_c, status
@@ -155,18 +168,24 @@ class _QPBase:
         self._ready = False
         self._warm = False
         self.iterations = 0  #: solver iterations of the last solve
+        self.solver_time = 0.0
+        self.x = np.zeros(qp.model.dim)  #: the last solution (proxsuite's array: copy to keep)
 
     def _solve(self, H, g, A, b, lower, upper) -> bool:
+        """One update and solve (its time added to ``solver_time``); True when solved."""
         qp = self.qp
+        start = _clock()
         if self._ready:
             qp.update(H=H, g=g, A=A, b=b, l_box=lower, u_box=upper)
         else:
             qp.init(H, g, A, b, None, None, None, lower, upper)
             self._ready = True
         qp.solve()
-        info = qp.results.info
+        self.solver_time += _clock() - start
+        results = qp.results  # each access of qp.results converts it: read it once
+        info, self.x = results.info, results.x
         self.iterations = info.iter
-        solved = info.status == _SOLVED and math.isfinite(float(qp.results.x.sum()))
+        solved = info.status == _SOLVED and math.isfinite(self.x @ self.x)
         if solved != self._warm:
             self._warm = solved
             qp.settings.initial_guess = _WARM if solved else _COLD
@@ -199,9 +218,11 @@ class BoundedQP(_QPBase):
         W, c, J = self._W, self._c, terms.J
         self.energy.fill(terms, W, c)
         self.alpha = 1.0
+        self.solver_time = 0.0
         if self._solve(W, c, J, v, lower, upper):
-            return self.qp.results.x.copy(), Status.SOLVED
+            return self.x.copy(), Status.SOLVED
         scaled = self._scaling.solve(W, c, J, v, lower, upper)
+        self.solver_time += self._scaling.solver_time
         if scaled is None:
             return np.zeros_like(c), Status.FAILED
         qdot, self.alpha = scaled
@@ -244,9 +265,11 @@ class _LargestScale(_QPBase):
         self._A[:, -1] = -v
         self._lower[:-1] = lower
         self._upper[:-1] = upper
-        if not self._solve(self._H, self._g, self._A, self._b, self._lower, self._upper):
+        self.solver_time = 0.0
+        solved = self._solve(self._H, self._g, self._A, self._b, self._lower, self._upper)
+        if not solved:
             return None
-        z = self.qp.results.x
+        z = self.x
         return z[:-1].copy(), float(z[-1])
 
 
@@ -279,6 +302,7 @@ class DriftQP(_QPBase):
         self.energy.fill(terms, H, g)
         H += wt * (J.T @ J)
         g -= wt * (J.T @ v)
+        self.solver_time = 0.0
         if self._solve(H, g, None, None, lower, upper):
-            return self.qp.results.x.copy(), Status.SOLVED
+            return self.x.copy(), Status.SOLVED
         return np.zeros_like(g), Status.FAILED

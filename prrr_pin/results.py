@@ -13,11 +13,11 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from .loop import Recording
+from .loop import PHASES, Recording
 from .methods import Status
 
 ARRAYS = (
-    "t", "q", "qdot", "qdot_min", "qdot_max", "x", "x_des", "xdot_des", "status", "solve_time",
+    "t", "q", "qdot", "qdot_min", "qdot_max", "x", "x_des", "xdot_des", "status", "step_time",
     "orientation_error",
 )
 
@@ -27,11 +27,12 @@ class ResultsError(ValueError):
 
 
 def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
-    """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, solve
-    times [us] of a run."""
+    """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, step
+    times [us] of a run (whole steps, and the median of each phase)."""
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
     over = np.maximum(rec.qdot - rec.qdot_max, rec.qdot_min - rec.qdot)
-    solve_us = rec.solve_time * 1e6
+    step_us = rec.step_time * 1e6
+    total_us = step_us.sum(axis=1)
     summary = {
         "steps": rec.n_steps,
         "tracking_error_max": float(error.max()),
@@ -39,8 +40,12 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
         "tracking_error_final": float(error[-1]),
         "bound_violation_max": float(max(over.max(), 0.0)) if over.size else 0.0,
         "status_counts": {s.name: int(np.sum(rec.status == s)) for s in Status},
-        "solve_time_median_us": float(np.median(solve_us)) if solve_us.size else 0.0,
-        "solve_time_p95_us": float(np.percentile(solve_us, 95)) if solve_us.size else 0.0,
+        "step_time_median_us": float(np.median(total_us)) if total_us.size else 0.0,
+        "step_time_p95_us": float(np.percentile(total_us, 95)) if total_us.size else 0.0,
+        "phase_median_us": {
+            phase: float(np.median(step_us[:, i])) if total_us.size else 0.0
+            for i, phase in enumerate(PHASES)
+        },
         "wall_time_s": wall_time,
     }
     if rec.orientation_error.shape[1]:  # a pose task
@@ -90,7 +95,7 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     except (OSError, ValueError) as exc:
         raise ResultsError(f"{summary_file}: not readable JSON ({type(exc).__name__})") from None
     n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
-    per_step = ("qdot_min", "qdot_max", "status", "solve_time")
+    per_step = ("qdot_min", "qdot_max", "status", "step_time")
     per_sample = ("t", "q", "x", "x_des", "xdot_des", "orientation_error")
     if (
         n < 0

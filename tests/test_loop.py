@@ -28,12 +28,13 @@ def test_recorded_arrays_are_consistent(prrr: RobotModel) -> None:
     rec = run(prrr, Analytic(4, 2, Energy(1.0, 0.5, "mass")), 200)
     assert rec.t.shape == (201,) and rec.q.shape == (201, 4) and rec.qdot.shape == (200, 4)
     assert rec.x.shape == rec.x_des.shape == rec.xdot_des.shape == (201, 2)
-    assert rec.status.shape == rec.solve_time.shape == (200,)
+    assert rec.status.shape == (200,) and rec.step_time.shape == (200, 5)
     np.testing.assert_allclose(rec.t[1] - rec.t[0], DT)
     np.testing.assert_allclose(rec.q[1:], rec.q[:-1] + DT * rec.qdot, atol=1e-15)
     for k in (0, 57, 200):
         np.testing.assert_allclose(rec.x[k], prrr.frame_position(rec.q[k]), atol=1e-15)
-    assert np.all(rec.status == Status.SOLVED) and np.all(rec.solve_time > 0)
+    assert np.all(rec.status == Status.SOLVED)
+    assert np.all(rec.step_time >= 0) and np.all(rec.step_time[:, 2] > 0)  # solver time
     assert not rec.interrupted
 
 

@@ -1,0 +1,348 @@
+"""``prrr-pin bench``: the per-step cost of every method against pink and the bare library
+floor, and how it scales with run length and degrees of freedom.
+
+Every number is a median over steps (and p95), then the median over repetitions, in
+microseconds of wall time on this machine. The problems are the shipped configs
+(``configs/drift_corrected.yaml``, ``ur5_circle.yaml``, ``panda_circle.yaml``) with the method
+swapped; pink (``pin-pink``, optional) solves the closest equivalent problem: a frame task on
+the same rows, the robot's velocity and configuration limits, proxsuite's QP through qpsolvers.
+The floor is the same run's Pinocchio calls and proxsuite update-and-solve with no prrr_pin
+code between them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+import proxsuite
+
+from .config import ExperimentConfig, load_config
+from .experiment import Experiment, build
+from .loop import PHASES, Recording
+from .methods import _proxqp
+
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
+METHODS = ("analytic", "qp", "drift_qp")
+TARGET_STEP_US, TARGET_PINK_RATIO, TARGET_FLOOR_RATIO = 15.0, 5.0, 3.0
+
+
+def configured(robot: str, method: str, n_steps: int) -> ExperimentConfig:
+    """The shipped config of ``robot`` with ``method`` and ``n_steps`` steps."""
+    config, _ = load_config(CONFIGS / ROBOTS[robot])
+    timing = config.trajectory
+    trajectory = timing.model_copy(update={"duration": n_steps * timing.dt})
+    ik = config.ik.model_copy(update={"method": method})
+    return config.model_copy(update={"ik": ik, "trajectory": trajectory})
+
+
+def _summary(per_step: np.ndarray, phases: np.ndarray | None = None) -> dict[str, Any]:
+    """Median and p95 of (N,) step times [s] -> [us]; medians of (N, k) phase times."""
+    out = {"median_us": float(np.median(per_step) * 1e6), "p95_us": float(np.percentile(
+        per_step, 95) * 1e6)}
+    if phases is not None:
+        out["phases_us"] = [float(v) for v in np.median(phases, axis=0) * 1e6]
+    return out
+
+
+def _median_of(reps: list[dict[str, Any]]) -> dict[str, Any]:
+    """The repetition with the median step time (its p95 and phases with it)."""
+    return sorted(reps, key=lambda r: r["median_us"])[len(reps) // 2]
+
+
+def time_method(robot: str, method: str, n_steps: int, reps: int) -> tuple[dict, Experiment,
+                                                                              Recording]:
+    """prrr_pin's own step loop; also returns the last experiment and recording."""
+    results = []
+    for _ in range(reps):
+        exp = build(configured(robot, method, n_steps))
+        rec = exp.run()
+        results.append(_summary(rec.step_time.sum(axis=1), rec.step_time))
+    return _median_of(results), exp, rec
+
+
+def time_pink(exp: Experiment, n_steps: int, reps: int) -> dict[str, Any] | None:
+    """pink on the same robot, start and path; None when pin-pink is not installed."""
+    try:
+        import pink
+        from pink.tasks import FrameTask
+    except ImportError:
+        return None
+    model, frame, dt = exp.model, exp.model.frame, exp.config.trajectory.dt
+    axes = model.task_axes
+    position_cost = [1.0 if a in axes else 0.0 for a in ("x", "y", "z")]
+    t = np.arange(n_steps + 1) * dt
+    x_des, _ = exp.trajectory.sample(t)
+    R_des = exp.orientation.sample(t)[0] if exp.orientation is not None else None
+    rows = [("x", "y", "z").index(a) for a in axes]
+    results = []
+    for _ in range(reps):
+        q = exp.q0.copy()
+        configuration = pink.Configuration(model.model, model.model.createData(), q)
+        task = FrameTask(frame, position_cost, 1.0 if model.orientation else 0.0)
+        target = configuration.get_transform_frame_to_world(frame).copy()
+        per_step, phases = np.empty(n_steps), np.empty((n_steps, 3))
+        for k in range(n_steps):
+            start = time.perf_counter()
+            configuration.update(q)
+            updated = time.perf_counter()
+            target.translation[rows] = x_des[k + 1]  # pink reaches its target in one step
+            if R_des is not None:
+                target.rotation = R_des[k + 1]
+            task.set_target(target)
+            v = pink.solve_ik(configuration, [task], dt, solver="proxqp", damping=1e-12)
+            solved = time.perf_counter()
+            q = pin.integrate(model.model, q, v * dt)
+            done = time.perf_counter()
+            per_step[k] = done - start
+            phases[k] = (updated - start, solved - updated, done - solved)
+        results.append(_summary(per_step, phases))
+    return _median_of(results)
+
+
+def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ...]]:
+    """The drift QP of every recorded step, (H, g, lower, upper), assembled here in numpy."""
+    K, wt, energy = exp.K, exp.config.ik.wt, exp.method.energy  # type: ignore[attr-defined]
+    problems = []
+    p = len(exp.model.task_axes)
+    for k in range(rec.n_steps):
+        terms = exp.model.compute_terms(rec.q[k])
+        v = np.empty(exp.model.n_task)
+        v[:p] = rec.xdot_des[k] + K[:p] * (rec.x_des[k] - rec.x[k])
+        if exp.orientation is not None:
+            R_des, w_des = exp.orientation.sample(rec.t[k : k + 1])
+            e, feed_forward = exp.model.orientation_task(terms, R_des[0], w_des[0])
+            v[p:] = feed_forward - K[p:] * e
+        W = energy.wk * (terms.D if energy.metric == "mass" else np.eye(exp.model.nv))
+        H = W + wt * terms.J.T @ terms.J
+        g = energy.wp * terms.g - wt * terms.J.T @ v
+        problems.append((H, g, rec.qdot_min[k].copy(), rec.qdot_max[k].copy()))
+    return problems
+
+
+def time_floor(exp: Experiment, rec: Recording, reps: int) -> dict[str, Any]:
+    """Bare Pinocchio (terms, integrate) and bare proxsuite (update, solve) on the recorded
+    drift_qp run; also the largest difference to prrr_pin's joint velocities."""
+    model, data, frame_id = exp.model.model, exp.model.model.createData(), exp.model.frame_id
+    problems = floor_problems(exp, rec)
+    n, nv, dt = rec.n_steps, exp.model.nv, exp.config.trajectory.dt
+    R_des = None if exp.orientation is None else exp.orientation.sample(rec.t)[0]
+    results, differences = [], []
+    for _ in range(reps):
+        qp = _proxqp(nv, 0)  # the same settings as drift_qp's
+        H, g, lower, upper = problems[0]
+        qp.init(H, g, None, None, None, None, None, lower, upper)
+        qp.solve()
+        qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        phases, qdot = np.empty((n, 3)), np.empty((n, nv))
+        for k in range(n):
+            q = rec.q[k]
+            start = time.perf_counter()
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacement(model, data, frame_id)
+            pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+            pin.crba(model, data, q)
+            pin.computeGeneralizedGravity(model, data, q)
+            if R_des is not None:  # a pose task's error and its Jacobian
+                R_err = R_des[k].T @ data.oMf[frame_id].rotation
+                pin.Jlog3(R_err)
+                pin.log3(R_err)
+            terms = time.perf_counter()
+            H, g, lower, upper = problems[k]
+            qp.update(H=H, g=g, l_box=lower, u_box=upper)
+            qp.solve()
+            solved = time.perf_counter()
+            pin.integrate(model, q, rec.qdot[k] * dt)
+            done = time.perf_counter()
+            phases[k] = (terms - start, solved - terms, done - solved)
+            qdot[k] = qp.results.x
+        differences.append(float(np.max(np.abs(qdot - rec.qdot))))
+        results.append(_summary(phases.sum(axis=1), phases))
+    return _median_of(results) | {"max_qdot_difference": max(differences)}
+
+
+# -- scaling ---------------------------------------------------------------------------------
+def _memory_mb(field: str) -> float:
+    """VmRSS (resident now) or VmHWM (peak since the last reset) of this process [MB]."""
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1]) / 1e3  # kB
+    raise RuntimeError(f"no {field} in /proc/self/status")
+
+
+def length_child(n_steps: int) -> dict[str, Any]:
+    """One drift_qp run of ``n_steps`` on the PRRR: per-step time and memory, in a child
+    process whose peak-memory mark is reset just before the run (Linux clear_refs)."""
+    exp = build(configured("prrr", "drift_qp", n_steps))
+    Path("/proc/self/clear_refs").write_text("5")  # 5: reset the peak resident set size
+    before = _memory_mb("VmRSS")
+    rec = exp.run()
+    peak = _memory_mb("VmHWM")
+    arrays = sum(getattr(rec, f).nbytes for f in rec.__dataclass_fields__ if f != "interrupted")
+    return {"steps": n_steps, **_summary(rec.step_time.sum(axis=1)), "rss_before_mb": before,
+            "peak_rss_mb": peak, "arrays_mb": arrays / 1e6}
+
+
+def time_lengths(lengths: list[int]) -> list[dict[str, Any]]:
+    rows = []
+    for n in lengths:
+        out = subprocess.run(
+            [sys.executable, "-m", "prrr_pin.benchmark", "--length-child", str(n)],
+            capture_output=True, text=True, check=True,
+        ).stdout
+        rows.append(json.loads(out))
+    return rows
+
+
+def chain_urdf(n_dof: int) -> str:
+    """A planar chain like the PRRR: a carriage on x, then n_dof - 1 links about -y
+    (0.5 m, 1 kg, 5 cm bars), velocity limits 0.5 m/s and 1 rad/s."""
+    def inertial(mass: float, length: float) -> str:
+        side, ixx = 0.05, mass * 0.05**2 / 6
+        iyy = mass * (length**2 + side**2) / 12
+        return (f'<inertial><origin xyz="{length / 2} 0 0"/><mass value="{mass}"/>'
+                f'<inertia ixx="{ixx}" iyy="{iyy}" izz="{iyy}" ixy="0" ixz="0" iyz="0"/>'
+                "</inertial>")
+
+    parts = ['<robot name="chain"><link name="world"/><link name="l0">', inertial(2.0, 0.0),
+             "</link>", '<joint name="j0" type="prismatic"><parent link="world"/>'
+             '<child link="l0"/><axis xyz="1 0 0"/>'
+             '<limit lower="-3" upper="3" velocity="0.5" effort="100"/></joint>']
+    for i in range(1, n_dof):
+        origin = 0.0 if i == 1 else 0.5
+        parts += [f'<link name="l{i}">', inertial(1.0, 0.5), "</link>",
+                  f'<joint name="j{i}" type="revolute"><parent link="l{i - 1}"/>'
+                  f'<child link="l{i}"/><origin xyz="{origin} 0 0"/><axis xyz="0 -1 0"/>'
+                  '<limit lower="-3" upper="3" velocity="1" effort="100"/></joint>']
+    parts += ['<link name="ee"/><joint name="ee_joint" type="fixed">'
+              f'<parent link="l{n_dof - 1}"/><child link="ee"/><origin xyz="0.5 0 0"/></joint>',
+              "</robot>"]
+    return "".join(parts)
+
+
+def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
+    """drift_qp on chains of ``dofs`` joints, the paper's circle scaled to a 0.5 m radius."""
+    from .config import parse_config
+
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        for n in dofs:
+            urdf = Path(folder) / f"chain{n}.urdf"
+            urdf.write_text(chain_urdf(n))
+            q0 = [0.0] + [0.6] + [-0.5] * (n - 2)
+            config = parse_config({
+                "robot": {"urdf": str(urdf), "task_axes": ["x", "z"], "q0": q0},
+                "ik": {"method": "drift_qp", "K": 10.0},
+                "trajectory": {"type": "circle", "radius": 0.3, "dt": 0.001,
+                               "duration": n_steps * 0.001},
+            }, str(urdf))
+            results = []
+            for _ in range(reps):
+                rec = build(config).run()
+                results.append(_summary(rec.step_time.sum(axis=1), rec.step_time))
+            rows.append({"dof": n} | _median_of(results))
+    return rows
+
+
+# -- the report --------------------------------------------------------------------------------
+def cpu_name() -> str:
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name"):
+            return line.split(":", 1)[1].strip()
+    return platform.processor() or "unknown CPU"
+
+
+def run(n_steps: int, reps: int, lengths: list[int], dofs: list[int]) -> dict[str, Any]:
+    report: dict[str, Any] = {
+        "machine": {"cpu": cpu_name(), "python": platform.python_version(),
+                    "pinocchio": pin.__version__, "proxsuite": proxsuite.__version__},
+        "steps": n_steps, "repetitions": reps, "phases": list(PHASES), "robots": {},
+    }
+    for robot in ROBOTS:
+        row: dict[str, Any] = {}
+        for method in METHODS:
+            row[method], exp, rec = time_method(robot, method, n_steps, reps)
+        row["pink"] = time_pink(exp, n_steps, reps)  # exp, rec: the drift_qp run
+        row["floor"] = time_floor(exp, rec, reps)
+        report["robots"][robot] = row
+    report["lengths"] = time_lengths(lengths)
+    report["dofs"] = time_dofs(dofs, n_steps, reps)
+    return report
+
+
+def table(report: dict[str, Any]) -> str:
+    lines = [f"CPU: {report['machine']['cpu']}; Python {report['machine']['python']}, "
+             f"pinocchio {report['machine']['pinocchio']}, proxsuite "
+             f"{report['machine']['proxsuite']}; {report['steps']} steps, median of "
+             f"{report['repetitions']} runs", "",
+             f"{'robot':<6} {'method':<9} {'median':>8} {'p95':>8}   phases [us]: "
+             + " / ".join(PHASES)]
+    for robot, row in report["robots"].items():
+        for method, r in row.items():
+            if r is None:
+                lines.append(f"{robot:<6} {method:<9} (pin-pink not installed: pip install "
+                             "-e '.[bench]')")
+                continue
+            names = {"pink": "update / solve_ik / integrate",
+                     "floor": "pin terms / proxsuite update+solve / pin.integrate"}
+            phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
+            lines.append(f"{robot:<6} {method:<9} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}"
+                         f"   {phases}" + (f"  ({names[method]})" if method in names else ""))
+    lines += ["", "targets (PRRR, drift_qp):"]
+    prrr = report["robots"]["prrr"]
+    step = prrr["drift_qp"]["median_us"]
+    lines.append(f"  step <= {TARGET_STEP_US:g} us: {step:.1f} us "
+                 f"({'met' if step <= TARGET_STEP_US else f'{step / TARGET_STEP_US:.1f}x over'})")
+    if prrr["pink"] is not None:
+        ratio = prrr["pink"]["median_us"] / step
+        lines.append(f"  >= {TARGET_PINK_RATIO:g}x faster than pink: {ratio:.1f}x "
+                     f"({'met' if ratio >= TARGET_PINK_RATIO else 'missed'})")
+    ratio = step / prrr["floor"]["median_us"]
+    lines.append(f"  <= {TARGET_FLOOR_RATIO:g}x the floor: {ratio:.1f}x "
+                 f"({'met' if ratio <= TARGET_FLOOR_RATIO else 'missed'})")
+    lines += ["", f"{'steps':>9} {'median':>8} {'p95':>8} {'arrays MB':>10} {'RSS before':>11}"
+              f" {'peak RSS':>9} {'peak - before - arrays':>23}"]
+    for r in report["lengths"]:
+        extra = r["peak_rss_mb"] - r["rss_before_mb"] - r["arrays_mb"]
+        lines.append(f"{r['steps']:>9} {r['median_us']:>8.1f} {r['p95_us']:>8.1f} "
+                     f"{r['arrays_mb']:>10.1f} {r['rss_before_mb']:>11.1f} "
+                     f"{r['peak_rss_mb']:>9.1f} {extra:>23.1f}")
+    lines += ["", f"{'dof':>4} {'median':>8} {'p95':>8}   phases [us]"]
+    for r in report["dofs"]:
+        phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
+        lines.append(f"{r['dof']:>4} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {phases}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="prrr-pin bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=3000, help="steps per timed run")
+    parser.add_argument("--reps", type=int, default=5, help="repetitions (median quoted)")
+    parser.add_argument("--lengths", type=int, nargs="*", default=[10**3, 10**4, 10**5, 10**6])
+    parser.add_argument("--dofs", type=int, nargs="*", default=list(range(4, 10)))
+    parser.add_argument("--json", default="bench.json", help="where to write the numbers")
+    parser.add_argument("--length-child", type=int, help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.length_child:
+        print(json.dumps(length_child(args.length_child)))
+        return 0
+    report = run(args.steps, args.reps, args.lengths, args.dofs)
+    report["command"] = "prrr-pin bench " + " ".join(argv if argv is not None else sys.argv[1:])
+    Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
+    print(table(report))
+    print(f"\n{args.json} written")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""The benchmark's code on tiny problems: it measures what it says (the floor solves the same QP
+as drift_qp, the chains are the robots they claim), and its report is complete. No assertion
+here is on a time."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yourdfpy
+
+from prrr_pin import benchmark
+from prrr_pin.cli import main
+from prrr_pin.loop import PHASES
+from prrr_pin.model import RobotModel
+
+
+@pytest.mark.parametrize("robot", ["prrr", "panda"])
+def test_floor_solves_the_same_problems_as_drift_qp(robot: str) -> None:
+    timed, exp, rec = benchmark.time_method(robot, "drift_qp", 40, reps=1)
+    assert len(timed["phases_us"]) == len(PHASES) and timed["median_us"] > 0
+    floor = benchmark.time_floor(exp, rec, reps=1)
+    assert floor["max_qdot_difference"] < 1e-6  # bare proxsuite, same answers
+    assert len(floor["phases_us"]) == 3 and all(np.isfinite(floor["phases_us"]))
+
+
+def test_pink_solves_the_same_path() -> None:
+    pytest.importorskip("pink", reason="pin-pink is optional: pip install -e '.[bench]'")
+    _, exp, _ = benchmark.time_method("prrr", "drift_qp", 20, reps=1)
+    timed = benchmark.time_pink(exp, 20, reps=1)
+    assert timed is not None and len(timed["phases_us"]) == 3 and timed["median_us"] > 0
+
+
+@pytest.mark.parametrize("n_dof", [4, 9])
+def test_chains_have_the_joints_and_mass_they_claim(tmp_path: Path, n_dof: int) -> None:
+    urdf = tmp_path / "chain.urdf"
+    urdf.write_text(benchmark.chain_urdf(n_dof))
+    model = RobotModel.from_urdf(urdf, "ee", ["x", "z"])
+    assert model.nv == n_dof and model.total_mass() == pytest.approx(2.0 + (n_dof - 1))
+    parsed = yourdfpy.URDF.load(str(urdf), load_meshes=False, build_collision_scene_graph=False)
+    assert len(parsed.actuated_joint_names) == n_dof
+
+
+def test_length_child_reports_memory_against_the_recorded_arrays() -> None:
+    row = benchmark.length_child(300)
+    assert row["steps"] == 300 and row["arrays_mb"] > 0
+    assert row["peak_rss_mb"] >= row["rss_before_mb"] > 0
+
+
+def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "bench.json"
+    argv = ["bench", "--steps", "30", "--reps", "1", "--lengths", "200", "--dofs", "4",
+            "--json", str(out)]
+    assert main(argv) == 0
+    report = json.loads(out.read_text())
+    assert set(report["robots"]) == {"prrr", "ur5", "panda"}
+    for row in report["robots"].values():
+        assert {"analytic", "qp", "drift_qp", "pink", "floor"} <= set(row)
+    assert report["machine"]["cpu"] and report["lengths"][0]["steps"] == 200
+    assert report["dofs"][0]["dof"] == 4 and report["command"].startswith("prrr-pin bench")
+    printed = capsys.readouterr().out
+    assert "targets (PRRR, drift_qp)" in printed and "x the floor" in printed
