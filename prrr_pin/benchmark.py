@@ -29,7 +29,7 @@ import proxsuite
 from .config import ExperimentConfig, load_config
 from .experiment import Experiment, build
 from .loop import PHASES, Recording
-from .methods import _proxqp
+from .methods import dense_qp
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
@@ -139,7 +139,7 @@ def time_floor(exp: Experiment, rec: Recording, reps: int) -> dict[str, Any]:
     R_des = None if exp.orientation is None else exp.orientation.sample(rec.t)[0]
     results, differences = [], []
     for _ in range(reps):
-        qp = _proxqp(nv, 0)  # the same settings as drift_qp's
+        qp = dense_qp(nv, 0)  # the same settings as drift_qp's
         H, g, lower, upper = problems[0]
         qp.init(H, g, None, None, None, None, None, lower, upper)
         qp.solve()

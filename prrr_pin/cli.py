@@ -36,8 +36,8 @@ def _prepare(config_path: str, replay: bool = False) -> tuple[Experiment, str]:
 
 def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float]:
     n_steps = exp.config.trajectory.n_steps
-    show = not quiet and sys.stderr.isatty()
-    with tqdm(total=n_steps, desc=label, unit="step", delay=1.0, disable=not show,
+    visible = not quiet and sys.stderr.isatty()
+    with tqdm(total=n_steps, desc=label, unit="step", delay=1.0, disable=not visible,
               leave=False) as bar:
         start = time.perf_counter()
         rec = exp.run(on_progress=lambda k: bar.update(k - bar.n))

@@ -134,7 +134,7 @@ class Analytic:
         return Winv_Jt @ y - Winv_c, status
 
 
-def _proxqp(n: int, n_eq: int) -> proxqp.dense.QP:
+def dense_qp(n: int, n_eq: int) -> proxqp.dense.QP:
     """A dense box-constrained proxsuite QP, to absolute tolerance 1e-9 on the residuals and
     on the duality gap. Without the gap test proxsuite stopped 1.6e-6 short of an active
     bound with an objective 2e-4 above cvxopt's (measured here on a random 4-DoF box QP)."""
@@ -205,7 +205,7 @@ class BoundedQP(_QPBase):
     name = "qp"
 
     def __init__(self, nv: int, m: int, energy: Energy):
-        super().__init__(_proxqp(nv, m))
+        super().__init__(dense_qp(nv, m))
         self.energy = energy
         self.alpha = 1.0  #: scale applied to v in the last step
         self._W = np.zeros((nv, nv))
@@ -241,7 +241,7 @@ class _LargestScale(_QPBase):
     """
 
     def __init__(self, nv: int, m: int, eps: float = 1e-3):
-        super().__init__(_proxqp(nv + 1, m))
+        super().__init__(dense_qp(nv + 1, m))
         # feasible by construction: proxsuite's infeasibility test at its default threshold
         # (1e-4) fired here on feasible steps (measured: 42 of 6283 on the paper's circle)
         self.qp.settings.eps_primal_inf = 1e-12
@@ -289,7 +289,7 @@ class DriftQP(_QPBase):
     def __init__(self, nv: int, m: int, energy: Energy, task_weight: float = 300.0):
         if not task_weight > 0.0:
             raise ValueError(f"task weight wt must be positive, got {task_weight}")
-        super().__init__(_proxqp(nv, 0))
+        super().__init__(dense_qp(nv, 0))
         self.energy = energy
         self.task_weight = task_weight
         self._H = np.zeros((nv, nv))

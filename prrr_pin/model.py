@@ -33,7 +33,8 @@ class ModelTerms:
     #: pose task 3 rows of the frame's angular velocity in its own (local) axes
     D: np.ndarray  #: (nv, nv) joint-space inertia (CRBA), symmetric positive definite
     g: np.ndarray  #: (nv,) generalized gravity g(q) = dU/dq [N or N m]
-    R: np.ndarray = field(default_factory=lambda: np.eye(3))  #: (3, 3) frame orientation
+    #: (3, 3) frame orientation in the world; filled for pose tasks only (identity otherwise)
+    R: np.ndarray = field(default_factory=lambda: np.eye(3))
 
 
 @dataclass(frozen=True)
@@ -334,6 +335,9 @@ def _lock(
         joint = model.joints[model.getJointId(name)]
         if joint.nq != 1:
             raise ModelError(f"{source}: joint '{name}' is not 1-DoF, it cannot be locked")
+        low, high = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
+        if not low - 1e-12 <= value <= high + 1e-12:
+            raise ModelError(f"{source}: '{name}' locked at {value}, outside [{low}, {high}]")
         q_full[joint.idx_q] = value
         ids.append(model.getJointId(name))
     return _Reduction(model, sorted(ids), q_full)

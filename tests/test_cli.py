@@ -162,6 +162,9 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         "unknown locked joint": (
             variant(["robot", "locked_joints"], {"gripper": 0.0}), "no joint 'gripper' to lock"
         ),
+        "locked outside its limits": (
+            variant(["robot", "locked_joints"], {"q0": 5.0}), "'q0' locked at 5.0, outside"
+        ),
         "orientation goal without a pose task": (
             variant(["trajectory", "goal_rpy"], [0.0, 0.0, 1.0]), "trajectory.goal_rpy"
         ),
