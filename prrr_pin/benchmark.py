@@ -7,7 +7,8 @@ microseconds of wall time on this machine. The problems are the shipped configs
 swapped; pink (``pin-pink``, optional) solves the closest equivalent problem: a frame task on
 the same rows, the robot's velocity and configuration limits, proxsuite's QP through qpsolvers.
 The floor is the same run's Pinocchio calls and proxsuite update-and-solve with no prrr_pin
-code between them.
+code between them; ``floor_no_box`` the same with one LAPACK Cholesky solve in place of
+proxsuite, the bare cost of a step where no bound is active (prrr_pin then skips proxsuite).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import proxsuite
+from scipy.linalg import lapack
 
 from .config import ExperimentConfig, load_config
 from .experiment import Experiment, build
@@ -130,21 +132,22 @@ def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ..
     return problems
 
 
-def time_floor(exp: Experiment, rec: Recording, reps: int) -> dict[str, Any]:
+def time_floor(exp: Experiment, rec: Recording, reps: int) -> dict[str, dict[str, Any]]:
     """Bare Pinocchio (terms, integrate) and bare proxsuite (update, solve) on the recorded
-    drift_qp run; also the largest difference to prrr_pin's joint velocities."""
+    drift_qp run, with the largest difference to prrr_pin's joint velocities: ``floor``; the
+    same with LAPACK's Cholesky solve of H qd = -g in place of proxsuite: ``floor_no_box``."""
     model, data, frame_id = exp.model.model, exp.model.model.createData(), exp.model.frame_id
     problems = floor_problems(exp, rec)
     n, nv, dt = rec.n_steps, exp.model.nv, exp.config.trajectory.dt
     R_des = None if exp.orientation is None else exp.orientation.sample(rec.t)[0]
-    results, differences = [], []
+    results, results_no_box, differences = [], [], []
     for _ in range(reps):
         qp = dense_qp(nv, 0)  # the same settings as drift_qp's
         H, g, lower, upper = problems[0]
         qp.init(H, g, None, None, None, None, None, lower, upper)
         qp.solve()
         qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-        phases, qdot = np.empty((n, 3)), np.empty((n, nv))
+        phases, qdot = np.empty((n, 4)), np.empty((n, nv))
         for k in range(n):
             q = rec.q[k]
             start = time.perf_counter()
@@ -159,16 +162,20 @@ def time_floor(exp: Experiment, rec: Recording, reps: int) -> dict[str, Any]:
                 pin.log3(R_err)
             terms = time.perf_counter()
             H, g, lower, upper = problems[k]
+            lapack.dposv(H, g)
+            unbounded = time.perf_counter()
             qp.update(H=H, g=g, l_box=lower, u_box=upper)
             qp.solve()
             solved = time.perf_counter()
             pin.integrate(model, q, rec.qdot[k] * dt)
             done = time.perf_counter()
-            phases[k] = (terms - start, solved - terms, done - solved)
+            phases[k] = (terms - start, unbounded - terms, solved - unbounded, done - solved)
             qdot[k] = qp.results.x
         differences.append(float(np.max(np.abs(qdot - rec.qdot))))
-        results.append(_summary(phases.sum(axis=1), phases))
-    return _median_of(results) | {"max_qdot_difference": max(differences)}
+        for out, columns in ((results, [0, 2, 3]), (results_no_box, [0, 1, 3])):
+            out.append(_summary(phases[:, columns].sum(axis=1), phases[:, columns]))
+    return {"floor": _median_of(results) | {"max_qdot_difference": max(differences)},
+            "floor_no_box": _median_of(results_no_box)}
 
 
 # -- scaling ---------------------------------------------------------------------------------
@@ -273,7 +280,7 @@ def run(n_steps: int, reps: int, lengths: list[int], dofs: list[int]) -> dict[st
         for method in METHODS:
             row[method], exp, rec = time_method(robot, method, n_steps, reps)
         row["pink"] = time_pink(exp, n_steps, reps)  # exp, rec: the drift_qp run
-        row["floor"] = time_floor(exp, rec, reps)
+        row |= time_floor(exp, rec, reps)
         report["robots"][robot] = row
     report["lengths"] = time_lengths(lengths)
     report["dofs"] = time_dofs(dofs, n_steps, reps)
@@ -285,18 +292,19 @@ def table(report: dict[str, Any]) -> str:
              f"pinocchio {report['machine']['pinocchio']}, proxsuite "
              f"{report['machine']['proxsuite']}; {report['steps']} steps, median of "
              f"{report['repetitions']} runs", "",
-             f"{'robot':<6} {'method':<9} {'median':>8} {'p95':>8}   phases [us]: "
+             f"{'robot':<6} {'method':<12} {'median':>8} {'p95':>8}   phases [us]: "
              + " / ".join(PHASES)]
     for robot, row in report["robots"].items():
         for method, r in row.items():
             if r is None:
-                lines.append(f"{robot:<6} {method:<9} (pin-pink not installed: pip install "
+                lines.append(f"{robot:<6} {method:<12} (pin-pink not installed: pip install "
                              "-e '.[bench]')")
                 continue
             names = {"pink": "update / solve_ik / integrate",
-                     "floor": "pin terms / proxsuite update+solve / pin.integrate"}
+                     "floor": "pin terms / proxsuite update+solve / pin.integrate",
+                     "floor_no_box": "pin terms / LAPACK Cholesky solve / pin.integrate"}
             phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
-            lines.append(f"{robot:<6} {method:<9} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}"
+            lines.append(f"{robot:<6} {method:<12} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}"
                          f"   {phases}" + (f"  ({names[method]})" if method in names else ""))
     lines += ["", "targets (PRRR, drift_qp):"]
     prrr = report["robots"]["prrr"]

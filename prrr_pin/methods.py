@@ -26,7 +26,7 @@ from typing import Literal, Protocol
 
 import numpy as np
 from proxsuite import proxqp
-from scipy.linalg import lapack
+from scipy.linalg import blas, lapack
 
 from .model import ModelTerms
 
@@ -36,6 +36,8 @@ Metric = Literal["identity", "mass"]
 _clock = time.perf_counter
 _cholesky_solve = lapack.dposv  # (a, b) -> (cholesky factor, a^-1 b, info)
 _symmetric_eigenvalues = lapack.dsyev  # (a, compute_v=0) -> (ascending eigenvalues, _, info)
+_gemm = blas.dgemm  # (alpha, a, b, beta, c, trans_a) -> alpha op(a) b + beta c, in one call
+_gemv = blas.dgemv  # (alpha, a, x, beta, y, trans) -> alpha op(a) x + beta y
 
 
 class Status(IntEnum):
@@ -148,6 +150,7 @@ def dense_qp(n: int, n_eq: int) -> proxqp.dense.QP:
     return qp
 
 
+_MARGIN = 1e-6  # [m/s or rad/s] a bound closer than this to a QP's answer counts as active
 _SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
 _WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
 _COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
@@ -161,6 +164,13 @@ class _QPBase:
     result or from an infeasible one made proxsuite report feasible problems infeasible or run
     to its iteration limit. proxsuite's dense solver reads only the lower triangle of H: every
     H given here is full and symmetric.
+
+    Where no bound is active the box changes nothing. After a step whose answer touched no
+    bound (by more than ``_MARGIN``), the next step first computes the optimum without the box
+    (a Cholesky solve) and calls proxsuite only when that leaves the box; after a step with an
+    active bound it goes straight to proxsuite, warm. The answer is the same either way. A
+    proxsuite solve after skipped steps starts from proxsuite's own guess, not from its stale
+    last result.
     """
 
     def __init__(self, qp: proxqp.dense.QP):
@@ -170,10 +180,14 @@ class _QPBase:
         self.iterations = 0  #: solver iterations of the last solve
         self.solver_time = 0.0
         self.x = np.zeros(qp.model.dim)  #: the last solution (proxsuite's array: copy to keep)
+        #: whether the last step's optimum without the box lay inside it (proxsuite not called)
+        self.inside_box = False
+        self._try_unbounded = True
 
     def _solve(self, H, g, A, b, lower, upper) -> bool:
         """One update and solve (its time added to ``solver_time``); True when solved."""
         qp = self.qp
+        self.inside_box = False
         start = _clock()
         if self._ready:
             qp.update(H=H, g=g, A=A, b=b, l_box=lower, u_box=upper)
@@ -186,10 +200,29 @@ class _QPBase:
         info, self.x = results.info, results.x
         self.iterations = info.iter
         solved = info.status == _SOLVED and math.isfinite(self.x @ self.x)
-        if solved != self._warm:
-            self._warm = solved
-            qp.settings.initial_guess = _WARM if solved else _COLD
+        self._start_next(warm=solved)
+        x = self.x[: lower.size]
+        self._try_unbounded = solved and bool(
+            (x - lower).min() > _MARGIN and (upper - x).min() > _MARGIN
+        )
         return solved
+
+    def _start_next(self, warm: bool) -> None:
+        """The next solve warm-starts from this result, or starts from proxsuite's guess."""
+        if warm != self._warm:
+            self._warm = warm
+            self.qp.settings.initial_guess = _WARM if warm else _COLD
+
+    def _bypassed(
+        self, found: bool, qdot: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> bool:
+        """True, and proxsuite is skipped this step, when the optimum without the box was
+        ``found`` and qdot lies in the box (NaN never does)."""
+        self.inside_box = found and bool((lower <= qdot).all() and (qdot <= upper).all())
+        if self.inside_box:
+            self.iterations = 0
+            self._start_next(warm=False)
+        return self.inside_box
 
 
 class BoundedQP(_QPBase):
@@ -199,7 +232,8 @@ class BoundedQP(_QPBase):
     is scaled along its own direction: the step takes the largest alpha in [0, 1] for which
     J qd = alpha v has a solution in the box, and among those solutions the one of least
     energy (:class:`_LargestScale`). The task direction is kept and the arm slows down; the
-    step reports ``SCALED`` and :attr:`alpha` holds alpha.
+    step reports ``SCALED`` and :attr:`alpha` holds alpha. The optimum without the box is
+    :class:`Analytic`'s (undamped); inside the box it is the answer.
     """
 
     name = "qp"
@@ -211,21 +245,30 @@ class BoundedQP(_QPBase):
         self._W = np.zeros((nv, nv))
         self._c = np.zeros(nv)
         self._scaling = _LargestScale(nv, m)
+        self._unbounded = Analytic(nv, m, energy)
 
     def solve(
         self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
     ) -> tuple[np.ndarray, Status]:
-        W, c, J = self._W, self._c, terms.J
-        self.energy.fill(terms, W, c)
         self.alpha = 1.0
         self.solver_time = 0.0
+        if self._try_unbounded:
+            qdot, status = self._unbounded.solve(terms, v, lower, upper)
+            self.solver_time = self._unbounded.solver_time
+            if self._bypassed(status == Status.SOLVED, qdot, lower, upper):
+                return qdot, Status.SOLVED
+        W, c, J = self._W, self._c, terms.J
+        self.energy.fill(terms, W, c)
         if self._solve(W, c, J, v, lower, upper):
             return self.x.copy(), Status.SOLVED
         scaled = self._scaling.solve(W, c, J, v, lower, upper)
         self.solver_time += self._scaling.solver_time
         if scaled is None:
             return np.zeros_like(c), Status.FAILED
-        qdot, self.alpha = scaled
+        qdot, alpha = scaled
+        if alpha >= 1.0 - 1e-9:  # proxsuite's infeasibility test fired on a feasible problem:
+            return qdot, Status.SOLVED  # at alpha = 1 this is that problem's own optimum
+        self.alpha = alpha
         return qdot, Status.SCALED
 
 
@@ -237,14 +280,15 @@ class _LargestScale(_QPBase):
     too small: at eps = 1e-6 the solver hopped between equally good box corners from one step
     to the next (joint-velocity total variation 1995 on the paper's bounded circle), at 1e-3 it
     did not (21) and tracking changed by 1e-4 m. qd = 0, alpha = 0 is feasible whenever the box
-    holds zero, so this problem always has a solution there.
+    holds zero, so this problem always has a solution then.
     """
 
     def __init__(self, nv: int, m: int, eps: float = 1e-3):
         super().__init__(dense_qp(nv + 1, m))
-        # feasible by construction: proxsuite's infeasibility test at its default threshold
-        # (1e-4) fired here on feasible steps (measured: 42 of 6283 on the paper's circle)
-        self.qp.settings.eps_primal_inf = 1e-12
+        # its solves take at most 12 iterations on the paper's bounded circle; a box that does
+        # not hold zero can make it infeasible, which proxsuite did not detect (16 s to its
+        # iteration limit of 10000): fail that step after 100
+        self.qp.settings.max_iter = 100
         self.eps = eps
         self._H = np.zeros((nv + 1, nv + 1))
         self._g = np.zeros(nv + 1)
@@ -265,6 +309,11 @@ class _LargestScale(_QPBase):
         self._A[:, -1] = -v
         self._lower[:-1] = lower
         self._upper[:-1] = upper
+        # feasible by construction when the box holds zero: proxsuite's infeasibility test is
+        # then switched off, it fired on feasible steps (measured: 42 of 6283 on the paper's
+        # circle at its default 1e-4, 2 of 40 in tests/test_methods.py at 1e-12)
+        holds_zero = bool((lower <= 0.0).all() and (upper >= 0.0).all())
+        self.qp.settings.eps_primal_inf = 0.0 if holds_zero else 1e-12
         self.solver_time = 0.0
         solved = self._solve(self._H, self._g, self._A, self._b, self._lower, self._upper)
         if not solved:
@@ -282,6 +331,8 @@ class DriftQP(_QPBase):
     pushed against the energy terms: too small and gravity wins (the arm sags off the path),
     too large and the problem is stiff near singular configurations (the joint velocities
     chatter) and costs solver iterations. README: measured trade-off on the paper's circle.
+    H is positive definite: the optimum without the box is -H^-1 g, the answer when it lies
+    inside the box.
     """
 
     name = "drift_qp"
@@ -292,17 +343,24 @@ class DriftQP(_QPBase):
         super().__init__(dense_qp(nv, 0))
         self.energy = energy
         self.task_weight = task_weight
-        self._H = np.zeros((nv, nv))
-        self._g = np.zeros(nv)
+        self._W = np.zeros((nv, nv))
+        self._c = np.zeros(nv)
 
     def solve(
         self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
     ) -> tuple[np.ndarray, Status]:
-        H, g, J, wt = self._H, self._g, terms.J, self.task_weight
-        self.energy.fill(terms, H, g)
-        H += wt * (J.T @ J)
-        g -= wt * (J.T @ v)
+        J, wt = terms.J, self.task_weight
+        self.energy.fill(terms, self._W, self._c)
+        H = _gemm(wt, J, J, 1.0, self._W, trans_a=True)  # W + wt J^T J
+        g = _gemv(-wt, J, v, 1.0, self._c, trans=True)  # c - wt J^T v
         self.solver_time = 0.0
+        if self._try_unbounded:
+            start = _clock()
+            _, qdot, info = _cholesky_solve(H, g)  # H^-1 g
+            self.solver_time = _clock() - start
+            np.negative(qdot, out=qdot)
+            if self._bypassed(info == 0, qdot, lower, upper):
+                return qdot, Status.SOLVED
         if self._solve(H, g, None, None, lower, upper):
             return self.x.copy(), Status.SOLVED
         return np.zeros_like(g), Status.FAILED

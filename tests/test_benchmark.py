@@ -21,9 +21,10 @@ from prrr_pin.model import RobotModel
 def test_floor_solves_the_same_problems_as_drift_qp(robot: str) -> None:
     timed, exp, rec = benchmark.time_method(robot, "drift_qp", 40, reps=1)
     assert len(timed["phases_us"]) == len(PHASES) and timed["median_us"] > 0
-    floor = benchmark.time_floor(exp, rec, reps=1)
-    assert floor["max_qdot_difference"] < 1e-6  # bare proxsuite, same answers
-    assert len(floor["phases_us"]) == 3 and all(np.isfinite(floor["phases_us"]))
+    floors = benchmark.time_floor(exp, rec, reps=1)
+    assert floors["floor"]["max_qdot_difference"] < 1e-6  # bare proxsuite, same answers
+    for floor in floors.values():
+        assert len(floor["phases_us"]) == 3 and all(np.isfinite(floor["phases_us"]))
 
 
 def test_pink_solves_the_same_path() -> None:
@@ -57,7 +58,7 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
     report = json.loads(out.read_text())
     assert set(report["robots"]) == {"prrr", "ur5", "panda"}
     for row in report["robots"].values():
-        assert {"analytic", "qp", "drift_qp", "pink", "floor"} <= set(row)
+        assert {"analytic", "qp", "drift_qp", "pink", "floor", "floor_no_box"} <= set(row)
     assert report["machine"]["cpu"] and report["lengths"][0]["steps"] == 200
     assert report["dofs"][0]["dof"] == 4 and report["command"].startswith("prrr-pin bench")
     printed = capsys.readouterr().out

@@ -7,7 +7,7 @@ import cvxopt
 import numpy as np
 import pytest
 from conftest import Q_START, random_prrr_q
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog, minimize
 
@@ -143,6 +143,7 @@ def feasible_box_problem(seed: int):
 
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
+@example(seed=17883252)  # proxsuite called this feasible problem infeasible
 def test_qp_agrees_with_cvxopt_and_meets_kkt_with_active_bounds(seed) -> None:
     terms, v, lower, upper = feasible_box_problem(seed)
     qdot, status = BoundedQP(4, 2, MASS).solve(terms, v, lower, upper)
@@ -194,22 +195,30 @@ def test_qp_without_a_feasible_box_fails_with_zero_velocity(prrr: RobotModel) ->
     np.testing.assert_array_equal(qdot, 0.0)
 
 
+def run_of_steps(prrr: RobotModel, seed: int, n: int = 48):
+    """Changing problems whose boxes are now slack, now tight: (terms, v, lower, upper)."""
+    rng = np.random.default_rng(seed)
+    for k in range(n):
+        limit = np.array([0.5, 1.0, 1.0, 1.0]) * (10.0 if (k // 8) % 2 else 0.2)
+        yield prrr.compute_terms(random_prrr_q(rng)), rng.uniform(-0.4, 0.4, 2), -limit, limit
+
+
 @pytest.mark.parametrize("energy", [MASS, Energy(1.0, 0.0, "identity")])
 def test_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel, energy: Energy) -> None:
-    """Warm starts across changing problems give the same answers as fresh solves."""
+    """Warm starts, and steps that skip proxsuite (no bound active) between them, give the
+    same answers as fresh solves."""
     method = BoundedQP(4, 2, energy)
-    limit = np.array([0.5, 1.0, 1.0, 1.0])
-    rng = np.random.default_rng(3)
-    for _ in range(30):
-        terms = prrr.compute_terms(random_prrr_q(rng))
-        v = rng.uniform(-0.4, 0.4, 2)
-        qdot, status = method.solve(terms, v, -limit, limit)
+    skipped = []
+    for terms, v, lower, upper in run_of_steps(prrr, 3):
+        qdot, status = method.solve(terms, v, lower, upper)
+        skipped.append(method.inside_box)
         W, c = metric(energy, terms)
         if status == Status.SOLVED:
-            np.testing.assert_allclose(qdot, cvxopt_qp(W, c, terms.J, v, -limit, limit), atol=1e-6)
+            np.testing.assert_allclose(qdot, cvxopt_qp(W, c, terms.J, v, lower, upper), atol=1e-6)
         else:
-            assert status == Status.SCALED
+            assert status == Status.SCALED and not method.inside_box
             np.testing.assert_allclose(terms.J @ qdot, method.alpha * v, atol=1e-7)
+    assert 5 < sum(skipped) < len(skipped) - 5  # both paths, many times each
 
 
 # -- drift-corrected QP ------------------------------------------------------------------------
@@ -235,6 +244,22 @@ def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
         )
         expected = fit.x
     np.testing.assert_allclose(qdot, expected, atol=1e-6)
+
+
+def test_drift_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel) -> None:
+    method, wt = DriftQP(4, 2, MASS, 300.0), 300.0
+    skipped = []
+    for terms, v, lower, upper in run_of_steps(prrr, 5):
+        qdot, status = method.solve(terms, v, lower, upper)
+        assert status == Status.SOLVED
+        skipped.append(method.inside_box)
+        W, c = metric(MASS, terms)
+        H, f = W + wt * terms.J.T @ terms.J, c - wt * terms.J.T @ v
+        G = np.vstack([np.eye(4), -np.eye(4)])
+        sol = cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (H, f, G, np.r_[upper, -lower])))
+        assert sol["status"] == "optimal"
+        np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+    assert 5 < sum(skipped) < len(skipped) - 5
 
 
 def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:
