@@ -28,6 +28,9 @@ from .trajectories import Orientation, Trajectory
 #: A step's phases: model terms; assembly (command, velocity box and the method's own
 #: arithmetic); the numerical solver (method.solver_time); integration; recording the arrays.
 PHASES = ("terms", "assembly", "solver", "integrate", "record")
+#: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
+#: long the run (sampled whole, 10^6 steps took 11 MB beyond the recorded arrays)
+CHUNK = 8192
 
 
 @dataclass
@@ -87,8 +90,11 @@ def simulate(
     nq, nv, m, p = model.nq, model.nv, model.n_task, len(model.task_axes)
     if (orientation is not None) != model.orientation:
         raise ValueError("give an orientation trajectory exactly for a pose task")
-    t = np.arange(n_steps + 1) * dt
-    x_des, xdot_des = trajectory.sample(t)
+    t = np.arange(n_steps + 1, dtype=float)
+    t *= dt
+    x_des, xdot_des = np.empty((n_steps + 1, p)), np.empty((n_steps + 1, p))
+    for k in range(0, n_steps + 1, CHUNK):
+        x_des[k : k + CHUNK], xdot_des[k : k + CHUNK] = trajectory.sample(t[k : k + CHUNK])
     rec = Recording(
         t=t, q=np.empty((n_steps + 1, nq)), qdot=np.empty((n_steps, nv)),
         qdot_min=np.empty((n_steps, nv)), qdot_max=np.empty((n_steps, nv)),
@@ -99,7 +105,6 @@ def simulate(
     gain = np.broadcast_to(np.asarray(K, dtype=float), (m,)).copy()
     feedback = bool(np.any(gain != 0.0))
     if orientation is not None:
-        R_des, w_des = orientation.sample(t)
         v = np.empty(m)
     report_every = max(1, n_steps // 100)
     clock = time.perf_counter
@@ -114,7 +119,9 @@ def simulate(
             if orientation is None:
                 v = xdot_des[k] + gain * (x_des[k] - terms.x) if feedback else xdot_des[k]
             else:
-                e, feed_forward = model.orientation_task(terms, R_des[k], w_des[k])
+                if k % CHUNK == 0:
+                    R_des, w_des = orientation.sample(t[k : k + CHUNK])
+                e, feed_forward = model.orientation_task(terms, R_des[k % CHUNK], w_des[k % CHUNK])
                 rec.orientation_error[k] = e
                 v[:p] = xdot_des[k] + gain[:p] * (x_des[k] - terms.x)
                 v[p:] = feed_forward - gain[p:] * e
@@ -144,5 +151,6 @@ def simulate(
     rec.x[done] = model.frame_position(rec.q[done])
     if orientation is not None:
         final = model.compute_terms(rec.q[done])
-        rec.orientation_error[done] = model.orientation_task(final, R_des[done], w_des[done])[0]
+        R_end, w_end = orientation.sample(t[done : done + 1])
+        rec.orientation_error[done] = model.orientation_task(final, R_end[0], w_end[0])[0]
     return rec

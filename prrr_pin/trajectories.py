@@ -3,7 +3,7 @@ also an orientation R_d(t) and its angular velocity.
 
 Every trajectory starts at the frame's start position, so that the error e = x_d - x is zero at
 t = 0 and any later error is tracking error. ``sample`` is vectorised over time: the step loop
-evaluates the whole reference once, before the first step.
+evaluates the reference a few thousand samples at a time.
 """
 
 from __future__ import annotations

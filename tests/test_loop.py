@@ -8,6 +8,7 @@ import pytest
 from conftest import Q_START
 from scipy.spatial.transform import Rotation
 
+from prrr_pin import loop
 from prrr_pin.limits import VelocityBox
 from prrr_pin.loop import simulate
 from prrr_pin.methods import Analytic, DriftQP, Energy, Status
@@ -82,9 +83,10 @@ def test_ctrl_c_keeps_the_steps_done(prrr: RobotModel) -> None:
     np.testing.assert_allclose(rec.x[n], prrr.frame_position(rec.q[n]))
 
 
-def test_pose_task_reaches_a_goal_orientation_while_holding_position() -> None:
-    """Panda, fingers locked: hold the hand's centre, turn it 0.4 rad in 1 s; the error decays
-    and the goal is reached (measured with scipy's rotations, not Pinocchio's)."""
+@pytest.fixture(scope="module")
+def panda_turn():
+    """Panda, fingers locked: hold the hand's centre and turn it 0.4 rad in 1 s; a function
+    of the number of steps that runs it (fresh method and box each time)."""
     locked = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
     model, q0 = RobotModel.from_example_robot_data(
         "panda", "panda_hand_tcp", ["x", "y", "z"], orientation=True, locked_joints=locked
@@ -93,10 +95,20 @@ def test_pose_task_reaches_a_goal_orientation_while_holding_position() -> None:
     goal = start[:3, :3] @ Rotation.from_rotvec([0.0, 0.0, 0.4]).as_matrix()
     hold = Line(start[:3, 3], start[:3, 3], duration=1.0)
     limit = model.velocity_limit
-    box = VelocityBox(-limit, limit, 0.002, model.position_limits)
-    method = DriftQP(7, 6, Energy(1.0, 0.0, "mass"), task_weight=300.0)
-    rec = simulate(model, method, hold, q0, 0.002, 750, box, 10.0,
-                   orientation=Orientation(start[:3, :3], goal, 1.0))
+
+    def turn(n_steps: int):
+        box = VelocityBox(-limit, limit, 0.002, model.position_limits)
+        method = DriftQP(7, 6, Energy(1.0, 0.0, "mass"), task_weight=300.0)
+        return simulate(model, method, hold, q0, 0.002, n_steps, box, 10.0,
+                        orientation=Orientation(start[:3, :3], goal, 1.0))
+
+    return model, start, goal, turn
+
+
+def test_pose_task_reaches_a_goal_orientation_while_holding_position(panda_turn) -> None:
+    """The error decays and the goal is reached (scipy's rotations, not Pinocchio's)."""
+    model, start, goal, turn = panda_turn
+    rec = turn(750)
     assert rec.orientation_error.shape == (751, 3)
     assert np.all(rec.status == Status.SOLVED)
     final = model.frame_pose(rec.q[-1])
@@ -105,6 +117,15 @@ def test_pose_task_reaches_a_goal_orientation_while_holding_position() -> None:
     assert np.linalg.norm(final[:3, 3] - start[:3, 3]) < 1e-3
     turned = np.linalg.norm(Rotation.from_matrix(start[:3, :3].T @ final[:3, :3]).as_rotvec())
     assert turned == pytest.approx(0.4, abs=1e-3)
+
+
+def test_a_reference_sampled_in_chunks_gives_the_same_run(panda_turn, monkeypatch) -> None:
+    *_, turn = panda_turn
+    whole = turn(40)  # one chunk
+    monkeypatch.setattr(loop, "CHUNK", 7)  # 6 chunks, the last one short
+    chunked = turn(40)
+    for name in ("x_des", "xdot_des", "q", "qdot", "orientation_error"):
+        np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name), err_msg=name)
 
 
 def test_pose_task_needs_an_orientation_and_a_position_task_refuses_one(prrr) -> None:
