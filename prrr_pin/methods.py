@@ -168,9 +168,9 @@ class _QPBase:
     Where no bound is active the box changes nothing. After a step whose answer touched no
     bound (by more than ``_MARGIN``), the next step first computes the optimum without the box
     (a Cholesky solve) and calls proxsuite only when that leaves the box; after a step with an
-    active bound it goes straight to proxsuite, warm. The answer is the same either way. A
-    proxsuite solve after skipped steps starts from proxsuite's own guess, not from its stale
-    last result.
+    active bound it goes straight to proxsuite, warm. The answer is the same either way (the
+    guess decides only which solve comes first). A proxsuite solve after skipped steps starts
+    from proxsuite's own guess, not from its stale last result.
     """
 
     def __init__(self, qp: proxqp.dense.QP):
@@ -199,7 +199,7 @@ class _QPBase:
         results = qp.results  # each access of qp.results converts it: read it once
         info, self.x = results.info, results.x
         self.iterations = info.iter
-        solved = info.status == _SOLVED and math.isfinite(self.x @ self.x)
+        solved = info.status == _SOLVED and math.isfinite(self.x.dot(self.x))
         self._start_next(warm=solved)
         x = self.x[: lower.size]
         self._try_unbounded = solved and bool(
