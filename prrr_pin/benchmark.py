@@ -14,6 +14,7 @@ proxsuite, the bare cost of a step where no bound is active (prrr_pin then skips
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import platform
 import subprocess
@@ -237,19 +238,35 @@ def chain_urdf(n_dof: int) -> str:
     return "".join(parts)
 
 
+def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
+    """The share of steps whose joint velocity lies on a side of its box."""
+    on_a_side = (rec.qdot <= rec.qdot_min + tol) | (rec.qdot >= rec.qdot_max - tol)
+    return float(np.mean(on_a_side.any(axis=1)))
+
+
+#: the chains' boxes: their URDF limits (0.5 m/s, 1 rad/s), which the circle seldom reaches,
+#: and 0.1 m/s or rad/s on every joint, which it always does (proxsuite solves every step)
+CHAIN_BOXES = {"slack": None, "tight": 0.1}
+
+
 def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
-    """drift_qp on chains of ``dofs`` joints, the paper's circle scaled to a 0.5 m radius."""
+    """drift_qp on chains of ``dofs`` joints following a 0.3 m circle, each with a slack and
+    a tight velocity box; no potential term (wp = 0: with it the last link swings down at its
+    speed limit, and even the slack box is always active)."""
     from .config import parse_config
 
     rows = []
     with tempfile.TemporaryDirectory() as folder:
-        for n in dofs:
+        for n, (box, limit) in itertools.product(dofs, CHAIN_BOXES.items()):
             urdf = Path(folder) / f"chain{n}.urdf"
             urdf.write_text(chain_urdf(n))
             q0 = [0.0] + [0.6] + [-0.5] * (n - 2)
+            ik: dict[str, Any] = {"method": "drift_qp", "K": 10.0, "wp": 0.0}
+            if limit is not None:
+                ik |= {"qdot_min": [-limit] * n, "qdot_max": [limit] * n}
             config = parse_config({
                 "robot": {"urdf": str(urdf), "task_axes": ["x", "z"], "q0": q0},
-                "ik": {"method": "drift_qp", "K": 10.0},
+                "ik": ik,
                 "trajectory": {"type": "circle", "radius": 0.3, "dt": 0.001,
                                "duration": n_steps * 0.001},
             }, str(urdf))
@@ -257,7 +274,8 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
             for _ in range(reps):
                 rec = build(config).run()
                 results.append(_summary(rec.step_time.sum(axis=1), rec.step_time))
-            rows.append({"dof": n} | _median_of(results))
+            rows.append({"dof": n, "box": box, "active_box_share": active_box_share(rec)}
+                        | _median_of(results))
     return rows
 
 
@@ -325,10 +343,11 @@ def table(report: dict[str, Any]) -> str:
         lines.append(f"{r['steps']:>9} {r['median_us']:>8.1f} {r['p95_us']:>8.1f} "
                      f"{r['arrays_mb']:>10.1f} {r['rss_before_mb']:>11.1f} "
                      f"{r['peak_rss_mb']:>9.1f} {extra:>23.1f}")
-    lines += ["", f"{'dof':>4} {'median':>8} {'p95':>8}   phases [us]"]
+    lines += ["", f"{'dof':>4} {'box':>6} {'active':>7} {'median':>8} {'p95':>8}   phases [us]"]
     for r in report["dofs"]:
         phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
-        lines.append(f"{r['dof']:>4} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {phases}")
+        lines.append(f"{r['dof']:>4} {r['box']:>6} {r['active_box_share']:>7.0%} "
+                     f"{r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {phases}")
     return "\n".join(lines)
 
 

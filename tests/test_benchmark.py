@@ -44,6 +44,12 @@ def test_chains_have_the_joints_and_mass_they_claim(tmp_path: Path, n_dof: int) 
     assert len(parsed.actuated_joint_names) == n_dof
 
 
+def test_the_chains_tight_box_is_active_and_their_slack_one_is_not() -> None:
+    rows = {r["box"]: r for r in benchmark.time_dofs([9], n_steps=200, reps=1)}
+    assert set(rows) == set(benchmark.CHAIN_BOXES)
+    assert rows["tight"]["active_box_share"] > 0.9 and rows["slack"]["active_box_share"] < 0.1
+
+
 def test_length_child_reports_memory_against_the_recorded_arrays() -> None:
     row = benchmark.length_child(300)
     assert row["steps"] == 300 and row["arrays_mb"] > 0
