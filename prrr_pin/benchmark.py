@@ -63,6 +63,12 @@ def _median_of(reps: list[dict[str, Any]]) -> dict[str, Any]:
     return sorted(reps, key=lambda r: r["median_us"])[len(reps) // 2]
 
 
+def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
+    """The share of steps whose joint velocity lies on a side of its box."""
+    on_a_side = (rec.qdot <= rec.qdot_min + tol) | (rec.qdot >= rec.qdot_max - tol)
+    return float(np.mean(on_a_side.any(axis=1)))
+
+
 def time_method(robot: str, method: str, n_steps: int, reps: int) -> tuple[dict, Experiment,
                                                                               Recording]:
     """prrr_pin's own step loop; also returns the last experiment and recording."""
@@ -71,7 +77,7 @@ def time_method(robot: str, method: str, n_steps: int, reps: int) -> tuple[dict,
         exp = build(configured(robot, method, n_steps))
         rec = exp.run()
         results.append(_summary(rec.step_time.sum(axis=1), rec.step_time))
-    return _median_of(results), exp, rec
+    return _median_of(results) | {"active_box_share": active_box_share(rec)}, exp, rec
 
 
 def time_pink(exp: Experiment, n_steps: int, reps: int) -> dict[str, Any] | None:
@@ -238,12 +244,6 @@ def chain_urdf(n_dof: int) -> str:
     return "".join(parts)
 
 
-def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
-    """The share of steps whose joint velocity lies on a side of its box."""
-    on_a_side = (rec.qdot <= rec.qdot_min + tol) | (rec.qdot >= rec.qdot_max - tol)
-    return float(np.mean(on_a_side.any(axis=1)))
-
-
 #: the chains' boxes: their URDF limits (0.5 m/s, 1 rad/s), which the circle seldom reaches,
 #: and 0.1 m/s or rad/s on every joint, which it always does (proxsuite solves every step)
 CHAIN_BOXES = {"slack": None, "tight": 0.1}
@@ -322,8 +322,10 @@ def table(report: dict[str, Any]) -> str:
                      "floor": "pin terms / proxsuite update+solve / pin.integrate",
                      "floor_no_box": "pin terms / LAPACK Cholesky solve / pin.integrate"}
             phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
+            note = (names[method] if method in names
+                    else f"a bound active in {r['active_box_share']:.0%} of steps")
             lines.append(f"{robot:<6} {method:<12} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}"
-                         f"   {phases}" + (f"  ({names[method]})" if method in names else ""))
+                         f"   {phases}  ({note})")
     lines += ["", "targets (PRRR, drift_qp):"]
     prrr = report["robots"]["prrr"]
     step = prrr["drift_qp"]["median_us"]
