@@ -64,7 +64,8 @@ def _median_of(reps: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
-    """The share of steps whose joint velocity lies on a side of its box."""
+    """The share of steps whose joint velocity lies on a side of its box (or past it: the
+    analytic method ignores the box)."""
     on_a_side = (rec.qdot <= rec.qdot_min + tol) | (rec.qdot >= rec.qdot_max - tol)
     return float(np.mean(on_a_side.any(axis=1)))
 
@@ -323,7 +324,7 @@ def table(report: dict[str, Any]) -> str:
                      "floor_no_box": "pin terms / LAPACK Cholesky solve / pin.integrate"}
             phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
             note = (names[method] if method in names
-                    else f"a bound active in {r['active_box_share']:.0%} of steps")
+                    else f"at or past a bound in {r['active_box_share']:.0%} of steps")
             lines.append(f"{robot:<6} {method:<12} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}"
                          f"   {phases}  ({note})")
     lines += ["", "targets (PRRR, drift_qp):"]
