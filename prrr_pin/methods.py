@@ -131,16 +131,22 @@ class Analytic:
         start = _clock()
         _, y, info = _cholesky_solve(A, b)
         self.solver_time += _clock() - start
-        if info != 0:
+        qdot = Winv_Jt @ y - Winv_c
+        if info != 0 or not math.isfinite(qdot.dot(qdot)):  # NaN terms pass LAPACK's checks
             return np.zeros_like(self._c), Status.FAILED
-        return Winv_Jt @ y - Winv_c, status
+        return qdot, status
 
 
 def dense_qp(n: int, n_eq: int) -> proxqp.dense.QP:
     """A dense box-constrained proxsuite QP, to absolute tolerance 1e-9 on the residuals and
     on the duality gap. Without the gap test proxsuite stopped 1.6e-6 short of an active
-    bound with an objective 2e-4 above cvxopt's (measured here on a random 4-DoF box QP)."""
+    bound with an objective 2e-4 above cvxopt's (measured here on a random 4-DoF box QP).
+
+    At most 100 iterations: the shipped configs need 25 at most, while an infeasible problem
+    that proxsuite did not detect ran 16 s to its default limit (10000); such a step now
+    fails in about a millisecond."""
     qp = proxqp.dense.QP(n, n_eq, 0, True)
+    qp.settings.max_iter = 100
     qp.settings.eps_abs = 1e-9
     qp.settings.eps_rel = 0.0
     qp.settings.check_duality_gap = True
@@ -185,9 +191,17 @@ class _QPBase:
         self._try_unbounded = True
 
     def _solve(self, H, g, A, b, lower, upper) -> bool:
-        """One update and solve (its time added to ``solver_time``); True when solved."""
+        """One update and solve (its time added to ``solver_time``); True when solved. A
+        problem with a NaN or an infinity in H, g, A or b is not solved: proxsuite would run
+        to its iteration limit on it."""
         qp = self.qp
         self.inside_box = False
+        size = g.dot(g) + H.ravel("K").dot(H.ravel("K"))  # NaN or inf if any entry is
+        if A is not None:
+            size += A.ravel("K").dot(A.ravel("K")) + b.dot(b)
+        if not math.isfinite(size):
+            self._try_unbounded = False
+            return False
         start = _clock()
         if self._ready:
             qp.update(H=H, g=g, A=A, b=b, l_box=lower, u_box=upper)
@@ -285,10 +299,6 @@ class _LargestScale(_QPBase):
 
     def __init__(self, nv: int, m: int, eps: float = 1e-3):
         super().__init__(dense_qp(nv + 1, m))
-        # its solves take at most 12 iterations on the paper's bounded circle; a box that does
-        # not hold zero can make it infeasible, which proxsuite did not detect (16 s to its
-        # iteration limit of 10000): fail that step after 100
-        self.qp.settings.max_iter = 100
         self.eps = eps
         self._H = np.zeros((nv + 1, nv + 1))
         self._g = np.zeros(nv + 1)

@@ -117,6 +117,16 @@ def test_analytic_reports_a_metric_that_is_not_positive_definite() -> None:
     np.testing.assert_array_equal(qdot, 0.0)
 
 
+@pytest.mark.parametrize("term", ["D", "J", "g"])
+@pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP])
+def test_a_non_finite_term_fails_the_step_with_zero_velocity(make, term: str) -> None:
+    terms = random_terms(np.random.default_rng(0))
+    getattr(terms, term).flat[1] = np.nan
+    qdot, status = make(4, 2, MASS).solve(terms, np.full(2, 0.1), -WIDE, WIDE)
+    assert status == Status.FAILED
+    np.testing.assert_array_equal(qdot, 0.0)
+
+
 # -- bounded QP ------------------------------------------------------------------------------
 @pytest.mark.parametrize("seed", range(6))
 def test_qp_equals_analytic_where_no_bound_is_active(prrr: RobotModel, seed: int) -> None:
