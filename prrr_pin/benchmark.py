@@ -2,10 +2,12 @@
 floor, and how it scales with run length and degrees of freedom.
 
 Every number is a median over steps (and p95), then the median over repetitions, in
-microseconds of wall time on this machine. The problems are the shipped configs
-(``configs/drift_corrected.yaml``, ``ur5_circle.yaml``, ``panda_circle.yaml``) with the method
-swapped; pink (``pin-pink``, optional) solves the closest equivalent problem: a frame task on
-the same rows, the robot's velocity and configuration limits, proxsuite's QP through qpsolvers.
+microseconds of wall time on this machine. A repetition is the whole table, so that a burst of
+load on the machine spoils one sample of each row it meets rather than every sample of a row.
+The problems are the shipped configs (``configs/drift_corrected.yaml``, ``ur5_circle.yaml``,
+``panda_circle.yaml``) with the method swapped; pink (``pin-pink``, optional) solves the
+closest equivalent problem: a frame task on the same rows, the robot's velocity and
+configuration limits, proxsuite's QP through qpsolvers.
 The floor is the same run's Pinocchio calls and proxsuite update-and-solve with no prrr_pin
 code between them; ``floor_no_box`` the same with one LAPACK Cholesky solve in place of
 proxsuite, the bare cost of a step where no bound is active (prrr_pin then skips proxsuite).
@@ -21,6 +23,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +66,20 @@ def _median_of(reps: list[dict[str, Any]]) -> dict[str, Any]:
     return sorted(reps, key=lambda r: r["median_us"])[len(reps) // 2]
 
 
+def _medians(samples: dict[Any, list[dict[str, Any] | None]]) -> dict[Any, dict | None]:
+    """Per key, the median repetition (None where a sample is None: pink absent), with the
+    largest joint-velocity difference over all repetitions where there is one."""
+    out: dict[Any, dict | None] = {}
+    for key, reps in samples.items():
+        if any(r is None for r in reps):
+            out[key] = None
+            continue
+        out[key] = dict(_median_of(reps))  # type: ignore[arg-type]
+        if "max_qdot_difference" in out[key]:
+            out[key]["max_qdot_difference"] = max(r["max_qdot_difference"] for r in reps)
+    return out
+
+
 def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
     """The share of steps whose joint velocity lies on a side of its box (or past it: the
     analytic method ignores the box)."""
@@ -70,19 +87,16 @@ def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
     return float(np.mean(on_a_side.any(axis=1)))
 
 
-def time_method(robot: str, method: str, n_steps: int, reps: int) -> tuple[dict, Experiment,
-                                                                              Recording]:
-    """prrr_pin's own step loop; also returns the last experiment and recording."""
-    results = []
-    for _ in range(reps):
-        exp = build(configured(robot, method, n_steps))
-        rec = exp.run()
-        results.append(_summary(rec.step_time.sum(axis=1), rec.step_time))
-    return _median_of(results) | {"active_box_share": active_box_share(rec)}, exp, rec
+def time_method(robot: str, method: str, n_steps: int) -> tuple[dict, Experiment, Recording]:
+    """One run of prrr_pin's own step loop; also returns its experiment and recording."""
+    exp = build(configured(robot, method, n_steps))
+    rec = exp.run()
+    timed = _summary(rec.step_time.sum(axis=1), rec.step_time)
+    return timed | {"active_box_share": active_box_share(rec)}, exp, rec
 
 
-def time_pink(exp: Experiment, n_steps: int, reps: int) -> dict[str, Any] | None:
-    """pink on the same robot, start and path; None when pin-pink is not installed."""
+def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
+    """One run of pink on the same robot, start and path; None when pin-pink is absent."""
     try:
         import pink
         from pink.tasks import FrameTask
@@ -95,29 +109,26 @@ def time_pink(exp: Experiment, n_steps: int, reps: int) -> dict[str, Any] | None
     x_des, _ = exp.trajectory.sample(t)
     R_des = exp.orientation.sample(t)[0] if exp.orientation is not None else None
     rows = [("x", "y", "z").index(a) for a in axes]
-    results = []
-    for _ in range(reps):
-        q = exp.q0.copy()
-        configuration = pink.Configuration(model.model, model.model.createData(), q)
-        task = FrameTask(frame, position_cost, 1.0 if model.orientation else 0.0)
-        target = configuration.get_transform_frame_to_world(frame).copy()
-        per_step, phases = np.empty(n_steps), np.empty((n_steps, 3))
-        for k in range(n_steps):
-            start = time.perf_counter()
-            configuration.update(q)
-            updated = time.perf_counter()
-            target.translation[rows] = x_des[k + 1]  # pink reaches its target in one step
-            if R_des is not None:
-                target.rotation = R_des[k + 1]
-            task.set_target(target)
-            v = pink.solve_ik(configuration, [task], dt, solver="proxqp", damping=1e-12)
-            solved = time.perf_counter()
-            q = pin.integrate(model.model, q, v * dt)
-            done = time.perf_counter()
-            per_step[k] = done - start
-            phases[k] = (updated - start, solved - updated, done - solved)
-        results.append(_summary(per_step, phases))
-    return _median_of(results)
+    q = exp.q0.copy()
+    configuration = pink.Configuration(model.model, model.model.createData(), q)
+    task = FrameTask(frame, position_cost, 1.0 if model.orientation else 0.0)
+    target = configuration.get_transform_frame_to_world(frame).copy()
+    per_step, phases = np.empty(n_steps), np.empty((n_steps, 3))
+    for k in range(n_steps):
+        start = time.perf_counter()
+        configuration.update(q)
+        updated = time.perf_counter()
+        target.translation[rows] = x_des[k + 1]  # pink reaches its target in one step
+        if R_des is not None:
+            target.rotation = R_des[k + 1]
+        task.set_target(target)
+        v = pink.solve_ik(configuration, [task], dt, solver="proxqp", damping=1e-12)
+        solved = time.perf_counter()
+        q = pin.integrate(model.model, q, v * dt)
+        done = time.perf_counter()
+        per_step[k] = done - start
+        phases[k] = (updated - start, solved - updated, done - solved)
+    return _summary(per_step, phases)
 
 
 def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ...]]:
@@ -140,50 +151,48 @@ def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ..
     return problems
 
 
-def time_floor(exp: Experiment, rec: Recording, reps: int) -> dict[str, dict[str, Any]]:
-    """Bare Pinocchio (terms, integrate) and bare proxsuite (update, solve) on the recorded
-    drift_qp run, with the largest difference to prrr_pin's joint velocities: ``floor``; the
-    same with LAPACK's Cholesky solve of H qd = -g in place of proxsuite: ``floor_no_box``."""
+def time_floor(exp: Experiment, rec: Recording) -> dict[str, dict[str, Any]]:
+    """One replay of the recorded drift_qp run with bare Pinocchio (terms, integrate) and bare
+    proxsuite (update, solve), with the largest difference to prrr_pin's joint velocities:
+    ``floor``; the same with LAPACK's Cholesky solve of H qd = -g in place of proxsuite:
+    ``floor_no_box``."""
     model, data, frame_id = exp.model.model, exp.model.model.createData(), exp.model.frame_id
     problems = floor_problems(exp, rec)
     n, nv, dt = rec.n_steps, exp.model.nv, exp.config.trajectory.dt
     R_des = None if exp.orientation is None else exp.orientation.sample(rec.t)[0]
-    results, results_no_box, differences = [], [], []
-    for _ in range(reps):
-        qp = dense_qp(nv, 0)  # the same settings as drift_qp's
-        H, g, lower, upper = problems[0]
-        qp.init(H, g, None, None, None, None, None, lower, upper)
+    qp = dense_qp(nv, 0)  # the same settings as drift_qp's
+    H, g, lower, upper = problems[0]
+    qp.init(H, g, None, None, None, None, None, lower, upper)
+    qp.solve()
+    qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+    phases, qdot = np.empty((n, 4)), np.empty((n, nv))
+    for k in range(n):
+        q = rec.q[k]
+        start = time.perf_counter()
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacement(model, data, frame_id)
+        pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+        pin.crba(model, data, q)
+        pin.computeGeneralizedGravity(model, data, q)
+        if R_des is not None:  # a pose task's error and its Jacobian
+            R_err = R_des[k].T @ data.oMf[frame_id].rotation
+            pin.Jlog3(R_err)
+            pin.log3(R_err)
+        terms = time.perf_counter()
+        H, g, lower, upper = problems[k]
+        lapack.dposv(H, g)
+        unbounded = time.perf_counter()
+        qp.update(H=H, g=g, l_box=lower, u_box=upper)
         qp.solve()
-        qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-        phases, qdot = np.empty((n, 4)), np.empty((n, nv))
-        for k in range(n):
-            q = rec.q[k]
-            start = time.perf_counter()
-            pin.computeJointJacobians(model, data, q)
-            pin.updateFramePlacement(model, data, frame_id)
-            pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
-            pin.crba(model, data, q)
-            pin.computeGeneralizedGravity(model, data, q)
-            if R_des is not None:  # a pose task's error and its Jacobian
-                R_err = R_des[k].T @ data.oMf[frame_id].rotation
-                pin.Jlog3(R_err)
-                pin.log3(R_err)
-            terms = time.perf_counter()
-            H, g, lower, upper = problems[k]
-            lapack.dposv(H, g)
-            unbounded = time.perf_counter()
-            qp.update(H=H, g=g, l_box=lower, u_box=upper)
-            qp.solve()
-            solved = time.perf_counter()
-            pin.integrate(model, q, rec.qdot[k] * dt)
-            done = time.perf_counter()
-            phases[k] = (terms - start, unbounded - terms, solved - unbounded, done - solved)
-            qdot[k] = qp.results.x
-        differences.append(float(np.max(np.abs(qdot - rec.qdot))))
-        for out, columns in ((results, [0, 2, 3]), (results_no_box, [0, 1, 3])):
-            out.append(_summary(phases[:, columns].sum(axis=1), phases[:, columns]))
-    return {"floor": _median_of(results) | {"max_qdot_difference": max(differences)},
-            "floor_no_box": _median_of(results_no_box)}
+        solved = time.perf_counter()
+        pin.integrate(model, q, rec.qdot[k] * dt)
+        done = time.perf_counter()
+        phases[k] = (terms - start, unbounded - terms, solved - unbounded, done - solved)
+        qdot[k] = qp.results.x
+    with_qp, without = phases[:, [0, 2, 3]], phases[:, [0, 1, 3]]
+    return {"floor": _summary(with_qp.sum(axis=1), with_qp)
+            | {"max_qdot_difference": float(np.max(np.abs(qdot - rec.qdot)))},
+            "floor_no_box": _summary(without.sum(axis=1), without)}
 
 
 # -- scaling ---------------------------------------------------------------------------------
@@ -256,7 +265,7 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
     speed limit, and even the slack box is always active)."""
     from .config import parse_config
 
-    rows = []
+    configs, samples, shares = {}, defaultdict(list), {}
     with tempfile.TemporaryDirectory() as folder:
         for n, (box, limit) in itertools.product(dofs, CHAIN_BOXES.items()):
             urdf = Path(folder) / f"chain{n}.urdf"
@@ -265,19 +274,19 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
             ik: dict[str, Any] = {"method": "drift_qp", "K": 10.0, "wp": 0.0}
             if limit is not None:
                 ik |= {"qdot_min": [-limit] * n, "qdot_max": [limit] * n}
-            config = parse_config({
+            configs[n, box] = parse_config({
                 "robot": {"urdf": str(urdf), "task_axes": ["x", "z"], "q0": q0},
                 "ik": ik,
                 "trajectory": {"type": "circle", "radius": 0.3, "dt": 0.001,
                                "duration": n_steps * 0.001},
             }, str(urdf))
-            results = []
-            for _ in range(reps):
+        for _ in range(reps):
+            for key, config in configs.items():
                 rec = build(config).run()
-                results.append(_summary(rec.step_time.sum(axis=1), rec.step_time))
-            rows.append({"dof": n, "box": box, "active_box_share": active_box_share(rec)}
-                        | _median_of(results))
-    return rows
+                samples[key].append(_summary(rec.step_time.sum(axis=1), rec.step_time))
+                shares[key] = active_box_share(rec)
+    return [{"dof": n, "box": box, "active_box_share": shares[n, box]} | row
+            for (n, box), row in _medians(samples).items()]
 
 
 # -- the report --------------------------------------------------------------------------------
@@ -294,13 +303,17 @@ def run(n_steps: int, reps: int, lengths: list[int], dofs: list[int]) -> dict[st
                     "pinocchio": pin.__version__, "proxsuite": proxsuite.__version__},
         "steps": n_steps, "repetitions": reps, "phases": list(PHASES), "robots": {},
     }
-    for robot in ROBOTS:
-        row: dict[str, Any] = {}
-        for method in METHODS:
-            row[method], exp, rec = time_method(robot, method, n_steps, reps)
-        row["pink"] = time_pink(exp, n_steps, reps)  # exp, rec: the drift_qp run
-        row |= time_floor(exp, rec, reps)
-        report["robots"][robot] = row
+    samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
+    for _ in range(reps):
+        for robot in ROBOTS:
+            for method in METHODS:
+                timed, exp, rec = time_method(robot, method, n_steps)
+                samples[robot, method].append(timed)
+            samples[robot, "pink"].append(time_pink(exp, n_steps))  # exp, rec: drift_qp's
+            for name, timed in time_floor(exp, rec).items():
+                samples[robot, name].append(timed)
+    for (robot, name), row in _medians(samples).items():
+        report["robots"].setdefault(robot, {})[name] = row
     report["lengths"] = time_lengths(lengths)
     report["dofs"] = time_dofs(dofs, n_steps, reps)
     return report

@@ -19,9 +19,9 @@ from prrr_pin.model import RobotModel
 
 @pytest.mark.parametrize("robot", ["prrr", "panda"])
 def test_floor_solves_the_same_problems_as_drift_qp(robot: str) -> None:
-    timed, exp, rec = benchmark.time_method(robot, "drift_qp", 40, reps=1)
+    timed, exp, rec = benchmark.time_method(robot, "drift_qp", 40)
     assert len(timed["phases_us"]) == len(PHASES) and timed["median_us"] > 0
-    floors = benchmark.time_floor(exp, rec, reps=1)
+    floors = benchmark.time_floor(exp, rec)
     assert floors["floor"]["max_qdot_difference"] < 1e-6  # bare proxsuite, same answers
     for floor in floors.values():
         assert len(floor["phases_us"]) == 3 and all(np.isfinite(floor["phases_us"]))
@@ -29,8 +29,8 @@ def test_floor_solves_the_same_problems_as_drift_qp(robot: str) -> None:
 
 def test_pink_solves_the_same_path() -> None:
     pytest.importorskip("pink", reason="pin-pink is optional: pip install -e '.[bench]'")
-    _, exp, _ = benchmark.time_method("prrr", "drift_qp", 20, reps=1)
-    timed = benchmark.time_pink(exp, 20, reps=1)
+    _, exp, _ = benchmark.time_method("prrr", "drift_qp", 20)
+    timed = benchmark.time_pink(exp, 20)
     assert timed is not None and len(timed["phases_us"]) == 3 and timed["median_us"] > 0
 
 
