@@ -215,7 +215,7 @@ class _QPBase:
         self.iterations = info.iter
         solved = info.status == _SOLVED and math.isfinite(self.x.dot(self.x))
         self._start_next(warm=solved)
-        x = self.x[: lower.size]
+        x = self.x
         self._try_unbounded = solved and bool(
             (x - lower).min() > _MARGIN and (upper - x).min() > _MARGIN
         )
