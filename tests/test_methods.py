@@ -43,14 +43,26 @@ def kkt_solution(W, c, J, v) -> np.ndarray:
     return np.linalg.solve(K, np.r_[-c, v])[:n]
 
 
-def cvxopt_qp(W, c, J, v, lower, upper) -> np.ndarray:
-    """eq. 25-32 as the paper solved it: G = [I; -I], h = [qd_max; -qd_min]."""
-    n = W.shape[0]
+def cvxopt_box_qp(P, q, lower, upper, *equality) -> dict:
+    """min 1/2 x^T P x + q^T x in the box (and A x = b when ``equality`` is (A, b)), as the
+    paper solved it (eq. 25-32): G = [I; -I], h = [qd_max; -qd_min]. cvxopt's answer dict."""
+    n = P.shape[0]
     G = np.vstack([np.eye(n), -np.eye(n)])
     h = np.r_[upper, -lower]
-    sol = cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (W, c, G, h, J, v)))
+    return cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (P, q, G, h, *equality)))
+
+
+def cvxopt_qp(W, c, J, v, lower, upper) -> np.ndarray:
+    """The bounded problem's optimum by cvxopt."""
+    sol = cvxopt_box_qp(W, c, lower, upper, J, v)
     assert sol["status"] == "optimal"
     return np.array(sol["x"]).ravel()
+
+
+def drift_problem(terms: ModelTerms, v, wt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The drift QP's H = W + wt J^T J and f = c - wt J^T v (ERRATA eq. 33-38), energy MASS."""
+    W, c = metric(MASS, terms)
+    return W + wt * terms.J.T @ terms.J, c - wt * terms.J.T @ v
 
 
 # -- analytic -------------------------------------------------------------------------------
@@ -239,11 +251,8 @@ def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
     v = v * 3.0
     qdot, status = DriftQP(4, 2, MASS, wt).solve(terms, v, lower, upper)
     assert status == Status.SOLVED
-    W, c = metric(MASS, terms)
-    H = W + wt * terms.J.T @ terms.J
-    f = c - wt * terms.J.T @ v
-    G = np.vstack([np.eye(4), -np.eye(4)])
-    sol = cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (H, f, G, np.r_[upper, -lower])))
+    H, f = drift_problem(terms, v, wt)
+    sol = cvxopt_box_qp(H, f, lower, upper)
     if sol["status"] == "optimal":
         expected = np.array(sol["x"]).ravel()
     else:  # cvxopt stalls on some stiff (wt = 1e4) problems: scipy's L-BFGS-B as the oracle
@@ -263,10 +272,7 @@ def test_drift_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel) -> None:
         qdot, status = method.solve(terms, v, lower, upper)
         assert status == Status.SOLVED
         skipped.append(method.inside_box)
-        W, c = metric(MASS, terms)
-        H, f = W + wt * terms.J.T @ terms.J, c - wt * terms.J.T @ v
-        G = np.vstack([np.eye(4), -np.eye(4)])
-        sol = cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (H, f, G, np.r_[upper, -lower])))
+        sol = cvxopt_box_qp(*drift_problem(terms, v, wt), lower, upper)
         assert sol["status"] == "optimal"
         np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
     assert 5 < sum(skipped) < len(skipped) - 5
