@@ -162,6 +162,13 @@ _WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
 _COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
 
 
+def _within(
+    x: np.ndarray | float, lower: np.ndarray, upper: np.ndarray, margin: float = 0.0
+) -> bool:
+    """Whether x lies in the box, at least ``margin`` from either side (NaN never does)."""
+    return bool((x - lower).min() >= margin and (upper - x).min() >= margin)
+
+
 class _QPBase:
     """Builds a proxsuite problem once (``init`` on the first step), then ``update`` + ``solve``.
 
@@ -176,11 +183,13 @@ class _QPBase:
     (a Cholesky solve) and calls proxsuite only when that leaves the box; after a step with an
     active bound it goes straight to proxsuite, warm. The answer is the same either way (the
     guess decides only which solve comes first). A proxsuite solve after skipped steps starts
-    from proxsuite's own guess, not from its stale last result.
+    from proxsuite's own guess, not from its stale last result. ``skips_when_slack=False``
+    keeps a QP out of this (the scaling QP, which only runs when the box binds).
     """
 
-    def __init__(self, qp: proxqp.dense.QP):
+    def __init__(self, qp: proxqp.dense.QP, skips_when_slack: bool = True):
         self.qp = qp
+        self._skips_when_slack = skips_when_slack
         self._ready = False
         self._warm = False
         self.iterations = 0  #: solver iterations of the last solve
@@ -215,9 +224,8 @@ class _QPBase:
         self.iterations = info.iter
         solved = info.status == _SOLVED and math.isfinite(self.x.dot(self.x))
         self._start_next(warm=solved)
-        x = self.x
-        self._try_unbounded = solved and bool(
-            (x - lower).min() > _MARGIN and (upper - x).min() > _MARGIN
+        self._try_unbounded = (
+            solved and self._skips_when_slack and _within(self.x, lower, upper, _MARGIN)
         )
         return solved
 
@@ -232,7 +240,7 @@ class _QPBase:
     ) -> bool:
         """True, and proxsuite is skipped this step, when the optimum without the box was
         ``found`` and qdot lies in the box (NaN never does)."""
-        self.inside_box = found and bool((lower <= qdot).all() and (qdot <= upper).all())
+        self.inside_box = found and _within(qdot, lower, upper)
         if self.inside_box:
             self.iterations = 0
             self._start_next(warm=False)
@@ -298,7 +306,7 @@ class _LargestScale(_QPBase):
     """
 
     def __init__(self, nv: int, m: int, eps: float = 1e-3):
-        super().__init__(dense_qp(nv + 1, m))
+        super().__init__(dense_qp(nv + 1, m), skips_when_slack=False)
         self.eps = eps
         self._H = np.zeros((nv + 1, nv + 1))
         self._g = np.zeros(nv + 1)
@@ -322,8 +330,7 @@ class _LargestScale(_QPBase):
         # feasible by construction when the box holds zero: proxsuite's infeasibility test is
         # then switched off, it fired on feasible steps (measured: 42 of 6283 on the paper's
         # circle at its default 1e-4, 2 of 40 in tests/test_methods.py at 1e-12)
-        holds_zero = bool((lower <= 0.0).all() and (upper >= 0.0).all())
-        self.qp.settings.eps_primal_inf = 0.0 if holds_zero else 1e-12
+        self.qp.settings.eps_primal_inf = 0.0 if _within(0.0, lower, upper) else 1e-12
         self.solver_time = 0.0
         solved = self._solve(self._H, self._g, self._A, self._b, self._lower, self._upper)
         if not solved:
