@@ -16,7 +16,6 @@ proxsuite, the bare cost of a step where no bound is active (prrr_pin then skips
 from __future__ import annotations
 
 import argparse
-import itertools
 import json
 import platform
 import subprocess
@@ -267,19 +266,20 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
 
     configs, samples, shares = {}, defaultdict(list), {}
     with tempfile.TemporaryDirectory() as folder:
-        for n, (box, limit) in itertools.product(dofs, CHAIN_BOXES.items()):
+        for n in dofs:
             urdf = Path(folder) / f"chain{n}.urdf"
             urdf.write_text(chain_urdf(n))
             q0 = [0.0] + [0.6] + [-0.5] * (n - 2)
-            ik: dict[str, Any] = {"method": "drift_qp", "K": 10.0, "wp": 0.0}
-            if limit is not None:
-                ik |= {"qdot_min": [-limit] * n, "qdot_max": [limit] * n}
-            configs[n, box] = parse_config({
-                "robot": {"urdf": str(urdf), "task_axes": ["x", "z"], "q0": q0},
-                "ik": ik,
-                "trajectory": {"type": "circle", "radius": 0.3, "dt": 0.001,
-                               "duration": n_steps * 0.001},
-            }, str(urdf))
+            for box, limit in CHAIN_BOXES.items():
+                ik: dict[str, Any] = {"method": "drift_qp", "K": 10.0, "wp": 0.0}
+                if limit is not None:
+                    ik |= {"qdot_min": [-limit] * n, "qdot_max": [limit] * n}
+                configs[n, box] = parse_config({
+                    "robot": {"urdf": str(urdf), "task_axes": ["x", "z"], "q0": q0},
+                    "ik": ik,
+                    "trajectory": {"type": "circle", "radius": 0.3, "dt": 0.001,
+                                   "duration": n_steps * 0.001},
+                }, str(urdf))
         for _ in range(reps):
             for key, config in configs.items():
                 rec = build(config).run()

@@ -119,9 +119,10 @@ def simulate(
             if orientation is None:
                 v = xdot_des[k] + gain * (x_des[k] - terms.x) if feedback else xdot_des[k]
             else:
-                if k % CHUNK == 0:
+                i = k % CHUNK  # this step's sample in the current chunk of the reference
+                if i == 0:
                     R_des, w_des = orientation.sample(t[k : k + CHUNK])
-                e, feed_forward = model.orientation_task(terms, R_des[k % CHUNK], w_des[k % CHUNK])
+                e, feed_forward = model.orientation_task(terms, R_des[i], w_des[i])
                 rec.orientation_error[k] = e
                 v[:p] = xdot_des[k] + gain[:p] * (x_des[k] - terms.x)
                 v[p:] = feed_forward - gain[p:] * e
