@@ -11,6 +11,7 @@ configuration limits, proxsuite's QP through qpsolvers.
 The floor is the same run's Pinocchio calls and proxsuite update-and-solve with no prrr_pin
 code between them; ``floor_no_box`` the same with one LAPACK Cholesky solve in place of
 proxsuite, the bare cost of a step where no bound is active (prrr_pin then skips proxsuite).
+The energy account that every run makes after its loop is timed on its own.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ import proxsuite
 from scipy.linalg import lapack
 
 from .config import ExperimentConfig, load_config
+from .energy import account
 from .experiment import Experiment, build
 from .loop import PHASES, Recording
 from .methods import dense_qp
@@ -87,11 +89,15 @@ def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
 
 
 def time_method(robot: str, method: str, n_steps: int) -> tuple[dict, Experiment, Recording]:
-    """One run of prrr_pin's own step loop; also returns its experiment and recording."""
+    """One run of prrr_pin's own step loop, and the energy account that follows it [us per
+    step]; also returns its experiment and recording."""
     exp = build(configured(robot, method, n_steps))
     rec = exp.run()
     timed = _summary(rec.step_time.sum(axis=1), rec.step_time)
-    return timed | {"active_box_share": active_box_share(rec)}, exp, rec
+    start = time.perf_counter()
+    account(exp.model, rec, exp.energy, exp.config.trajectory.dt)
+    account_us = (time.perf_counter() - start) / rec.n_steps * 1e6
+    return timed | {"active_box_share": active_box_share(rec), "account_us": account_us}, exp, rec
 
 
 def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
@@ -211,7 +217,8 @@ def length_child(n_steps: int) -> dict[str, Any]:
     before = _memory_mb("VmRSS")
     rec = exp.run()
     peak = _memory_mb("VmHWM")
-    arrays = sum(getattr(rec, f).nbytes for f in rec.__dataclass_fields__ if f != "interrupted")
+    arrays = sum(a.nbytes for a in vars(rec).values() if isinstance(a, np.ndarray))
+    arrays += sum(a.nbytes for a in vars(rec.energy).values())
     return {"steps": n_steps, **_summary(rec.step_time.sum(axis=1)), "rss_before_mb": before,
             "peak_rss_mb": peak, "arrays_mb": arrays / 1e6}
 
@@ -352,6 +359,11 @@ def table(report: dict[str, Any]) -> str:
     ratio = step / prrr["floor"]["median_us"]
     lines.append(f"  <= {TARGET_FLOOR_RATIO:g}x the floor: {ratio:.1f}x "
                  f"({'met' if ratio <= TARGET_FLOOR_RATIO else 'missed'})")
+    lines += ["", "energy account after the run [us per step] (against the median step):"]
+    for robot, row in report["robots"].items():
+        lines.append(f"{robot:<6} " + ", ".join(
+            f"{m} {row[m]['account_us']:.1f} ({row[m]['account_us'] / row[m]['median_us']:.0%})"
+            for m in METHODS))
     lines += ["", f"{'steps':>9} {'median':>8} {'p95':>8} {'arrays MB':>10} {'RSS before':>11}"
               f" {'peak RSS':>9} {'peak - before - arrays':>23}"]
     for r in report["lengths"]:

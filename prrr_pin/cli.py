@@ -13,12 +13,13 @@ from tqdm import tqdm
 
 from . import plots
 from .config import ConfigError, load_config, parse_config
+from .energy import energy_metrics
 from .experiment import Experiment, build, load_robot
 from .inspection import inspect
 from .loop import Recording
 from .model import ModelError
 from .replay import ReplayError, ReplayRun, show, write_html
-from .results import ResultsError, metrics, read_run, write_run
+from .results import ResultsError, metrics, read_run, write_metrics_table, write_run
 from .server import MeshcatServer, ServerError
 
 EXIT_BAD_INPUT = 2
@@ -45,23 +46,32 @@ def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float
 
 
 def _summary(exp: Experiment, rec: Recording, wall: float) -> dict[str, Any]:
+    figures = metrics(rec, wall)
+    names, dt = exp.model.joint_names, exp.config.trajectory.dt
+    figures["energy"] = (
+        None if rec.energy is None else energy_metrics(rec, dt, names, exp.model.effort_limit)
+    )
     return {
         "name": exp.config.name,
         "config": exp.config.model_dump(mode="json"),
-        "joint_names": exp.model.joint_names,
+        "joint_names": names,
         "task_axes": list(exp.model.task_axes),
         "interrupted": rec.interrupted,
-        "metrics": metrics(rec, wall),
+        "metrics": figures,
     }
 
 
 def _report(out_dir: Path, summary: dict[str, Any]) -> str:
-    m = summary["metrics"]
+    m, e = summary["metrics"], summary["metrics"]["energy"]
     counts = ", ".join(f"{k.lower()} {v}" for k, v in m["status_counts"].items() if v)
+    energy = "" if e is None else (
+        f" kinetic integral {e['kinetic_integral']:.3g} J s,"
+        f" positive work {e['positive_work']:.3g} J;"
+    )
     return (
         f"{out_dir}: {m['steps']} steps ({counts}); tracking error"
         f" max {m['tracking_error_max']:.3g} m, final {m['tracking_error_final']:.3g} m;"
-        f" step median {m['step_time_median_us']:.1f} us"
+        f"{energy} step median {m['step_time_median_us']:.1f} us"
         f" (solver {m['phase_median_us']['solver']:.1f} us);"
         f" bound violation {m['bound_violation_max']:.2g}"
     )
@@ -73,7 +83,10 @@ def _run_one(
     rec, wall = _execute(exp, label, quiet)
     summary = _summary(exp, rec, wall)
     write_run(out_dir, rec, summary, text)
-    plots.save_all([(label, rec)], summary["joint_names"], summary["task_axes"], out_dir / "plots")
+    plots.save_all(
+        [(label, rec)], summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
+        out_dir / "plots",
+    )
     replay_file, note = out_dir / "replay.html", ""
     if replay:
         size = write_html(replay_file, [ReplayRun(label, exp.model, rec)], exp.config.name or label)
@@ -100,20 +113,26 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
     out_dir = Path(args.out)
-    runs, interrupted = [], False
+    runs, summaries, interrupted = [], [], False
     for path, (exp, text) in zip(args.configs, prepared, strict=True):
         label = Path(path).stem
         rec, summary = _run_one(exp, text, label, out_dir / label, args.quiet, not args.no_replay)
         runs.append(ReplayRun(label, exp.model, rec))
+        summaries.append((label, summary))
         interrupted |= rec.interrupted
         if interrupted:
             break
     labelled = [(run.label, run.recording) for run in runs]
-    plots.save_all(labelled, summary["joint_names"], summary["task_axes"], out_dir / "plots")
+    plots.save_all(
+        labelled, summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
+        out_dir / "plots",
+    )
+    write_metrics_table(out_dir, summaries)
     if not args.no_replay:
         write_html(out_dir / "replay.html", runs, "compare: " + ", ".join(r.label for r in runs))
     if not args.quiet:
-        print(f"{out_dir}: {len(runs)} runs compared (plots/, replay.html)")
+        print(f"{out_dir}: {len(runs)} runs compared (plots/, metrics.md, metrics.csv"
+              f"{'' if args.no_replay else ', replay.html'})")
     return EXIT_INTERRUPTED if interrupted else 0
 
 

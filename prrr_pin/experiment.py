@@ -18,6 +18,7 @@ from .config import (
     RobotConfig,
     TrajectoryConfig,
 )
+from .energy import account
 from .limits import VelocityBox
 from .loop import Recording, simulate
 from .methods import Analytic, BoundedQP, DriftQP, Energy, Method
@@ -34,14 +35,22 @@ class Experiment:
     method: Method
     box: VelocityBox
     K: np.ndarray
+    energy: Energy  #: the objective's weights, for the run's energy account
     orientation: Orientation | None = None  #: the desired orientation of a pose task
 
     def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
+        """Simulate, then account for the energy of the recorded motion. Ctrl-C during the
+        account keeps the run, marked interrupted, without one."""
         timing = self.config.trajectory
-        return simulate(
+        rec = simulate(
             self.model, self.method, self.trajectory, self.q0, timing.dt, timing.n_steps,
             self.box, self.K, on_progress, self.orientation,
         )
+        try:
+            rec.energy = account(self.model, rec, self.energy, timing.dt)
+        except KeyboardInterrupt:
+            rec.interrupted = True
+        return rec
 
 
 def _vector(values: list[float], size: int, key: str, what: str) -> np.ndarray:
@@ -100,7 +109,8 @@ def _build(config: ExperimentConfig) -> Experiment:
         method = DriftQP(nv, m, energy, ik.wt)
     limits = model.position_limits if ik.position_limits else None
     box = VelocityBox(qdot_min, qdot_max, traj.dt, limits, ik.limit_gain)
-    return Experiment(config, model, q0, trajectory, method, box, K, _orientation(traj, model, q0))
+    orientation = _orientation(traj, model, q0)
+    return Experiment(config, model, q0, trajectory, method, box, K, energy, orientation)
 
 
 def _orientation(traj: TrajectoryConfig, model: RobotModel, q0: np.ndarray) -> Orientation | None:

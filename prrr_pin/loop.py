@@ -17,6 +17,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,9 @@ from .limits import VelocityBox
 from .methods import Method
 from .model import RobotModel
 from .trajectories import Orientation, Trajectory
+
+if TYPE_CHECKING:
+    from .energy import EnergyRecord
 
 #: A step's phases: model terms; assembly (command, velocity box and the method's own
 #: arithmetic); the numerical solver (method.solver_time); integration; recording the arrays.
@@ -51,6 +55,8 @@ class Recording:
     #: (N+1, 3) pose tasks: e = log3(R_d^T R) [rad]; (N+1, 0) for position tasks
     orientation_error: np.ndarray
     interrupted: bool = False
+    #: what the motion cost (:func:`prrr_pin.energy.account`); None until accounted
+    energy: EnergyRecord | None = None
 
     @property
     def n_steps(self) -> int:

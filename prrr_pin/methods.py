@@ -81,6 +81,13 @@ class Energy:
             W.flat[:: W.shape[0] + 1] = self.wk
         np.multiply(terms.g, self.wp, out=c)
 
+    def value(self, kinetic: np.ndarray, qdot: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+        """The cost wk/2 qd^T W qd + wp g^T qd (eq. 1) of recorded steps, one per row of
+        ``qdot`` and ``gravity`` (g(q)), given their kinetic energies 1/2 qd^T D qd [J]."""
+        mass = self.metric == "mass"
+        quadratic = 2.0 * kinetic if mass else np.einsum("ki,ki->k", qdot, qdot)
+        return 0.5 * self.wk * quadratic + self.wp * np.einsum("ki,ki->k", gravity, qdot)
+
 
 class Analytic:
     """Closed form of min 1/2 qd^T W qd + c^T qd s.t. J qd = v (eq. 8-10 with ERRATA):

@@ -110,7 +110,9 @@ class RobotModel:
             x=np.zeros(p), J=np.zeros((self.n_task, nv)), D=np.zeros((nv, nv)), g=np.zeros(nv)
         )
         #: (nv,) joint speed limits from the URDF [m/s or rad/s]; inf where none is given
-        self.velocity_limit = self._velocity_limits()
+        self.velocity_limit = _declared(model.velocityLimit)
+        #: (nv,) joint effort limits from the URDF [N m or N]; inf where none is given
+        self.effort_limit = _declared(model.effortLimit)
         #: finite position limits of the revolute and prismatic joints
         self.position_limits = self._position_limits()
 
@@ -216,11 +218,6 @@ class RobotModel:
         return float(pin.computeTotalMass(self.model))
 
     # -- limits from the URDF ----------------------------------------------------------------
-    def _velocity_limits(self) -> np.ndarray:
-        limit = np.array(self.model.velocityLimit, dtype=float)
-        limit[limit <= 0.0] = np.inf  # URDF writes 0 (or nothing) for "no limit"
-        return limit
-
     def _position_limits(self) -> PositionLimits:
         lower, upper = self.model.lowerPositionLimit, self.model.upperPositionLimit
         rows = [
@@ -277,6 +274,36 @@ class RobotModel:
         Jlog = pin.Jlog3(R_err)
         terms.J[-3:] = Jlog @ terms.J[-3:]
         return e, Jlog @ (R_err.T @ w_des)
+
+    def motion_dynamics(
+        self, q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Along recorded steps (one per row k of each argument):
+
+            T_k   = 1/2 qdot_k^T D(q_k) qdot_k                          kinetic energy [J]
+            U_k   = U(q_k)                                              potential energy [J]
+            g_k   = dU/dq (q_k)                                         generalized gravity
+            tau_k = D(q_k) a_k + C(q_k, v_k) v_k + g(q_k)               inverse dynamics (RNEA)
+
+        with v_k = ``velocity[k]``, a_k = ``acceleration[k]``; returns (T, U, g, tau), new
+        arrays, tau in N m (revolute) or N (prismatic)."""
+        model, data = self.model, self.data
+        n = qdot.shape[0]
+        T, U = np.empty(n), np.empty(n)
+        g, tau = np.empty((n, model.nv)), np.empty((n, model.nv))
+        kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
+        gravity, rnea = pin.computeGeneralizedGravity, pin.rnea
+        rows = zip(q, qdot, velocity, acceleration, strict=True)
+        for k, (q_k, qdot_k, v_k, a_k) in enumerate(rows):
+            T[k] = kinetic(model, data, q_k, qdot_k)  # runs the forward kinematics at q_k
+            U[k] = potential(model, data)  # from those placements
+            g[k] = gravity(model, data, q_k)
+            tau[k] = rnea(model, data, q_k, v_k, a_k)
+        return T, U, g, tau
+
+    def potential_energy(self, q: np.ndarray) -> float:
+        """U(q) [J], the gravity potential of the moving links (zero at height zero)."""
+        return float(pin.computePotentialEnergy(self.model, self.data, q))
 
     def frame_position(self, q: np.ndarray) -> np.ndarray:
         """(m,) position of the task frame on the task axes [m] (a new array)."""
@@ -354,6 +381,13 @@ def _refuse_floating_base(model: pin.Model, source: str) -> None:
                 f"{source}: joint '{name}' is {what}; prrr_pin handles fixed-base robots with "
                 "1-DoF joints only"
             )
+
+
+def _declared(limit: np.ndarray) -> np.ndarray:
+    """A URDF limit per velocity row, inf where the URDF writes 0 (or nothing) for "no limit"."""
+    limit = np.array(limit, dtype=float)
+    limit[limit <= 0.0] = np.inf
+    return limit
 
 
 def _row_selector(rows: list[int]) -> slice | np.ndarray:

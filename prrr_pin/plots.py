@@ -1,5 +1,6 @@
 """Figures of recorded runs: joint angles, joint velocities with their bounds, the path in the
-task plane, tracking error (position, and orientation for pose tasks). Every figure takes a
+task plane, tracking error (position, and orientation for pose tasks), energy and power, joint
+torques with their effort limits. Every figure takes a
 list of labelled runs, so one run and a comparison of several are drawn by the same code."""
 
 from __future__ import annotations
@@ -18,19 +19,32 @@ from .loop import Recording
 Run = tuple[str, Recording]  # (label, recording)
 
 
-def _per_joint(runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str):
-    """One panel per column of ``rec.q`` or ``rec.qdot``; qdot panels draw the box too."""
-    n = getattr(runs[0][1], what).shape[1]
+def _per_joint(
+    runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str,
+    limit: np.ndarray | None = None,
+):
+    """One panel per column of ``rec.q``, ``rec.qdot`` or ``rec.energy.torque``; qdot panels
+    draw each run's velocity box, torque panels the effort limits ``limit`` where finite."""
+    series = [(label, rec, rec.energy.torque if what == "torque" else getattr(rec, what))
+              for label, rec in runs]
+    n = series[0][2].shape[1]
     names = list(names) if len(names) == n else [f"{what}[{j}]" for j in range(n)]
     fig, axes = plt.subplots(n, 1, figsize=(8, 1.7 * n + 0.6), sharex=True, squeeze=False)
     for j, ax in enumerate(axes[:, 0]):
-        for i, (label, rec) in enumerate(runs):
+        for i, (label, rec, values) in enumerate(series):
             t = rec.t if what == "q" else rec.t[:-1]
-            line, = ax.plot(t, getattr(rec, what)[:, j], label=label, lw=1.3)
+            line, = ax.plot(t, values[:, j], label=label, lw=1.3)
             if what == "qdot" and np.isfinite(rec.qdot_max[:, j]).any():
                 style = {"color": line.get_color(), "lw": 0.8, "ls": "--"}
                 ax.plot(t, rec.qdot_max[:, j], **style, label="bounds" if i == 0 else None)
                 ax.plot(t, rec.qdot_min[:, j], **style)
+        if limit is not None and np.isfinite(limit[j]):
+            for side in (limit[j], -limit[j]):
+                ax.axhline(side, color="k", lw=0.8, ls="--",
+                           label="effort limit" if side > 0 else None)
+        if what == "torque":
+            bound = limit[j] if limit is not None and np.isfinite(limit[j]) else 0.0
+            _clip_spikes(ax, [(label, rec.t[:-1], v[:, j]) for label, rec, v in series], bound)
         ax.set_ylabel(f"{names[j]} [{ylabel}]")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("t [s]")
@@ -39,12 +53,61 @@ def _per_joint(runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str
     return fig
 
 
+def _clip_spikes(ax, curves: Sequence[tuple[str, np.ndarray, np.ndarray]],
+                 limit: float = 0.0) -> None:
+    """A spike (the jump from rest at t = 0 asks for a large acceleration) would flatten the
+    rest of the curves (label, t, values): where the largest |value| exceeds 20 times the 99th
+    percentile, the axis spans the values below that (and +-``limit``) and names the largest
+    value it leaves off."""
+    values = np.concatenate([v for _, _, v in curves])
+    if values.size == 0:
+        return
+    size = np.abs(values)
+    cut = 20.0 * np.percentile(size, 99)
+    if not size.max() > cut:
+        return
+    kept = values[size <= cut]
+    low, high = min(kept.min(), -limit), max(kept.max(), limit)
+    margin = 0.1 * (high - low) or 1.0
+    ax.set_ylim(low - margin, high + margin)
+    label, t, v = max(curves, key=lambda c: np.abs(c[2]).max() if c[2].size else 0.0)
+    k = int(np.argmax(np.abs(v)))
+    ax.text(0.01, 0.96, f"off scale: {v[k]:.3g} at t = {t[k]:.3g} s ({label})",
+            transform=ax.transAxes, va="top", fontsize=8,
+            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+
+
 def joint_angles(runs: Sequence[Run], joint_names: Sequence[str]):
     return _per_joint(runs, joint_names, "q", "m or rad")
 
 
 def joint_velocities(runs: Sequence[Run], joint_names: Sequence[str]):
     return _per_joint(runs, joint_names, "qdot", "m/s or rad/s")
+
+
+def torques(runs: Sequence[Run], joint_names: Sequence[str], effort_limit: np.ndarray):
+    """Joint torques (forces for prismatic joints) of the energy account, with the URDF's
+    effort limits where declared."""
+    return _per_joint(runs, joint_names, "torque", "N m or N", effort_limit)
+
+
+def energy(runs: Sequence[Run]):
+    """Kinetic energy T, potential energy U relative to the start, and mechanical power P of
+    the energy account, against time."""
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for label, rec in runs:
+        book = rec.energy
+        axes[0].plot(rec.t[:-1], book.kinetic_energy, lw=1.3, label=label)
+        axes[1].plot(rec.t, book.potential_energy - book.potential_energy[0], lw=1.3, label=label)
+        axes[2].plot(rec.t[:-1], book.power, lw=1.3, label=label)
+    _clip_spikes(axes[2], [(label, rec.t[:-1], rec.energy.power) for label, rec in runs])
+    for ax, ylabel in zip(axes, ("T [J]", "U - U(0) [J]", "P [W]"), strict=True):
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
 
 
 def path(runs: Sequence[Run], task_axes: Sequence[str]):
@@ -89,18 +152,27 @@ def tracking_error(runs: Sequence[Run]):
 
 
 def save_all(
-    runs: Sequence[Run], joint_names: Sequence[str], task_axes: Sequence[str], out_dir: Path
+    runs: Sequence[Run], joint_names: Sequence[str], task_axes: Sequence[str],
+    effort_limit: np.ndarray, out_dir: Path,
 ) -> list[Path]:
-    """Write the four figures as PNG into ``out_dir``; returns their paths."""
+    """Write the figures as PNG into ``out_dir``; returns their paths. The energy and torque
+    figures need every run's energy account."""
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = {
-        "joint_angles": joint_angles(runs, joint_names),
-        "joint_velocities": joint_velocities(runs, joint_names),
-        "path": path(runs, task_axes),
-        "tracking_error": tracking_error(runs),
+        "joint_angles": lambda: joint_angles(runs, joint_names),
+        "joint_velocities": lambda: joint_velocities(runs, joint_names),
+        "path": lambda: path(runs, task_axes),
+        "tracking_error": lambda: tracking_error(runs),
     }
+    if all(rec.energy is not None for _, rec in runs):
+        figures["energy"] = lambda: energy(runs)
+        figures["torques"] = lambda: torques(runs, joint_names, effort_limit)
+    else:  # an older run's figures would show another motion's energy
+        for name in ("energy", "torques"):
+            (out_dir / f"{name}.png").unlink(missing_ok=True)
     written = []
-    for name, fig in figures.items():
+    for name, draw in figures.items():
+        fig = draw()
         target = out_dir / f"{name}.png"
         tmp = out_dir / f".{name}.tmp.png"
         fig.savefig(tmp, dpi=110)

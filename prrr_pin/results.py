@@ -1,18 +1,24 @@
-"""A recorded run on disk: ``trajectory.npz`` (arrays), ``summary.json`` (config and metrics),
-``config.yaml`` (the file as given). Each file is written whole: to a temporary name, then
-renamed, so a reader never sees half a file."""
+"""A recorded run on disk: ``trajectory.npz`` (arrays, the energy account's among them),
+``summary.json`` (config and metrics), ``config.yaml`` (the file as given); and the table of
+several runs' metrics that ``compare`` writes (``metrics.csv``, ``metrics.md``). Each file is
+written whole: to a temporary name, then renamed, so a reader never sees half a file."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
+import math
 import os
 import zipfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, BinaryIO
 
 import numpy as np
 
+from . import energy
+from .energy import EnergyRecord
 from .loop import PHASES, Recording
 from .methods import Status
 
@@ -71,6 +77,8 @@ def write_run(
     """Write the three files of a run into ``out_dir`` (created if needed)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = {name: getattr(rec, name) for name in ARRAYS}
+    if rec.energy is not None:
+        arrays |= {name: getattr(rec.energy, name) for name in energy.ARRAYS}
     write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
     text = json.dumps(summary, indent=2, default=str) + "\n"
     write_whole(out_dir / "summary.json", lambda f: f.write(text.encode()))
@@ -86,6 +94,9 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     try:
         with np.load(npz) as data:
             arrays = {name: data[name] for name in ARRAYS}
+            # a run without its energy account (one interrupted during it) still reads
+            accounted = all(name in data for name in energy.ARRAYS)
+            book = EnergyRecord(**{n: data[n] for n in energy.ARRAYS}) if accounted else None
     except KeyError as exc:
         raise ResultsError(f"{npz}: no array {exc} (not a run prrr_pin wrote)") from None
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
@@ -95,13 +106,88 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     except (OSError, ValueError) as exc:
         raise ResultsError(f"{summary_file}: not readable JSON ({type(exc).__name__})") from None
     n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
-    per_step = ("qdot_min", "qdot_max", "status", "step_time")
-    per_sample = ("t", "q", "x", "x_des", "xdot_des", "orientation_error")
+    per_step = [arrays[name] for name in ("qdot_min", "qdot_max", "status", "step_time")]
+    per_sample = [arrays[name] for name in ("t", "q", "x", "x_des", "xdot_des")]
+    per_sample.append(arrays["orientation_error"])
+    if book is not None:
+        per_step += [book.kinetic_energy, book.objective, book.torque, book.power]
+        per_sample.append(book.potential_energy)
     if (
         n < 0
-        or any(arrays[name].shape[:1] != (n,) for name in per_step)
-        or any(arrays[name].shape[:1] != (n + 1,) for name in per_sample)
+        or any(a.shape[:1] != (n,) for a in per_step)
+        or any(a.shape[:1] != (n + 1,) for a in per_sample)
         or not isinstance(summary, dict)
     ):
         raise ResultsError(f"{npz}: arrays of inconsistent lengths (not a run prrr_pin wrote)")
-    return Recording(**arrays, interrupted=bool(summary.get("interrupted", False))), summary
+    interrupted = bool(summary.get("interrupted", False))
+    return Recording(**arrays, interrupted=interrupted, energy=book), summary
+
+
+def flat_metrics(summary: dict[str, Any]) -> dict[str, Any]:
+    """A summary's metrics as one level: nested keys joined by dots
+    (``energy.torque_peak.q1``), values as they are."""
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, node: Any) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                walk(f"{prefix}.{key}" if prefix else key, value)
+        else:
+            flat[prefix] = node
+
+    walk("", summary["metrics"])
+    return flat
+
+
+#: the columns of ``metrics.md``: (heading, key of :func:`flat_metrics`)
+TABLE = (
+    ("failed / scaled steps", None),
+    ("tracking max [m]", "tracking_error_max"),
+    ("tracking final [m]", "tracking_error_final"),
+    ("kinetic integral [J s]", "energy.kinetic_integral"),
+    ("kinetic peak [J]", "energy.kinetic_peak"),
+    ("work [J]", "energy.work"),
+    ("positive work [J]", "energy.positive_work"),
+    ("U change [J]", "energy.potential_change"),
+    ("peak torque / effort limit", "energy.effort_ratio_peak"),
+    ("start jump [rad/s or m/s]", "energy.start_velocity_jump"),
+)
+
+
+def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]]) -> None:
+    """``metrics.csv`` (every metric of every run, a row per run, full precision) and
+    ``metrics.md`` (the tracking and energy figures side by side, 3 significant digits) for
+    labelled summaries."""
+    rows = [
+        {"run": label, "method": s["config"]["ik"]["method"], "metric": s["config"]["ik"]["metric"],
+         "wp": s["config"]["ik"]["wp"]} | flat_metrics(s)
+        for label, s in runs
+    ]
+    columns = list(dict.fromkeys(key for row in rows for key in row))
+    text = io.StringIO()
+    writer = csv.DictWriter(text, columns, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:  # repr of a float reads back to the same float; None becomes ""
+        writer.writerow({k: "" if v is None else repr(v) if isinstance(v, float) else v
+                         for k, v in row.items()})
+    write_whole(out_dir / "metrics.csv", lambda f: f.write(text.getvalue().encode()))
+    headings = ["run", "method", "metric", "wp", *(h for h, _ in TABLE)]
+    lines = ["| " + " | ".join(headings) + " |", "|" + "---|" * len(headings)]
+    for row in rows:
+        cells = [row["run"], row["method"], row["metric"], _cell(row["wp"])]
+        for _, key in TABLE:
+            if key is None:
+                cells.append(f"{row['status_counts.FAILED']} / {row['status_counts.SCALED']}")
+            else:
+                cells.append(_cell(row.get(key)))
+        lines.append("| " + " | ".join(cells) + " |")
+    table = "\n".join(lines) + "\n"
+    write_whole(out_dir / "metrics.md", lambda f: f.write(table.encode()))
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float) and math.isfinite(value):
+        return f"{value:.3g}"
+    return str(value)

@@ -3,6 +3,7 @@ writes nothing, results round-trip, SIGINT keeps partial results, recorded runs 
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import select
@@ -61,7 +62,16 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     assert sum(summary["metrics"]["status_counts"].values()) == n
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
     assert summary["metrics"]["tracking_error_max"] == pytest.approx(error.max())
-    for name in ("joint_angles", "joint_velocities", "path", "tracking_error"):
+    book = rec.energy
+    assert book is not None and book.torque.shape == (n, nq)
+    assert book.kinetic_energy.shape == book.objective.shape == book.power.shape == (n,)
+    assert book.potential_energy.shape == (n + 1,)
+    energy = summary["metrics"]["energy"]
+    assert energy["kinetic_integral"] == pytest.approx(book.kinetic_energy.sum() * rec.t[1])
+    assert list(energy["torque_peak"]) == summary["joint_names"]
+    assert energy["effort_ratio_peak"] > 0  # every shipped robot declares effort limits
+    for name in ("joint_angles", "joint_velocities", "path", "tracking_error", "energy",
+                 "torques"):
         assert (out / "plots" / f"{name}.png").stat().st_size > 1000
     assert (out / "config.yaml").read_text() == (tmp_path / config.name).read_text()
     assert (out / "replay.html").stat().st_size > 0.85e6  # meshcat's viewer and a scene
@@ -110,6 +120,58 @@ def test_compare_overlays_runs(tmp_path: Path) -> None:
     read_run(out / "drift_corrected")
     both = (out / "replay.html").read_text()
     assert "bounded_qp: end-effector trace" in both and "drift_corrected: end-effector" in both
+
+
+def test_compare_writes_the_metrics_table(tmp_path: Path, capsys) -> None:
+    """metrics.csv reads back with the csv module to every run's summary.json, number for
+    number; metrics.md has a row per run."""
+    stems = ("case1_pseudoinverse", "case2_energy", "bounded_qp")
+    configs = [str(short_copy(ROOT / "configs" / f"{stem}.yaml", tmp_path)) for stem in stems]
+    out = tmp_path / "cmp"
+    assert main(["compare", *configs, "--out", str(out), "--no-replay"]) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("kinetic integral") == 3 and "positive work" in printed
+    with open(out / "metrics.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [row["run"] for row in rows] == list(stems)
+    for stem, row in zip(stems, rows, strict=True):
+        summary = json.loads((out / stem / "summary.json").read_text())
+        assert row["method"] == summary["config"]["ik"]["method"]
+
+        def check(prefix: str, node: object, row: dict = row) -> None:
+            if isinstance(node, dict):
+                for key, value in node.items():
+                    check(f"{prefix}.{key}" if prefix else key, value)
+            elif node is None:
+                assert row.pop(prefix) == "", prefix
+            else:
+                assert type(node)(row.pop(prefix)) == node, prefix
+
+        check("", summary["metrics"])
+        assert set(row) == {"run", "method", "metric", "wp"}  # nothing left unchecked
+    table = (out / "metrics.md").read_text().splitlines()
+    assert len(table) == 2 + len(stems) and "kinetic integral [J s]" in table[0]
+    assert all(f"| {stem} |" in line for stem, line in zip(stems, table[2:], strict=True))
+    for name in ("energy", "torques"):
+        assert (out / "plots" / f"{name}.png").stat().st_size > 1000
+
+
+def test_ctrl_c_during_the_energy_account_keeps_the_run(tmp_path: Path, monkeypatch) -> None:
+    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path)
+    out = tmp_path / "out"
+    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
+    assert (out / "plots" / "energy.png").is_file()
+
+    def interrupted(*_args: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("prrr_pin.experiment.account", interrupted)
+    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 130
+    rec, summary = read_run(out)
+    assert rec.interrupted and summary["interrupted"] and rec.energy is None
+    assert summary["metrics"]["energy"] is None and rec.n_steps == summary["metrics"]["steps"]
+    assert not (out / "plots" / "energy.png").exists()  # the older run's figure is gone
+    assert (out / "plots" / "path.png").is_file()
 
 
 def test_no_replay_flag_writes_none_and_removes_a_stale_one(tmp_path: Path) -> None:

@@ -3,98 +3,20 @@ finite differences, and yourdfpy's kinematics and inertial data."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pytest
-import yourdfpy
 from conftest import PRRR_URDF, Q_START, paper_fk, paper_jacobian, random_prrr_q
+from oracles import Robot, gravity, load_robot, mass_matrix
 from scipy.spatial.transform import Rotation
 
 from prrr_pin.model import ModelError, RobotModel
 
-G0 = 9.81
 RNG_SEEDS = range(8)
-
-
-@dataclass
-class Robot:
-    """A model under test and its oracle: the same URDF read by yourdfpy."""
-
-    model: RobotModel
-    urdf: yourdfpy.URDF
-    locked: dict[str, float]
-
-    def cfg(self, q: np.ndarray) -> dict[str, float]:
-        """yourdfpy's configuration: the model's joints, and the locked ones at their value."""
-        names = dict(zip(self.model.joint_names, q, strict=True)) | self.locked
-        return {name: names[name] for name in self.urdf.actuated_joint_names}
-
-    def random_q(self, rng: np.random.Generator) -> np.ndarray:
-        lim = self.model.position_limits
-        q = self.model.neutral()
-        q[lim.q_index] = rng.uniform(np.maximum(lim.lower, -np.pi), np.minimum(lim.upper, np.pi))
-        return q
-
-
-def load_robot(name: str) -> Robot:
-    if name == "prrr":
-        model, locked = RobotModel.from_urdf(PRRR_URDF, "ee", ["x", "y", "z"]), {}
-    elif name == "ur5":
-        model, locked = RobotModel.from_example_robot_data("ur5", "tool0", ["x", "y", "z"])[0], {}
-    else:
-        locked = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
-        model = RobotModel.from_example_robot_data(
-            "panda", "panda_hand_tcp", ["x", "y", "z"], orientation=True, locked_joints=locked
-        )[0]
-    urdf = yourdfpy.URDF.load(str(model.urdf), load_meshes=False, build_collision_scene_graph=False)
-    return Robot(model, urdf, {k: v for k, v in locked.items() if k in urdf.actuated_joint_names})
 
 
 @pytest.fixture(scope="module", params=["prrr", "ur5", "panda"])
 def robot(request) -> Robot:
     return load_robot(request.param)
-
-
-def link_poses(robot: Robot, q: np.ndarray) -> dict[str, np.ndarray]:
-    """World pose (4x4) of each link with inertia, by yourdfpy."""
-    urdf = robot.urdf
-    urdf.update_cfg(robot.cfg(q))
-    return {
-        name: urdf.get_transform(name, urdf.base_link)
-        for name, link in urdf.link_map.items()
-        if link.inertial is not None and link.inertial.mass > 0
-    }
-
-
-def potential_energy(robot: Robot, q: np.ndarray) -> float:
-    """U(q) = sum m g0 h_c, centres of mass placed by yourdfpy."""
-    total = 0.0
-    for name, pose in link_poses(robot, q).items():
-        inertial = robot.urdf.link_map[name].inertial
-        com = pose @ inertial.origin
-        total += inertial.mass * G0 * com[2, 3]
-    return total
-
-
-def kinetic_energy(robot: Robot, q: np.ndarray, qdot: np.ndarray, h: float = 1e-6) -> float:
-    """sum 1/2 m |v_c|^2 + 1/2 w^T I w, link velocities by central differences of yourdfpy FK."""
-    plus, minus = link_poses(robot, q + h * qdot), link_poses(robot, q - h * qdot)
-    now = link_poses(robot, q)
-    total = 0.0
-    for name, pose in now.items():
-        inertial = robot.urdf.link_map[name].inertial
-        com_p, com_m = plus[name] @ inertial.origin, minus[name] @ inertial.origin
-        v = (com_p[:3, 3] - com_m[:3, 3]) / (2 * h)
-        dR = (com_p[:3, :3] - com_m[:3, :3]) / (2 * h)
-        R = (pose @ inertial.origin)[:3, :3]
-        skew = dR @ R.T
-        w = 0.5 * np.array(
-            [skew[2, 1] - skew[1, 2], skew[0, 2] - skew[2, 0], skew[1, 0] - skew[0, 1]]
-        )
-        I_world = R @ inertial.inertia @ R.T
-        total += 0.5 * inertial.mass * v @ v + 0.5 * w @ I_world @ w
-    return total
 
 
 @pytest.mark.parametrize("seed", RNG_SEEDS)
@@ -128,32 +50,19 @@ def test_forward_kinematics_matches_yourdfpy(robot: Robot, seed: int) -> None:
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_mass_matrix_matches_link_kinetic_energies(robot: Robot, seed: int) -> None:
+def test_mass_matrix_matches_the_links_jacobians(robot: Robot, seed: int) -> None:
     model = robot.model
     q = robot.random_q(np.random.default_rng(seed))
     D = model.compute_terms(q).D.copy()
-    E = np.eye(model.nv)
-    T = np.array([kinetic_energy(robot, q, E[i]) for i in range(model.nv)])
-    oracle = np.diag(2 * T)
-    for i in range(model.nv):
-        for j in range(i + 1, model.nv):
-            oracle[i, j] = oracle[j, i] = kinetic_energy(robot, q, E[i] + E[j]) - T[i] - T[j]
-    np.testing.assert_allclose(D, oracle, atol=1e-6)
+    np.testing.assert_allclose(D, mass_matrix(robot, q), atol=1e-6)
     np.testing.assert_array_equal(D, D.T)
     assert np.linalg.eigvalsh(D)[0] > 0
 
 
 @pytest.mark.parametrize("seed", range(3))
 def test_gravity_is_the_gradient_of_potential_energy(robot: Robot, seed: int) -> None:
-    model = robot.model
     q = robot.random_q(np.random.default_rng(seed))
-    g = model.compute_terms(q).g.copy()
-    h = 1e-6
-    fd = np.array([
-        (potential_energy(robot, q + h * e) - potential_energy(robot, q - h * e)) / (2 * h)
-        for e in np.eye(model.nv)
-    ])
-    np.testing.assert_allclose(g, fd, atol=1e-6)
+    np.testing.assert_allclose(robot.model.compute_terms(q).g, gravity(robot, q), atol=1e-6)
 
 
 def test_prrr_carriage_feels_no_gravity(prrr: RobotModel) -> None:
@@ -164,7 +73,7 @@ def test_prrr_carriage_feels_no_gravity(prrr: RobotModel) -> None:
 def test_pose_task_jacobian_is_the_derivative_of_the_orientation_error(seed: int) -> None:
     """e(q) = log(R_des^T R(q)) with R from yourdfpy and the log from scipy: its finite
     differences against the rows orientation_task builds (Jlog3 times the local Jacobian)."""
-    robot = load_panda()
+    robot = load_robot("panda")
     rng = np.random.default_rng(seed)
     q = robot.random_q(rng)
     R_des = Rotation.random(random_state=seed).as_matrix()
@@ -190,7 +99,7 @@ def test_pose_task_jacobian_is_the_derivative_of_the_orientation_error(seed: int
 def test_orientation_feed_forward_cancels_a_turning_target() -> None:
     """With qdot = 0 and the target turning at w_des (its own axes), de/dt = -feed-forward:
     checked against finite differences in time of e = log(R_des(t)^T R)."""
-    robot = load_panda()
+    robot = load_robot("panda")
     q = robot.random_q(np.random.default_rng(7))
     terms = robot.model.compute_terms(q)
     R0, w = Rotation.random(random_state=3).as_matrix(), np.array([0.3, -0.2, 0.5])
@@ -204,17 +113,8 @@ def test_orientation_feed_forward_cancels_a_turning_target() -> None:
     np.testing.assert_allclose((error(h) - error(-h)) / (2 * h), -feed_forward, atol=1e-7)
 
 
-_PANDA: list[Robot] = []
-
-
-def load_panda() -> Robot:
-    if not _PANDA:
-        _PANDA.append(load_robot("panda"))
-    return _PANDA[0]
-
-
 def test_locked_fingers_are_out_of_the_model_and_held_at_their_value() -> None:
-    robot = load_panda()
+    robot = load_robot("panda")
     assert robot.model.nq == robot.model.nv == 7
     assert not [n for n in robot.model.joint_names if "finger" in n]
     finger = RobotModel.from_example_robot_data(

@@ -1,0 +1,135 @@
+"""Oracles for rigid-body terms that share no code with prrr_pin: the robot's URDF read by
+yourdfpy, its links' poses, and the energies and dynamics built from them by central
+differences. Pinocchio appears nowhere here."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+import yourdfpy
+from conftest import PRRR_URDF
+
+from prrr_pin.model import RobotModel
+
+G0 = 9.81
+H = 1e-6  # [rad or m] step of the central differences of the kinematics
+
+
+@dataclass
+class Robot:
+    """A model under test and its oracle: the same URDF read by yourdfpy."""
+
+    model: RobotModel
+    urdf: yourdfpy.URDF
+    locked: dict[str, float]
+
+    def cfg(self, q: np.ndarray) -> dict[str, float]:
+        """yourdfpy's configuration: the model's joints, and the locked ones at their value."""
+        names = dict(zip(self.model.joint_names, q, strict=True)) | self.locked
+        return {name: names[name] for name in self.urdf.actuated_joint_names}
+
+    def random_q(self, rng: np.random.Generator) -> np.ndarray:
+        lim = self.model.position_limits
+        q = self.model.neutral()
+        q[lim.q_index] = rng.uniform(np.maximum(lim.lower, -np.pi), np.minimum(lim.upper, np.pi))
+        return q
+
+
+#: the Panda's fingers, locked as in configs/panda_circle.yaml
+PANDA_LOCKED = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
+
+
+@cache
+def load_robot(name: str) -> Robot:
+    """"prrr", "ur5" or "panda" (fingers locked, pose task), read once per test session."""
+    if name == "prrr":
+        model, locked = RobotModel.from_urdf(PRRR_URDF, "ee", ["x", "y", "z"]), {}
+    elif name == "ur5":
+        model, locked = RobotModel.from_example_robot_data("ur5", "tool0", ["x", "y", "z"])[0], {}
+    else:
+        locked = PANDA_LOCKED
+        model = RobotModel.from_example_robot_data(
+            "panda", "panda_hand_tcp", ["x", "y", "z"], orientation=True, locked_joints=locked
+        )[0]
+    urdf = yourdfpy.URDF.load(str(model.urdf), load_meshes=False, build_collision_scene_graph=False)
+    return Robot(model, urdf, {k: v for k, v in locked.items() if k in urdf.actuated_joint_names})
+
+
+def com_poses(robot: Robot, q: np.ndarray) -> dict[str, np.ndarray]:
+    """World pose (4x4) of the centre-of-mass frame of each link with mass, by yourdfpy."""
+    urdf = robot.urdf
+    urdf.update_cfg(robot.cfg(q))
+    return {
+        name: urdf.get_transform(name, urdf.base_link) @ link.inertial.origin
+        for name, link in urdf.link_map.items()
+        if link.inertial is not None and link.inertial.mass > 0
+    }
+
+
+def moving_links(robot: Robot) -> set[str]:
+    """The links below a joint of the model; the others (the base, what is fixed to it) add a
+    constant to U, which Pinocchio's potential energy leaves out."""
+    moving: set[str] = set()
+    joints = robot.urdf.robot.joints
+    grew = True
+    while grew:
+        grew = False
+        for j in joints:
+            moves = j.parent in moving or (j.type != "fixed" and j.name not in robot.locked)
+            if moves and j.child not in moving:
+                moving.add(j.child)
+                grew = True
+    return moving
+
+
+def potential_energy(robot: Robot, q: np.ndarray) -> float:
+    """U(q) = sum m g0 h_c over the moving links [J]."""
+    moving = moving_links(robot)
+    return sum(
+        robot.urdf.link_map[name].inertial.mass * G0 * pose[2, 3]
+        for name, pose in com_poses(robot, q).items()
+        if name in moving
+    )
+
+
+def gravity(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """g(q) = dU/dq by central differences."""
+    return np.array([
+        (potential_energy(robot, q + H * e) - potential_energy(robot, q - H * e)) / (2 * H)
+        for e in np.eye(robot.model.nv)
+    ])
+
+
+def mass_matrix(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """D(q) = sum over links of m Jv^T Jv + Jw^T I Jw, the link Jacobians (centre-of-mass
+    velocity, angular velocity in the world) by central differences of the poses."""
+    nv = robot.model.nv
+    steps = [(com_poses(robot, q + H * e), com_poses(robot, q - H * e)) for e in np.eye(nv)]
+    D = np.zeros((nv, nv))
+    for name, pose in com_poses(robot, q).items():
+        inertial = robot.urdf.link_map[name].inertial
+        Jv, Jw = np.zeros((3, nv)), np.zeros((3, nv))
+        for i, (plus, minus) in enumerate(steps):
+            Jv[:, i] = (plus[name][:3, 3] - minus[name][:3, 3]) / (2 * H)
+            skew = (plus[name][:3, :3] - minus[name][:3, :3]) / (2 * H) @ pose[:3, :3].T
+            Jw[:, i] = 0.5 * np.array(
+                [skew[2, 1] - skew[1, 2], skew[0, 2] - skew[2, 0], skew[1, 0] - skew[0, 1]]
+            )
+        I_world = pose[:3, :3] @ inertial.inertia @ pose[:3, :3].T
+        D += inertial.mass * Jv.T @ Jv + Jw.T @ I_world @ Jw
+    return D
+
+
+def inverse_dynamics(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Lagrange's equations: tau = D a + (dD/dt) v - 1/2 d(v^T D v)/dq + g, with
+    dD/dq_i by central differences of :func:`mass_matrix` (step 1e-4)."""
+    h = 1e-4
+    dD = [
+        (mass_matrix(robot, q + h * e) - mass_matrix(robot, q - h * e)) / (2 * h)
+        for e in np.eye(robot.model.nv)
+    ]
+    D_dot = sum(v_i * dD_i for v_i, dD_i in zip(v, dD, strict=True))
+    dT_dq = np.array([0.5 * v @ dD_i @ v for dD_i in dD])
+    return mass_matrix(robot, q) @ a + D_dot @ v - dT_dq + gravity(robot, q)

@@ -1,0 +1,173 @@
+"""The energy account against oracles that share no code with it: kinetic and potential energy,
+the objective and Lagrange's inverse dynamics built from yourdfpy's kinematics (tests/oracles.py),
+the paper's Jacobian, numpy's pseudo-inverse, and the work-energy theorem."""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import PRRR_URDF, ROOT, paper_jacobian
+from oracles import gravity, inverse_dynamics, load_robot, mass_matrix, potential_energy
+
+from prrr_pin import energy
+from prrr_pin.config import load_config
+from prrr_pin.energy import account, energy_metrics
+from prrr_pin.experiment import Experiment, build
+from prrr_pin.loop import Recording
+from prrr_pin.methods import Status
+
+CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
+#: the oracle robot of each shipped config
+ROBOT_OF = {"ur5_circle": "ur5", "panda_circle": "panda"}
+
+
+@cache
+def run_of(stem: str, duration: float | None = None, urdf: Path | None = None
+           ) -> tuple[Experiment, Recording]:
+    """A shipped config run in process (shortened to ``duration`` [s], on another ``urdf``)."""
+    config, _ = load_config(ROOT / "configs" / f"{stem}.yaml")
+    if duration is not None:
+        trajectory = config.trajectory.model_copy(update={"duration": duration})
+        config = config.model_copy(update={"trajectory": trajectory})
+    if urdf is not None:
+        config = config.model_copy(update={"robot": config.robot.model_copy(update={"urdf": urdf})})
+    exp = build(config)
+    return exp, exp.run()
+
+
+def sampled(n: int) -> list[int]:
+    return [0, 1, n // 2, n - 1]
+
+
+@pytest.mark.parametrize("stem", ["case1_pseudoinverse", "case2_energy", "ur5_circle",
+                                  "panda_circle"])
+def test_kinetic_energy_objective_and_potential_match_the_oracle(stem: str) -> None:
+    exp, rec = run_of(stem, 0.2)
+    robot, ik, book = load_robot(ROBOT_OF.get(stem, "prrr")), exp.config.ik, rec.energy
+    assert book is not None
+    for k in sampled(rec.n_steps):
+        q, qdot = rec.q[k], rec.qdot[k]
+        D = mass_matrix(robot, q)
+        W = D if ik.metric == "mass" else np.eye(robot.model.nv)
+        T = 0.5 * qdot @ D @ qdot
+        assert book.kinetic_energy[k] == pytest.approx(T, rel=1e-6, abs=1e-9)
+        objective = 0.5 * ik.wk * qdot @ W @ qdot + ik.wp * gravity(robot, q) @ qdot
+        assert book.objective[k] == pytest.approx(objective, rel=1e-6, abs=1e-9)
+    for k in [*sampled(rec.n_steps), rec.n_steps]:
+        assert book.potential_energy[k] == pytest.approx(potential_energy(robot, rec.q[k]),
+                                                         rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize("stem", ["case2_energy", "ur5_circle", "panda_circle"])
+def test_torques_match_lagranges_equations(stem: str) -> None:
+    """tau_k at v_k = (qd_k-1 + qd_k)/2, a_k = (qd_k - qd_k-1)/dt, qd_-1 = 0, against
+    D a + (dD/dt) v - 1/2 d(v^T D v)/dq + g from the oracle's D(q) and U(q)."""
+    exp, rec = run_of(stem, 0.2)
+    robot, dt, book = load_robot(ROBOT_OF.get(stem, "prrr")), exp.config.trajectory.dt, rec.energy
+    assert book is not None
+    for k in sampled(rec.n_steps):
+        before = rec.qdot[k - 1] if k > 0 else np.zeros(robot.model.nv)
+        v, a = 0.5 * (before + rec.qdot[k]), (rec.qdot[k] - before) / dt
+        tau = inverse_dynamics(robot, rec.q[k], v, a)
+        scale = max(np.abs(tau).max(), 1.0)
+        np.testing.assert_allclose(book.torque[k], tau, rtol=0, atol=1e-6 * scale)
+        assert book.power[k] == pytest.approx(tau @ v, rel=1e-6, abs=1e-6 * scale)
+
+
+@pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
+def test_work_energy_theorem_holds_on_every_shipped_config(config: Path) -> None:
+    """sum P dt = T at the end + U(end) - U(start), to the discretisation: within 0.1 % of the
+    work that flowed either way (measured here: 4e-4 at most, on case2_energy)."""
+    exp, rec = run_of(config.stem)
+    dt, book = exp.config.trajectory.dt, rec.energy
+    assert book is not None and not rec.interrupted
+    m = energy_metrics(rec, dt, exp.model.joint_names, exp.model.effort_limit)
+    gross = float(np.abs(book.power).sum() * dt)
+    assert gross > 1.0  # the run moved the arm
+    assert abs(m["work"] - (m["kinetic_final"] + m["potential_change"])) <= 1e-3 * gross
+    # the metrics are the arrays' sums and extremes
+    assert m["work"] == pytest.approx(book.power.sum() * dt)
+    assert m["kinetic_integral"] == pytest.approx(book.kinetic_energy.sum() * dt)
+    assert m["kinetic_final"] == book.kinetic_energy[-1]
+    assert m["potential_change"] == book.potential_energy[-1] - book.potential_energy[0]
+    assert m["work"] <= m["positive_work"]
+    assert m["start_velocity_jump"] == np.abs(rec.qdot[0]).max()
+    assert list(m["torque_peak"].values()) == list(np.abs(book.torque).max(axis=0))
+
+
+def test_the_mass_metric_spends_the_least_kinetic_energy() -> None:
+    """case2_no_potential (mass metric, wp = 0) against numpy's pseudo-inverse of the paper's
+    J at the same q for the same v: never more kinetic energy (the oracle's D), often less."""
+    exp, rec = run_of("case2_no_potential")
+    assert exp.config.ik.K == 0.0  # open loop: v is the desired velocity
+    robot, book = load_robot("prrr"), rec.energy
+    assert book is not None
+    saved = []
+    for k in range(0, rec.n_steps, 500):
+        q, qdot, v = rec.q[k], rec.qdot[k], rec.xdot_des[k]
+        J = paper_jacobian(q)
+        assert rec.status[k] == Status.SOLVED
+        np.testing.assert_allclose(J @ qdot, v, atol=1e-9)
+        D = mass_matrix(robot, q)
+        pinv = np.linalg.pinv(J) @ v
+        T_pinv = 0.5 * pinv @ D @ pinv
+        assert book.kinetic_energy[k] <= T_pinv * (1 + 1e-6)
+        saved.append(1.0 - book.kinetic_energy[k] / T_pinv)
+    assert max(saved) > 0.2  # the metric made a difference
+
+
+def test_the_identity_metric_spends_the_least_squared_joint_speed() -> None:
+    """The converse on case1_pseudoinverse (identity metric): its objective 1/2 |qd|^2 is never
+    above the mass-metric solution's, whose kinetic energy is never above its own."""
+    exp, rec = run_of("case1_pseudoinverse")
+    assert exp.config.ik.K == 0.0 and exp.config.ik.wp == 0.0
+    robot, book = load_robot("prrr"), rec.energy
+    assert book is not None
+    for k in range(0, rec.n_steps, 500):
+        q, v = rec.q[k], rec.xdot_des[k]
+        J = paper_jacobian(q)
+        assert rec.status[k] == Status.SOLVED
+        D = mass_matrix(robot, q)
+        Dinv_Jt = np.linalg.solve(D, J.T)
+        by_mass = Dinv_Jt @ np.linalg.solve(J @ Dinv_Jt, v)
+        assert book.objective[k] <= 0.5 * by_mass @ by_mass * (1 + 1e-9)
+        assert book.kinetic_energy[k] >= 0.5 * by_mass @ D @ by_mass * (1 - 1e-6)
+
+
+def test_effort_ratio_against_the_urdf_limits_and_none_without_them(tmp_path: Path) -> None:
+    exp, rec = run_of("case2_energy", 0.2)
+    m = energy_metrics(rec, 1e-3, exp.model.joint_names, exp.model.effort_limit)
+    assert rec.energy is not None
+    peak = np.abs(rec.energy.torque).max(axis=0)
+    assert m["effort_ratio_peak"] == pytest.approx((peak / [200.0, 100.0, 60.0, 30.0]).max())
+    unlimited = tmp_path / "prrr.urdf"
+    text = PRRR_URDF.read_text()
+    for effort in ("200", "100", "60", "30"):
+        text = text.replace(f'effort="{effort}"', 'effort="0"')
+    unlimited.write_text(text)
+    exp, rec = run_of("case2_energy", 0.2, unlimited)
+    assert np.all(np.isinf(exp.model.effort_limit))
+    m = energy_metrics(rec, 1e-3, exp.model.joint_names, exp.model.effort_limit)
+    assert m["effort_ratio_peak"] is None and m["torque_peak"]["q1"] == pytest.approx(peak[1])
+
+
+def test_the_account_is_the_same_chunk_by_chunk(monkeypatch) -> None:
+    exp, rec = run_of("drift_corrected", 0.05)
+    dt = exp.config.trajectory.dt
+    whole = account(exp.model, rec, exp.energy, dt)
+    monkeypatch.setattr(energy, "CHUNK", 7)  # 50 steps: 8 chunks, the last one short
+    chunked = account(exp.model, rec, exp.energy, dt)
+    for name in energy.ARRAYS:
+        np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name))
+
+
+def test_an_empty_run_has_an_empty_account() -> None:
+    exp, rec = run_of("case1_pseudoinverse", 0.2)
+    empty = rec.truncated(0)
+    empty.energy = account(exp.model, empty, exp.energy, 1e-3)
+    assert empty.energy.torque.shape == (0, 4) and empty.energy.potential_energy.shape == (1,)
+    m = energy_metrics(empty, 1e-3, exp.model.joint_names, exp.model.effort_limit)
+    assert m["work"] == m["kinetic_peak"] == m["potential_change"] == 0.0
