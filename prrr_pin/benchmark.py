@@ -11,7 +11,8 @@ configuration limits, proxsuite's QP through qpsolvers.
 The floor is the same run's Pinocchio calls and proxsuite update-and-solve with no prrr_pin
 code between them; ``floor_no_box`` the same with one LAPACK Cholesky solve in place of
 proxsuite, the bare cost of a step where no bound is active (prrr_pin then skips proxsuite).
-The energy account that every run makes after its loop is timed on its own.
+The energy account that every run makes after its loop is timed on its own, and against the
+loop and the whole command of each shipped config.
 """
 
 from __future__ import annotations
@@ -92,10 +93,10 @@ def time_method(robot: str, method: str, n_steps: int) -> tuple[dict, Experiment
     """One run of prrr_pin's own step loop, and the energy account that follows it [us per
     step]; also returns its experiment and recording."""
     exp = build(configured(robot, method, n_steps))
-    rec = exp.run()
+    rec = exp.simulate()
     timed = _summary(rec.step_time.sum(axis=1), rec.step_time)
     start = time.perf_counter()
-    account(exp.model, rec, exp.energy, exp.config.trajectory.dt)
+    rec.energy = account(exp.model, rec, exp.energy, exp.config.trajectory.dt)
     account_us = (time.perf_counter() - start) / rec.n_steps * 1e6
     return timed | {"active_box_share": active_box_share(rec), "account_us": account_us}, exp, rec
 
@@ -296,6 +297,35 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
             for (n, box), row in _medians(samples).items()]
 
 
+def time_shipped(names: list[str], reps: int) -> list[dict[str, Any]]:
+    """Shipped configs as they ship: the step loop and the energy account after it [s], in
+    process (medians of ``reps`` runs), and the whole ``prrr-pin run`` command once [s], in a
+    fresh interpreter (imports, model, loop, account, files, plots, replay)."""
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        for name in names:
+            path = CONFIGS / f"{name}.yaml"
+            loops, accounts = [], []
+            for _ in range(reps):
+                exp = build(load_config(path)[0])
+                start = time.perf_counter()
+                rec = exp.simulate()
+                loops.append(time.perf_counter() - start)
+                start = time.perf_counter()
+                account(exp.model, rec, exp.energy, exp.config.trajectory.dt)
+                accounts.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "prrr_pin.cli", "run", str(path), "--quiet",
+                 "--out", str(Path(folder) / name)],
+                capture_output=True, check=True,
+            )
+            rows.append({"config": name, "steps": rec.n_steps, "loop_s": float(np.median(loops)),
+                         "account_s": float(np.median(accounts)),
+                         "command_s": time.perf_counter() - start})
+    return rows
+
+
 # -- the report --------------------------------------------------------------------------------
 def cpu_name() -> str:
     for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -304,7 +334,9 @@ def cpu_name() -> str:
     return platform.processor() or "unknown CPU"
 
 
-def run(n_steps: int, reps: int, lengths: list[int], dofs: list[int]) -> dict[str, Any]:
+def run(
+    n_steps: int, reps: int, lengths: list[int], dofs: list[int], shipped: list[str]
+) -> dict[str, Any]:
     report: dict[str, Any] = {
         "machine": {"cpu": cpu_name(), "python": platform.python_version(),
                     "pinocchio": pin.__version__, "proxsuite": proxsuite.__version__},
@@ -323,6 +355,7 @@ def run(n_steps: int, reps: int, lengths: list[int], dofs: list[int]) -> dict[st
         report["robots"].setdefault(robot, {})[name] = row
     report["lengths"] = time_lengths(lengths)
     report["dofs"] = time_dofs(dofs, n_steps, reps)
+    report["shipped"] = time_shipped(shipped, reps)
     return report
 
 
@@ -376,6 +409,12 @@ def table(report: dict[str, Any]) -> str:
         phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
         lines.append(f"{r['dof']:>4} {r['box']:>6} {r['active_box_share']:>7.0%} "
                      f"{r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {phases}")
+    lines += ["", f"{'config':<22} {'steps':>6} {'loop [s]':>9} {'account [s]':>12} "
+              f"{'of loop':>8} {'command [s]':>12} {'of command':>11}"]
+    for r in report["shipped"]:
+        lines.append(f"{r['config']:<22} {r['steps']:>6} {r['loop_s']:>9.3f} "
+                     f"{r['account_s']:>12.3f} {r['account_s'] / r['loop_s']:>8.0%} "
+                     f"{r['command_s']:>12.2f} {r['account_s'] / r['command_s']:>11.1%}")
     return "\n".join(lines)
 
 
@@ -385,13 +424,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--reps", type=int, default=5, help="repetitions (median quoted)")
     parser.add_argument("--lengths", type=int, nargs="*", default=[10**3, 10**4, 10**5, 10**6])
     parser.add_argument("--dofs", type=int, nargs="*", default=list(range(4, 10)))
+    parser.add_argument("--shipped", nargs="*", default=sorted(p.stem for p in CONFIGS.glob(
+        "*.yaml")), help="shipped configs whose loop, energy account and command are timed")
     parser.add_argument("--json", default="bench.json", help="where to write the numbers")
     parser.add_argument("--length-child", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.length_child:
         print(json.dumps(length_child(args.length_child)))
         return 0
-    report = run(args.steps, args.reps, args.lengths, args.dofs)
+    report = run(args.steps, args.reps, args.lengths, args.dofs, args.shipped)
     report["command"] = "prrr-pin bench " + " ".join(argv if argv is not None else sys.argv[1:])
     Path(args.json).write_text(json.dumps(report, indent=2) + "\n")
     print(table(report))

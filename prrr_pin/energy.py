@@ -91,21 +91,21 @@ def energy_metrics(
     energy draw; torque_peak per joint [N m or N]; effort_ratio_peak, the largest
     |tau_i| / effort limit over the joints with one (None if none has); start_velocity_jump,
     the largest |qd_0| component, the jump from rest commanded at t = 0."""
-    book = rec.energy
-    assert book is not None, "the run has no energy account"
+    record = rec.energy
+    assert record is not None, "the run has no energy account"
     n = rec.n_steps
     positive = 0.0
     for steps, v, _ in step_velocities(rec.qdot, dt):
-        positive += float(np.maximum(book.torque[steps] * v, 0.0).sum()) * dt
-    peak = np.abs(book.torque).max(axis=0) if n else np.zeros(len(joint_names))
+        positive += float(np.maximum(record.torque[steps] * v, 0.0).sum()) * dt
+    peak = np.abs(record.torque).max(axis=0) if n else np.zeros(len(joint_names))
     limited = np.isfinite(effort_limit)
-    T, U = book.kinetic_energy, book.potential_energy
+    T, U = record.kinetic_energy, record.potential_energy
     return {
         "kinetic_integral": float(T.sum() * dt),
         "kinetic_peak": float(T.max()) if n else 0.0,
         "kinetic_final": float(T[-1]) if n else 0.0,
         "potential_change": float(U[-1] - U[0]),
-        "work": float(book.power.sum() * dt),
+        "work": float(record.power.sum() * dt),
         "positive_work": positive,
         "torque_peak": dict(zip(joint_names, peak.tolist(), strict=True)),
         "effort_ratio_peak": float((peak[limited] / effort_limit[limited]).max())

@@ -38,16 +38,20 @@ class Experiment:
     energy: Energy  #: the objective's weights, for the run's energy account
     orientation: Orientation | None = None  #: the desired orientation of a pose task
 
-    def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
-        """Simulate, then account for the energy of the recorded motion. Ctrl-C during the
-        account keeps the run, marked interrupted, without one."""
+    def simulate(self, on_progress: Callable[[int], None] | None = None) -> Recording:
+        """The step loop alone (:func:`prrr_pin.loop.simulate`)."""
         timing = self.config.trajectory
-        rec = simulate(
+        return simulate(
             self.model, self.method, self.trajectory, self.q0, timing.dt, timing.n_steps,
             self.box, self.K, on_progress, self.orientation,
         )
+
+    def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
+        """The step loop, then the energy account of the recorded motion. Ctrl-C during the
+        account keeps the run, marked interrupted, without one."""
+        rec = self.simulate(on_progress)
         try:
-            rec.energy = account(self.model, rec, self.energy, timing.dt)
+            rec.energy = account(self.model, rec, self.energy, self.config.trajectory.dt)
         except KeyboardInterrupt:
             rec.interrupted = True
         return rec

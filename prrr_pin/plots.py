@@ -96,10 +96,10 @@ def energy(runs: Sequence[Run]):
     the energy account, against time."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
     for label, rec in runs:
-        book = rec.energy
-        axes[0].plot(rec.t[:-1], book.kinetic_energy, lw=1.3, label=label)
-        axes[1].plot(rec.t, book.potential_energy - book.potential_energy[0], lw=1.3, label=label)
-        axes[2].plot(rec.t[:-1], book.power, lw=1.3, label=label)
+        U = rec.energy.potential_energy
+        axes[0].plot(rec.t[:-1], rec.energy.kinetic_energy, lw=1.3, label=label)
+        axes[1].plot(rec.t, U - U[0], lw=1.3, label=label)
+        axes[2].plot(rec.t[:-1], rec.energy.power, lw=1.3, label=label)
     _clip_spikes(axes[2], [(label, rec.t[:-1], rec.energy.power) for label, rec in runs])
     for ax, ylabel in zip(axes, ("T [J]", "U - U(0) [J]", "P [W]"), strict=True):
         ax.set_ylabel(ylabel)

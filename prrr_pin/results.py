@@ -96,7 +96,7 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
             arrays = {name: data[name] for name in ARRAYS}
             # a run without its energy account (one interrupted during it) still reads
             accounted = all(name in data for name in energy.ARRAYS)
-            book = EnergyRecord(**{n: data[n] for n in energy.ARRAYS}) if accounted else None
+            record = EnergyRecord(**{n: data[n] for n in energy.ARRAYS}) if accounted else None
     except KeyError as exc:
         raise ResultsError(f"{npz}: no array {exc} (not a run prrr_pin wrote)") from None
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
@@ -107,11 +107,12 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
         raise ResultsError(f"{summary_file}: not readable JSON ({type(exc).__name__})") from None
     n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
     per_step = [arrays[name] for name in ("qdot_min", "qdot_max", "status", "step_time")]
-    per_sample = [arrays[name] for name in ("t", "q", "x", "x_des", "xdot_des")]
-    per_sample.append(arrays["orientation_error"])
-    if book is not None:
-        per_step += [book.kinetic_energy, book.objective, book.torque, book.power]
-        per_sample.append(book.potential_energy)
+    per_sample = [
+        arrays[name] for name in ("t", "q", "x", "x_des", "xdot_des", "orientation_error")
+    ]
+    if record is not None:
+        per_step += [record.kinetic_energy, record.objective, record.torque, record.power]
+        per_sample.append(record.potential_energy)
     if (
         n < 0
         or any(a.shape[:1] != (n,) for a in per_step)
@@ -120,7 +121,7 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     ):
         raise ResultsError(f"{npz}: arrays of inconsistent lengths (not a run prrr_pin wrote)")
     interrupted = bool(summary.get("interrupted", False))
-    return Recording(**arrays, interrupted=interrupted, energy=book), summary
+    return Recording(**arrays, interrupted=interrupted, energy=record), summary
 
 
 def flat_metrics(summary: dict[str, Any]) -> dict[str, Any]:
@@ -167,9 +168,7 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
     text = io.StringIO()
     writer = csv.DictWriter(text, columns, lineterminator="\n")
     writer.writeheader()
-    for row in rows:  # repr of a float reads back to the same float; None becomes ""
-        writer.writerow({k: "" if v is None else repr(v) if isinstance(v, float) else v
-                         for k, v in row.items()})
+    writer.writerows(rows)  # a float as its shortest exact repr, None as an empty field
     write_whole(out_dir / "metrics.csv", lambda f: f.write(text.getvalue().encode()))
     headings = ["run", "method", "metric", "wp", *(h for h, _ in TABLE)]
     lines = ["| " + " | ".join(headings) + " |", "|" + "---|" * len(headings)]

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Install prrr_pin into .venv (created if missing) and run all of the paper's experiments into
-# results/: one folder per experiment (arrays, summary, plots) and two comparisons.
+# results/: one folder per experiment (arrays, energy account, summary, plots, replay) and three
+# comparisons.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m venv .venv
@@ -14,5 +15,11 @@ done
     configs/case2_no_potential.yaml --out results/compare_analytic --quiet
 "$run" compare configs/bounded_qp.yaml configs/drift_corrected.yaml \
     --out results/compare_bounded --quiet
+# what each method costs in energy, side by side (each run's replay is in its own folder)
+"$run" compare configs/case1_pseudoinverse.yaml configs/case2_no_potential.yaml \
+    configs/case2_energy.yaml configs/bounded_qp.yaml configs/drift_corrected.yaml \
+    --out results/compare_energy --quiet --no-replay
 echo "results/: one folder per experiment (open its replay.html in a browser);"
-echo "results/compare_*/: plots and a replay.html that overlay the methods"
+echo "results/compare_*/: plots, metrics.md and metrics.csv (tracking and energy side by side),"
+echo "and a replay.html that overlays the methods"
+cat results/compare_energy/metrics.md

@@ -59,7 +59,7 @@ def test_length_child_reports_memory_against_the_recorded_arrays() -> None:
 def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
     out = tmp_path / "bench.json"
     argv = ["bench", "--steps", "30", "--reps", "1", "--lengths", "200", "--dofs", "4",
-            "--json", str(out)]
+            "--shipped", "line_point_to_point", "--json", str(out)]
     assert main(argv) == 0
     report = json.loads(out.read_text())
     assert set(report["robots"]) == {"prrr", "ur5", "panda"}
@@ -67,5 +67,10 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
         assert {"analytic", "qp", "drift_qp", "pink", "floor", "floor_no_box"} <= set(row)
     assert report["machine"]["cpu"] and report["lengths"][0]["steps"] == 200
     assert report["dofs"][0]["dof"] == 4 and report["command"].startswith("prrr-pin bench")
+    (shipped,) = report["shipped"]
+    assert shipped["config"] == "line_point_to_point" and shipped["steps"] == 5000
+    assert 0 < shipped["account_s"] < shipped["command_s"]
+    for row in report["robots"].values():
+        assert all(row[method]["account_us"] > 0 for method in benchmark.METHODS)
     printed = capsys.readouterr().out
     assert "targets (PRRR, drift_qp)" in printed and "x the floor" in printed

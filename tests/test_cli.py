@@ -62,12 +62,12 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     assert sum(summary["metrics"]["status_counts"].values()) == n
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
     assert summary["metrics"]["tracking_error_max"] == pytest.approx(error.max())
-    book = rec.energy
-    assert book is not None and book.torque.shape == (n, nq)
-    assert book.kinetic_energy.shape == book.objective.shape == book.power.shape == (n,)
-    assert book.potential_energy.shape == (n + 1,)
+    record = rec.energy
+    assert record is not None and record.torque.shape == (n, nq)
+    assert record.kinetic_energy.shape == record.objective.shape == record.power.shape == (n,)
+    assert record.potential_energy.shape == (n + 1,)
     energy = summary["metrics"]["energy"]
-    assert energy["kinetic_integral"] == pytest.approx(book.kinetic_energy.sum() * rec.t[1])
+    assert energy["kinetic_integral"] == pytest.approx(record.kinetic_energy.sum() * rec.t[1])
     assert list(energy["torque_peak"]) == summary["joint_names"]
     assert energy["effort_ratio_peak"] > 0  # every shipped robot declares effort limits
     for name in ("joint_angles", "joint_velocities", "path", "tracking_error", "energy",

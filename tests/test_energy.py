@@ -46,18 +46,18 @@ def sampled(n: int) -> list[int]:
                                   "panda_circle"])
 def test_kinetic_energy_objective_and_potential_match_the_oracle(stem: str) -> None:
     exp, rec = run_of(stem, 0.2)
-    robot, ik, book = load_robot(ROBOT_OF.get(stem, "prrr")), exp.config.ik, rec.energy
-    assert book is not None
+    robot, ik, record = load_robot(ROBOT_OF.get(stem, "prrr")), exp.config.ik, rec.energy
+    assert record is not None
     for k in sampled(rec.n_steps):
         q, qdot = rec.q[k], rec.qdot[k]
         D = mass_matrix(robot, q)
         W = D if ik.metric == "mass" else np.eye(robot.model.nv)
         T = 0.5 * qdot @ D @ qdot
-        assert book.kinetic_energy[k] == pytest.approx(T, rel=1e-6, abs=1e-9)
+        assert record.kinetic_energy[k] == pytest.approx(T, rel=1e-6, abs=1e-9)
         objective = 0.5 * ik.wk * qdot @ W @ qdot + ik.wp * gravity(robot, q) @ qdot
-        assert book.objective[k] == pytest.approx(objective, rel=1e-6, abs=1e-9)
+        assert record.objective[k] == pytest.approx(objective, rel=1e-6, abs=1e-9)
     for k in [*sampled(rec.n_steps), rec.n_steps]:
-        assert book.potential_energy[k] == pytest.approx(potential_energy(robot, rec.q[k]),
+        assert record.potential_energy[k] == pytest.approx(potential_energy(robot, rec.q[k]),
                                                          rel=1e-9, abs=1e-9)
 
 
@@ -66,15 +66,15 @@ def test_torques_match_lagranges_equations(stem: str) -> None:
     """tau_k at v_k = (qd_k-1 + qd_k)/2, a_k = (qd_k - qd_k-1)/dt, qd_-1 = 0, against
     D a + (dD/dt) v - 1/2 d(v^T D v)/dq + g from the oracle's D(q) and U(q)."""
     exp, rec = run_of(stem, 0.2)
-    robot, dt, book = load_robot(ROBOT_OF.get(stem, "prrr")), exp.config.trajectory.dt, rec.energy
-    assert book is not None
+    robot, dt, record = load_robot(ROBOT_OF.get(stem, "prrr")), exp.config.trajectory.dt, rec.energy
+    assert record is not None
     for k in sampled(rec.n_steps):
         before = rec.qdot[k - 1] if k > 0 else np.zeros(robot.model.nv)
         v, a = 0.5 * (before + rec.qdot[k]), (rec.qdot[k] - before) / dt
         tau = inverse_dynamics(robot, rec.q[k], v, a)
         scale = max(np.abs(tau).max(), 1.0)
-        np.testing.assert_allclose(book.torque[k], tau, rtol=0, atol=1e-6 * scale)
-        assert book.power[k] == pytest.approx(tau @ v, rel=1e-6, abs=1e-6 * scale)
+        np.testing.assert_allclose(record.torque[k], tau, rtol=0, atol=1e-6 * scale)
+        assert record.power[k] == pytest.approx(tau @ v, rel=1e-6, abs=1e-6 * scale)
 
 
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
@@ -82,20 +82,20 @@ def test_work_energy_theorem_holds_on_every_shipped_config(config: Path) -> None
     """sum P dt = T at the end + U(end) - U(start), to the discretisation: within 0.1 % of the
     work that flowed either way (measured here: 4e-4 at most, on case2_energy)."""
     exp, rec = run_of(config.stem)
-    dt, book = exp.config.trajectory.dt, rec.energy
-    assert book is not None and not rec.interrupted
+    dt, record = exp.config.trajectory.dt, rec.energy
+    assert record is not None and not rec.interrupted
     m = energy_metrics(rec, dt, exp.model.joint_names, exp.model.effort_limit)
-    gross = float(np.abs(book.power).sum() * dt)
+    gross = float(np.abs(record.power).sum() * dt)
     assert gross > 1.0  # the run moved the arm
     assert abs(m["work"] - (m["kinetic_final"] + m["potential_change"])) <= 1e-3 * gross
     # the metrics are the arrays' sums and extremes
-    assert m["work"] == pytest.approx(book.power.sum() * dt)
-    assert m["kinetic_integral"] == pytest.approx(book.kinetic_energy.sum() * dt)
-    assert m["kinetic_final"] == book.kinetic_energy[-1]
-    assert m["potential_change"] == book.potential_energy[-1] - book.potential_energy[0]
+    assert m["work"] == pytest.approx(record.power.sum() * dt)
+    assert m["kinetic_integral"] == pytest.approx(record.kinetic_energy.sum() * dt)
+    assert m["kinetic_final"] == record.kinetic_energy[-1]
+    assert m["potential_change"] == record.potential_energy[-1] - record.potential_energy[0]
     assert m["work"] <= m["positive_work"]
     assert m["start_velocity_jump"] == np.abs(rec.qdot[0]).max()
-    assert list(m["torque_peak"].values()) == list(np.abs(book.torque).max(axis=0))
+    assert list(m["torque_peak"].values()) == list(np.abs(record.torque).max(axis=0))
 
 
 def test_the_mass_metric_spends_the_least_kinetic_energy() -> None:
@@ -103,8 +103,8 @@ def test_the_mass_metric_spends_the_least_kinetic_energy() -> None:
     J at the same q for the same v: never more kinetic energy (the oracle's D), often less."""
     exp, rec = run_of("case2_no_potential")
     assert exp.config.ik.K == 0.0  # open loop: v is the desired velocity
-    robot, book = load_robot("prrr"), rec.energy
-    assert book is not None
+    robot, record = load_robot("prrr"), rec.energy
+    assert record is not None
     saved = []
     for k in range(0, rec.n_steps, 500):
         q, qdot, v = rec.q[k], rec.qdot[k], rec.xdot_des[k]
@@ -114,8 +114,8 @@ def test_the_mass_metric_spends_the_least_kinetic_energy() -> None:
         D = mass_matrix(robot, q)
         pinv = np.linalg.pinv(J) @ v
         T_pinv = 0.5 * pinv @ D @ pinv
-        assert book.kinetic_energy[k] <= T_pinv * (1 + 1e-6)
-        saved.append(1.0 - book.kinetic_energy[k] / T_pinv)
+        assert record.kinetic_energy[k] <= T_pinv * (1 + 1e-6)
+        saved.append(1.0 - record.kinetic_energy[k] / T_pinv)
     assert max(saved) > 0.2  # the metric made a difference
 
 
@@ -124,8 +124,8 @@ def test_the_identity_metric_spends_the_least_squared_joint_speed() -> None:
     above the mass-metric solution's, whose kinetic energy is never above its own."""
     exp, rec = run_of("case1_pseudoinverse")
     assert exp.config.ik.K == 0.0 and exp.config.ik.wp == 0.0
-    robot, book = load_robot("prrr"), rec.energy
-    assert book is not None
+    robot, record = load_robot("prrr"), rec.energy
+    assert record is not None
     for k in range(0, rec.n_steps, 500):
         q, v = rec.q[k], rec.xdot_des[k]
         J = paper_jacobian(q)
@@ -133,8 +133,8 @@ def test_the_identity_metric_spends_the_least_squared_joint_speed() -> None:
         D = mass_matrix(robot, q)
         Dinv_Jt = np.linalg.solve(D, J.T)
         by_mass = Dinv_Jt @ np.linalg.solve(J @ Dinv_Jt, v)
-        assert book.objective[k] <= 0.5 * by_mass @ by_mass * (1 + 1e-9)
-        assert book.kinetic_energy[k] >= 0.5 * by_mass @ D @ by_mass * (1 - 1e-6)
+        assert record.objective[k] <= 0.5 * by_mass @ by_mass * (1 + 1e-9)
+        assert record.kinetic_energy[k] >= 0.5 * by_mass @ D @ by_mass * (1 - 1e-6)
 
 
 def test_effort_ratio_against_the_urdf_limits_and_none_without_them(tmp_path: Path) -> None:
