@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +21,15 @@ from .inspection import inspect
 from .loop import Recording
 from .model import ModelError
 from .replay import ReplayError, ReplayRun, show, write_html
-from .results import ResultsError, metrics, read_run, write_metrics_table, write_run
+from .results import (
+    OutputFolder,
+    ResultsError,
+    metrics,
+    read_run,
+    write_metrics_table,
+    write_run,
+    write_summary,
+)
 from .server import MeshcatServer, ServerError
 
 EXIT_BAD_INPUT = 2
@@ -77,61 +87,112 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
     )
 
 
-def _run_one(
-    exp: Experiment, text: str, label: str, out_dir: Path, quiet: bool, replay: bool
-) -> tuple[Recording, dict[str, Any]]:
-    rec, wall = _execute(exp, label, quiet)
-    summary = _summary(exp, rec, wall)
-    write_run(out_dir, rec, summary, text)
-    plots.save_all(
-        [(label, rec)], summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-        out_dir / "plots",
-    )
-    replay_file, note = out_dir / "replay.html", ""
-    if replay:
-        size = write_html(replay_file, [ReplayRun(label, exp.model, rec)], exp.config.name or label)
-        note = f"; replay.html {size / 1e6:.1f} MB"
-    else:
-        replay_file.unlink(missing_ok=True)  # an older run's replay would show the wrong motion
-    if not quiet:
-        print(_report(out_dir, summary) + note)
-    return rec, summary
+def _write_one(
+    folder: Path, exp: Experiment, rec: Recording, summary: dict[str, Any], text: str,
+    label: str, replay: bool,
+) -> str:
+    """A run's files into ``folder``: arrays and summary, figures, replay; returns a note on
+    the replay. Ctrl-C after the summary marks the run interrupted (figures or replay
+    missing)."""
+    write_run(folder, rec, summary, text)
+    try:
+        plots.save_all(
+            [(label, rec)], summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
+            folder / "plots",
+        )
+        if not replay:
+            return ""
+        size = write_html(folder / "replay.html", [ReplayRun(label, exp.model, rec)],
+                          exp.config.name or label)
+        return f"; replay.html {size / 1e6:.1f} MB"
+    except KeyboardInterrupt:
+        summary["interrupted"] = True
+        write_summary(folder, summary)
+        raise
+
+
+@contextmanager
+def _written(output: OutputFolder) -> Iterator[Path]:
+    """The staging folder of ``output``, swapped in when the block ends. Ctrl-C keeps what was
+    written whole (exit 130); a failed write leaves the old content as it was (exit 2)."""
+    folder = output.open()
+    try:
+        yield folder
+    except KeyboardInterrupt:
+        output.salvage()
+        raise
+    except ResultsError as exc:
+        output.discard()
+        raise ResultsError(output.shown(str(exc))) from None
+    except OSError as exc:
+        output.discard()
+        where = output.shown(str(exc.filename or output.target))
+        raise ResultsError(f"{where}: cannot write ({exc.strerror or exc})") from None
+    except BaseException:
+        output.discard()
+        raise
+    output.commit()
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     label = Path(args.config).stem
-    out_dir = Path(args.out) if args.out else Path("results") / label
+    output = OutputFolder(Path(args.out) if args.out else Path("results") / label)
     exp, text = _prepare(args.config, not args.no_replay)
-    rec, _ = _run_one(exp, text, label, out_dir, args.quiet, not args.no_replay)
+    output.check()
+    rec, wall = _execute(exp, label, args.quiet)
+    summary = _summary(exp, rec, wall)
+    with _written(output) as folder:
+        note = _write_one(folder, exp, rec, summary, text, label, not args.no_replay)
+    if not args.quiet:
+        print(_report(output.target, summary) + note)
     return EXIT_INTERRUPTED if rec.interrupted else 0
 
 
+def _labels(paths: list[str]) -> list[str]:
+    """The configs' file names, each once: a name that recurs gets -2, -3, ..."""
+    labels: list[str] = []
+    for path in paths:
+        stem, label, n = Path(path).stem, Path(path).stem, 1
+        while label in labels:
+            n += 1
+            label = f"{stem}-{n}"
+        labels.append(label)
+    return labels
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
-    # every file checked before any run
+    # every file and the output folder checked before any run
     prepared = [_prepare(path, not args.no_replay) for path in args.configs]
     joints = {tuple(exp.model.joint_names) for exp, _ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
-    out_dir = Path(args.out)
+    output = OutputFolder(Path(args.out))
+    output.check()
     runs, summaries, interrupted = [], [], False
-    for path, (exp, text) in zip(args.configs, prepared, strict=True):
-        label = Path(path).stem
-        rec, summary = _run_one(exp, text, label, out_dir / label, args.quiet, not args.no_replay)
-        runs.append(ReplayRun(label, exp.model, rec))
-        summaries.append((label, summary))
-        interrupted |= rec.interrupted
-        if interrupted:
-            break
-    labelled = [(run.label, run.recording) for run in runs]
-    plots.save_all(
-        labelled, summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-        out_dir / "plots",
-    )
-    write_metrics_table(out_dir, summaries)
-    if not args.no_replay:
-        write_html(out_dir / "replay.html", runs, "compare: " + ", ".join(r.label for r in runs))
+    with _written(output) as folder:
+        for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
+            rec, wall = _execute(exp, label, args.quiet)
+            summary = _summary(exp, rec, wall)
+            note = _write_one(folder / label, exp, rec, summary, text, label,
+                              not args.no_replay)
+            if not args.quiet:
+                print(_report(output.target / label, summary) + note)
+            runs.append(ReplayRun(label, exp.model, rec))
+            summaries.append((label, summary))
+            interrupted |= rec.interrupted
+            if interrupted:
+                break
+        labelled = [(run.label, run.recording) for run in runs]
+        plots.save_all(
+            labelled, summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
+            folder / "plots",
+        )
+        write_metrics_table(folder, summaries)
+        if not args.no_replay:
+            write_html(folder / "replay.html", runs,
+                       "compare: " + ", ".join(r.label for r in runs))
     if not args.quiet:
-        print(f"{out_dir}: {len(runs)} runs compared (plots/, metrics.md, metrics.csv"
+        print(f"{output.target}: {len(runs)} runs compared (plots/, metrics.md, metrics.csv"
               f"{'' if args.no_replay else ', replay.html'})")
     return EXIT_INTERRUPTED if interrupted else 0
 

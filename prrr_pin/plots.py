@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .loop import Recording
+from .results import write_whole
 
 Run = tuple[str, Recording]  # (label, recording)
 
@@ -167,16 +168,13 @@ def save_all(
     if all(rec.energy is not None for _, rec in runs):
         figures["energy"] = lambda: energy(runs)
         figures["torques"] = lambda: torques(runs, joint_names, effort_limit)
-    else:  # an older run's figures would show another motion's energy
-        for name in ("energy", "torques"):
-            (out_dir / f"{name}.png").unlink(missing_ok=True)
     written = []
     for name, draw in figures.items():
         fig = draw()
         target = out_dir / f"{name}.png"
-        tmp = out_dir / f".{name}.tmp.png"
-        fig.savefig(tmp, dpi=110)
-        plt.close(fig)
-        tmp.replace(target)
+        try:
+            write_whole(target, lambda f, fig=fig: fig.savefig(f, format="png", dpi=110))
+        finally:
+            plt.close(fig)
         written.append(target)
     return written

@@ -10,6 +10,8 @@ import io
 import json
 import math
 import os
+import shutil
+import signal
 import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -62,13 +64,21 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
 
 
 def write_whole(path: Path, write: Callable[[BinaryIO], object]) -> None:
-    """Write a file through ``write(f)`` to a temporary name, then rename it into place."""
+    """Write a file through ``write(f)`` to a temporary name, then rename it into place. A
+    write that fails (a full disk: ResultsError naming the file) or is interrupted removes
+    the temporary file."""
     tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "wb") as f:
-        write(f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException as exc:
+        tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise ResultsError(f"{path}: cannot write ({exc.strerror or exc})") from None
+        raise
 
 
 def write_run(
@@ -80,9 +90,88 @@ def write_run(
     if rec.energy is not None:
         arrays |= {name: getattr(rec.energy, name) for name in energy.ARRAYS}
     write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
+    write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
+    write_summary(out_dir, summary)  # last: a folder with a summary has all its arrays
+
+
+def write_summary(out_dir: Path, summary: dict[str, Any]) -> None:
     text = json.dumps(summary, indent=2, default=str) + "\n"
     write_whole(out_dir / "summary.json", lambda f: f.write(text.encode()))
-    write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
+
+
+class OutputFolder:
+    """The folder a run or a comparison is written to, as one unit: :meth:`check` before the
+    run; then every file goes into a fresh staging folder beside ``target`` (:attr:`staging`),
+    which :meth:`commit` swaps in for the old content, so a folder never mixes two runs;
+    :meth:`discard` removes it and leaves the old content as it was.
+
+    Only a folder that is new, empty or a prrr_pin output (a ``summary.json`` at its top or
+    one level down) may be replaced: a run never deletes anything else."""
+
+    def __init__(self, target: Path):
+        self.target = target
+        self.staging = target.parent / f".{target.name}.partial-{os.getpid()}"
+
+    def check(self) -> None:
+        """Refuse a target that is a file or holds other files; create the parent folder and
+        write a probe into the staging folder. Raises ResultsError."""
+        target = self.target
+        if target.exists() and not target.is_dir():
+            raise ResultsError(f"{target}: is a file, not a folder for results")
+        if target.is_dir() and any(target.iterdir()) and not _is_output(target):
+            raise ResultsError(
+                f"{target}: holds files that are not a prrr_pin run (pick a new or empty folder)"
+            )
+        try:
+            (self.open() / ".probe").write_bytes(b"prrr_pin")
+        except OSError as exc:
+            raise ResultsError(f"{target}: cannot write results here ({exc.strerror or exc})"
+                               ) from None
+        finally:
+            self.discard()
+
+    def open(self) -> Path:
+        """Create the (empty) staging folder, and the target's parents, and return it."""
+        self.discard()
+        self.staging.mkdir(parents=True)
+        return self.staging
+
+    def commit(self) -> None:
+        """Swap the staging folder in (Ctrl-C held off while the two renames run)."""
+        old = self.target.parent / f".{self.target.name}.old-{os.getpid()}"
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            if self.target.exists():
+                os.replace(self.target, old)
+            os.replace(self.staging, self.target)
+        finally:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        shutil.rmtree(old, ignore_errors=True)
+
+    def discard(self) -> None:
+        shutil.rmtree(self.staging, ignore_errors=True)
+
+    def salvage(self) -> None:
+        """After an interruption while writing: commit the runs whose arrays and summary were
+        written (``summary.json`` comes last), drop the rest; discard if none was."""
+        runs = [self.staging, *(d for d in self.staging.iterdir() if d.is_dir())]
+        for run in runs[1:]:
+            if not (run / "summary.json").is_file() and run.name != "plots":
+                shutil.rmtree(run, ignore_errors=True)
+        if _is_output(self.staging):
+            self.commit()
+        else:
+            self.discard()
+
+    def shown(self, message: str) -> str:
+        """A message about files in the staging folder, naming them where they will be."""
+        return message.replace(str(self.staging), str(self.target))
+
+
+def _is_output(folder: Path) -> bool:
+    return (folder / "summary.json").is_file() or any(
+        (child / "summary.json").is_file() for child in folder.iterdir() if child.is_dir()
+    )
 
 
 def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:

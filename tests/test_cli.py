@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+import matplotlib.figure
 import numpy as np
 import pytest
 import yaml
@@ -249,6 +250,95 @@ def test_bad_input_exits_2_with_one_line_and_keeps_existing_results(tmp_path, ca
             assert err.count("\n") == 1 and err.startswith("prrr-pin: error: "), (case, err)
             assert str(config) in err and expected in err, (case, err)
     assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+
+
+def snapshot(folder: Path) -> dict[Path, bytes]:
+    return {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+
+
+def test_output_that_cannot_be_written_is_refused_before_the_run(tmp_path, capsys) -> None:
+    config = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path)
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("mine")
+    other = tmp_path / "documents"
+    other.mkdir()
+    (other / "thesis.tex").write_text("mine too")
+    cases = {
+        "a file": (a_file, "is a file"),
+        "a folder under a file": (a_file / "run", "cannot write results here"),
+        "a folder of other files": (other, "not a prrr_pin run"),
+    }
+    before = snapshot(tmp_path)
+    for case, (out, expected) in cases.items():
+        for command in (["run", str(config)], ["compare", str(config)]):
+            capsys.readouterr()
+            assert main([*command, "--out", str(out), "--quiet"]) == 2, case
+            err = capsys.readouterr().err
+            assert err.count("\n") == 1 and expected in err and str(out) in err, (case, err)
+    assert snapshot(tmp_path) == before  # nothing written, nothing removed
+    assert not [p for p in tmp_path.iterdir() if ".partial-" in p.name]
+
+
+def test_a_failed_write_keeps_the_previous_run_whole(tmp_path, capsys, monkeypatch) -> None:
+    """A full disk while the figures are written: one line naming the file, exit 2, the
+    previous run as it was and no temporary file left."""
+    config = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path)
+    out = tmp_path / "out"
+    assert main(["run", str(config), "--out", str(out), "--quiet"]) == 0
+    before = snapshot(out)
+
+    def disk_full(*_args: object, **_kwargs: object) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("matplotlib.figure.Figure.savefig", disk_full)
+    capsys.readouterr()
+    assert main(["run", str(config), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "No space left on device" in err, err
+    assert str(out / "plots" / "joint_angles.png") in err, err
+    assert snapshot(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bounded_qp.yaml", "out"]
+
+
+def test_ctrl_c_while_writing_leaves_the_new_run_marked_not_a_mix(tmp_path, monkeypatch) -> None:
+    first = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path)
+    second = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path)
+    out = tmp_path / "out"
+    assert main(["run", str(first), "--out", str(out), "--quiet"]) == 0
+    assert (out / "replay.html").is_file()
+    savefig = matplotlib.figure.Figure.savefig
+    figures = []
+
+    def interrupted_at_the_third(self, *args, **kwargs):
+        figures.append(self)
+        if len(figures) == 3:
+            raise KeyboardInterrupt
+        return savefig(self, *args, **kwargs)
+
+    monkeypatch.setattr("matplotlib.figure.Figure.savefig", interrupted_at_the_third)
+    assert main(["run", str(second), "--out", str(out), "--quiet"]) == 130
+    rec, summary = read_run(out)
+    assert rec.interrupted and summary["config"]["ik"]["method"] == "drift_qp"
+    assert (out / "config.yaml").read_text() == second.read_text()
+    assert sorted(p.name for p in (out / "plots").iterdir()) == [
+        "joint_angles.png", "joint_velocities.png"
+    ]
+    assert not (out / "replay.html").exists()  # the first run's replay went with it
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "case1_pseudoinverse.yaml", "drift_corrected.yaml", "out"
+    ]
+
+
+def test_compare_gives_configs_of_the_same_name_their_own_folders(tmp_path: Path) -> None:
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    a = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path / "a")
+    b = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path / "b")
+    b = b.rename(b.with_name(a.name))
+    out = tmp_path / "cmp"
+    assert main(["compare", str(a), str(b), "--out", str(out), "--quiet", "--no-replay"]) == 0
+    assert read_run(out / "bounded_qp")[1]["config"]["ik"]["method"] == "qp"
+    assert read_run(out / "bounded_qp-2")[1]["config"]["ik"]["method"] == "drift_qp"
 
 
 def test_unreadable_and_non_yaml_files(tmp_path, capsys) -> None:
