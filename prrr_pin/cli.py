@@ -1,283 +1,78 @@
-"""The ``prrr-pin`` command: run, compare and validate experiment files; replay recorded runs;
-inspect a robot."""
+"""The ``prrr-pin`` command line: run, compare and validate experiment files; replay recorded
+runs; inspect a robot; benchmark. What each command does is in :mod:`prrr_pin.commands`."""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-import time
-from collections.abc import Iterator
-from contextlib import contextmanager
-from pathlib import Path
-from typing import Any
+from typing import NoReturn
 
-from tqdm import tqdm
-
-from . import plots
-from .config import ConfigError, load_config, parse_config
-from .energy import energy_metrics
-from .experiment import Experiment, build, load_robot
-from .inspection import inspect
-from .loop import Recording
-from .model import ModelError
-from .replay import ReplayError, ReplayRun, show, write_html
-from .results import (
-    OutputFolder,
-    ResultsError,
-    metrics,
-    read_run,
-    write_metrics_table,
-    write_run,
-    write_summary,
-)
-from .server import MeshcatServer, ServerError
-
-EXIT_BAD_INPUT = 2
-EXIT_INTERRUPTED = 130
+from .errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrrrPinError
 
 
-def _prepare(config_path: str, replay: bool = False) -> tuple[Experiment, str]:
-    """The experiment of a file, checked; with ``replay``, its visuals too (before any run)."""
-    config, text = load_config(config_path)
-    exp = build(config, source=config_path)
-    if replay:
-        exp.model.visual_model()
-    return exp, text
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (no usage block), exit 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float]:
-    n_steps = exp.config.trajectory.n_steps
-    visible = not quiet and sys.stderr.isatty()
-    with tqdm(total=n_steps, desc=label, unit="step", delay=1.0, disable=not visible,
-              leave=False) as bar:
-        start = time.perf_counter()
-        rec = exp.run(on_progress=lambda k: bar.update(k - bar.n))
-        return rec, time.perf_counter() - start
+def _path(text: str) -> str:
+    """A path argument, ``~`` expanded (also where the shell did not)."""
+    return os.path.expanduser(text)
 
 
-def _summary(exp: Experiment, rec: Recording, wall: float) -> dict[str, Any]:
-    figures = metrics(rec, wall)
-    names, dt = exp.model.joint_names, exp.config.trajectory.dt
-    figures["energy"] = (
-        None if rec.energy is None else energy_metrics(rec, dt, names, exp.model.effort_limit)
-    )
-    return {
-        "name": exp.config.name,
-        "config": exp.config.model_dump(mode="json"),
-        "joint_names": names,
-        "task_axes": list(exp.model.task_axes),
-        "interrupted": rec.interrupted,
-        "metrics": figures,
-    }
-
-
-def _report(out_dir: Path, summary: dict[str, Any]) -> str:
-    m, e = summary["metrics"], summary["metrics"]["energy"]
-    counts = ", ".join(f"{k.lower()} {v}" for k, v in m["status_counts"].items() if v)
-    energy = "" if e is None else (
-        f" kinetic integral {e['kinetic_integral']:.3g} J s,"
-        f" positive work {e['positive_work']:.3g} J;"
-    )
-    return (
-        f"{out_dir}: {m['steps']} steps ({counts}); tracking error"
-        f" max {m['tracking_error_max']:.3g} m, final {m['tracking_error_final']:.3g} m;"
-        f"{energy} step median {m['step_time_median_us']:.1f} us"
-        f" (solver {m['phase_median_us']['solver']:.1f} us);"
-        f" bound violation {m['bound_violation_max']:.2g}"
-    )
-
-
-def _write_one(
-    folder: Path, exp: Experiment, rec: Recording, summary: dict[str, Any], text: str,
-    label: str, replay: bool,
-) -> str:
-    """A run's files into ``folder``: arrays and summary, figures, replay; returns a note on
-    the replay. Ctrl-C after the summary marks the run interrupted (figures or replay
-    missing)."""
-    write_run(folder, rec, summary, text)
-    try:
-        plots.save_all(
-            [(label, rec)], summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-            folder / "plots",
-        )
-        if not replay:
-            return ""
-        size = write_html(folder / "replay.html", [ReplayRun(label, exp.model, rec)],
-                          exp.config.name or label)
-        return f"; replay.html {size / 1e6:.1f} MB"
-    except KeyboardInterrupt:
-        summary["interrupted"] = True
-        write_summary(folder, summary)
-        raise
-
-
-@contextmanager
-def _written(output: OutputFolder) -> Iterator[Path]:
-    """The staging folder of ``output``, swapped in when the block ends. Ctrl-C keeps what was
-    written whole (exit 130); a failed write leaves the old content as it was (exit 2)."""
-    folder = output.open()
-    try:
-        yield folder
-    except KeyboardInterrupt:
-        output.salvage()
-        raise
-    except ResultsError as exc:
-        output.discard()
-        raise ResultsError(output.shown(str(exc))) from None
-    except OSError as exc:
-        output.discard()
-        where = output.shown(str(exc.filename or output.target))
-        raise ResultsError(f"{where}: cannot write ({exc.strerror or exc})") from None
-    except BaseException:
-        output.discard()
-        raise
-    output.commit()
-
-
-def cmd_run(args: argparse.Namespace) -> int:
-    label = Path(args.config).stem
-    output = OutputFolder(Path(args.out) if args.out else Path("results") / label)
-    exp, text = _prepare(args.config, not args.no_replay)
-    output.check()
-    rec, wall = _execute(exp, label, args.quiet)
-    summary = _summary(exp, rec, wall)
-    with _written(output) as folder:
-        note = _write_one(folder, exp, rec, summary, text, label, not args.no_replay)
-    if not args.quiet:
-        print(_report(output.target, summary) + note)
-    return EXIT_INTERRUPTED if rec.interrupted else 0
-
-
-def _labels(paths: list[str]) -> list[str]:
-    """The configs' file names, each once: a name that recurs gets -2, -3, ..."""
-    labels: list[str] = []
-    for path in paths:
-        stem, label, n = Path(path).stem, Path(path).stem, 1
-        while label in labels:
-            n += 1
-            label = f"{stem}-{n}"
-        labels.append(label)
-    return labels
-
-
-def cmd_compare(args: argparse.Namespace) -> int:
-    # every file and the output folder checked before any run
-    prepared = [_prepare(path, not args.no_replay) for path in args.configs]
-    joints = {tuple(exp.model.joint_names) for exp, _ in prepared}
-    if len(joints) > 1:
-        raise ConfigError("compare: the configs use robots with different joints")
-    output = OutputFolder(Path(args.out))
-    output.check()
-    runs, summaries, interrupted = [], [], False
-    with _written(output) as folder:
-        for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
-            rec, wall = _execute(exp, label, args.quiet)
-            summary = _summary(exp, rec, wall)
-            note = _write_one(folder / label, exp, rec, summary, text, label,
-                              not args.no_replay)
-            if not args.quiet:
-                print(_report(output.target / label, summary) + note)
-            runs.append(ReplayRun(label, exp.model, rec))
-            summaries.append((label, summary))
-            interrupted |= rec.interrupted
-            if interrupted:
-                break
-        labelled = [(run.label, run.recording) for run in runs]
-        plots.save_all(
-            labelled, summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-            folder / "plots",
-        )
-        write_metrics_table(folder, summaries)
-        if not args.no_replay:
-            write_html(folder / "replay.html", runs,
-                       "compare: " + ", ".join(r.label for r in runs))
-    if not args.quiet:
-        print(f"{output.target}: {len(runs)} runs compared (plots/, metrics.md, metrics.csv"
-              f"{'' if args.no_replay else ', replay.html'})")
-    return EXIT_INTERRUPTED if interrupted else 0
-
-
-def _recorded(run_dir: str) -> ReplayRun:
-    rec, summary = read_run(run_dir)
-    config = parse_config(summary.get("config"), str(Path(run_dir) / "summary.json"))
-    return ReplayRun(Path(run_dir).resolve().name, load_robot(config.robot)[0], rec)
-
-
-def cmd_replay(args: argparse.Namespace) -> int:
-    runs = [_recorded(run_dir) for run_dir in args.run_dirs]
-    with MeshcatServer(args.port) as server:
-        show(server.zmq_url, runs, args.loop)
-        print(f"replay at {server.web_url} (Ctrl-C stops the server)", flush=True)
-        try:
-            while server.alive():
-                time.sleep(0.2)
-        except KeyboardInterrupt:
-            print("replay stopped", file=sys.stderr)
-            return 0
-    raise ServerError("the meshcat server stopped on its own")
-
-
-def cmd_validate(args: argparse.Namespace) -> int:
-    exp, _ = _prepare(args.config)
-    c = exp.config
-    print(
-        f"{args.config}: ok ({c.ik.method}, {exp.model.nv}-DoF {exp.model.source}, "
-        f"frame {c.robot.frame}, {c.trajectory.type}, {c.trajectory.n_steps} steps)"
-    )
-    return 0
-
-
-def cmd_inspect(args: argparse.Namespace) -> int:
-    report = inspect(args.robot)
-    print("\n".join(report.lines))
-    for warning in report.warnings:
-        print(f"warning: {warning}")
-    return 0
+def _port(text: str) -> int:
+    port = int(text) if text.isdigit() else 0
+    if not 1 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (1 to 65535)")
+    return port
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="prrr-pin", description="Energy-optimal inverse kinematics experiments."
-    )
+    p = _Parser(prog="prrr-pin", description="Energy-optimal inverse kinematics experiments.")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one experiment file")
-    run.add_argument("config", help="experiment YAML file")
-    run.add_argument("--out", help="output folder (default: results/<config name>)")
+    run.add_argument("config", type=_path, help="experiment YAML file")
+    run.add_argument("--out", type=_path, help="output folder (default: results/<config name>)")
     run.add_argument("--quiet", action="store_true", help="no progress bar, no report")
     run.add_argument("--no-replay", action="store_true", help="do not write replay.html")
-    run.set_defaults(func=cmd_run)
     compare = sub.add_parser("compare", help="run several files and overlay their plots")
-    compare.add_argument("configs", nargs="+", help="experiment YAML files")
-    compare.add_argument("--out", required=True, help="output folder")
+    compare.add_argument("configs", nargs="+", type=_path, help="experiment YAML files")
+    compare.add_argument("--out", required=True, type=_path, help="output folder")
     compare.add_argument("--quiet", action="store_true", help="no progress bar, no report")
     compare.add_argument("--no-replay", action="store_true", help="do not write replay.html")
-    compare.set_defaults(func=cmd_compare)
     validate = sub.add_parser("validate", help="check a file without running it")
-    validate.add_argument("config", help="experiment YAML file")
-    validate.set_defaults(func=cmd_validate)
+    validate.add_argument("config", type=_path, help="experiment YAML file")
     replay = sub.add_parser("replay", help="serve recorded runs to the browser, live")
-    replay.add_argument("run_dirs", nargs="+", metavar="DIR", help="run folders (overlaid)")
-    replay.add_argument("--port", type=int, help="HTTP port on 127.0.0.1 (default: a free one)")
+    replay.add_argument("run_dirs", nargs="+", metavar="DIR", type=_path,
+                        help="run folders (overlaid)")
+    replay.add_argument("--port", type=_port,
+                        help="HTTP port on 127.0.0.1 (default: a free one)")
     replay.add_argument("--loop", action="store_true", help="play the motion over and over")
-    replay.set_defaults(func=cmd_replay)
     inspect_ = sub.add_parser("inspect", help="joints, frames and mass of a robot, with warnings")
-    inspect_.add_argument("robot", help="a URDF file or an example-robot-data name (ur5, ...)")
-    inspect_.set_defaults(func=cmd_inspect)
+    inspect_.add_argument("robot", type=_path,
+                          help="a URDF file or an example-robot-data name (ur5, ...)")
     # listed for --help; main hands its options to prrr_pin.benchmark unparsed
     sub.add_parser("bench", help="per-step cost against pink and the floor (see bench --help)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line; the commands' modules are imported inside, so that Ctrl-C at any
+    moment (imports included) ends without a traceback."""
     argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["bench"]:
-        from .benchmark import main as bench_main  # imports pink when present: only when asked
-
-        return bench_main(argv[1:])
-    args = parser().parse_args(argv)
     try:
-        return args.func(args)
-    except (ConfigError, ModelError, ResultsError, ReplayError, ServerError) as exc:
+        if argv[:1] == ["bench"]:
+            from .benchmark import main as bench_main  # imports pink when present
+
+            return bench_main(argv[1:])
+        args = parser().parse_args(argv)
+        from . import commands
+
+        return getattr(commands, f"cmd_{args.command}")(args)
+    except PrrrPinError as exc:
         print(f"prrr-pin: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

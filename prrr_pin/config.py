@@ -7,19 +7,34 @@ one-line message that names the file and the key path.
 
 from __future__ import annotations
 
+import difflib
 import math
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    Strict,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from .errors import PrrrPinError
 
 Axis = Literal["x", "y", "z"]
-PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+# numbers are numbers: a string or a boolean is refused, an integer is taken as a float
+FiniteFloat = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+PositiveFloat = Annotated[float, Strict(), Field(gt=0.0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Strict(), Field(ge=0.0, allow_inf_nan=False)]
+Flag = Annotated[bool, Strict()]
+Text = Annotated[str, Strict()]
 
 
-class ConfigError(ValueError):
+class ConfigError(PrrrPinError, ValueError):
     """A configuration that cannot be run; the message is one line for the user."""
 
 
@@ -29,10 +44,10 @@ class _Strict(BaseModel):
 
 class RobotConfig(_Strict):
     urdf: Path | None = None  #: relative paths resolve against the config file's folder
-    example_robot_data: str | None = None  #: or a robot of example-robot-data, by name
-    frame: str = "ee"  #: the end-effector frame
+    example_robot_data: Text | None = None  #: or a robot of example-robot-data, by name
+    frame: Text = "ee"  #: the end-effector frame
     task_axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
-    orientation: bool = False  #: a pose task: the frame's orientation too
+    orientation: Flag = False  #: a pose task: the frame's orientation too
     locked_joints: dict[str, FiniteFloat] = {}  #: joint name -> value held [rad or m]
     q0: list[FiniteFloat] | None = None  #: start (nq); default: the SRDF's or the neutral one
 
@@ -47,14 +62,27 @@ class IKConfig(_Strict):
     method: Literal["analytic", "qp", "drift_qp"]
     metric: Literal["identity", "mass"] = "mass"
     wk: PositiveFloat = 1.0  #: weight of the kinetic term
-    wp: Annotated[float, Field(ge=0.0, allow_inf_nan=False)] = 0.0  #: weight of the potential
-    K: Annotated[float, Field(ge=0.0)] | list[Annotated[float, Field(ge=0.0)]] = 0.0  #: [1/s]
+    wp: NonNegativeFloat = 0.0  #: weight of the potential
+    K: float | list[float] = 0.0  #: feedback gain [1/s], one or one per task row
     wt: PositiveFloat = 300.0  #: drift_qp's task weight
     qdot_min: list[FiniteFloat] | None = None  #: both omitted: minus/plus the URDF limits
     qdot_max: list[FiniteFloat] | None = None
-    position_limits: bool = True  #: narrow the box near the URDF's joint position limits
-    limit_gain: Annotated[float, Field(gt=0.0, le=1.0)] = 0.5
+    position_limits: Flag = True  #: narrow the box near the URDF's joint position limits
+    limit_gain: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 0.5
     singular_tol: PositiveFloat = 1e-4  #: analytic's damping threshold
+
+    @field_validator("K", mode="before")
+    @classmethod
+    def _gains(cls, value: Any) -> Any:
+        """A finite number >= 0, or a list of them; the message names the element."""
+        gains = value if isinstance(value, list) else [value]
+        for i, gain in enumerate(gains):
+            where = f"element {i} = " if isinstance(value, list) else ""
+            if isinstance(gain, bool) or not isinstance(gain, int | float):
+                raise ValueError(f"{where}{gain!r}: not a number")
+            if not (math.isfinite(gain) and gain >= 0.0):
+                raise ValueError(f"{where}{gain!r}: a gain must be finite and >= 0")
+        return value
 
     @model_validator(mode="after")
     def _bounds_pair(self) -> IKConfig:
@@ -110,36 +138,81 @@ TrajectoryConfig = Annotated[
 
 
 class ExperimentConfig(_Strict):
-    name: str | None = None
+    name: Text | None = None
     robot: RobotConfig
     ik: IKConfig
     trajectory: TrajectoryConfig
 
 
+#: the keys each section takes, for "did you mean"
+_SECTIONS: dict[str, tuple[type[BaseModel], ...]] = {
+    "robot": (RobotConfig,), "ik": (IKConfig,),
+    "trajectory": (PaperCircleConfig, CircleConfig, LineConfig),
+}
+_TRAJECTORY_TAGS = ("paper_circle", "circle", "line")
+
+
 def _key_path(loc: tuple) -> str:
-    parts = [str(p) for p in loc if p not in ("paper_circle", "circle", "line")]
+    parts = [str(p) for p in loc if p not in _TRAJECTORY_TAGS]
     text = ""
     for p in parts:
         text += f"[{p}]" if p.isdigit() else (f".{p}" if text else p)
     return text or "(top level)"
 
 
+def _message(error: Any) -> str:
+    """One validation error as ``key.path: what is wrong (got value)``."""
+    loc, kind = error["loc"], error["type"]
+    if kind == "extra_forbidden":
+        models = _SECTIONS.get(str(loc[0]), ()) if len(loc) > 1 else (ExperimentConfig,)
+        known = {name for model in models for name in model.model_fields}
+        close = difflib.get_close_matches(str(loc[-1]), sorted(known), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        return f"{_key_path(loc)}: unknown key{hint}"
+    message = error["msg"].removeprefix("Value error, ")
+    value = error.get("input")
+    if kind != "missing" and isinstance(value, str | int | float) and f"{value!r}" not in message:
+        message += f" (got {value!r})"
+    return f"{_key_path(loc)}: {message}"
+
+
+class _UniqueKeys(yaml.SafeLoader):
+    """YAML with every key of a mapping given once: a repeated key is an error, not the last
+    value silently taken."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"key '{key}' given twice", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
 def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:
     """Read and validate a YAML file: (config, the file's text). Raises ConfigError."""
-    path = Path(path)
+    path = Path(path).expanduser()
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_UniqueKeys)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}: not valid YAML{where}") from None
+        problem = getattr(exc, "problem", None)
+        raise ConfigError(f"{path}: not valid YAML{where}" + (f": {problem}" if problem else "")
+                          ) from None
     config = parse_config(data, str(path))
     urdf = config.robot.urdf
-    if urdf is not None and not urdf.is_absolute():  # recorded absolute: replays from anywhere
+    if urdf is not None:  # recorded absolute: the run replays from anywhere
+        urdf = urdf.expanduser()
         robot = config.robot.model_copy(update={"urdf": (path.parent / urdf).resolve()})
         config = config.model_copy(update={"robot": robot})
     return config, text
@@ -152,8 +225,8 @@ def parse_config(data: object, source: str) -> ExperimentConfig:
     try:
         return ExperimentConfig.model_validate(data)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        more = len(exc.errors()) - 1
+        # an unknown key first: a misspelt key also makes the key it meant missing
+        errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
+        more = len(errors) - 1
         tail = f" (and {more} more)" if more else ""
-        message = first["msg"].removeprefix("Value error, ")
-        raise ConfigError(f"{source}: {_key_path(first['loc'])}: {message}{tail}") from None
+        raise ConfigError(f"{source}: {_message(errors[0])}{tail}") from None

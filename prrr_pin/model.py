@@ -14,10 +14,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .errors import PrrrPinError
+
 TASK_AXES = ("x", "y", "z")
 
 
-class ModelError(ValueError):
+class ModelError(PrrrPinError, ValueError):
     """A robot description that cannot be used: missing file, unknown frame, bad axes."""
 
 

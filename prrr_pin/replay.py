@@ -23,6 +23,7 @@ import zmq
 from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
+from .errors import PrrrPinError
 from .loop import Recording
 from .model import RobotModel
 from .results import write_whole
@@ -36,7 +37,7 @@ FOV_DEG = 75.0  #: vertical field of view of meshcat's default camera
 READY_FLAG = "replayReady"  #: ``window.replayReady`` is true once the page has run every command
 
 
-class ReplayError(RuntimeError):
+class ReplayError(PrrrPinError, RuntimeError):
     """A scene that cannot be sent or written; the message is one line for the user."""
 
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from . import energy
 from .energy import EnergyRecord
+from .errors import PrrrPinError
 from .loop import PHASES, Recording
 from .methods import Status
 
@@ -30,7 +31,7 @@ ARRAYS = (
 )
 
 
-class ResultsError(ValueError):
+class ResultsError(PrrrPinError, ValueError):
     """A folder that holds no readable run."""
 
 

@@ -18,10 +18,12 @@ import sys
 import time
 from types import TracebackType
 
+from .errors import PrrrPinError
+
 HOST = "127.0.0.1"
 
 
-class ServerError(RuntimeError):
+class ServerError(PrrrPinError, RuntimeError):
     """The meshcat server did not start; the message is one line for the user."""
 
 

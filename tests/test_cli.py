@@ -232,6 +232,15 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             variant(["trajectory", "goal_rpy"], [0.0, 0.0, 1.0]), "trajectory.goal_rpy"
         ),
         "K length": (variant(["ik", "K"], [1.0, 1.0, 1.0]), "ik.K"),
+        "K element negative": (variant(["ik", "K"], [10.0, -5.0]), "ik.K: element 1 = -5.0"),
+        "K infinite": (variant(["ik", "K"], float("inf")), "ik.K: inf: a gain must be finite"),
+        "misspelt key named": (variant(["ik", "methd"], "qp"), "did you mean 'method'?"),
+        "bad value echoed": (variant(["ik", "method"], "magic"), "(got 'magic')"),
+        "number as a string": (variant(["trajectory", "dt"], "0.001"), "(got '0.001')"),
+        "q0 element not a number": (
+            variant(["robot", "q0"], [0.0, True, -1.0, 0.8]), "robot.q0[1]"
+        ),
+        "flag as a string": (variant(["ik", "position_limits"], "yes"), "ik.position_limits"),
     }
 
 
@@ -342,12 +351,48 @@ def test_compare_gives_configs_of_the_same_name_their_own_folders(tmp_path: Path
 
 
 def test_unreadable_and_non_yaml_files(tmp_path, capsys) -> None:
-    broken = tmp_path / "broken.yaml"
-    broken.write_text("robot: [unclosed\n")
-    assert main(["validate", str(broken)]) == 2
-    assert "not valid YAML" in capsys.readouterr().err
+    text = (ROOT / "configs" / "bounded_qp.yaml").read_text()
+    files = {
+        "broken.yaml": (b"robot: [unclosed\n", "not valid YAML at line 2"),
+        "latin1.yaml": ("name: 'Müller'\n".encode("latin-1") + text.encode(),
+                        "not UTF-8 text (byte 8)"),
+        "twice.yaml": (text.replace("wk: 1.0", "wk: 1.0\n  wk: 2.0").encode(),
+                       "key 'wk' given twice"),
+    }
+    for name, (content, expected) in files.items():
+        (tmp_path / name).write_bytes(content)
+        assert main(["validate", str(tmp_path / name)]) == 2, name
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and expected in err, (name, err)
     assert main(["validate", str(tmp_path / "absent.yaml")]) == 2
     assert "absent.yaml" in capsys.readouterr().err
+
+
+def test_a_tilde_in_a_path_is_the_home_folder(tmp_path, monkeypatch) -> None:
+    monkeypatch.setenv("HOME", str(tmp_path))
+    config = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path)
+    data = yaml.safe_load(config.read_text())
+    (tmp_path / "robots").mkdir()
+    (tmp_path / "robots" / "prrr.urdf").write_text((ROOT / "urdf" / "prrr.urdf").read_text())
+    data["robot"]["urdf"] = "~/robots/prrr.urdf"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["run", f"~/{config.name}", "--out", "~/out", "--quiet", "--no-replay"]) == 0
+    assert read_run(tmp_path / "out")[1]["config"]["robot"]["urdf"] == str(
+        tmp_path / "robots" / "prrr.urdf")
+
+
+def test_ctrl_c_during_start_up_prints_no_traceback() -> None:
+    """SIGINT while the command still imports Pinocchio, matplotlib and meshcat (they take
+    about a second here): one line, exit 130."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "prrr_pin.cli", "validate",
+         str(ROOT / "configs" / "ur5_circle.yaml")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(0.4)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err == "prrr-pin: interrupted\n", err
 
 
 def test_the_installed_command_reports_without_traceback(tmp_path) -> None:
@@ -456,3 +501,9 @@ def test_replay_bad_input_exits_2_with_one_line(tmp_path: Path, capsys) -> None:
             err = capsys.readouterr().err
             assert err.count("\n") == 1 and err.startswith("prrr-pin: error: "), (case, err)
             assert expected in err, (case, err)
+    for port in ("0", "99999", "http"):
+        with pytest.raises(SystemExit) as stop:
+            main(["replay", str(run_dir), "--port", port])
+        assert stop.value.code == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "is not a TCP port (1 to 65535)" in err, err

@@ -1,0 +1,13 @@
+"""The root of prrr_pin's errors: input that cannot be used (a config, a robot, a results
+folder, a replay, a server). Its message is one line for the user; the command prints it and
+exits with EXIT_BAD_INPUT. And the command's other exit codes."""
+
+from __future__ import annotations
+
+
+class PrrrPinError(Exception):
+    """Input prrr_pin cannot use; the message names the file, key or value."""
+
+
+EXIT_BAD_INPUT = 2  #: input that cannot be used; nothing written, nothing lost
+EXIT_INTERRUPTED = 130  #: Ctrl-C; what was done is written, marked interrupted
