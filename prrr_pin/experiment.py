@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -95,6 +96,9 @@ def _build(config: ExperimentConfig) -> Experiment:
     q0 = q_default if robot.q0 is None else _vector(robot.q0, nq, "robot.q0", "nq")
     if not model.within_limits(q0):
         raise ConfigError(f"robot.q0: outside the joint position limits of {model.source}")
+    needed = Recording.bytes_needed(traj.n_steps, nq, nv, m, len(robot.task_axes))
+    _check_memory(traj.n_steps, needed)
+    _check_terms(model, q0, ik.metric)
     if ik.qdot_min is None or ik.qdot_max is None:
         qdot_min, qdot_max = -model.velocity_limit, model.velocity_limit
     else:
@@ -115,6 +119,44 @@ def _build(config: ExperimentConfig) -> Experiment:
     box = VelocityBox(qdot_min, qdot_max, traj.dt, limits, ik.limit_gain)
     orientation = _orientation(traj, model, q0)
     return Experiment(config, model, q0, trajectory, method, box, K, energy, orientation)
+
+
+def _check_terms(model: RobotModel, q0: np.ndarray, metric: str) -> None:
+    """What would make every step meaningless, found at q0: a task frame that no joint moves,
+    a mass metric whose D(q0) is singular (links without inertia)."""
+    terms = model.compute_terms(q0)
+    if not np.abs(terms.J).max() > 1e-12:
+        raise ConfigError(f"robot.frame: no joint moves '{model.frame}' (its Jacobian is zero at "
+                          "q0): pick a frame on the arm")
+    if metric == "mass":
+        eig = np.linalg.eigvalsh(terms.D)
+        if not eig[0] > 1e-10 * max(eig[-1], 1.0):
+            links = ", ".join(model.massless_links()) or "none without mass"
+            raise ConfigError(f"ik.metric: mass, but D(q0) is singular (smallest eigenvalue "
+                              f"{eig[0]:.3g}; links without inertia: {links}): give them an "
+                              "<inertial> or use metric: identity")
+
+
+def _check_memory(n_steps: int, needed: int) -> None:
+    """A run's arrays must fit in the memory this machine has available (Linux), with half as
+    much again for saving and plotting them."""
+    try:
+        lines = Path("/proc/meminfo").read_text().splitlines()
+        available = 1024 * next(int(line.split()[1]) for line in lines
+                                if line.startswith("MemAvailable:"))
+    except (OSError, StopIteration, ValueError):
+        return  # not Linux: nothing to check against
+    if 1.5 * needed > available:
+        raise ConfigError(f"trajectory.duration: {n_steps} steps need {_size(1.5 * needed)} of "
+                          f"memory, {_size(available)} is available (shorten it or raise dt)")
+
+
+def _size(n_bytes: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if n_bytes < 1024 or unit == "TiB":
+            return f"{n_bytes:.3g} {unit}"
+        n_bytes /= 1024
+    raise AssertionError("unreachable")
 
 
 def _orientation(traj: TrajectoryConfig, model: RobotModel, q0: np.ndarray) -> Orientation | None:

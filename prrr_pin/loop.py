@@ -62,6 +62,13 @@ class Recording:
     def n_steps(self) -> int:
         return self.qdot.shape[0]
 
+    @staticmethod
+    def bytes_needed(n_steps: int, nq: int, nv: int, n_task: int, n_position: int) -> int:
+        """The memory [bytes] of a run's arrays, the energy account's included."""
+        per_sample = 8 * (1 + nq + 3 * n_position + (n_task - n_position)) + 8
+        per_step = 8 * (3 * nv + len(PHASES)) + 1 + 8 * (3 + nv)
+        return (n_steps + 1) * per_sample + n_steps * per_step
+
     def truncated(self, n: int) -> Recording:
         """The first n steps (copies), for a run stopped early."""
         return Recording(

@@ -90,6 +90,8 @@ class RobotModel:
         reduction: _Reduction | None = None,
     ):
         _refuse_floating_base(model, source)
+        if model.nv == 0:
+            raise ModelError(f"{source}: no joint left to move (every joint is locked)")
         self.model = model
         self.data = model.createData()
         self.source = source
@@ -218,6 +220,16 @@ class RobotModel:
     def total_mass(self) -> float:
         """[kg]"""
         return float(pin.computeTotalMass(self.model))
+
+    def massless_links(self) -> list[str]:
+        """The links moved by a joint that carry no mass (no ``<inertial>``, or mass 0, with
+        whatever is fixed to them): D(q) is singular when there is one at the end of a chain."""
+        m = self.model
+        return [
+            next(f.name for f in m.frames if f.type == pin.FrameType.BODY and f.parentJoint == j)
+            for j in range(1, m.njoints)
+            if m.inertias[j].mass <= 0.0
+        ]
 
     # -- limits from the URDF ----------------------------------------------------------------
     def _position_limits(self) -> PositionLimits:

@@ -184,6 +184,17 @@ def test_no_replay_flag_writes_none_and_removes_a_stale_one(tmp_path: Path) -> N
     assert not (out / "replay.html").exists()
 
 
+def without_inertia(folder: Path, link: str) -> Path:
+    """The PRRR's URDF with ``link``'s <inertial> removed."""
+    text = (ROOT / "urdf" / "prrr.urdf").read_text()
+    start = text.index(f'<link name="{link}">')
+    a = text.index("<inertial>", start)
+    b = text.index("</inertial>", a) + len("</inertial>")
+    urdf = folder / f"no_inertia_{link}.urdf"
+    urdf.write_text(text[:a] + text[b:])
+    return urdf
+
+
 def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
     base = yaml.safe_load((ROOT / "configs" / "bounded_qp.yaml").read_text())
     base["robot"]["urdf"] = str(ROOT / "urdf" / "prrr.urdf")
@@ -241,6 +252,18 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             variant(["robot", "q0"], [0.0, True, -1.0, 0.8]), "robot.q0[1]"
         ),
         "flag as a string": (variant(["ik", "position_limits"], "yes"), "ik.position_limits"),
+        "a fixed frame": (variant(["robot", "frame"], "world"), "no joint moves 'world'"),
+        "mass metric, link without inertia": (
+            variant(["robot", "urdf"], str(without_inertia(tmp, "link3"))),
+            "links without inertia: link3)",
+        ),
+        "more steps than memory": (
+            variant(["trajectory", "duration"], 1e9), "trajectory.duration: 1000000000000 steps"
+        ),
+        "every joint locked": (
+            variant(["robot", "locked_joints"], {"q0": 0.0, "q1": 0.5, "q2": -1.0, "q3": 0.8}),
+            "no joint left to move",
+        ),
     }
 
 

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import Q_START
+from conftest import Q_START, ROOT
 from scipy.spatial.transform import Rotation
 
 from prrr_pin import loop
+from prrr_pin.config import load_config
+from prrr_pin.experiment import build
 from prrr_pin.limits import VelocityBox
 from prrr_pin.loop import simulate
 from prrr_pin.methods import Analytic, DriftQP, Energy, Status
@@ -132,3 +134,17 @@ def test_pose_task_needs_an_orientation_and_a_position_task_refuses_one(prrr) ->
     with pytest.raises(ValueError, match="pose task"):
         run(prrr, Analytic(4, 2, Energy(1.0, 0.0, "identity")), 10,
             orientation=Orientation(np.eye(3), np.eye(3)))
+
+
+@pytest.mark.parametrize("config", ["drift_corrected", "panda_circle"])
+def test_the_memory_a_run_needs_is_that_of_its_arrays(config: str) -> None:
+    exp = build(load_config(ROOT / "configs" / f"{config}.yaml")[0])
+    exp = build(exp.config.model_copy(update={
+        "trajectory": exp.config.trajectory.model_copy(update={"duration": 0.1})}))
+    rec = exp.run()
+    arrays = [a for a in (*vars(rec).values(), *vars(rec.energy).values())
+              if isinstance(a, np.ndarray)]
+    model = exp.model
+    needed = loop.Recording.bytes_needed(rec.n_steps, model.nq, model.nv, model.n_task,
+                                         len(model.task_axes))
+    assert needed == sum(a.nbytes for a in arrays)
