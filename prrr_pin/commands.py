@@ -16,7 +16,7 @@ from tqdm import tqdm
 from . import plots
 from .config import ConfigError, load_config, parse_config
 from .energy import energy_metrics
-from .errors import EXIT_INTERRUPTED
+from .errors import EXIT_FAILED_STEPS, EXIT_INTERRUPTED
 from .experiment import Experiment, build, load_robot
 from .inspection import inspect
 from .loop import Recording
@@ -84,6 +84,22 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
     )
 
 
+def _failed(out_dir: Path, summary: dict[str, Any]) -> int:
+    """The run's FAILED steps, said on stderr (also with --quiet) when there are any."""
+    failed = summary["metrics"]["status_counts"]["FAILED"]
+    if failed:
+        print(f"prrr-pin: {out_dir}: {failed} of {summary['metrics']['steps']} steps FAILED "
+              "(no solution within the bounds: zero velocity applied)",
+              file=sys.stderr)
+    return failed
+
+
+def _exit_code(interrupted: bool, failed: int) -> int:
+    if interrupted:
+        return EXIT_INTERRUPTED
+    return EXIT_FAILED_STEPS if failed else 0
+
+
 def _write_one(
     folder: Path, exp: Experiment, rec: Recording, summary: dict[str, Any], text: str,
     label: str, replay: bool,
@@ -142,7 +158,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         note = _write_one(folder, exp, rec, summary, text, label, not args.no_replay)
     if not args.quiet:
         print(_report(output.target, summary) + note)
-    return EXIT_INTERRUPTED if rec.interrupted else 0
+    return _exit_code(rec.interrupted, _failed(output.target, summary))
 
 
 def _labels(paths: list[str]) -> list[str]:
@@ -165,7 +181,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise ConfigError("compare: the configs use robots with different joints")
     output = OutputFolder(Path(args.out))
     output.check()
-    runs, summaries, interrupted = [], [], False
+    runs, summaries, interrupted, failed = [], [], False, 0
     with _written(output) as folder:
         for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
             rec, wall = _execute(exp, label, args.quiet)
@@ -174,6 +190,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
                               not args.no_replay)
             if not args.quiet:
                 print(_report(output.target / label, summary) + note)
+            failed += _failed(output.target / label, summary)
             runs.append(ReplayRun(label, exp.model, rec))
             summaries.append((label, summary))
             interrupted |= rec.interrupted
@@ -191,7 +208,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"{output.target}: {len(runs)} runs compared (plots/, metrics.md, metrics.csv"
               f"{'' if args.no_replay else ', replay.html'})")
-    return EXIT_INTERRUPTED if interrupted else 0
+    return _exit_code(interrupted, failed)
 
 
 def _recorded(run_dir: str) -> ReplayRun:

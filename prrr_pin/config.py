@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -177,8 +178,9 @@ def _message(error: Any) -> str:
 
 
 class _UniqueKeys(yaml.SafeLoader):
-    """YAML with every key of a mapping given once: a repeated key is an error, not the last
-    value silently taken."""
+    """YAML with every key of a mapping given once (a repeated key is an error, not the last
+    value silently taken), and numbers as YAML 1.2 reads them: PyYAML's YAML 1.1 takes
+    ``1e-3`` and ``1.0e12`` for strings."""
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
         seen = set()
@@ -190,6 +192,13 @@ class _UniqueKeys(yaml.SafeLoader):
                 )
             seen.add(key)
         return super().construct_mapping(node, deep)
+
+
+_UniqueKeys.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
 
 
 def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:

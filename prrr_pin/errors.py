@@ -10,4 +10,5 @@ class PrrrPinError(Exception):
 
 
 EXIT_BAD_INPUT = 2  #: input that cannot be used; nothing written, nothing lost
+EXIT_FAILED_STEPS = 3  #: the run is written, but some step had no solution (FAILED)
 EXIT_INTERRUPTED = 130  #: Ctrl-C; what was done is written, marked interrupted

@@ -26,7 +26,8 @@ from typing import Literal, Protocol
 
 import numpy as np
 from proxsuite import proxqp
-from scipy.linalg import blas, lapack
+from scipy.linalg import blas, cholesky, lapack, solve_triangular
+from scipy.optimize import linprog, lsq_linear
 
 from .model import ModelTerms
 
@@ -169,6 +170,16 @@ _WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
 _COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
 
 
+def _finite(*arrays: np.ndarray) -> bool:
+    """Whether every entry is finite: a sum of squares is NaN or inf if any entry is (faster
+    than np.isfinite(...).all() on these sizes)."""
+    total = 0.0
+    for a in arrays:
+        flat = a.ravel("K")
+        total += flat.dot(flat)
+    return math.isfinite(total)
+
+
 def _within(
     x: np.ndarray | float, lower: np.ndarray, upper: np.ndarray, margin: float = 0.0
 ) -> bool:
@@ -212,10 +223,7 @@ class _QPBase:
         to its iteration limit on it."""
         qp = self.qp
         self.inside_box = False
-        size = g.dot(g) + H.ravel("K").dot(H.ravel("K"))  # NaN or inf if any entry is
-        if A is not None:
-            size += A.ravel("K").dot(A.ravel("K")) + b.dot(b)
-        if not math.isfinite(size):
+        if not _finite(H, g) or (A is not None and not _finite(A, b)):
             self._try_unbounded = False
             return False
         start = _clock()
@@ -261,7 +269,9 @@ class BoundedQP(_QPBase):
     is scaled along its own direction: the step takes the largest alpha in [0, 1] for which
     J qd = alpha v has a solution in the box, and among those solutions the one of least
     energy (:class:`_LargestScale`). The task direction is kept and the arm slows down; the
-    step reports ``SCALED`` and :attr:`alpha` holds alpha. The optimum without the box is
+    step reports ``SCALED`` and :attr:`alpha` holds alpha. Where proxsuite stops short on that
+    problem, a linear program settles it exactly (:meth:`_exact_scaling`), so a step reports
+    ``FAILED`` only when no alpha has a solution in the box. The optimum without the box is
     :class:`Analytic`'s (undamped); inside the box it is the answer.
     """
 
@@ -274,6 +284,9 @@ class BoundedQP(_QPBase):
         self._W = np.zeros((nv, nv))
         self._c = np.zeros(nv)
         self._scaling = _LargestScale(nv, m)
+        #: whether the scaling QP stopped short since the last step solved as posed: the
+        #: scaled steps in between go to the exact route directly
+        self._scaling_stalls = False
         self._unbounded = Analytic(nv, m, energy)
 
     def solve(
@@ -289,9 +302,15 @@ class BoundedQP(_QPBase):
         W, c, J = self._W, self._c, terms.J
         self.energy.fill(terms, W, c)
         if self._solve(W, c, J, v, lower, upper):
+            self._scaling_stalls = False
             return self.x.copy(), Status.SOLVED
-        scaled = self._scaling.solve(W, c, J, v, lower, upper)
-        self.solver_time += self._scaling.solver_time
+        scaled = None
+        if not self._scaling_stalls:
+            scaled = self._scaling.solve(W, c, J, v, lower, upper)
+            self.solver_time += self._scaling.solver_time
+            self._scaling_stalls = scaled is None
+        if scaled is None:
+            scaled = self._exact_scaling(W, c, J, v, lower, upper)
         if scaled is None:
             return np.zeros_like(c), Status.FAILED
         qdot, alpha = scaled
@@ -299,6 +318,44 @@ class BoundedQP(_QPBase):
             return qdot, Status.SOLVED  # at alpha = 1 this is that problem's own optimum
         self.alpha = alpha
         return qdot, Status.SCALED
+
+
+    def _exact_scaling(
+        self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray,
+        lower: np.ndarray, upper: np.ndarray,
+    ) -> tuple[np.ndarray, float] | None:
+        """The scaling problem when :class:`_LargestScale`'s solve stops short (its
+        near-linear objective can take proxsuite past its iteration cap): the largest alpha by
+        a linear program (HiGHS, exact: None only when no alpha in [0, 1] has a solution in
+        the box), then the least energy at that alpha by proxsuite, from a cold start; the
+        linear program's own joint velocity where that solve fails too."""
+        if not _finite(W, c, J, v):
+            return None
+        start = _clock()
+        found = largest_scale(J, v, lower, upper)
+        self.solver_time += _clock() - start
+        if found is None:
+            return None
+        qdot, alpha = found
+        if self._solve(W, c, J, alpha * v, lower, upper):
+            return self.x.copy(), alpha
+        return qdot, alpha
+
+
+def largest_scale(
+    J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, float] | None:
+    """max alpha  s.t.  J qd = alpha v,  lower <= qd <= upper,  0 <= alpha <= 1, as a linear
+    program (HiGHS): (qd, alpha) at the optimum, None when the problem has no solution."""
+    n, m = J.shape[1], J.shape[0]
+    cost = np.zeros(n + 1)
+    cost[-1] = -1.0
+    bounds = np.column_stack([np.append(lower, 0.0), np.append(upper, 1.0)])
+    result = linprog(cost, A_eq=np.column_stack([J, -v]), b_eq=np.zeros(m), bounds=bounds,
+                     method="highs")
+    if result.status != 0 or not np.all(np.isfinite(result.x)):
+        return None
+    return np.clip(result.x[:-1], lower, upper), float(result.x[-1])
 
 
 class _LargestScale(_QPBase):
@@ -356,7 +413,8 @@ class DriftQP(_QPBase):
     too large and the problem is stiff near singular configurations (the joint velocities
     chatter) and costs solver iterations. README: measured trade-off on the paper's circle.
     H is positive definite: the optimum without the box is -H^-1 g, the answer when it lies
-    inside the box.
+    inside the box. The problem always has a solution: where proxsuite stops short on it (a
+    stiff H, wt of 1e12), :func:`box_least_squares` finds it.
     """
 
     name = "drift_qp"
@@ -387,4 +445,36 @@ class DriftQP(_QPBase):
                 return qdot, Status.SOLVED
         if self._solve(H, g, None, None, lower, upper):
             return self.x.copy(), Status.SOLVED
-        return np.zeros_like(g), Status.FAILED
+        start = _clock()  # proxsuite stopped short (a stiff H): the exact route decides
+        qdot = box_least_squares(self._W, self._c, J, v, wt, lower, upper)
+        self.solver_time += _clock() - start
+        if qdot is None:
+            return np.zeros_like(g), Status.FAILED
+        return qdot, Status.SOLVED
+
+
+def box_least_squares(
+    W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray, wt: float,
+    lower: np.ndarray, upper: np.ndarray,
+) -> np.ndarray | None:
+    """The drift QP solved exactly as bounded least squares (scipy's BVLS, an active-set
+    method): 1/2 qd^T (W + wt J^T J) qd + (c - wt J^T v)^T qd = 1/2 |A qd - b|^2 + const with
+    A = [L^T; sqrt(wt) J], b = [-L^-1 c; sqrt(wt) v], W = L L^T, which squares no stiff
+    matrix. Joints whose box is a point are held there. None where W is not positive
+    definite or the terms are not finite."""
+    if not _finite(W, c, J, v):
+        return None
+    try:
+        L = cholesky(W, lower=True)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    A = np.vstack([L.T, math.sqrt(wt) * J])
+    b = np.concatenate([-solve_triangular(L, c, lower=True), math.sqrt(wt) * v])
+    qdot = lower.copy()
+    free = upper > lower
+    b -= A[:, ~free] @ lower[~free]
+    result = lsq_linear(A[:, free], b, bounds=(lower[free], upper[free]), method="bvls")
+    if result.status < 1 or not np.all(np.isfinite(result.x)):
+        return None
+    qdot[free] = np.clip(result.x, lower[free], upper[free])
+    return qdot

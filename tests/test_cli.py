@@ -111,6 +111,20 @@ def test_other_robots_track_their_circles(tmp_path: Path) -> None:
     assert summary["joint_names"] == [f"panda_joint{i}" for i in range(1, 8)]
 
 
+def test_failed_steps_are_said_and_exit_3(tmp_path: Path, capsys) -> None:
+    """A box that is one point away from zero: no alpha has a solution, every step FAILED."""
+    config = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path, qdot_min=[0.1] * 4,
+                        qdot_max=[0.1] * 4, position_limits=False)
+    out = tmp_path / "out"
+    capsys.readouterr()
+    assert main(["run", str(config), "--out", str(out), "--quiet"]) == 3
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "300 of 300 steps FAILED" in err, err
+    rec, summary = read_run(out)  # written all the same
+    assert summary["metrics"]["status_counts"]["FAILED"] == 300
+    np.testing.assert_array_equal(rec.qdot, 0.0)
+
+
 def test_compare_overlays_runs(tmp_path: Path) -> None:
     a = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path)
     b = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path)

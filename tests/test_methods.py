@@ -6,12 +6,14 @@ from __future__ import annotations
 import cvxopt
 import numpy as np
 import pytest
-from conftest import Q_START, random_prrr_q
+from conftest import Q_START, ROOT, random_prrr_q
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import linprog, minimize
 
-from prrr_pin.methods import Analytic, BoundedQP, DriftQP, Energy, Status
+from prrr_pin.config import load_config, parse_config
+from prrr_pin.experiment import Experiment, build
+from prrr_pin.methods import Analytic, BoundedQP, DriftQP, Energy, Status, box_least_squares
 from prrr_pin.model import ModelTerms, RobotModel
 
 cvxopt.solvers.options["show_progress"] = False
@@ -217,6 +219,49 @@ def test_qp_without_a_feasible_box_fails_with_zero_velocity(prrr: RobotModel) ->
     np.testing.assert_array_equal(qdot, 0.0)
 
 
+def shortened(stem: str, duration: float, **ik: object) -> Experiment:
+    config, _ = load_config(ROOT / "configs" / f"{stem}.yaml")
+    return build(config.model_copy(update={
+        "ik": config.ik.model_copy(update=ik),
+        "trajectory": config.trajectory.model_copy(update={"duration": duration}),
+    }))
+
+
+def test_qp_scales_where_proxsuite_stalls_and_never_fails_a_feasible_step() -> None:
+    """Tiago (example-robot-data), qp on a 5 cm circle: arm_1 sits at its lower limit, so the
+    box excludes zero by 1e-10 and proxsuite's scaling QP runs to its cap (1395 of 1500 steps
+    FAILED before); the exact route scales every such step to the largest alpha scipy's
+    linprog finds for the recorded box."""
+    config = parse_config({
+        "robot": {"example_robot_data": "tiago_no_hand", "frame": "arm_tool_link",
+                  "task_axes": ["x", "y", "z"]},
+        "ik": {"method": "qp", "metric": "mass", "wp": 0.0},
+        "trajectory": {"type": "circle", "radius": 0.05, "plane": ["x", "y"], "dt": 0.002,
+                       "duration": 0.4},
+    }, "tiago")
+    exp = build(config)
+    rec = exp.simulate()
+    scaled = np.flatnonzero(rec.status == Status.SCALED)
+    assert np.all(rec.status != Status.FAILED) and len(scaled) > 80
+    for k in scaled[::10]:
+        J, v = exp.model.compute_terms(rec.q[k]).J, rec.xdot_des[k]
+        lower, upper = rec.qdot_min[k], rec.qdot_max[k]
+        lp = linprog(np.r_[np.zeros(len(lower)), -1.0], A_eq=np.column_stack([J, -v]),
+                     b_eq=np.zeros(3), bounds=[*zip(lower, upper, strict=True), (0.0, 1.0)])
+        assert lp.status == 0
+        applied = J @ rec.qdot[k]
+        alpha = applied @ v / (v @ v)
+        np.testing.assert_allclose(applied, alpha * v, atol=1e-8)  # along the command
+        assert lp.x[-1] * (1 - 1e-2) <= alpha <= lp.x[-1] + 1e-7
+        assert np.all(rec.qdot[k] >= lower - 1e-9) and np.all(rec.qdot[k] <= upper + 1e-9)
+    # past the first scaled step (proxsuite's own scaling QP), the alpha is linprog's
+    k = scaled[-1]
+    J, v = exp.model.compute_terms(rec.q[k]).J, rec.xdot_des[k]
+    lp = linprog(np.r_[np.zeros(12), -1.0], A_eq=np.column_stack([J, -v]), b_eq=np.zeros(3),
+                 bounds=[*zip(rec.qdot_min[k], rec.qdot_max[k], strict=True), (0.0, 1.0)])
+    assert (J @ rec.qdot[k]) @ v / (v @ v) == pytest.approx(lp.x[-1], abs=1e-7)
+
+
 def run_of_steps(prrr: RobotModel, seed: int, n: int = 48):
     """Changing problems whose boxes are now slack, now tight: (terms, v, lower, upper)."""
     rng = np.random.default_rng(seed)
@@ -283,6 +328,39 @@ def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:
     v = np.array([0.2, -0.3])
     qdot, _ = DriftQP(4, 2, MASS, 1e6).solve(terms, v, -WIDE, WIDE)
     np.testing.assert_allclose(terms.J @ qdot, v, atol=1e-4)
+
+
+def test_box_least_squares_is_the_drift_qps_optimum() -> None:
+    """The exact route of the drift QP against cvxopt, with one joint's box a single point."""
+    for seed in range(10):
+        terms, v, lower, upper = feasible_box_problem(seed)
+        lower[2] = upper[2] = 0.5 * (lower[2] + upper[2])
+        W, c = metric(MASS, terms)
+        qdot = box_least_squares(W, c, terms.J, 3.0 * v, 100.0, lower, upper)
+        sol = cvxopt_box_qp(*drift_problem(terms, 3.0 * v, 100.0), lower, upper)
+        assert sol["status"] == "optimal"
+        np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+
+
+def test_drift_qp_with_a_stiff_task_weight_never_fails() -> None:
+    """wt = 1e12 on the paper's circle (1632 of 2000 steps FAILED before): every step solved,
+    each answer optimal by its projected gradient (zero on free joints, pointing out of the
+    box on the bounded ones, relative to the gradient's scale)."""
+    exp = shortened("drift_corrected", 0.5, wt=1e12)
+    rec = exp.simulate()
+    assert np.all(rec.status == Status.SOLVED)
+    for k in range(0, rec.n_steps, 50):
+        terms = exp.model.compute_terms(rec.q[k])
+        v = rec.xdot_des[k] + 10.0 * (rec.x_des[k] - rec.x[k])
+        H, f = drift_problem(terms, v, 1e12)
+        qdot, lower, upper = rec.qdot[k], rec.qdot_min[k], rec.qdot_max[k]
+        grad = H @ qdot + f
+        tol = 1e-7 * (np.abs(H) @ np.abs(qdot) + np.abs(f))
+        at_lower, at_upper = qdot <= lower + 1e-9, qdot >= upper - 1e-9
+        free = ~(at_lower | at_upper)
+        assert np.all(np.abs(grad[free]) <= tol[free])
+        assert np.all(grad[at_lower] >= -tol[at_lower]) and np.all(grad[at_upper] <= tol[at_upper])
+    assert np.abs(rec.x - rec.x_des).max() < 2e-3
 
 
 @pytest.mark.parametrize(
