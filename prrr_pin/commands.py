@@ -111,7 +111,7 @@ def _write_one(
     try:
         plots.save_all(
             [(label, rec)], summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-            folder / "plots",
+            folder / "plots", exp.model.positions,
         )
         if not replay:
             return ""
@@ -199,7 +199,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         labelled = [(run.label, run.recording) for run in runs]
         plots.save_all(
             labelled, summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-            folder / "plots",
+            folder / "plots", exp.model.positions,
         )
         write_metrics_table(folder, summaries)
         if not args.no_replay:

@@ -50,7 +50,9 @@ class RobotConfig(_Strict):
     task_axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
     orientation: Flag = False  #: a pose task: the frame's orientation too
     locked_joints: dict[str, FiniteFloat] = {}  #: joint name -> value held [rad or m]
-    q0: list[FiniteFloat] | None = None  #: start (nq); default: the SRDF's or the neutral one
+    #: start, one position per joint [rad or m] (an angle for a continuous joint); default:
+    #: the SRDF's reference posture or the neutral configuration
+    q0: list[FiniteFloat] | None = None
 
     @model_validator(mode="after")
     def _one_source(self) -> RobotConfig:

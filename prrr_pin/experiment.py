@@ -23,7 +23,7 @@ from .energy import account
 from .limits import VelocityBox
 from .loop import Recording, simulate
 from .methods import Analytic, BoundedQP, DriftQP, Energy, Method
-from .model import ModelError, RobotModel
+from .model import ModelError, RobotModel, mimic_joints
 from .trajectories import Circle, Line, Orientation, Trajectory, paper_circle, rpy_matrix
 
 
@@ -82,20 +82,37 @@ def load_robot(robot: RobotConfig) -> tuple[RobotModel, np.ndarray]:
     task = (robot.frame, robot.task_axes, robot.orientation, robot.locked_joints)
     try:
         if robot.example_robot_data is not None:
-            return RobotModel.from_example_robot_data(robot.example_robot_data, *task)
-        model = RobotModel.from_urdf(robot.urdf, *task)
+            model, q_default = RobotModel.from_example_robot_data(robot.example_robot_data, *task)
+        else:
+            model = RobotModel.from_urdf(robot.urdf, *task)
+            q_default = model.neutral()
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
-    return model, model.neutral()
+    # Pinocchio would move a mimic joint on its own, breaking the coupling the URDF declares
+    for name, leader in mimic_joints(model.urdf).items():
+        if name not in robot.locked_joints or leader not in robot.locked_joints:
+            raise ConfigError(f"robot.locked_joints: joint '{name}' mimics '{leader}', a coupling "
+                              "prrr_pin cannot keep: lock both")
+    return model, q_default
 
 
 def _build(config: ExperimentConfig) -> Experiment:
     robot, ik, traj = config.robot, config.ik, config.trajectory
     model, q_default = load_robot(robot)
     nq, nv, m = model.nq, model.nv, model.n_task
-    q0 = q_default if robot.q0 is None else _vector(robot.q0, nq, "robot.q0", "nq")
-    if not model.within_limits(q0):
-        raise ConfigError(f"robot.q0: outside the joint position limits of {model.source}")
+    if robot.q0 is None:
+        q0 = q_default
+        start = (f"no q0 given, and the SRDF's reference posture of {model.source} has "
+                 if robot.example_robot_data else "no q0 given, and the neutral configuration has ")
+    else:
+        joints = ", ".join(model.joint_names)
+        q0 = model.configuration(_vector(robot.q0, nv, "robot.q0", f"one per joint: {joints}"))
+        start = ""
+    outside = model.outside_limits(q0)
+    if outside:
+        hint = "; give robot.q0" if robot.q0 is None else ""
+        raise ConfigError(
+            f"robot.q0: {start}{'; '.join(outside)} (the URDF's position limits){hint}")
     needed = Recording.bytes_needed(traj.n_steps, nq, nv, m, len(robot.task_axes))
     _check_memory(traj.n_steps, needed)
     _check_terms(model, q0, ik.metric)

@@ -7,6 +7,8 @@ numpy arrays of :class:`ModelTerms`.
 
 from __future__ import annotations
 
+import math
+import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -247,11 +249,43 @@ class RobotModel:
         v_index = np.array([r[1] for r in rows], dtype=int)
         return PositionLimits(q_index, v_index, lower[q_index].copy(), upper[q_index].copy())
 
+    def outside_limits(self, q: np.ndarray, tol: float = 1e-9) -> list[str]:
+        """The joints of q past their finite position limits (to ``tol``), each as
+        ``name = value outside [lower, upper]``."""
+        lim, names = self.position_limits, self.joint_names
+        return [
+            f"{names[v]} = {q[i]:.4g} outside [{low:.4g}, {high:.4g}]"
+            for i, v, low, high in zip(lim.q_index, lim.v_index, lim.lower, lim.upper, strict=True)
+            if not low - tol <= q[i] <= high + tol
+        ]
+
     def within_limits(self, q: np.ndarray, tol: float = 1e-9) -> bool:
         """Whether q respects the finite position limits (to ``tol``)."""
-        lim = self.position_limits
-        qi = q[lim.q_index]
-        return bool(np.all(qi >= lim.lower - tol) and np.all(qi <= lim.upper + tol))
+        return not self.outside_limits(q, tol)
+
+    # -- joint positions as users write them ----------------------------------------------------
+    def configuration(self, positions: Sequence[float]) -> np.ndarray:
+        """Pinocchio's configuration q (nq) from one position per joint (nv) [rad or m]: a
+        continuous joint's angle becomes its (cos, sin) pair."""
+        q = np.empty(self.nq)
+        for joint, value in zip(self.model.joints[1:], positions, strict=True):
+            if joint.nq == 2:  # continuous: (cos, sin)
+                q[joint.idx_q : joint.idx_q + 2] = math.cos(value), math.sin(value)
+            else:
+                q[joint.idx_q] = value
+        return q
+
+    def positions(self, q: np.ndarray) -> np.ndarray:
+        """One position per joint [rad or m] from configurations q (..., nq): a continuous
+        joint's angle is atan2(sin, cos), unwrapped along a sequence of them (..., nv)."""
+        out = np.empty((*q.shape[:-1], self.nv))
+        for joint in self.model.joints[1:]:
+            if joint.nq == 2:
+                angle = np.arctan2(q[..., joint.idx_q + 1], q[..., joint.idx_q])
+                out[..., joint.idx_v] = np.unwrap(angle, axis=0) if q.ndim > 1 else angle
+            else:
+                out[..., joint.idx_v] = q[..., joint.idx_q]
+        return out
 
     # -- the terms of the problem ------------------------------------------------------------
     def compute_terms(self, q: np.ndarray) -> ModelTerms:
@@ -374,14 +408,33 @@ def _lock(
             names = ", ".join(model.names[1:])
             raise ModelError(f"{source}: no joint '{name}' to lock (joints: {names})")
         joint = model.joints[model.getJointId(name)]
-        if joint.nq != 1:
+        if joint.nv != 1:
             raise ModelError(f"{source}: joint '{name}' is not 1-DoF, it cannot be locked")
-        low, high = model.lowerPositionLimit[joint.idx_q], model.upperPositionLimit[joint.idx_q]
-        if not low - 1e-12 <= value <= high + 1e-12:
-            raise ModelError(f"{source}: '{name}' locked at {value}, outside [{low}, {high}]")
-        q_full[joint.idx_q] = value
+        if joint.nq == 2:  # continuous: the angle as (cos, sin), no limits
+            q_full[joint.idx_q : joint.idx_q + 2] = math.cos(value), math.sin(value)
+        else:
+            low = model.lowerPositionLimit[joint.idx_q]
+            high = model.upperPositionLimit[joint.idx_q]
+            if not low - 1e-12 <= value <= high + 1e-12:
+                raise ModelError(f"{source}: '{name}' locked at {value}, outside [{low}, {high}]")
+            q_full[joint.idx_q] = value
         ids.append(model.getJointId(name))
     return _Reduction(model, sorted(ids), q_full)
+
+
+def mimic_joints(path: Path | None) -> dict[str, str]:
+    """The URDF's mimic joints: name -> the joint it follows (the file read as XML)."""
+    if path is None:
+        return {}
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError:
+        return {}  # Pinocchio read it; what it does not parse has no mimic tags to honour
+    return {
+        joint.get("name", ""): mimic.get("joint", "")
+        for joint in root.iter("joint")
+        if (mimic := joint.find("mimic")) is not None
+    }
 
 
 def _refuse_floating_base(model: pin.Model, source: str) -> None:

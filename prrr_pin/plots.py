@@ -5,7 +5,7 @@ list of labelled runs, so one run and a comparison of several are drawn by the s
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -20,14 +20,23 @@ from .results import write_whole
 Run = tuple[str, Recording]  # (label, recording)
 
 
+Positions = Callable[[np.ndarray], np.ndarray]  # configurations (N, nq) -> positions (N, nv)
+
+
 def _per_joint(
     runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str,
-    limit: np.ndarray | None = None,
+    limit: np.ndarray | None = None, positions: Positions | None = None,
 ):
-    """One panel per column of ``rec.q``, ``rec.qdot`` or ``rec.energy.torque``; qdot panels
-    draw each run's velocity box, torque panels the effort limits ``limit`` where finite."""
-    series = [(label, rec, rec.energy.torque if what == "torque" else getattr(rec, what))
-              for label, rec in runs]
+    """One panel per column of ``rec.q`` (through ``positions``: a continuous joint's angle,
+    not its cos and sin), ``rec.qdot`` or ``rec.energy.torque``; qdot panels draw each run's
+    velocity box, torque panels the effort limits ``limit`` where finite."""
+
+    def values(rec: Recording) -> np.ndarray:
+        if what == "torque":
+            return rec.energy.torque
+        return positions(rec.q) if what == "q" and positions is not None else getattr(rec, what)
+
+    series = [(label, rec, values(rec)) for label, rec in runs]
     n = series[0][2].shape[1]
     names = list(names) if len(names) == n else [f"{what}[{j}]" for j in range(n)]
     fig, axes = plt.subplots(n, 1, figsize=(8, 1.7 * n + 0.6), sharex=True, squeeze=False)
@@ -78,8 +87,9 @@ def _clip_spikes(ax, curves: Sequence[tuple[str, np.ndarray, np.ndarray]],
             bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8})
 
 
-def joint_angles(runs: Sequence[Run], joint_names: Sequence[str]):
-    return _per_joint(runs, joint_names, "q", "m or rad")
+def joint_angles(runs: Sequence[Run], joint_names: Sequence[str],
+                 positions: Positions | None = None):
+    return _per_joint(runs, joint_names, "q", "m or rad", positions=positions)
 
 
 def joint_velocities(runs: Sequence[Run], joint_names: Sequence[str]):
@@ -154,13 +164,14 @@ def tracking_error(runs: Sequence[Run]):
 
 def save_all(
     runs: Sequence[Run], joint_names: Sequence[str], task_axes: Sequence[str],
-    effort_limit: np.ndarray, out_dir: Path,
+    effort_limit: np.ndarray, out_dir: Path, positions: Positions | None = None,
 ) -> list[Path]:
     """Write the figures as PNG into ``out_dir``; returns their paths. The energy and torque
-    figures need every run's energy account."""
+    figures need every run's energy account; ``positions`` turns configurations into joint
+    positions (:meth:`prrr_pin.model.RobotModel.positions`; default: q as recorded)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = {
-        "joint_angles": lambda: joint_angles(runs, joint_names),
+        "joint_angles": lambda: joint_angles(runs, joint_names, positions),
         "joint_velocities": lambda: joint_velocities(runs, joint_names),
         "path": lambda: path(runs, task_axes),
         "tracking_error": lambda: tracking_error(runs),

@@ -18,9 +18,19 @@ import matplotlib.figure
 import numpy as np
 import pytest
 import yaml
-from conftest import ROOT, changed_pixels, listening_addresses, meshcat_command, screenshot
+from conftest import (
+    ROOT,
+    changed_pixels,
+    listening_addresses,
+    meshcat_command,
+    paper_fk,
+    screenshot,
+)
 
 from prrr_pin.cli import main
+from prrr_pin.config import ConfigError, parse_config
+from prrr_pin.experiment import build
+from prrr_pin.model import RobotModel
 from prrr_pin.results import read_run
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
@@ -209,6 +219,20 @@ def without_inertia(folder: Path, link: str) -> Path:
     return urdf
 
 
+def edited_prrr(folder: Path, name: str, *edits: tuple[str, str]) -> Path:
+    """The PRRR's URDF with text replaced."""
+    text = (ROOT / "urdf" / "prrr.urdf").read_text()
+    for old, new in edits:
+        assert old in text
+        text = text.replace(old, new)
+    urdf = folder / f"{name}.urdf"
+    urdf.write_text(text)
+    return urdf
+
+
+Q3_LIMIT = '<limit lower="-2.6" upper="2.6" velocity="1.0" effort="30"/>'
+
+
 def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
     base = yaml.safe_load((ROOT / "configs" / "bounded_qp.yaml").read_text())
     base["robot"]["urdf"] = str(ROOT / "urdf" / "prrr.urdf")
@@ -274,11 +298,60 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         "more steps than memory": (
             variant(["trajectory", "duration"], 1e9), "trajectory.duration: 1000000000000 steps"
         ),
+        "q0 length names the joints": (
+            variant(["robot", "q0"], [0.0, 0.5]),
+            "the robot needs 4 (one per joint: q0, q1, q2, q3)",
+        ),
+        "a mimic joint that moves": (
+            variant(["robot", "urdf"], str(edited_prrr(
+                tmp, "mimic", (Q3_LIMIT, Q3_LIMIT + '<mimic joint="q2"/>')))),
+            "joint 'q3' mimics 'q2', a coupling prrr_pin cannot keep: lock both",
+        ),
         "every joint locked": (
             variant(["robot", "locked_joints"], {"q0": 0.0, "q1": 0.5, "q2": -1.0, "q3": 0.8}),
             "no joint left to move",
         ),
     }
+
+
+def test_a_continuous_joint_is_an_angle(tmp_path: Path) -> None:
+    """q3 made continuous: its start, its locked value and its plotted position are angles,
+    and the run is the revolute arm's run (position limits off in both)."""
+    urdf = edited_prrr(tmp_path, "continuous", ('name="q3" type="revolute"',
+                                                 'name="q3" type="continuous"'),
+                       (Q3_LIMIT, '<limit velocity="1.0" effort="30"/>'))
+    runs = {}
+    for name, path in (("revolute", ROOT / "urdf" / "prrr.urdf"), ("continuous", urdf)):
+        data = yaml.safe_load((ROOT / "configs" / "drift_corrected.yaml").read_text())
+        data["robot"]["urdf"] = str(path)
+        data["ik"]["position_limits"] = False
+        data["trajectory"]["duration"] = 0.5
+        config = tmp_path / f"{name}.yaml"
+        config.write_text(yaml.safe_dump(data))
+        assert main(["run", str(config), "--out", str(tmp_path / name), "--quiet",
+                     "--no-replay"]) == 0
+        runs[name] = read_run(tmp_path / name)[0]
+    revolute, continuous = runs["revolute"], runs["continuous"]
+    assert continuous.q.shape[1] == 5
+    np.testing.assert_allclose(continuous.q[0, 3:], [np.cos(0.8), np.sin(0.8)], atol=1e-15)
+    np.testing.assert_allclose(continuous.qdot, revolute.qdot, atol=1e-9)
+    model = RobotModel.from_urdf(urdf, "ee", ["x", "z"])
+    np.testing.assert_allclose(model.positions(continuous.q), revolute.q, atol=1e-9)
+    locked = RobotModel.from_urdf(urdf, "ee", ["x", "z"], locked_joints={"q3": 0.8})
+    np.testing.assert_allclose(locked.frame_position(np.array([0.0, 0.5, -1.0])),
+                               paper_fk(np.array([0.0, 0.5, -1.0, 0.8])), atol=1e-12)
+
+
+def test_an_srdf_posture_outside_the_limits_names_the_joint(capsys) -> None:
+    config = parse_config({
+        "robot": {"example_robot_data": "kinova", "frame": "j2s6s200_end_effector",
+                  "task_axes": ["x", "y", "z"]},
+        "ik": {"method": "drift_qp"}, "trajectory": {"type": "circle", "radius": 0.05},
+    }, "kinova")
+    with pytest.raises(ConfigError, match=r"robot.q0: no q0 given, and the SRDF's reference "
+                       r"posture of example_robot_data 'kinova' has j2s6s200_joint_3 = -1.571 "
+                       r"outside \[0.3316, 5.952\] .*; give robot.q0"):
+        build(config)
 
 
 def test_bad_input_exits_2_with_one_line_and_keeps_existing_results(tmp_path, capsys) -> None:
