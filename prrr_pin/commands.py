@@ -4,6 +4,7 @@ recorded runs; inspect a robot. :mod:`prrr_pin.cli` parses the command line and 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import time
 from collections.abc import Iterator
@@ -217,8 +218,15 @@ def _recorded(run_dir: str) -> ReplayRun:
     return ReplayRun(Path(run_dir).resolve().name, load_robot(config.robot)[0], rec)
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def cmd_replay(args: argparse.Namespace) -> int:
     runs = [_recorded(run_dir) for run_dir in args.run_dirs]
+    # SIGTERM and SIGHUP (a closed terminal) stop the server as Ctrl-C does
+    for stop in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(stop, _interrupt)
     with MeshcatServer(args.port) as server:
         show(server.zmq_url, runs, args.loop)
         print(f"replay at {server.web_url} (Ctrl-C stops the server)", flush=True)

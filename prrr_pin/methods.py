@@ -90,6 +90,25 @@ class Energy:
         return 0.5 * self.wk * quadratic + self.wp * np.einsum("ki,ki->k", gravity, qdot)
 
 
+def check_step(
+    name: str, nv: int, m: int, terms: ModelTerms, v: np.ndarray, lower: np.ndarray,
+    upper: np.ndarray,
+) -> None:
+    """A step's arrays against the sizes the method was built for: a wrong size would end in a
+    BLAS message or, broadcast, in a wrong answer. Raises ValueError naming the sizes."""
+    try:
+        got = (terms.J.shape, terms.D.shape, terms.g.shape, v.shape, lower.shape, upper.shape)
+    except AttributeError:
+        raise ValueError(f"{name}: J, D, g, v, lower and upper must be numpy arrays") from None
+    if got != ((m, nv), (nv, nv), (nv,), (m,), (nv,), (nv,)):
+        names = ("J", "D", "g", "v", "lower", "upper")
+        given = ", ".join(f"{n} {shape}" for n, shape in zip(names, got, strict=True))
+        raise ValueError(
+            f"{name} was built for {nv} joints and {m} task rows: J ({m}, {nv}), D ({nv}, {nv}),"
+            f" g, lower and upper ({nv},), v ({m},); given {given}"
+        )
+
+
 class Analytic:
     """Closed form of min 1/2 qd^T W qd + c^T qd s.t. J qd = v (eq. 8-10 with ERRATA):
 
@@ -105,6 +124,7 @@ class Analytic:
     name = "analytic"
 
     def __init__(self, nv: int, m: int, energy: Energy, singular_tol: float = 1e-4):
+        self.nv, self.m = nv, m  #: the joints and task rows it was built for
         self.energy = energy
         self.singular_tol = singular_tol
         self._W = np.zeros((nv, nv))
@@ -116,7 +136,8 @@ class Analytic:
     def solve(
         self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
     ) -> tuple[np.ndarray, Status]:
-        J, m = terms.J, terms.J.shape[0]
+        J, m = terms.J, self.m
+        check_step(self.name, self.nv, m, terms, v, lower, upper)
         self.energy.fill(terms, self._W, self._c)
         self._rhs[:, :m] = J.T
         self._rhs[:, m] = self._c
@@ -279,6 +300,7 @@ class BoundedQP(_QPBase):
 
     def __init__(self, nv: int, m: int, energy: Energy):
         super().__init__(dense_qp(nv, m))
+        self.nv, self.m = nv, m  #: the joints and task rows it was built for
         self.energy = energy
         self.alpha = 1.0  #: scale applied to v in the last step
         self._W = np.zeros((nv, nv))
@@ -292,6 +314,7 @@ class BoundedQP(_QPBase):
     def solve(
         self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
     ) -> tuple[np.ndarray, Status]:
+        check_step(self.name, self.nv, self.m, terms, v, lower, upper)
         self.alpha = 1.0
         self.solver_time = 0.0
         if self._try_unbounded:
@@ -425,6 +448,7 @@ class DriftQP(_QPBase):
         super().__init__(dense_qp(nv, 0))
         self.energy = energy
         self.task_weight = task_weight
+        self.nv, self.m = nv, m  #: the joints and task rows it was built for
         self._W = np.zeros((nv, nv))
         self._c = np.zeros(nv)
 
@@ -432,6 +456,7 @@ class DriftQP(_QPBase):
         self, terms: ModelTerms, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
     ) -> tuple[np.ndarray, Status]:
         J, wt = terms.J, self.task_weight
+        check_step(self.name, self.nv, self.m, terms, v, lower, upper)
         self.energy.fill(terms, self._W, self._c)
         H = _gemm(wt, J, J, 1.0, self._W, trans_a=True)  # W + wt J^T J
         g = _gemv(-wt, J, v, 1.0, self._c, trans=True)  # c - wt J^T v

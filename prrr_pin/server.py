@@ -3,8 +3,9 @@
 meshcat 0.3.2's bridge binds its ZMQ side to 127.0.0.1 but its HTTP and websocket side to every
 interface; :class:`LoopbackBridge` binds that side to 127.0.0.1 too. ``python -m
 prrr_pin.server [--port N]`` prints ``zmq_url=...`` and ``web_url=...`` once both listen (or
-``error=...`` and exits 2). :class:`MeshcatServer` starts that process, reads the two addresses
-with a timeout and always ends the process it started.
+``error=...`` and exits 2), and exits when the process that started it is gone.
+:class:`MeshcatServer` starts that process, reads the two addresses with a timeout and always
+ends the process it started.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import os
 import select
 import subprocess
 import sys
+import threading
 import time
 from types import TracebackType
 
@@ -128,8 +130,17 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
+    threading.Thread(target=_exit_with_parent, args=(os.getppid(),), daemon=True).start()
     bridge.run()
     return 0
+
+
+def _exit_with_parent(parent: int, period_s: float = 0.2) -> None:
+    """End this server when the command that started it is gone, even killed outright (its
+    children are then handed to another parent)."""
+    while os.getppid() == parent:
+        time.sleep(period_s)
+    os._exit(0)
 
 
 if __name__ == "__main__":

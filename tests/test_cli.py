@@ -588,6 +588,35 @@ def test_replay_serves_a_run_on_loopback_until_ctrl_c(browser, tmp_path: Path) -
         proc.wait()
 
 
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL],
+                         ids=lambda s: s.name)
+def test_the_replay_server_dies_with_its_command(tmp_path: Path, stop: signal.Signals) -> None:
+    """Terminated, hung up on (a closed terminal) or killed outright: within two seconds the
+    server process is gone and its port closed."""
+    config = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path, duration=0.2)
+    out = tmp_path / "run"
+    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "prrr_pin.cli", "replay", str(out)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    try:
+        line = read_line(proc.stdout, 60.0)
+        port = int(line.split()[2].split(":")[2].split("/")[0])
+        (server,) = children(proc.pid)
+        proc.send_signal(stop)
+        proc.wait(timeout=20)
+        deadline = time.monotonic() + 2.0
+        while Path(f"/proc/{server}").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not Path(f"/proc/{server}").exists()
+        with socket.socket() as probe:
+            assert probe.connect_ex(("127.0.0.1", port)) != 0  # nothing listens any more
+    finally:
+        proc.kill()
+        proc.wait()
+
+
 def test_replay_bad_input_exits_2_with_one_line(tmp_path: Path, capsys) -> None:
     config = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path)
     run_dir = tmp_path / "run"

@@ -363,6 +363,19 @@ def test_drift_qp_with_a_stiff_task_weight_never_fails() -> None:
     assert np.abs(rec.x - rec.x_des).max() < 2e-3
 
 
+@pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP])
+def test_a_step_of_the_wrong_size_is_refused_by_name(prrr: RobotModel, make) -> None:
+    terms, box = prrr.compute_terms(Q_START), np.ones(4)
+    method = make(4, 2, MASS)
+    for v, lower, upper in ((np.ones(3), -box, box), (np.ones(2), -box[:3], box),
+                            (np.ones(2), -box, np.ones((4, 1)))):
+        with pytest.raises(ValueError, match=r"built for 4 joints and 2 task rows: .* given "):
+            method.solve(terms, v, lower, upper)
+    with pytest.raises(ValueError, match="must be numpy arrays"):
+        method.solve(terms, [0.1, 0.0], -box, box)
+    assert method.solve(terms, np.full(2, 0.01), -box, box)[1] == Status.SOLVED
+
+
 @pytest.mark.parametrize(
     ("make", "match"),
     [
