@@ -12,7 +12,10 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from subprocess import Popen
 
 import matplotlib.figure
 import numpy as np
@@ -552,9 +555,12 @@ def children(pid: int) -> list[int]:
     return found
 
 
-def test_replay_serves_a_run_on_loopback_until_ctrl_c(browser, tmp_path: Path) -> None:
-    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path, duration=2.0)
-    out = tmp_path / "drift"
+@contextmanager
+def replaying(tmp_path: Path, stem: str, duration: float) -> Iterator[tuple[Popen, str, int]]:
+    """``prrr-pin replay`` of a short run of a shipped config: (the command's process, the
+    URL it printed, the server's pid); the command is killed at the end whatever happened."""
+    config = short_copy(ROOT / "configs" / f"{stem}.yaml", tmp_path, duration=duration)
+    out = tmp_path / stem.split("_")[0]
     assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
     proc = subprocess.Popen(
         [sys.executable, "-m", "prrr_pin.cli", "replay", str(out)],
@@ -563,8 +569,15 @@ def test_replay_serves_a_run_on_loopback_until_ctrl_c(browser, tmp_path: Path) -
     try:
         line = read_line(proc.stdout, 60.0)
         assert line.startswith("replay at http://127.0.0.1:"), line
-        url = line.split()[2]
         (server,) = children(proc.pid)
+        yield proc, line.split()[2], server
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+def test_replay_serves_a_run_on_loopback_until_ctrl_c(browser, tmp_path: Path) -> None:
+    with replaying(tmp_path, "drift_corrected", 2.0) as (proc, url, server):
         assert {ip for ip, _ in listening_addresses(server)} == {"127.0.0.1"}
         page = browser.new_page(viewport={"width": 800, "height": 600})
         page.goto(url)
@@ -583,9 +596,6 @@ def test_replay_serves_a_run_on_loopback_until_ctrl_c(browser, tmp_path: Path) -
         _, err = proc.communicate(timeout=20)
         assert proc.returncode == 0 and "replay stopped" in err, err
         assert not Path(f"/proc/{server}").exists()
-    finally:
-        proc.kill()
-        proc.wait()
 
 
 @pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL],
@@ -593,17 +603,8 @@ def test_replay_serves_a_run_on_loopback_until_ctrl_c(browser, tmp_path: Path) -
 def test_the_replay_server_dies_with_its_command(tmp_path: Path, stop: signal.Signals) -> None:
     """Terminated, hung up on (a closed terminal) or killed outright: within two seconds the
     server process is gone and its port closed."""
-    config = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path, duration=0.2)
-    out = tmp_path / "run"
-    assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "prrr_pin.cli", "replay", str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
-    try:
-        line = read_line(proc.stdout, 60.0)
-        port = int(line.split()[2].split(":")[2].split("/")[0])
-        (server,) = children(proc.pid)
+    with replaying(tmp_path, "case1_pseudoinverse", 0.2) as (proc, url, server):
+        port = int(url.split(":")[2].split("/")[0])
         proc.send_signal(stop)
         proc.wait(timeout=20)
         deadline = time.monotonic() + 2.0
@@ -612,9 +613,6 @@ def test_the_replay_server_dies_with_its_command(tmp_path: Path, stop: signal.Si
         assert not Path(f"/proc/{server}").exists()
         with socket.socket() as probe:
             assert probe.connect_ex(("127.0.0.1", port)) != 0  # nothing listens any more
-    finally:
-        proc.kill()
-        proc.wait()
 
 
 def test_replay_bad_input_exits_2_with_one_line(tmp_path: Path, capsys) -> None:
