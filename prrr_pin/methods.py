@@ -497,6 +497,8 @@ def box_least_squares(
     b = np.concatenate([-solve_triangular(L, c, lower=True), math.sqrt(wt) * v])
     qdot = lower.copy()
     free = upper > lower
+    if not free.any():
+        return qdot
     b -= A[:, ~free] @ lower[~free]
     result = lsq_linear(A[:, free], b, bounds=(lower[free], upper[free]), method="bvls")
     if result.status < 1 or not np.all(np.isfinite(result.x)):

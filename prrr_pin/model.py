@@ -227,8 +227,9 @@ class RobotModel:
         """The links moved by a joint that carry no mass (no ``<inertial>``, or mass 0, with
         whatever is fixed to them): D(q) is singular when there is one at the end of a chain."""
         m = self.model
+        bodies = [f for f in m.frames if f.type == pin.FrameType.BODY]
         return [
-            next(f.name for f in m.frames if f.type == pin.FrameType.BODY and f.parentJoint == j)
+            next((f.name for f in bodies if f.parentJoint == j), f"the link of joint {m.names[j]}")
             for j in range(1, m.njoints)
             if m.inertias[j].mass <= 0.0
         ]
