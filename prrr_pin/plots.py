@@ -8,11 +8,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from .loop import Recording
 from .results import write_whole
@@ -39,7 +36,8 @@ def _per_joint(
     series = [(label, rec, values(rec)) for label, rec in runs]
     n = series[0][2].shape[1]
     names = list(names) if len(names) == n else [f"{what}[{j}]" for j in range(n)]
-    fig, axes = plt.subplots(n, 1, figsize=(8, 1.7 * n + 0.6), sharex=True, squeeze=False)
+    fig = Figure(figsize=(8, 1.7 * n + 0.6))
+    axes = fig.subplots(n, 1, sharex=True, squeeze=False)
     for j, ax in enumerate(axes[:, 0]):
         for i, (label, rec, values) in enumerate(series):
             t = rec.t if what == "q" else rec.t[:-1]
@@ -105,7 +103,8 @@ def torques(runs: Sequence[Run], joint_names: Sequence[str], effort_limit: np.nd
 def energy(runs: Sequence[Run]):
     """Kinetic energy T, potential energy U relative to the start, and mechanical power P of
     the energy account, against time."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    fig = Figure(figsize=(8, 7))
+    axes = fig.subplots(3, 1, sharex=True)
     for label, rec in runs:
         U = rec.energy.potential_energy
         axes[0].plot(rec.t[:-1], rec.energy.kinetic_energy, lw=1.3, label=label)
@@ -124,7 +123,8 @@ def energy(runs: Sequence[Run]):
 def path(runs: Sequence[Run], task_axes: Sequence[str]):
     """The frame's path against the desired one, in the plane of the two task axes along which
     the desired path moves most."""
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig = Figure(figsize=(6, 6))
+    ax = fig.subplots()
     first = runs[0][1]
     a, b = (0, 0) if len(task_axes) == 1 else sorted(np.argsort(-np.ptp(first.x_des, axis=0))[:2])
     ax.plot(first.x_des[:, a], first.x_des[:, b], "k--", lw=1.0, label="desired")
@@ -143,8 +143,8 @@ def path(runs: Sequence[Run], task_axes: Sequence[str]):
 def tracking_error(runs: Sequence[Run]):
     """Position error [m]; and, for pose tasks, the orientation error angle |e| [rad]."""
     pose = any(rec.orientation_error.shape[1] for _, rec in runs)
-    fig, axes = plt.subplots(2 if pose else 1, 1, figsize=(8, 5.5 if pose else 3.5), sharex=True,
-                             squeeze=False)
+    fig = Figure(figsize=(8, 5.5 if pose else 3.5))
+    axes = fig.subplots(2 if pose else 1, 1, sharex=True, squeeze=False)
     for label, rec in runs:
         error = np.linalg.norm(rec.x - rec.x_des, axis=1)
         axes[0, 0].semilogy(rec.t, np.maximum(error, 1e-12), lw=1.3, label=label)
@@ -183,9 +183,6 @@ def save_all(
     for name, draw in figures.items():
         fig = draw()
         target = out_dir / f"{name}.png"
-        try:
-            write_whole(target, lambda f, fig=fig: fig.savefig(f, format="png", dpi=110))
-        finally:
-            plt.close(fig)
+        write_whole(target, lambda f, fig=fig: fig.savefig(f, format="png", dpi=110))
         written.append(target)
     return written
