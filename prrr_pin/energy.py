@@ -17,8 +17,8 @@ config).
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, fields
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -37,9 +37,9 @@ class EnergyRecord:
     power: np.ndarray  #: (N,) P_k = tau_k^T v_k [W]
     potential_energy: np.ndarray  #: (N+1,) U(q_k) [J]
 
-
-#: the arrays of :class:`EnergyRecord`, as ``trajectory.npz`` names them
-ARRAYS = tuple(f.name for f in fields(EnergyRecord))
+    #: its arrays with a row per sample (N+1) and per step (N), as trajectory.npz names them
+    PER_SAMPLE: ClassVar = ("potential_energy",)
+    PER_STEP: ClassVar = ("kinetic_energy", "objective", "torque", "power")
 
 
 def step_velocities(

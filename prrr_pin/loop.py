@@ -17,7 +17,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -58,6 +58,11 @@ class Recording:
     #: what the motion cost (:func:`prrr_pin.energy.account`); None until accounted
     energy: EnergyRecord | None = None
 
+    #: the arrays with a row per sample (N+1) and per step (N): every list of them derives
+    #: from these two
+    PER_SAMPLE: ClassVar = ("t", "q", "x", "x_des", "xdot_des", "orientation_error")
+    PER_STEP: ClassVar = ("qdot", "qdot_min", "qdot_max", "status", "step_time")
+
     @property
     def n_steps(self) -> int:
         return self.qdot.shape[0]
@@ -72,12 +77,9 @@ class Recording:
     def truncated(self, n: int) -> Recording:
         """The first n steps (copies), for a run stopped early."""
         return Recording(
-            t=self.t[: n + 1].copy(), q=self.q[: n + 1].copy(), qdot=self.qdot[:n].copy(),
-            qdot_min=self.qdot_min[:n].copy(), qdot_max=self.qdot_max[:n].copy(),
-            x=self.x[: n + 1].copy(), x_des=self.x_des[: n + 1].copy(),
-            xdot_des=self.xdot_des[: n + 1].copy(), status=self.status[:n].copy(),
-            step_time=self.step_time[:n].copy(),
-            orientation_error=self.orientation_error[: n + 1].copy(), interrupted=True,
+            **{name: getattr(self, name)[: n + 1].copy() for name in self.PER_SAMPLE},
+            **{name: getattr(self, name)[:n].copy() for name in self.PER_STEP},
+            interrupted=True,
         )
 
 

@@ -19,16 +19,13 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from . import energy
 from .energy import EnergyRecord
 from .errors import PrrrPinError
 from .loop import PHASES, Recording
 from .methods import Status
 
-ARRAYS = (
-    "t", "q", "qdot", "qdot_min", "qdot_max", "x", "x_des", "xdot_des", "status", "step_time",
-    "orientation_error",
-)
+ARRAYS = Recording.PER_SAMPLE + Recording.PER_STEP
+ENERGY_ARRAYS = EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP
 
 
 class ResultsError(PrrrPinError, ValueError):
@@ -89,7 +86,7 @@ def write_run(
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = {name: getattr(rec, name) for name in ARRAYS}
     if rec.energy is not None:
-        arrays |= {name: getattr(rec.energy, name) for name in energy.ARRAYS}
+        arrays |= {name: getattr(rec.energy, name) for name in ENERGY_ARRAYS}
     write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
     write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
     write_summary(out_dir, summary)  # last: a folder with a summary has all its arrays
@@ -185,8 +182,8 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
         with np.load(npz) as data:
             arrays = {name: data[name] for name in ARRAYS}
             # a run without its energy account (one interrupted during it) still reads
-            accounted = all(name in data for name in energy.ARRAYS)
-            record = EnergyRecord(**{n: data[n] for n in energy.ARRAYS}) if accounted else None
+            accounted = all(name in data for name in ENERGY_ARRAYS)
+            record = EnergyRecord(**{n: data[n] for n in ENERGY_ARRAYS}) if accounted else None
     except KeyError as exc:
         raise ResultsError(f"{npz}: no array {exc} (not a run prrr_pin wrote)") from None
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
@@ -196,13 +193,11 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     except (OSError, ValueError) as exc:
         raise ResultsError(f"{summary_file}: not readable JSON ({type(exc).__name__})") from None
     n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
-    per_step = [arrays[name] for name in ("qdot_min", "qdot_max", "status", "step_time")]
-    per_sample = [
-        arrays[name] for name in ("t", "q", "x", "x_des", "xdot_des", "orientation_error")
-    ]
+    per_step = [arrays[name] for name in Recording.PER_STEP]
+    per_sample = [arrays[name] for name in Recording.PER_SAMPLE]
     if record is not None:
-        per_step += [record.kinetic_energy, record.objective, record.torque, record.power]
-        per_sample.append(record.potential_energy)
+        per_step += [getattr(record, name) for name in EnergyRecord.PER_STEP]
+        per_sample += [getattr(record, name) for name in EnergyRecord.PER_SAMPLE]
     if (
         n < 0
         or any(a.shape[:1] != (n,) for a in per_step)

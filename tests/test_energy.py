@@ -14,7 +14,7 @@ from oracles import gravity, inverse_dynamics, load_robot, mass_matrix, potentia
 
 from prrr_pin import energy
 from prrr_pin.config import load_config
-from prrr_pin.energy import account, energy_metrics
+from prrr_pin.energy import EnergyRecord, account, energy_metrics
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.loop import Recording
 from prrr_pin.methods import Status
@@ -160,7 +160,7 @@ def test_the_account_is_the_same_chunk_by_chunk(monkeypatch) -> None:
     whole = account(exp.model, rec, exp.energy, dt)
     monkeypatch.setattr(energy, "CHUNK", 7)  # 50 steps: 8 chunks, the last one short
     chunked = account(exp.model, rec, exp.energy, dt)
-    for name in energy.ARRAYS:
+    for name in EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP:
         np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name))
 
 
