@@ -1,5 +1,51 @@
 """prrr_pin: energy-optimal inverse kinematics of redundant arms on Pinocchio and proxsuite.
 
-Data flows one way: config -> model, trajectory, method, velocity box -> step loop -> results,
-plots. See README.md.
+Data flows one way: config -> model, trajectory, method, velocity box -> step loop -> energy
+account -> results, plots, replay. See README.md. The names below are imported on first use,
+so that ``import prrr_pin`` (and the ``prrr-pin`` command's start) stays light.
+
+    from prrr_pin import run_experiment
+    rec, summary = run_experiment("configs/drift_corrected.yaml", out_dir="results/mine")
 """
+
+from __future__ import annotations
+
+from importlib import import_module
+from importlib.metadata import PackageNotFoundError, version
+from typing import Any
+
+try:
+    __version__ = version("prrr_pin")
+except PackageNotFoundError:  # run from a checkout that was not installed
+    __version__ = "0+unknown"
+
+#: public name -> the module that defines it
+_WHERE = {
+    "RobotModel": "model", "ModelTerms": "model", "ModelError": "model",
+    "Analytic": "methods", "BoundedQP": "methods", "DriftQP": "methods", "Energy": "methods",
+    "Status": "methods",
+    "VelocityBox": "limits",
+    "Circle": "trajectories", "Line": "trajectories", "Orientation": "trajectories",
+    "paper_circle": "trajectories",
+    "simulate": "loop", "Recording": "loop",
+    "account": "energy", "EnergyRecord": "energy", "energy_metrics": "energy",
+    "ExperimentConfig": "config", "ConfigError": "config", "load_config": "config",
+    "parse_config": "config",
+    "Experiment": "experiment", "build": "experiment",
+    "read_run": "results", "ResultsError": "results",
+    "run_experiment": "outputs", "write_results": "outputs",
+    "PrrrPinError": "errors",
+}
+__all__ = ["__version__", *_WHERE]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _WHERE:
+        raise AttributeError(f"module 'prrr_pin' has no attribute {name!r}")
+    value = getattr(import_module(f".{_WHERE[name]}", __name__), name)
+    globals()[name] = value  # imported once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -8,6 +8,7 @@ import os
 import sys
 from typing import NoReturn
 
+from . import __version__
 from .errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrrrPinError
 
 
@@ -32,6 +33,7 @@ def _port(text: str) -> int:
 
 def parser() -> argparse.ArgumentParser:
     p = _Parser(prog="prrr-pin", description="Energy-optimal inverse kinematics experiments.")
+    p.add_argument("--version", action="version", version=f"prrr-pin {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one experiment file")
     run.add_argument("config", type=_path, help="experiment YAML file")

@@ -7,40 +7,21 @@ import argparse
 import signal
 import sys
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
 from . import plots
-from .config import ConfigError, load_config, parse_config
-from .energy import energy_metrics
+from .config import ConfigError, parse_config
 from .errors import EXIT_FAILED_STEPS, EXIT_INTERRUPTED
-from .experiment import Experiment, build, load_robot
+from .experiment import Experiment, load_robot
 from .inspection import inspect
 from .loop import Recording
+from .outputs import prepare, staged, summarize, write_results
 from .replay import ReplayRun, show, write_html
-from .results import (
-    OutputFolder,
-    ResultsError,
-    metrics,
-    read_run,
-    write_metrics_table,
-    write_run,
-    write_summary,
-)
+from .results import OutputFolder, read_run, write_metrics_table
 from .server import MeshcatServer, ServerError
-
-
-def _prepare(config_path: str, replay: bool = False) -> tuple[Experiment, str]:
-    """The experiment of a file, checked; with ``replay``, its visuals too (before any run)."""
-    config, text = load_config(config_path)
-    exp = build(config, source=config_path)
-    if replay:
-        exp.model.visual_model()
-    return exp, text
 
 
 def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float]:
@@ -51,22 +32,6 @@ def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float
         start = time.perf_counter()
         rec = exp.run(on_progress=lambda k: bar.update(k - bar.n))
         return rec, time.perf_counter() - start
-
-
-def _summary(exp: Experiment, rec: Recording, wall: float) -> dict[str, Any]:
-    figures = metrics(rec, wall)
-    names, dt = exp.model.joint_names, exp.config.trajectory.dt
-    figures["energy"] = (
-        None if rec.energy is None else energy_metrics(rec, dt, names, exp.model.effort_limit)
-    )
-    return {
-        "name": exp.config.name,
-        "config": exp.config.model_dump(mode="json"),
-        "joint_names": names,
-        "task_axes": list(exp.model.task_axes),
-        "interrupted": rec.interrupted,
-        "metrics": figures,
-    }
 
 
 def _report(out_dir: Path, summary: dict[str, Any]) -> str:
@@ -101,65 +66,21 @@ def _exit_code(interrupted: bool, failed: int) -> int:
     return EXIT_FAILED_STEPS if failed else 0
 
 
-def _write_one(
-    folder: Path, exp: Experiment, rec: Recording, summary: dict[str, Any], text: str,
-    label: str, replay: bool,
-) -> str:
-    """A run's files into ``folder``: arrays and summary, figures, replay; returns a note on
-    the replay. Ctrl-C after the summary marks the run interrupted (figures or replay
-    missing)."""
-    write_run(folder, rec, summary, text)
-    try:
-        plots.save_all(
-            [(label, rec)], summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-            folder / "plots", exp.model.positions,
-        )
-        if not replay:
-            return ""
-        size = write_html(folder / "replay.html", [ReplayRun(label, exp.model, rec)],
-                          exp.config.name or label)
-        return f"; replay.html {size / 1e6:.1f} MB"
-    except KeyboardInterrupt:
-        summary["interrupted"] = True
-        write_summary(folder, summary)
-        raise
-
-
-@contextmanager
-def _written(output: OutputFolder) -> Iterator[Path]:
-    """The staging folder of ``output``, swapped in when the block ends. Ctrl-C keeps what was
-    written whole (exit 130); a failed write leaves the old content as it was (exit 2)."""
-    folder = output.open()
-    try:
-        yield folder
-    except KeyboardInterrupt:
-        output.salvage()
-        raise
-    except ResultsError as exc:
-        output.discard()
-        raise ResultsError(output.shown(str(exc))) from None
-    except OSError as exc:
-        output.discard()
-        where = output.shown(str(exc.filename or output.target))
-        raise ResultsError(f"{where}: cannot write ({exc.strerror or exc})") from None
-    except BaseException:
-        output.discard()
-        raise
-    output.commit()
-
-
 def cmd_run(args: argparse.Namespace) -> int:
-    label = Path(args.config).stem
+    exp, text, label = prepare(args.config, not args.no_replay)
     output = OutputFolder(Path(args.out) if args.out else Path("results") / label)
-    exp, text = _prepare(args.config, not args.no_replay)
     output.check()
     rec, wall = _execute(exp, label, args.quiet)
-    summary = _summary(exp, rec, wall)
-    with _written(output) as folder:
-        note = _write_one(folder, exp, rec, summary, text, label, not args.no_replay)
+    summary = summarize(exp, rec, wall)
+    with staged(output) as folder:
+        size = write_results(folder, exp, rec, summary, text, label, not args.no_replay)
     if not args.quiet:
-        print(_report(output.target, summary) + note)
+        print(_report(output.target, summary) + _replay_note(size))
     return _exit_code(rec.interrupted, _failed(output.target, summary))
+
+
+def _replay_note(size: int) -> str:
+    return f"; replay.html {size / 1e6:.1f} MB" if size else ""
 
 
 def _labels(paths: list[str]) -> list[str]:
@@ -176,21 +97,21 @@ def _labels(paths: list[str]) -> list[str]:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     # every file and the output folder checked before any run
-    prepared = [_prepare(path, not args.no_replay) for path in args.configs]
+    prepared = [prepare(path, not args.no_replay)[:2] for path in args.configs]
     joints = {tuple(exp.model.joint_names) for exp, _ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
     output = OutputFolder(Path(args.out))
     output.check()
     runs, summaries, interrupted, failed = [], [], False, 0
-    with _written(output) as folder:
+    with staged(output) as folder:
         for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
             rec, wall = _execute(exp, label, args.quiet)
-            summary = _summary(exp, rec, wall)
-            note = _write_one(folder / label, exp, rec, summary, text, label,
-                              not args.no_replay)
+            summary = summarize(exp, rec, wall)
+            size = write_results(folder / label, exp, rec, summary, text, label,
+                                 not args.no_replay)
             if not args.quiet:
-                print(_report(output.target / label, summary) + note)
+                print(_report(output.target / label, summary) + _replay_note(size))
             failed += _failed(output.target / label, summary)
             runs.append(ReplayRun(label, exp.model, rec))
             summaries.append((label, summary))
@@ -240,7 +161,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    exp, _ = _prepare(args.config)
+    exp = prepare(args.config, replay=False)[0]
     c = exp.config
     print(
         f"{args.config}: ok ({c.ik.method}, {exp.model.nv}-DoF {exp.model.source}, "
