@@ -4,8 +4,10 @@ runs; inspect a robot; benchmark. What each command does is in :mod:`prrr_pin.co
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import sys
+from pathlib import Path
 from typing import NoReturn
 
 from . import __version__
@@ -56,9 +58,24 @@ def parser() -> argparse.ArgumentParser:
     inspect_ = sub.add_parser("inspect", help="joints, frames and mass of a robot, with warnings")
     inspect_.add_argument("robot", type=_path,
                           help="a URDF file or an example-robot-data name (ur5, ...)")
-    # listed for --help; main hands its options to prrr_pin.benchmark unparsed
+    # listed for --help; main hands its options to benchmarks/bench.py unparsed
     sub.add_parser("bench", help="per-step cost against pink and the floor (see bench --help)")
     return p
+
+
+#: the benchmark lives in the checkout, beside the package, not in the installed library
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "bench.py"
+
+
+def _bench(argv: list[str]) -> int:
+    """``prrr-pin bench``: the checkout's benchmarks/bench.py, given the remaining options."""
+    if not BENCH.is_file():
+        raise PrrrPinError(f"bench runs from a prrr_pin checkout: no {BENCH}")
+    spec = importlib.util.spec_from_file_location("prrr_pin_bench", BENCH)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    return bench.main(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,9 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     try:
         if argv[:1] == ["bench"]:
-            from .benchmark import main as bench_main  # imports pink when present
-
-            return bench_main(argv[1:])
+            return _bench(argv[1:])
         args = parser().parse_args(argv)
         from . import commands
 

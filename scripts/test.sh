@@ -14,5 +14,5 @@ fi
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet -e ".[test]"
-.venv/bin/ruff check prrr_pin tests scripts
+.venv/bin/ruff check prrr_pin tests scripts benchmarks
 .venv/bin/python -m pytest "$@"

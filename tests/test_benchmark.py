@@ -1,9 +1,10 @@
-"""The benchmark's code on tiny problems: it measures what it says (the floor solves the same QP
-as drift_qp, the chains are the robots they claim), and its report is complete. No assertion
-here is on a time."""
+"""The benchmark's code (benchmarks/bench.py) on tiny problems: it measures what it says (the
+floor solves the same QP as drift_qp, the chains are the robots they claim), and its report is
+complete. No assertion here is on a time."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -11,10 +12,13 @@ import numpy as np
 import pytest
 import yourdfpy
 
-from prrr_pin import benchmark
-from prrr_pin.cli import main
+from prrr_pin.cli import BENCH, main
 from prrr_pin.loop import PHASES
 from prrr_pin.model import RobotModel
+
+_spec = importlib.util.spec_from_file_location("bench", BENCH)
+benchmark = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(benchmark)
 
 
 @pytest.mark.parametrize("robot", ["prrr", "panda"])
@@ -74,3 +78,10 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
         assert all(row[method]["account_us"] > 0 for method in benchmark.METHODS)
     printed = capsys.readouterr().out
     assert "targets (PRRR, drift_qp)" in printed and "x the floor" in printed
+
+
+def test_bench_outside_a_checkout_is_one_line(monkeypatch, tmp_path: Path, capsys) -> None:
+    monkeypatch.setattr("prrr_pin.cli.BENCH", tmp_path / "benchmarks" / "bench.py")
+    assert main(["bench", "--steps", "10"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bench runs from a prrr_pin checkout" in err, err

@@ -1,5 +1,7 @@
-"""``prrr-pin bench``: the per-step cost of every method against pink and the bare library
-floor, and how it scales with run length and degrees of freedom.
+"""The benchmark of docs/benchmarks.md, ``python benchmarks/bench.py`` or, from a checkout,
+``prrr-pin bench`` (pin-pink, the peer, comes with the bench extra): the per-step cost of every
+method against pink and the bare library floor, and how it scales with run length and degrees
+of freedom.
 
 Every number is a median over steps (and p95), then the median over repetitions, in
 microseconds of wall time on this machine. A repetition is the whole table, so that a burst of
@@ -33,11 +35,11 @@ import pinocchio as pin
 import proxsuite
 from scipy.linalg import lapack
 
-from .config import ExperimentConfig, load_config
-from .energy import account
-from .experiment import Experiment, build
-from .loop import PHASES, Recording
-from .methods import dense_qp
+from prrr_pin.config import ExperimentConfig, load_config, parse_config
+from prrr_pin.energy import account
+from prrr_pin.experiment import Experiment, build
+from prrr_pin.loop import PHASES, Recording
+from prrr_pin.methods import dense_qp
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
@@ -228,7 +230,7 @@ def time_lengths(lengths: list[int]) -> list[dict[str, Any]]:
     rows = []
     for n in lengths:
         out = subprocess.run(
-            [sys.executable, "-m", "prrr_pin.benchmark", "--length-child", str(n)],
+            [sys.executable, __file__, "--length-child", str(n)],
             capture_output=True, text=True, check=True,
         ).stdout
         rows.append(json.loads(out))
@@ -270,8 +272,6 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
     """drift_qp on chains of ``dofs`` joints following a 0.3 m circle, each with a slack and
     a tight velocity box; no potential term (wp = 0: with it the last link swings down at its
     speed limit, and even the slack box is always active)."""
-    from .config import parse_config
-
     configs, samples, shares = {}, defaultdict(list), {}
     with tempfile.TemporaryDirectory() as folder:
         for n in dofs:
