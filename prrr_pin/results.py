@@ -103,8 +103,9 @@ class OutputFolder:
     which :meth:`commit` swaps in for the old content, so a folder never mixes two runs;
     :meth:`discard` removes it and leaves the old content as it was.
 
-    Only a folder that is new, empty or a prrr_pin output (a ``summary.json`` at its top or
-    one level down) may be replaced: a run never deletes anything else."""
+    Only a folder that is new, empty or holds nothing but what prrr_pin writes (a run's files,
+    or a comparison's and its runs' folders) may be replaced: a run never deletes anything
+    else."""
 
     def __init__(self, target: Path):
         self.target = target
@@ -116,10 +117,10 @@ class OutputFolder:
         target = self.target
         if target.exists() and not target.is_dir():
             raise ResultsError(f"{target}: is a file, not a folder for results")
-        if target.is_dir() and any(target.iterdir()) and not _is_output(target):
-            raise ResultsError(
-                f"{target}: holds files that are not a prrr_pin run (pick a new or empty folder)"
-            )
+        foreign = _foreign(target) if target.is_dir() else []
+        if foreign:
+            raise ResultsError(f"{target}: holds {foreign[0]}, which prrr_pin did not write "
+                               "(pick a new or empty folder)")
         try:
             (self.open() / ".probe").write_bytes(b"prrr_pin")
         except OSError as exc:
@@ -166,10 +167,30 @@ class OutputFolder:
         return message.replace(str(self.staging), str(self.target))
 
 
+#: what a run's or a comparison's folder holds; plus, for a comparison, its runs' folders
+WRITTEN = frozenset({
+    "trajectory.npz", "summary.json", "config.yaml", "plots", "replay.html", "metrics.csv",
+    "metrics.md",
+})
+
+
 def _is_output(folder: Path) -> bool:
     return (folder / "summary.json").is_file() or any(
         (child / "summary.json").is_file() for child in folder.iterdir() if child.is_dir()
     )
+
+
+def _foreign(folder: Path, depth: int = 0) -> list[Path]:
+    """What ``folder`` holds that prrr_pin does not write: any entry but a run's files, a
+    run's folder inside a comparison, or a file left half-written (``.name.tmp``)."""
+    found = []
+    for entry in folder.iterdir():
+        ours = entry.name in WRITTEN or (entry.name.startswith(".") and entry.name.endswith(".tmp"))
+        if not ours and depth == 0 and entry.is_dir() and (entry / "summary.json").is_file():
+            found += _foreign(entry, depth + 1)  # a comparison's run
+        elif not ours:
+            found.append(entry)
+    return found
 
 
 def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:

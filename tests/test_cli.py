@@ -385,10 +385,18 @@ def test_output_that_cannot_be_written_is_refused_before_the_run(tmp_path, capsy
     other = tmp_path / "documents"
     other.mkdir()
     (other / "thesis.tex").write_text("mine too")
+    annotated = tmp_path / "annotated"  # a run, and a note the user put beside its files
+    assert main(["run", str(config), "--out", str(annotated), "--quiet", "--no-replay"]) == 0
+    (annotated / "notes.md").write_text("wk = 1 looked best")
+    compared = tmp_path / "compared"  # a comparison, with a note inside one of its runs
+    assert main(["compare", str(config), "--out", str(compared), "--quiet", "--no-replay"]) == 0
+    (compared / "bounded_qp" / "notes.md").write_text("mine")
     cases = {
         "a file": (a_file, "is a file"),
         "a folder under a file": (a_file / "run", "cannot write results here"),
-        "a folder of other files": (other, "not a prrr_pin run"),
+        "a folder of other files": (other, "thesis.tex, which prrr_pin did not write"),
+        "a run with a note": (annotated, "notes.md, which prrr_pin did not write"),
+        "a comparison with a note": (compared, "notes.md, which prrr_pin did not write"),
     }
     before = snapshot(tmp_path)
     for case, (out, expected) in cases.items():
