@@ -11,7 +11,7 @@ import difflib
 import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 import yaml
 from pydantic import (
@@ -152,7 +152,11 @@ _SECTIONS: dict[str, tuple[type[BaseModel], ...]] = {
     "robot": (RobotConfig,), "ik": (IKConfig,),
     "trajectory": (PaperCircleConfig, CircleConfig, LineConfig),
 }
-_TRAJECTORY_TAGS = ("paper_circle", "circle", "line")
+#: the trajectory types' tags, which pydantic puts in an error's key path
+_TRAJECTORY_TAGS = tuple(
+    tag for model in _SECTIONS["trajectory"]
+    for tag in get_args(model.model_fields["type"].annotation)
+)
 
 
 def _key_path(loc: tuple) -> str:
