@@ -145,9 +145,10 @@ def _interrupt(signum: int, frame: object) -> None:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     runs = [_recorded(run_dir) for run_dir in args.run_dirs]
-    # SIGTERM and SIGHUP (a closed terminal) stop the server as Ctrl-C does
-    for stop in (signal.SIGTERM, signal.SIGHUP):
-        signal.signal(stop, _interrupt)
+    # SIGTERM and SIGHUP (a closed terminal; POSIX only) stop the server as Ctrl-C does
+    for stop in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+        if stop is not None:
+            signal.signal(stop, _interrupt)
     with MeshcatServer(args.port) as server:
         show(server.zmq_url, runs, args.loop)
         print(f"replay at {server.web_url} (Ctrl-C stops the server)", flush=True)

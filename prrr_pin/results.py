@@ -138,13 +138,16 @@ class OutputFolder:
     def commit(self) -> None:
         """Swap the staging folder in (Ctrl-C held off while the two renames run)."""
         old = self.target.parent / f".{self.target.name}.old-{os.getpid()}"
-        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        hold = getattr(signal, "pthread_sigmask", None)  # POSIX only
+        if hold is not None:
+            hold(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             if self.target.exists():
                 os.replace(self.target, old)
             os.replace(self.staging, self.target)
         finally:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+            if hold is not None:
+                hold(signal.SIG_UNBLOCK, {signal.SIGINT})
         shutil.rmtree(old, ignore_errors=True)
 
     def discard(self) -> None:
