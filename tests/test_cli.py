@@ -551,6 +551,16 @@ def read_line(stream, timeout_s: float) -> str:
     return stream.readline()
 
 
+def running(pid: int) -> bool:
+    """Whether process ``pid`` exists and is not a zombie (one that exited and waits to be
+    reaped by its parent, which for an orphan is whatever reaps orphans here)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
 def children(pid: int) -> list[int]:
     found = []
     for stat in Path("/proc").glob("[0-9]*/stat"):
@@ -616,9 +626,9 @@ def test_the_replay_server_dies_with_its_command(tmp_path: Path, stop: signal.Si
         proc.send_signal(stop)
         proc.wait(timeout=20)
         deadline = time.monotonic() + 2.0
-        while Path(f"/proc/{server}").exists() and time.monotonic() < deadline:
+        while running(server) and time.monotonic() < deadline:
             time.sleep(0.05)
-        assert not Path(f"/proc/{server}").exists()
+        assert not running(server)
         with socket.socket() as probe:
             assert probe.connect_ex(("127.0.0.1", port)) != 0  # nothing listens any more
 
