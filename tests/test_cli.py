@@ -503,14 +503,18 @@ def test_a_tilde_in_a_path_is_the_home_folder(tmp_path, monkeypatch) -> None:
 
 
 def test_ctrl_c_during_start_up_prints_no_traceback() -> None:
-    """SIGINT while the command still imports Pinocchio, matplotlib and meshcat (they take
-    about a second here): one line, exit 130."""
+    """SIGINT while the command still imports matplotlib, Pinocchio and meshcat (they take
+    about a second here, then the UR5 loads): one line, exit 130. The signal goes once numpy's
+    libraries are mapped, so Python is past its start and into the commands' imports."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "prrr_pin.cli", "validate",
          str(ROOT / "configs" / "ur5_circle.yaml")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    time.sleep(0.4)
+    deadline = time.monotonic() + 30.0
+    while "numpy" not in Path(f"/proc/{proc.pid}/maps").read_text():
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.01)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and err == "prrr-pin: interrupted\n", err
