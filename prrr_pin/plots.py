@@ -28,12 +28,12 @@ def _per_joint(
     not its cos and sin), ``rec.qdot`` or ``rec.energy.torque``; qdot panels draw each run's
     velocity box, torque panels the effort limits ``limit`` where finite."""
 
-    def values(rec: Recording) -> np.ndarray:
+    def plotted(rec: Recording) -> np.ndarray:
         if what == "torque":
             return rec.energy.torque
         return positions(rec.q) if what == "q" and positions is not None else getattr(rec, what)
 
-    series = [(label, rec, values(rec)) for label, rec in runs]
+    series = [(label, rec, plotted(rec)) for label, rec in runs]
     n = series[0][2].shape[1]
     names = list(names) if len(names) == n else [f"{what}[{j}]" for j in range(n)]
     fig = Figure(figsize=(8, 1.7 * n + 0.6))
@@ -46,12 +46,12 @@ def _per_joint(
                 style = {"color": line.get_color(), "lw": 0.8, "ls": "--"}
                 ax.plot(t, rec.qdot_max[:, j], **style, label="bounds" if i == 0 else None)
                 ax.plot(t, rec.qdot_min[:, j], **style)
-        if limit is not None and np.isfinite(limit[j]):
-            for side in (limit[j], -limit[j]):
+        bound = limit[j] if limit is not None and np.isfinite(limit[j]) else 0.0
+        if bound:
+            for side in (bound, -bound):
                 ax.axhline(side, color="k", lw=0.8, ls="--",
                            label="effort limit" if side > 0 else None)
         if what == "torque":
-            bound = limit[j] if limit is not None and np.isfinite(limit[j]) else 0.0
             _clip_spikes(ax, [(label, rec.t[:-1], v[:, j]) for label, rec, v in series], bound)
         ax.set_ylabel(f"{names[j]} [{ylabel}]")
         ax.grid(alpha=0.3)
