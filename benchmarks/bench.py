@@ -38,8 +38,11 @@ from scipy.linalg import lapack
 from prrr_pin.config import ExperimentConfig, load_config, parse_config
 from prrr_pin.energy import account
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.loop import PHASES, Recording
-from prrr_pin.methods import dense_qp
+from prrr_pin.loop import PHASES, Recording, task_rows
+from prrr_pin.methods.proxsuite_qp import dense_qp
+from prrr_pin.problem import StepProblem
+from prrr_pin.state import KinematicState
+from prrr_pin.tasks.frame_orientation import FrameOrientation
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
@@ -98,7 +101,7 @@ def time_method(robot: str, method: str, n_steps: int) -> tuple[dict, Experiment
     rec = exp.simulate()
     timed = _summary(rec.step_time.sum(axis=1), rec.step_time)
     start = time.perf_counter()
-    rec.energy = account(exp.model, rec, exp.energy, exp.config.trajectory.dt)
+    rec.energy = account(exp.robot, rec, exp.objective, exp.config.trajectory.dt)
     account_us = (time.perf_counter() - start) / rec.n_steps * 1e6
     return timed | {"active_box_share": active_box_share(rec), "account_us": account_us}, exp, rec
 
@@ -110,16 +113,17 @@ def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
         from pink.tasks import FrameTask
     except ImportError:
         return None
-    model, frame, dt = exp.model, exp.model.frame, exp.config.trajectory.dt
-    axes = model.task_axes
-    position_cost = [1.0 if a in axes else 0.0 for a in ("x", "y", "z")]
+    path, dt = exp.path, exp.config.trajectory.dt
+    assert path is not None, "the benchmark's configs have a frame-position task"
+    model, frame, rows = exp.robot.model, path.frame, path.axes
+    position_cost = [1.0 if i in rows else 0.0 for i in range(3)]
     t = np.arange(n_steps + 1) * dt
-    x_des, _ = exp.trajectory.sample(t)
-    R_des = exp.orientation.sample(t)[0] if exp.orientation is not None else None
-    rows = [("x", "y", "z").index(a) for a in axes]
+    x_des, _ = path.reference(t)
+    turn = _orientation_task(exp)
+    R_des = None if turn is None else turn.reference(t)[0]
     q = exp.q0.copy()
-    configuration = pink.Configuration(model.model, model.model.createData(), q)
-    task = FrameTask(frame, position_cost, 1.0 if model.orientation else 0.0)
+    configuration = pink.Configuration(model, model.createData(), q)
+    task = FrameTask(frame, position_cost, 0.0 if turn is None else 1.0)
     target = configuration.get_transform_frame_to_world(frame).copy()
     per_step, phases = np.empty(n_steps), np.empty((n_steps, 3))
     for k in range(n_steps):
@@ -132,29 +136,33 @@ def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
         task.set_target(target)
         v = pink.solve_ik(configuration, [task], dt, solver="proxqp", damping=1e-12)
         solved = time.perf_counter()
-        q = pin.integrate(model.model, q, v * dt)
+        q = pin.integrate(model, q, v * dt)
         done = time.perf_counter()
         per_step[k] = done - start
         phases[k] = (updated - start, solved - updated, done - solved)
     return _summary(per_step, phases)
 
 
+def _orientation_task(exp: Experiment) -> FrameOrientation | None:
+    return next((t for t in exp.tasks if isinstance(t, FrameOrientation)), None)
+
+
 def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ...]]:
-    """The drift QP of every recorded step, (H, g, lower, upper), assembled here in numpy."""
-    K, wt, energy = exp.K, exp.config.ik.wt, exp.method.energy  # type: ignore[attr-defined]
+    """The drift QP of every recorded step, (H, g, lower, upper): the tasks' rows and the
+    objective from prrr_pin's parts, H and g assembled here in numpy."""
+    wt, state = exp.config.ik.wt, KinematicState(exp.robot)
+    rows = task_rows(exp.tasks)
+    problem = StepProblem(exp.robot.nv, rows[-1].stop)
     problems = []
-    p = len(exp.model.task_axes)
     for k in range(rec.n_steps):
-        terms = exp.model.compute_terms(rec.q[k])
-        v = np.empty(exp.model.n_task)
-        v[:p] = rec.xdot_des[k] + K[:p] * (rec.x_des[k] - rec.x[k])
-        if exp.orientation is not None:
-            R_des, w_des = exp.orientation.sample(rec.t[k : k + 1])
-            e, feed_forward = exp.model.orientation_task(terms, R_des[0], w_des[0])
-            v[p:] = feed_forward - K[p:] * e
-        W = energy.wk * (terms.D if energy.metric == "mass" else np.eye(exp.model.nv))
-        H = W + wt * terms.J.T @ terms.J
-        g = energy.wp * terms.g - wt * terms.J.T @ v
+        state.update(rec.q[k])
+        for task, r in zip(exp.tasks, rows, strict=True):
+            e, problem.J[r], ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
+            problem.v[r] = ff - task.gain * e
+        exp.objective.fill(state, problem.W, problem.c)
+        J, v = problem.J, problem.v
+        H = problem.W + wt * J.T @ J
+        g = problem.c - wt * J.T @ v
         problems.append((H, g, rec.qdot_min[k].copy(), rec.qdot_max[k].copy()))
     return problems
 
@@ -164,10 +172,12 @@ def time_floor(exp: Experiment, rec: Recording) -> dict[str, dict[str, Any]]:
     proxsuite (update, solve), with the largest difference to prrr_pin's joint velocities:
     ``floor``; the same with LAPACK's Cholesky solve of H qd = -g in place of proxsuite:
     ``floor_no_box``."""
-    model, data, frame_id = exp.model.model, exp.model.model.createData(), exp.model.frame_id
+    model, data = exp.robot.model, exp.robot.model.createData()
+    frame_id = exp.marker_frame
     problems = floor_problems(exp, rec)
-    n, nv, dt = rec.n_steps, exp.model.nv, exp.config.trajectory.dt
-    R_des = None if exp.orientation is None else exp.orientation.sample(rec.t)[0]
+    n, nv, dt = rec.n_steps, exp.robot.nv, exp.config.trajectory.dt
+    turn = _orientation_task(exp)
+    R_des = None if turn is None else turn.reference(rec.t)[0]
     qp = dense_qp(nv, 0)  # the same settings as drift_qp's
     H, g, lower, upper = problems[0]
     qp.init(H, g, None, None, None, None, None, lower, upper)
@@ -312,7 +322,7 @@ def time_shipped(names: list[str], reps: int) -> list[dict[str, Any]]:
                 rec = exp.simulate()
                 loops.append(time.perf_counter() - start)
                 start = time.perf_counter()
-                account(exp.model, rec, exp.energy, exp.config.trajectory.dt)
+                account(exp.robot, rec, exp.objective, exp.config.trajectory.dt)
                 accounts.append(time.perf_counter() - start)
             start = time.perf_counter()
             subprocess.run(

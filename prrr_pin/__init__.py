@@ -1,8 +1,9 @@
 """prrr_pin: energy-optimal inverse kinematics of redundant arms on Pinocchio and proxsuite.
 
-Data flows one way: config -> model, trajectory, method, velocity box -> step loop -> energy
-account -> results, plots, replay. See README.md. The names below are imported on first use,
-so that ``import prrr_pin`` (and the ``prrr-pin`` command's start) stays light.
+Data flows one way: config -> robot, tasks, objective terms, limits, method -> step loop ->
+energy account -> results, plots, replay (README.md, docs/architecture.md). The names below are
+imported on first use, so that ``import prrr_pin`` (and the ``prrr-pin`` command's start)
+stays light.
 
     from prrr_pin import run_experiment
     rec, summary = run_experiment("configs/drift_corrected.yaml", out_dir="results/mine")
@@ -21,20 +22,25 @@ except PackageNotFoundError:  # run from a checkout that was not installed
 
 #: public name -> the module that defines it
 _WHERE = {
-    "RobotModel": "model", "ModelTerms": "model", "ModelError": "model",
-    "Analytic": "methods", "BoundedQP": "methods", "DriftQP": "methods", "Energy": "methods",
-    "Status": "methods",
-    "VelocityBox": "limits",
-    "Circle": "trajectories", "Line": "trajectories", "Orientation": "trajectories",
-    "paper_circle": "trajectories",
+    "Robot": "robot", "KinematicState": "state",
+    "Task": "tasks", "FramePosition": "tasks.frame_position",
+    "FrameOrientation": "tasks.frame_orientation",
+    "Objective": "objective", "ObjectiveTerm": "objective", "Kinetic": "objective.kinetic",
+    "Potential": "objective.potential",
+    "Limit": "limits", "Limits": "limits", "VelocityLimit": "limits.velocity",
+    "PositionLimit": "limits.position",
+    "StepProblem": "problem", "StepResult": "problem", "Status": "problem",
+    "Method": "methods", "Analytic": "methods.analytic", "BoundedQP": "methods.bounded_qp",
+    "DriftQP": "methods.drift_qp",
+    "Circle": "trajectories.circle", "Line": "trajectories.line",
+    "Orientation": "trajectories.orientation", "paper_circle": "trajectories.circle",
     "simulate": "loop", "Recording": "loop",
     "account": "energy", "EnergyRecord": "energy", "energy_metrics": "energy",
-    "ExperimentConfig": "config", "ConfigError": "config", "load_config": "config",
-    "parse_config": "config",
+    "ExperimentConfig": "config", "load_config": "config", "parse_config": "config",
     "Experiment": "experiment", "build": "experiment",
     "read_run": "results", "ResultsError": "results",
     "run_experiment": "outputs", "write_results": "outputs",
-    "PrrrPinError": "errors",
+    "PrrrPinError": "errors", "ConfigError": "errors", "ModelError": "errors",
 }
 __all__ = ["__version__", *_WHERE]
 

@@ -15,10 +15,10 @@ from tqdm import tqdm
 from . import plots
 from .config import ConfigError, parse_config
 from .errors import EXIT_FAILED_STEPS, EXIT_INTERRUPTED
-from .experiment import Experiment, load_robot
+from .experiment import Experiment, build
 from .inspection import inspect
 from .loop import Recording
-from .outputs import prepare, staged, summarize, write_results
+from .outputs import prepare, replay_run, staged, summarize, write_results
 from .replay import ReplayRun, show, write_html
 from .results import OutputFolder, read_run, write_metrics_table
 from .server import MeshcatServer, ServerError
@@ -98,7 +98,7 @@ def _labels(paths: list[str]) -> list[str]:
 def cmd_compare(args: argparse.Namespace) -> int:
     # every file and the output folder checked before any run
     prepared = [prepare(path, not args.no_replay)[:2] for path in args.configs]
-    joints = {tuple(exp.model.joint_names) for exp, _ in prepared}
+    joints = {tuple(exp.robot.joint_names) for exp, _ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
     output = OutputFolder(Path(args.out))
@@ -113,15 +113,15 @@ def cmd_compare(args: argparse.Namespace) -> int:
             if not args.quiet:
                 print(_report(output.target / label, summary) + _replay_note(size))
             failed += _failed(output.target / label, summary)
-            runs.append(ReplayRun(label, exp.model, rec))
+            runs.append(replay_run(label, exp, rec))
             summaries.append((label, summary))
             interrupted |= rec.interrupted
             if interrupted:
                 break
         labelled = [(run.label, run.recording) for run in runs]
         plots.save_all(
-            labelled, summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-            folder / "plots", exp.model.positions,
+            labelled, summary["joint_names"], summary["task_axes"], exp.robot.effort_limit,
+            folder / "plots", exp.robot.positions,
         )
         write_metrics_table(folder, summaries)
         if not args.no_replay:
@@ -135,8 +135,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def _recorded(run_dir: str) -> ReplayRun:
     rec, summary = read_run(run_dir)
-    config = parse_config(summary.get("config"), str(Path(run_dir) / "summary.json"))
-    return ReplayRun(Path(run_dir).resolve().name, load_robot(config.robot)[0], rec)
+    source = str(Path(run_dir) / "summary.json")
+    exp = build(parse_config(summary.get("config"), source), source)
+    return replay_run(Path(run_dir).resolve().name, exp, rec)
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -164,10 +165,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def cmd_validate(args: argparse.Namespace) -> int:
     exp = prepare(args.config, replay=False)[0]
     c = exp.config
-    print(
-        f"{args.config}: ok ({c.ik.method}, {exp.model.nv}-DoF {exp.model.source}, "
-        f"frame {c.robot.frame}, {c.trajectory.type}, {c.trajectory.n_steps} steps)"
-    )
+    tasks = ", ".join(task.what for task in exp.tasks)
+    print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
+          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps)")
     return 0
 
 

@@ -8,159 +8,128 @@ one-line message that names the file and the key path.
 from __future__ import annotations
 
 import difflib
-import math
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args
+from typing import Annotated, Any, Literal, Union, get_args
 
 import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    Strict,
-    ValidationError,
-    field_validator,
-    model_validator,
+from pydantic import BaseModel, Field, ValidationError, create_model, model_validator
+
+from .errors import ConfigError
+from .registry import (
+    LIMITS,
+    METHOD_OPTIONS,
+    METHODS,
+    OBJECTIVE_TERMS,
+    SOURCES,
+    TASKS,
+    TRAJECTORIES,
 )
+from .schema import Axis, FiniteFloat, Flag, Gain, PositiveFloat, Section, Text
+from .tasks import TaskOptions
+from .tasks.frame_orientation import FrameOrientationOptions
+from .tasks.frame_position import FramePositionOptions
 
-from .errors import PrrrPinError
-
-Axis = Literal["x", "y", "z"]
-# numbers are numbers: a string or a boolean is refused, an integer is taken as a float
-FiniteFloat = Annotated[float, Strict(), Field(allow_inf_nan=False)]
-PositiveFloat = Annotated[float, Strict(), Field(gt=0.0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, Strict(), Field(ge=0.0, allow_inf_nan=False)]
-Flag = Annotated[bool, Strict()]
-Text = Annotated[str, Strict()]
+__all__ = ["ConfigError", "ExperimentConfig", "load_config", "parse_config"]
 
 
-class ConfigError(PrrrPinError, ValueError):
-    """A configuration that cannot be run; the message is one line for the user."""
+class _RobotKeys(Section):
+    """Exactly one source key (:data:`prrr_pin.registry.SOURCES`), and the default task:
+    ``frame``'s position on ``task_axes``, and its orientation with ``orientation``."""
 
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class RobotConfig(_Strict):
-    urdf: Path | None = None  #: relative paths resolve against the config file's folder
-    example_robot_data: Text | None = None  #: or a robot of example-robot-data, by name
     frame: Text = "ee"  #: the end-effector frame
     task_axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
     orientation: Flag = False  #: a pose task: the frame's orientation too
-    locked_joints: dict[str, FiniteFloat] = {}  #: joint name -> value held [rad or m]
+    #: joint name -> value held [rad or m]
+    locked_joints: dict[str, FiniteFloat] = Field(default_factory=dict)
     #: start, one position per joint [rad or m] (an angle for a continuous joint); default:
-    #: the SRDF's reference posture or the neutral configuration
+    #: the source's (the SRDF's reference posture, or the neutral configuration)
     q0: list[FiniteFloat] | None = None
 
     @model_validator(mode="after")
-    def _one_source(self) -> RobotConfig:
-        if (self.urdf is None) == (self.example_robot_data is None):
-            raise ValueError("give exactly one of urdf and example_robot_data")
+    def _one_source(self) -> _RobotKeys:
+        given = [s.key for s in SOURCES if getattr(self, s.key) is not None]
+        if len(given) != 1:
+            keys = " and ".join(s.key for s in SOURCES)
+            raise ValueError(f"give exactly one of {keys}")
         return self
 
-
-class IKConfig(_Strict):
-    method: Literal["analytic", "qp", "drift_qp"]
-    metric: Literal["identity", "mass"] = "mass"
-    wk: PositiveFloat = 1.0  #: weight of the kinetic term
-    wp: NonNegativeFloat = 0.0  #: weight of the potential
-    K: float | list[float] = 0.0  #: feedback gain [1/s], one or one per task row
-    wt: PositiveFloat = 300.0  #: drift_qp's task weight
-    qdot_min: list[FiniteFloat] | None = None  #: both omitted: minus/plus the URDF limits
-    qdot_max: list[FiniteFloat] | None = None
-    position_limits: Flag = True  #: narrow the box near the URDF's joint position limits
-    limit_gain: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 0.5
-    singular_tol: PositiveFloat = 1e-4  #: analytic's damping threshold
-
-    @field_validator("K", mode="before")
-    @classmethod
-    def _gains(cls, value: Any) -> Any:
-        """A finite number >= 0, or a list of them; the message names the element."""
-        gains = value if isinstance(value, list) else [value]
-        for i, gain in enumerate(gains):
-            where = f"element {i} = " if isinstance(value, list) else ""
-            if isinstance(gain, bool) or not isinstance(gain, int | float):
-                raise ValueError(f"{where}{gain!r}: not a number")
-            if not (math.isfinite(gain) and gain >= 0.0):
-                raise ValueError(f"{where}{gain!r}: a gain must be finite and >= 0")
-        return value
-
-    @model_validator(mode="after")
-    def _bounds_pair(self) -> IKConfig:
-        if (self.qdot_min is None) != (self.qdot_max is None):
-            raise ValueError("give both qdot_min and qdot_max, or neither")
-        if self.qdot_min is not None and self.qdot_max is not None:
-            if len(self.qdot_min) != len(self.qdot_max):
-                raise ValueError("qdot_min and qdot_max differ in length")
-            pairs = zip(self.qdot_min, self.qdot_max, strict=True)
-            bad = [i for i, (low, high) in enumerate(pairs) if low > high]
-            if bad:
-                raise ValueError(f"qdot_min above qdot_max at joint index {bad[0]}")
-        return self
+    def source(self) -> tuple[Any, Any]:
+        """(the source, its value)."""
+        return next((s, getattr(self, s.key)) for s in SOURCES if getattr(self, s.key) is not None)
 
 
-class _Timing(_Strict):
-    dt: PositiveFloat = 1e-3  #: step [s]
-    duration: PositiveFloat = 2 * math.pi  #: run length [s]
-    #: pose tasks: a goal orientation (URDF roll, pitch, yaw [rad], world frame) reached in
-    #: ``rotate_time``; default: the start orientation held
-    goal_rpy: tuple[FiniteFloat, FiniteFloat, FiniteFloat] | None = None
-    rotate_time: PositiveFloat = 2.0  #: [s]
-
-    @property
-    def n_steps(self) -> int:
-        return max(1, round(self.duration / self.dt))
+#: the ``robot`` section: a key per source, so the schema follows the registry
+RobotConfig = create_model(
+    "RobotConfig", __base__=_RobotKeys, __module__=__name__,
+    **{s.key: (s.value_type | None, None) for s in SOURCES},  # type: ignore[call-overload]
+)
 
 
-class PaperCircleConfig(_Timing):
-    """xd_d(t) = (-cos t, -sin t) from the start point, in the plane of ``plane``."""
-
-    type: Literal["paper_circle"]
-    plane: tuple[Axis, Axis] | None = None  #: default: the first two task axes
-
-
-class CircleConfig(_Timing):
-    type: Literal["circle"]
-    radius: PositiveFloat = 1.0  #: [m]
-    omega: FiniteFloat = 1.0  #: angular speed [rad/s]
-    phase: FiniteFloat = math.pi / 2  #: angle of the start point from the centre [rad]
-    plane: tuple[Axis, Axis] | None = None
+class _IKKeys(Section):
+    method: Literal[tuple(m.name for m in METHODS)]  # type: ignore[valid-type]
+    K: Gain = 0.0  #: feedback gain [1/s] of every task without its own, or one per task row
+    wt: PositiveFloat = 300.0  #: the soft methods' task weight, for tasks without their own
 
 
-class LineConfig(_Timing):
-    type: Literal["line"]
-    goal: list[FiniteFloat]  #: the end point on the task axes [m]
-    move_time: PositiveFloat  #: time to reach the goal [s]; the run may hold it after
+class IKConfig(_IKKeys, *OBJECTIVE_TERMS, *LIMITS, *METHOD_OPTIONS):  # type: ignore[misc]
+    """The ``ik`` section: the method, the task defaults, and the keys of every objective term,
+    limit and method option in the registry."""
 
 
-TrajectoryConfig = Annotated[
-    PaperCircleConfig | CircleConfig | LineConfig, Field(discriminator="type")
-]
+#: a ``tasks`` entry, by its ``type`` tag
+TaskConfig = Annotated[Union[tuple(TASKS)], Field(discriminator="type")]  # noqa: UP007
+#: the ``trajectory`` section, by its ``type`` tag
+TrajectoryConfig = Annotated[Union[tuple(TRAJECTORIES)], Field(discriminator="type")]  # noqa: UP007
 
 
-class ExperimentConfig(_Strict):
+class ExperimentConfig(Section):
     name: Text | None = None
-    robot: RobotConfig
+    robot: RobotConfig  # type: ignore[valid-type]
     ik: IKConfig
     trajectory: TrajectoryConfig
+    #: the tasks, stacked in this order; default: robot.frame's position on robot.task_axes,
+    #: and its orientation with robot.orientation
+    tasks: list[TaskConfig] | None = Field(default=None, min_length=1)
+
+    @model_validator(mode="after")
+    def _one_task_list(self) -> ExperimentConfig:
+        if self.tasks is None:
+            return self
+        defaults = _RobotKeys.model_fields
+        for key in ("frame", "task_axes", "orientation"):
+            if getattr(self.robot, key) != defaults[key].default:
+                raise ValueError(f"robot.{key}: the tasks name their frames and axes; give "
+                                 "them there, not here")
+        return self
+
+    def task_list(self) -> list[tuple[str, TaskOptions]]:
+        """The tasks as (key path, options): ``tasks``, or the default task of ``robot``."""
+        if self.tasks is not None:
+            return [(f"tasks[{i}]", task) for i, task in enumerate(self.tasks)]
+        robot = self.robot
+        tasks: list[tuple[str, TaskOptions]] = [("robot", FramePositionOptions(
+            type="frame_position", frame=robot.frame, axes=robot.task_axes))]
+        if robot.orientation:
+            tasks.append(("robot", FrameOrientationOptions(type="frame_orientation",
+                                                           frame=robot.frame)))
+        return tasks
 
 
 #: the keys each section takes, for "did you mean"
 _SECTIONS: dict[str, tuple[type[BaseModel], ...]] = {
-    "robot": (RobotConfig,), "ik": (IKConfig,),
-    "trajectory": (PaperCircleConfig, CircleConfig, LineConfig),
+    "robot": (RobotConfig,), "ik": (IKConfig,), "trajectory": tuple(TRAJECTORIES),
+    "tasks": tuple(TASKS),
 }
-#: the trajectory types' tags, which pydantic puts in an error's key path
-_TRAJECTORY_TAGS = tuple(
-    tag for model in _SECTIONS["trajectory"]
+#: the tags of the sections chosen by type, which pydantic puts in an error's key path
+_TAGS = tuple(
+    tag for model in (*TRAJECTORIES, *TASKS)
     for tag in get_args(model.model_fields["type"].annotation)
 )
 
 
 def _key_path(loc: tuple) -> str:
-    parts = [str(p) for p in loc if p not in _TRAJECTORY_TAGS]
+    parts = [str(p) for p in loc if p not in _TAGS]
     text = ""
     for p in parts:
         text += f"[{p}]" if p.isdigit() else (f".{p}" if text else p)
@@ -225,12 +194,9 @@ def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:
         raise ConfigError(f"{path}: not valid YAML{where}" + (f": {problem}" if problem else "")
                           ) from None
     config = parse_config(data, str(path))
-    urdf = config.robot.urdf
-    if urdf is not None:  # recorded absolute: the run replays from anywhere
-        urdf = urdf.expanduser()
-        robot = config.robot.model_copy(update={"urdf": (path.parent / urdf).resolve()})
-        config = config.model_copy(update={"robot": robot})
-    return config, text
+    source, value = config.robot.source()
+    robot = config.robot.model_copy(update={source.key: source.resolved(value, path.parent)})
+    return config.model_copy(update={"robot": robot}), text
 
 
 def parse_config(data: object, source: str) -> ExperimentConfig:

@@ -23,8 +23,8 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .loop import CHUNK, Recording
-from .methods import Energy
-from .model import RobotModel
+from .objective import Objective
+from .robot import Robot
 
 
 @dataclass
@@ -40,6 +40,11 @@ class EnergyRecord:
     #: its arrays with a row per sample (N+1) and per step (N), as trajectory.npz names them
     PER_SAMPLE: ClassVar = ("potential_energy",)
     PER_STEP: ClassVar = ("kinetic_energy", "objective", "torque", "power")
+
+    @staticmethod
+    def row_bytes(nv: int) -> tuple[int, int]:
+        """The memory of its arrays [bytes] per sample and per step, for ``nv`` joints."""
+        return 8 * len(EnergyRecord.PER_SAMPLE), 8 * (len(EnergyRecord.PER_STEP) - 1 + nv)
 
 
 def step_velocities(
@@ -60,23 +65,23 @@ def step_velocities(
         yield steps, 0.5 * (before + now), (now - before) / dt
 
 
-def account(model: RobotModel, rec: Recording, energy: Energy, dt: float) -> EnergyRecord:
-    """The energy account of ``rec``, run on ``model`` with the objective weights ``energy``
-    and steps of ``dt`` seconds."""
-    n, nv = rec.n_steps, model.nv
+def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> EnergyRecord:
+    """The energy account of ``rec``, run on ``robot`` with ``objective`` and steps of ``dt``
+    seconds."""
+    n, nv = rec.n_steps, robot.nv
     out = EnergyRecord(
         kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=np.empty(n + 1),
     )
     for steps, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
-        T, U, g, tau = model.motion_dynamics(rec.q[steps], qdot, v, a)
+        T, U, g, tau = robot.motion_dynamics(rec.q[steps], qdot, v, a)
         out.kinetic_energy[steps] = T
         out.potential_energy[steps] = U
         out.torque[steps] = tau
-        out.objective[steps] = energy.value(T, qdot, g)
+        out.objective[steps] = objective.value(qdot, T, g)
         out.power[steps] = np.einsum("ki,ki->k", tau, v)
-    out.potential_energy[n] = model.potential_energy(rec.q[n])
+    out.potential_energy[n] = robot.potential_energy(rec.q[n])
     return out
 
 

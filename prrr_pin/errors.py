@@ -9,6 +9,14 @@ class PrrrPinError(Exception):
     """Input prrr_pin cannot use; the message names the file, key or value."""
 
 
+class ConfigError(PrrrPinError, ValueError):
+    """A configuration that cannot be run; the message is one line for the user."""
+
+
+class ModelError(PrrrPinError, ValueError):
+    """A robot description that cannot be used: missing file, unknown frame or joint."""
+
+
 EXIT_BAD_INPUT = 2  #: input that cannot be used; nothing written, nothing lost
 EXIT_FAILED_STEPS = 3  #: the run is written, but some step had no solution (FAILED)
 EXIT_INTERRUPTED = 130  #: Ctrl-C; what was done is written, marked interrupted

@@ -1,4 +1,5 @@
-"""A validated config becomes a robot model, a trajectory, a method and a velocity box: one run.
+"""A validated config becomes the parts of one run: the robot and its start, the tasks, the
+objective, the limits and the method (each built by its options, :mod:`prrr_pin.registry`).
 
 This is the one place that turns configuration into solver objects.
 """
@@ -11,48 +12,73 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import (
-    ConfigError,
-    ExperimentConfig,
-    LineConfig,
-    PaperCircleConfig,
-    RobotConfig,
-    TrajectoryConfig,
-)
-from .energy import account
-from .limits import VelocityBox
-from .loop import Recording, simulate
-from .methods import Analytic, BoundedQP, DriftQP, Energy, Method
-from .model import ModelError, RobotModel, mimic_joints
-from .trajectories import Circle, Line, Orientation, Trajectory, paper_circle, rpy_matrix
+from .config import ExperimentConfig, RobotConfig
+from .energy import EnergyRecord, account
+from .errors import ConfigError, ModelError
+from .limits import Limits
+from .loop import CHUNK, Recording, simulate, task_rows
+from .methods import Method
+from .objective import Objective
+from .registry import LIMITS, METHODS, OBJECTIVE_TERMS
+from .robot import Robot, mimic_joints
+from .schema import AXES, BuildContext
+from .state import KinematicState
+from .tasks import Task
+from .tasks.frame_orientation import FrameOrientation
+from .tasks.frame_position import FramePosition
 
 
 @dataclass
 class Experiment:
     config: ExperimentConfig
-    model: RobotModel
+    robot: Robot
     q0: np.ndarray
-    trajectory: Trajectory
+    tasks: list[Task]
+    objective: Objective
+    limits: Limits
     method: Method
-    box: VelocityBox
-    K: np.ndarray
-    energy: Energy  #: the objective's weights, for the run's energy account
-    orientation: Orientation | None = None  #: the desired orientation of a pose task
+
+    @property
+    def path(self) -> FramePosition | None:
+        """The task whose frame the results draw: the first frame-position task."""
+        return next((t for t in self.tasks if isinstance(t, FramePosition)), None)
+
+    @property
+    def marker_frame(self) -> int:
+        """The frame the replay marks: the path's, else the robot's last frame."""
+        return self.robot.model.nframes - 1 if self.path is None else self.path.frame_id
+
+    @property
+    def task_axes(self) -> list[str]:
+        """The path's axes (none without a path)."""
+        return [] if self.path is None else [AXES[i] for i in self.path.axes]
 
     def simulate(self, on_progress: Callable[[int], None] | None = None) -> Recording:
-        """The step loop alone (:func:`prrr_pin.loop.simulate`)."""
+        """The step loop alone (:func:`prrr_pin.loop.simulate`), with the path's desired and
+        actual positions and the orientation error drawn from its task errors."""
         timing = self.config.trajectory
-        return simulate(
-            self.model, self.method, self.trajectory, self.q0, timing.dt, timing.n_steps,
-            self.box, self.K, on_progress, self.orientation,
-        )
+        rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method,
+                       self.q0, timing.dt, timing.n_steps, on_progress)
+        rows = dict(zip(map(id, self.tasks), task_rows(self.tasks), strict=True))
+        path = self.path
+        if path is not None:
+            n = rec.t.size
+            rec.x_des, rec.xdot_des = np.empty((n, path.n_rows)), np.empty((n, path.n_rows))
+            for k in range(0, n, CHUNK):
+                rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = path.reference(
+                    rec.t[k : k + CHUNK])
+            rec.x = rec.x_des + rec.task_error[:, rows[id(path)]]
+        turn = next((t for t in self.tasks if isinstance(t, FrameOrientation)), None)
+        if turn is not None:
+            rec.orientation_error = rec.task_error[:, rows[id(turn)]].copy()
+        return rec
 
     def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
         """The step loop, then the energy account of the recorded motion. Ctrl-C during the
         account keeps the run, marked interrupted, without one."""
         rec = self.simulate(on_progress)
         try:
-            rec.energy = account(self.model, rec, self.energy, self.config.trajectory.dt)
+            rec.energy = account(self.robot, rec, self.objective, self.config.trajectory.dt)
         except KeyboardInterrupt:
             rec.interrupted = True
         return rec
@@ -75,83 +101,91 @@ def build(config: ExperimentConfig, source: str = "config") -> Experiment:
         raise ConfigError(f"{source}: {exc}") from None
 
 
-def load_robot(robot: RobotConfig) -> tuple[RobotModel, np.ndarray]:
-    """The robot model a config's ``robot`` section names, and its default start: the SRDF's
-    reference posture for example-robot-data, the neutral configuration for a URDF file.
-    Raises ConfigError."""
-    task = (robot.frame, robot.task_axes, robot.orientation, robot.locked_joints)
+def load_robot(robot: RobotConfig) -> tuple[Robot, np.ndarray]:
+    """The robot a config's ``robot`` section names, and its source's default start (the
+    SRDF's reference posture for example-robot-data, the neutral configuration for a URDF
+    file). Raises ConfigError."""
+    source, value = robot.source()
     try:
-        if robot.example_robot_data is not None:
-            model, q_default = RobotModel.from_example_robot_data(robot.example_robot_data, *task)
-        else:
-            model = RobotModel.from_urdf(robot.urdf, *task)
-            q_default = model.neutral()
+        loaded, q_default = source.load(value, robot.locked_joints)
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
     # Pinocchio would move a mimic joint on its own, breaking the coupling the URDF declares
-    for name, leader in mimic_joints(model.urdf).items():
+    for name, leader in mimic_joints(loaded.urdf).items():
         if name not in robot.locked_joints or leader not in robot.locked_joints:
             raise ConfigError(f"robot.locked_joints: joint '{name}' mimics '{leader}', a coupling "
                               "prrr_pin cannot keep: lock both")
-    return model, q_default
+    return loaded, q_default
 
 
 def _build(config: ExperimentConfig) -> Experiment:
-    robot, ik, traj = config.robot, config.ik, config.trajectory
-    model, q_default = load_robot(robot)
-    nq, nv, m = model.nq, model.nv, model.n_task
-    if robot.q0 is None:
+    robot_keys, ik, traj = config.robot, config.ik, config.trajectory
+    robot, q_default = load_robot(robot_keys)
+    nq, nv = robot.nq, robot.nv
+    if robot_keys.q0 is None:
         q0 = q_default
-        start = (f"no q0 given, and the SRDF's reference posture of {model.source} has "
-                 if robot.example_robot_data else "no q0 given, and the neutral configuration has ")
+        start = (f"no q0 given, and the SRDF's reference posture of {robot.source} has "
+                 if robot_keys.example_robot_data else
+                 "no q0 given, and the neutral configuration has ")
     else:
-        joints = ", ".join(model.joint_names)
-        q0 = model.configuration(_vector(robot.q0, nv, "robot.q0", f"one per joint: {joints}"))
+        joints = ", ".join(robot.joint_names)
+        q0 = robot.configuration(_vector(robot_keys.q0, nv, "robot.q0",
+                                         f"one per joint: {joints}"))
         start = ""
-    outside = model.outside_limits(q0)
+    outside = robot.outside_limits(q0)
     if outside:
-        hint = "; give robot.q0" if robot.q0 is None else ""
+        hint = "; give robot.q0" if robot_keys.q0 is None else ""
         raise ConfigError(
             f"robot.q0: {start}{'; '.join(outside)} (the URDF's position limits){hint}")
-    needed = Recording.bytes_needed(traj.n_steps, nq, nv, m, len(robot.task_axes))
-    _check_memory(traj.n_steps, needed)
-    _check_terms(model, q0, ik.metric)
-    if ik.qdot_min is None or ik.qdot_max is None:
-        qdot_min, qdot_max = -model.velocity_limit, model.velocity_limit
-    else:
-        qdot_min = _vector(ik.qdot_min, nv, "ik.qdot_min", "nv")
-        qdot_max = _vector(ik.qdot_max, nv, "ik.qdot_max", "nv")
-    K = _vector(ik.K, m, "ik.K", "one per task row") if isinstance(ik.K, list) else np.full(m, ik.K)
-    trajectory = _trajectory(traj, model.frame_position(q0), robot.task_axes)
+    task_options = config.task_list()
+    m = sum(options.n_rows for _, options in task_options)
+    path = next((o for _, o in task_options if o.type == "frame_position"), None)
+    turn = any(o.type == "frame_orientation" for _, o in task_options)
+    shapes = Recording.row_shapes(nq, nv, m, 0 if path is None else path.n_rows, 3 * turn)
+    _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
+                                                       EnergyRecord.row_bytes(nv)))
+    if traj.goal_rpy is not None and not turn:
+        raise ConfigError("trajectory.goal_rpy: only for pose tasks (robot.orientation: true)")
+    context = BuildContext(robot, q0, KinematicState(robot).update(q0), traj)
+    gains = (_vector(ik.K, m, "ik.K", "one per task row") if isinstance(ik.K, list)
+             else np.full(m, ik.K))
+    tasks, row = [], 0
+    for key, options in task_options:
+        gain = gains[row : row + options.n_rows]
+        if options.K is not None:
+            gain = (_vector(options.K, options.n_rows, f"{key}.K", "one per task row")
+                    if isinstance(options.K, list) else np.full(options.n_rows, options.K))
+        weight = ik.wt if options.weight is None else options.weight
+        tasks.append(options.build(context, key, gain, weight))
+        row += options.n_rows
+    _check_tasks(tasks, [key for key, _ in task_options], context)
+    objective = Objective([term.objective_term(ik) for term in OBJECTIVE_TERMS])
+    _check_objective(objective, context, ik.metric)
+    limits = [limit for options in LIMITS if (limit := options.limit(ik, context)) is not None]
+    method_class = next(method for method in METHODS if method.name == ik.method)
+    method = method_class.from_config(ik, nv, m)
+    return Experiment(config, robot, q0, tasks, objective, Limits(limits, nv), method)
 
-    energy = Energy(wk=ik.wk, wp=ik.wp, metric=ik.metric)
-    method: Method
-    if ik.method == "analytic":
-        method = Analytic(nv, m, energy, ik.singular_tol)
-    elif ik.method == "qp":
-        method = BoundedQP(nv, m, energy)
-    else:
-        method = DriftQP(nv, m, energy, ik.wt)
-    limits = model.position_limits if ik.position_limits else None
-    box = VelocityBox(qdot_min, qdot_max, traj.dt, limits, ik.limit_gain)
-    orientation = _orientation(traj, model, q0)
-    return Experiment(config, model, q0, trajectory, method, box, K, energy, orientation)
+
+def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> None:
+    """A task that no joint moves would make every step meaningless: found at q0."""
+    for task, key in zip(tasks, keys, strict=True):
+        _, J_e, _ = task.compute(context.start, task.reference(np.zeros(1)), 0)
+        if not np.abs(J_e).max() > 1e-12:
+            raise ConfigError(f"{key}: no joint moves {task.what} (its Jacobian is zero at q0)"
+                              ": pick a frame on the arm")
 
 
-def _check_terms(model: RobotModel, q0: np.ndarray, metric: str) -> None:
-    """What would make every step meaningless, found at q0: a task frame that no joint moves,
-    a mass metric whose D(q0) is singular (links without inertia)."""
-    terms = model.compute_terms(q0)
-    if not np.abs(terms.J).max() > 1e-12:
-        raise ConfigError(f"robot.frame: no joint moves '{model.frame}' (its Jacobian is zero at "
-                          "q0): pick a frame on the arm")
-    if metric == "mass":
-        eig = np.linalg.eigvalsh(terms.D)
-        if not eig[0] > 1e-10 * max(eig[-1], 1.0):
-            links = ", ".join(model.massless_links()) or "none without mass"
-            raise ConfigError(f"ik.metric: mass, but D(q0) is singular (smallest eigenvalue "
-                              f"{eig[0]:.3g}; links without inertia: {links}): give them an "
-                              "<inertial> or use metric: identity")
+def _check_objective(objective: Objective, context: BuildContext, metric: str) -> None:
+    """A mass metric whose D(q0) is singular (links without inertia) has no optimum."""
+    if metric != "mass":
+        return
+    eig = np.linalg.eigvalsh(context.start.D)
+    if not eig[0] > 1e-10 * max(eig[-1], 1.0):
+        links = ", ".join(context.robot.massless_links()) or "none without mass"
+        raise ConfigError(f"ik.metric: mass, but D(q0) is singular (smallest eigenvalue "
+                          f"{eig[0]:.3g}; links without inertia: {links}): give them an "
+                          "<inertial> or use metric: identity")
 
 
 def _check_memory(n_steps: int, needed: int) -> None:
@@ -174,29 +208,3 @@ def _size(n_bytes: float) -> str:
             return f"{n_bytes:.3g} {unit}"
         n_bytes /= 1024
     raise AssertionError("unreachable")
-
-
-def _orientation(traj: TrajectoryConfig, model: RobotModel, q0: np.ndarray) -> Orientation | None:
-    if not model.orientation:
-        if traj.goal_rpy is not None:
-            raise ConfigError("trajectory.goal_rpy: only for pose tasks (robot.orientation: true)")
-        return None
-    start = model.frame_pose(q0)[:3, :3]
-    goal = start if traj.goal_rpy is None else rpy_matrix(traj.goal_rpy)
-    return Orientation(start, goal, traj.rotate_time)
-
-
-def _trajectory(traj: TrajectoryConfig, start: np.ndarray, axes: list[str]) -> Trajectory:
-    if isinstance(traj, LineConfig):
-        goal = _vector(traj.goal, len(axes), "trajectory.goal", "one per task axis")
-        return Line(start, goal, traj.move_time)
-    plane_axes = traj.plane or tuple(axes[:2])
-    if len(plane_axes) < 2 or plane_axes[0] == plane_axes[1]:
-        raise ConfigError("trajectory.plane: a circle needs two distinct task axes")
-    missing = [a for a in plane_axes if a not in axes]
-    if missing:
-        raise ConfigError(f"trajectory.plane: axis {missing[0]} is not among robot.task_axes")
-    plane = (axes.index(plane_axes[0]), axes.index(plane_axes[1]))
-    if isinstance(traj, PaperCircleConfig):
-        return paper_circle(start, plane)
-    return Circle(start, traj.radius, traj.omega, traj.phase, plane)

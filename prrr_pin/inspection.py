@@ -5,12 +5,14 @@ D(q) and g(q), velocity limits for the bounded methods, visual meshes for the re
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import yourdfpy
 
-from .model import JointInfo, ModelError, RobotModel
+from .errors import ModelError
+from .registry import SOURCES
+from .robot import JointInfo, Robot
+from .state import KinematicState
 
 #: Pinocchio's joint kinds for each URDF joint type
 KINDS = {
@@ -26,11 +28,11 @@ class Inspection:
     warnings: list[str]  #: one line each
 
 
-def load(target: str) -> RobotModel:
-    """A URDF file, or else the name of an example-robot-data robot. Raises ModelError."""
-    if Path(target).suffix == ".urdf" or Path(target).exists():
-        return RobotModel.from_urdf(target, "universe", ["x"])
-    return RobotModel.from_example_robot_data(target, "universe", ["x"])[0]
+def load(target: str) -> Robot:
+    """The robot of the first source that claims ``target`` (a URDF file, or else the name of
+    an example-robot-data robot). Raises ModelError."""
+    source = next(s for s in SOURCES if s.claims(target))
+    return source.load(target, {})[0]
 
 
 def inspect(target: str) -> Inspection:
@@ -108,14 +110,14 @@ def _fixed_to_base(urdf: yourdfpy.URDF) -> set[str]:
     return fixed
 
 
-def _missing(model: RobotModel, joints: list[JointInfo], urdf: yourdfpy.URDF) -> list[str]:
+def _missing(model: Robot, joints: list[JointInfo], urdf: yourdfpy.URDF) -> list[str]:
     found = []
     links = {link.name: link for link in urdf.robot.links}
     for joint in urdf.robot.joints:
         body = links[joint.child]
         if joint.type != "fixed" and (body.inertial is None or body.inertial.mass <= 0):
             found.append(f"link {body.name}: moved by {joint.name} but has no inertial data")
-    D = model.compute_terms(model.neutral()).D
+    D = KinematicState(model).update(model.neutral()).D
     if np.linalg.eigvalsh(D)[0] < 1e-9:
         found.append("D(q) is singular at the neutral configuration: the mass metric needs it")
     for info in joints:

@@ -1,36 +1,41 @@
 """The step loop: from q0, choose qd_k, integrate, record, N times.
 
-Each step k at t_k = k dt:
+Each step k at t_k = k dt fills one :class:`~prrr_pin.problem.StepProblem`:
 
-    terms = model terms at q_k                  x_k, J_k, D_k, g_k
-    v_k   = xd_d(t_k) + K (x_d(t_k) - x_k)       feedback; K = 0 is the paper's open loop
-            (pose tasks, 3 more rows: ff_k - K e_k, e_k = log3(R_d^T R_k); model.orientation_task)
-    box   = velocity box at q_k
-    qd_k  = method.solve(terms, v_k, box)
-    q_k+1 = q_k (+) qd_k dt                      pin.integrate
+    state    = kinematic state at q_k                 one Pinocchio pass: frames, J, D, g
+    J, v     = each task's rows: J_e, ff - K e         e = actual - desired at t_k
+    W, c     = the objective terms at q_k
+    box      = the limits at (q_k, qd_k-1, dt)         qd_-1 = 0: the run starts at rest
+    qd_k     = method.solve(problem)                  qdot, status, alpha, iterations
+    q_k+1    = q_k (+) qd_k dt                         pin.integrate
 
-q[k] and x[k] belong to t[k]; qdot[k] acts on [t[k], t[k+1]].
+q[k] and task_error[k] belong to t[k]; qdot[k] acts on [t[k], t[k+1]].
 """
 
 from __future__ import annotations
 
+import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from .limits import VelocityBox
+from .limits import Limits
 from .methods import Method
-from .model import RobotModel
-from .trajectories import Orientation, Trajectory
+from .objective import Objective
+from .problem import StepProblem
+from .robot import Robot
+from .state import KinematicState
+from .tasks import Task
 
 if TYPE_CHECKING:
     from .energy import EnergyRecord
 
-#: A step's phases: model terms; assembly (command, velocity box and the method's own
-#: arithmetic); the numerical solver (method.solver_time); integration; recording the arrays.
+#: A step's phases: the kinematic state and the task rows (the command included); assembly
+#: (objective, box and the method's own arithmetic); the numerical solver (the result's
+#: solver_time); integration; recording the arrays.
 PHASES = ("terms", "assembly", "solver", "integrate", "record")
 #: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
 #: long the run (sampled whole, 10^6 steps took 11 MB beyond the recorded arrays)
@@ -43,36 +48,69 @@ class Recording:
 
     t: np.ndarray  #: (N+1,) time [s]
     q: np.ndarray  #: (N+1, nq) configuration
+    #: (N+1, m) the stacked tasks' errors e = actual - desired ([m] for positions, [rad] for
+    #: orientations)
+    task_error: np.ndarray
+    #: (N+1, p) the path: the first frame-position task's position [m] (p = 0 without one),
+    x: np.ndarray
+    x_des: np.ndarray  #: (N+1, p) its desired position [m]
+    xdot_des: np.ndarray  #: (N+1, p) its desired velocity [m/s]
+    #: (N+1, 3) the orientation task's error e = log3(R_d^T R) [rad]; (N+1, 0) without one
+    orientation_error: np.ndarray
     qdot: np.ndarray  #: (N, nv) joint velocity applied on [t_k, t_k+1]
     qdot_min: np.ndarray  #: (N, nv) lower side of the velocity box of each step
     qdot_max: np.ndarray  #: (N, nv) upper side of the velocity box of each step
-    x: np.ndarray  #: (N+1, m) frame position on the task axes [m]
-    x_des: np.ndarray  #: (N+1, m) desired position [m]
-    xdot_des: np.ndarray  #: (N+1, m) desired velocity [m/s]
-    status: np.ndarray  #: (N,) :class:`~prrr_pin.methods.Status` of each step
+    status: np.ndarray  #: (N,) :class:`~prrr_pin.problem.Status` of each step
+    alpha: np.ndarray  #: (N,) the share of the command applied (below 1 on SCALED steps)
+    iterations: np.ndarray  #: (N,) QP solver iterations of each step
     #: (N, 5) wall time of each step's phases [s], the columns of :data:`PHASES`
     step_time: np.ndarray
-    #: (N+1, 3) pose tasks: e = log3(R_d^T R) [rad]; (N+1, 0) for position tasks
-    orientation_error: np.ndarray
     interrupted: bool = False
     #: what the motion cost (:func:`prrr_pin.energy.account`); None until accounted
     energy: EnergyRecord | None = None
 
     #: the arrays with a row per sample (N+1) and per step (N): every list of them derives
-    #: from these two
-    PER_SAMPLE: ClassVar = ("t", "q", "x", "x_des", "xdot_des", "orientation_error")
-    PER_STEP: ClassVar = ("qdot", "qdot_min", "qdot_max", "status", "step_time")
+    #: from these two and :meth:`row_shapes`
+    PER_SAMPLE: ClassVar = ("t", "q", "task_error", "x", "x_des", "xdot_des",
+                            "orientation_error")
+    PER_STEP: ClassVar = ("qdot", "qdot_min", "qdot_max", "status", "alpha", "iterations",
+                          "step_time")
+
+    @staticmethod
+    def row_shapes(nq: int, nv: int, m: int, p: int, n_rot: int) -> dict[str, tuple]:
+        """Each array's row shape and type, for ``m`` task rows, a path on ``p`` axes and
+        ``n_rot`` orientation rows."""
+        f8 = np.float64
+        return {
+            "t": ((), f8), "q": ((nq,), f8), "task_error": ((m,), f8), "x": ((p,), f8),
+            "x_des": ((p,), f8), "xdot_des": ((p,), f8), "orientation_error": ((n_rot,), f8),
+            "qdot": ((nv,), f8), "qdot_min": ((nv,), f8), "qdot_max": ((nv,), f8),
+            "status": ((), np.int8), "alpha": ((), f8), "iterations": ((), np.int32),
+            "step_time": ((len(PHASES),), f8),
+        }
+
+    @classmethod
+    def allocate(cls, n_steps: int, shapes: dict[str, tuple]) -> Recording:
+        """Uninitialised arrays for a run of ``n_steps`` (:meth:`row_shapes`)."""
+        rows = {**dict.fromkeys(cls.PER_SAMPLE, n_steps + 1),
+                **dict.fromkeys(cls.PER_STEP, n_steps)}
+        return cls(**{name: np.empty((rows[name], *shape), dtype)
+                      for name, (shape, dtype) in shapes.items()})
+
+    @classmethod
+    def bytes_needed(
+        cls, n_steps: int, shapes: dict[str, tuple], more: tuple[int, int] = (0, 0)
+    ) -> int:
+        """The memory [bytes] of a run's arrays (:meth:`row_shapes`), with ``more`` bytes per
+        sample and per step (its energy account's)."""
+        row = {name: np.dtype(dtype).itemsize * int(np.prod(shape))
+               for name, (shape, dtype) in shapes.items()}
+        return ((n_steps + 1) * (sum(row[name] for name in cls.PER_SAMPLE) + more[0])
+                + n_steps * (sum(row[name] for name in cls.PER_STEP) + more[1]))
 
     @property
     def n_steps(self) -> int:
         return self.qdot.shape[0]
-
-    @staticmethod
-    def bytes_needed(n_steps: int, nq: int, nv: int, n_task: int, n_position: int) -> int:
-        """The memory [bytes] of a run's arrays, the energy account's included."""
-        per_sample = 8 * (1 + nq + 3 * n_position + (n_task - n_position)) + 8
-        per_step = 8 * (3 * nv + len(PHASES)) + 1 + 8 * (3 + nv)
-        return (n_steps + 1) * per_sample + n_steps * per_step
 
     def truncated(self, n: int) -> Recording:
         """The first n steps (copies), for a run stopped early."""
@@ -83,90 +121,101 @@ class Recording:
         )
 
 
+class _Slot:
+    """A task's place in the step problem: its rows of J and v, a scratch row for K e."""
+
+    __slots__ = ("J", "feedback", "gain", "gained", "reference", "rows", "task", "v")
+
+    def __init__(self, task: Task, rows: slice, problem: StepProblem):
+        self.task, self.rows, self.gain = task, rows, task.gain
+        self.J, self.v = problem.J[rows], problem.v[rows]
+        self.gained = np.empty(task.n_rows)
+        self.feedback = bool(task.gain.any())
+        self.reference: Any = None  #: the task's reference over the current chunk
+
+
+def task_rows(tasks: Sequence[Task]) -> list[slice]:
+    """Each task's rows in the stacked problem."""
+    ends = itertools.accumulate((task.n_rows for task in tasks), initial=0)
+    return [slice(a, b) for a, b in itertools.pairwise(ends)]
+
+
 def simulate(
-    model: RobotModel,
+    robot: Robot,
+    tasks: Sequence[Task],
+    objective: Objective,
+    limits: Limits,
     method: Method,
-    trajectory: Trajectory,
     q0: np.ndarray,
     dt: float,
     n_steps: int,
-    box: VelocityBox,
-    K: np.ndarray | float = 0.0,
     on_progress: Callable[[int], None] | None = None,
-    orientation: Orientation | None = None,
 ) -> Recording:
-    """Run ``n_steps`` steps of ``dt`` seconds from ``q0``.
+    """Run ``n_steps`` steps of ``dt`` seconds from ``q0``. The path and orientation arrays
+    of the recording are left empty (:meth:`prrr_pin.experiment.Experiment.simulate` fills
+    them).
 
-    ``K`` is the feedback gain [1/s], scalar or one per task row. ``orientation`` is the desired
-    orientation of a pose task (required for one, refused otherwise). ``on_progress(k)`` is called
-    about a hundred times in a run. Ctrl-C (KeyboardInterrupt) ends the run early and returns
-    the steps done so far, with ``interrupted`` set.
+    ``on_progress(k)`` is called about a hundred times in a run. Ctrl-C (KeyboardInterrupt)
+    ends the run early and returns the steps done so far, with ``interrupted`` set.
     """
-    nq, nv, m, p = model.nq, model.nv, model.n_task, len(model.task_axes)
-    if (orientation is not None) != model.orientation:
-        raise ValueError("give an orientation trajectory exactly for a pose task")
-    t = np.arange(n_steps + 1, dtype=float)
-    t *= dt
-    x_des, xdot_des = np.empty((n_steps + 1, p)), np.empty((n_steps + 1, p))
-    for k in range(0, n_steps + 1, CHUNK):
-        x_des[k : k + CHUNK], xdot_des[k : k + CHUNK] = trajectory.sample(t[k : k + CHUNK])
-    rec = Recording(
-        t=t, q=np.empty((n_steps + 1, nq)), qdot=np.empty((n_steps, nv)),
-        qdot_min=np.empty((n_steps, nv)), qdot_max=np.empty((n_steps, nv)),
-        x=np.empty((n_steps + 1, p)), x_des=x_des, xdot_des=xdot_des,
-        status=np.empty(n_steps, dtype=np.int8), step_time=np.zeros((n_steps, len(PHASES))),
-        orientation_error=np.zeros((n_steps + 1, m - p)),
-    )
-    gain = np.broadcast_to(np.asarray(K, dtype=float), (m,)).copy()
-    feedback = bool(np.any(gain != 0.0))
-    if orientation is not None:
-        v = np.empty(m)
-    report_every = max(1, n_steps // 100)
-    clock = time.perf_counter
+    nv, rows = robot.nv, task_rows(tasks)
+    m = rows[-1].stop
+    rec = Recording.allocate(n_steps, Recording.row_shapes(robot.nq, nv, m, 0, 0))
+    np.multiply(np.arange(n_steps + 1, dtype=float), dt, out=rec.t)
+    rec.step_time[:] = 0.0
+    state, problem = KinematicState(robot), StepProblem(nv, m)
+    problem.set_weights(np.concatenate([np.full(task.n_rows, task.weight) for task in tasks]))
+    slots = [_Slot(task, r, problem) for task, r in zip(tasks, rows, strict=True)]
+    t, report_every, clock = rec.t, max(1, n_steps // 100), time.perf_counter
+    previous = np.zeros(nv)  # qd_-1: the run starts at rest
     rec.q[0] = q0
     done = 0
     try:
         for k in range(n_steps):
             start = clock()
             q = rec.q[k]
-            terms = model.compute_terms(q)
-            got_terms = clock()
-            if orientation is None:
-                v = xdot_des[k] + gain * (x_des[k] - terms.x) if feedback else xdot_des[k]
-            else:
-                i = k % CHUNK  # this step's sample in the current chunk of the reference
+            state.update(q)
+            i = k % CHUNK  # this step's sample in the current chunk of the references
+            error = rec.task_error[k]
+            for slot in slots:
                 if i == 0:
-                    R_des, w_des = orientation.sample(t[k : k + CHUNK])
-                e, feed_forward = model.orientation_task(terms, R_des[i], w_des[i])
-                rec.orientation_error[k] = e
-                v[:p] = xdot_des[k] + gain[:p] * (x_des[k] - terms.x)
-                v[p:] = feed_forward - gain[p:] * e
-            lower, upper = box.update(q)
-            qdot, status = method.solve(terms, v, lower, upper)
+                    slot.reference = slot.task.reference(t[k : k + CHUNK])
+                e, J_e, ff = slot.task.compute(state, slot.reference, i)
+                error[slot.rows] = e
+                slot.J[:] = J_e
+                if slot.feedback:  # v = ff - K e
+                    np.subtract(ff, np.multiply(slot.gain, e, out=slot.gained), out=slot.v)
+                else:
+                    slot.v[:] = ff
+            got_terms = clock()
+            objective.fill(state, problem.W, problem.c)
+            problem.lower, problem.upper = lower, upper = limits.box(q, previous, dt)
+            result = method.solve(problem)
             solved = clock()
-            rec.q[k + 1] = model.integrate(q, qdot, dt)
+            qdot = result.qdot
+            rec.q[k + 1] = robot.integrate(q, qdot, dt)
             integrated = clock()
-            rec.x[k] = terms.x
             rec.qdot_min[k] = lower
             rec.qdot_max[k] = upper
             rec.qdot[k] = qdot
-            rec.status[k] = status
+            rec.status[k] = result.status
+            rec.alpha[k] = result.alpha
+            rec.iterations[k] = result.iterations
+            previous = rec.qdot[k]
             done = k + 1
             if on_progress is not None and k % report_every == 0:
                 on_progress(k)
             phases = rec.step_time[k]
             phases[0] = got_terms - start
-            phases[1] = solved - got_terms - method.solver_time
-            phases[2] = method.solver_time
+            phases[1] = solved - got_terms - result.solver_time
+            phases[2] = result.solver_time
             phases[3] = integrated - solved
             phases[4] = clock() - integrated
         if on_progress is not None:
             on_progress(n_steps)
     except KeyboardInterrupt:
         rec = rec.truncated(done)
-    rec.x[done] = model.frame_position(rec.q[done])
-    if orientation is not None:
-        final = model.compute_terms(rec.q[done])
-        R_end, w_end = orientation.sample(t[done : done + 1])
-        rec.orientation_error[done] = model.orientation_task(final, R_end[0], w_end[0])[0]
+    state.update(rec.q[done])
+    for task, r in zip(tasks, rows, strict=True):
+        rec.task_error[done, r] = task.compute(state, task.reference(t[done : done + 1]), 0)[0]
     return rec

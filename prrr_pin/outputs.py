@@ -33,7 +33,7 @@ def prepare(config: ExperimentConfig | str | Path, replay: bool = True
         label = Path(config).stem
         exp = build(parsed, source=str(config))
     if replay:
-        exp.model.visual_model()
+        exp.robot.visual_model()
     return exp, text, label
 
 
@@ -41,15 +41,15 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float) -> dict[str, An
     """summary.json: the resolved config, the joints and task axes, and the metrics (energy
     among them) of a run that took ``wall_time`` seconds."""
     figures = metrics(rec, wall_time)
-    names, dt = exp.model.joint_names, exp.config.trajectory.dt
+    names, dt = exp.robot.joint_names, exp.config.trajectory.dt
     figures["energy"] = (
-        None if rec.energy is None else energy_metrics(rec, dt, names, exp.model.effort_limit)
+        None if rec.energy is None else energy_metrics(rec, dt, names, exp.robot.effort_limit)
     )
     return {
         "name": exp.config.name,
         "config": exp.config.model_dump(mode="json"),
         "joint_names": names,
-        "task_axes": list(exp.model.task_axes),
+        "task_axes": exp.task_axes,
         "interrupted": rec.interrupted,
         "metrics": figures,
     }
@@ -65,17 +65,22 @@ def write_results(
     write_run(folder, rec, summary, config_text)
     try:
         plots.save_all(
-            [(label, rec)], summary["joint_names"], summary["task_axes"], exp.model.effort_limit,
-            folder / "plots", exp.model.positions,
+            [(label, rec)], summary["joint_names"], summary["task_axes"], exp.robot.effort_limit,
+            folder / "plots", exp.robot.positions,
         )
         if not replay:
             return 0
-        return write_html(folder / "replay.html", [ReplayRun(label, exp.model, rec)],
+        return write_html(folder / "replay.html", [replay_run(label, exp, rec)],
                           exp.config.name or label)
     except KeyboardInterrupt:
         summary["interrupted"] = True
         write_summary(folder, summary)
         raise
+
+
+def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:
+    """A run to replay: its robot, arrays, marked frame and path axes."""
+    return ReplayRun(label, exp.robot, rec, exp.marker_frame, exp.task_axes)
 
 
 @contextmanager

@@ -168,7 +168,7 @@ def save_all(
 ) -> list[Path]:
     """Write the figures as PNG into ``out_dir``; returns their paths. The energy and torque
     figures need every run's energy account; ``positions`` turns configurations into joint
-    positions (:meth:`prrr_pin.model.RobotModel.positions`; default: q as recorded)."""
+    positions (:meth:`prrr_pin.robot.Robot.positions`; default: q as recorded)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = {
         "joint_angles": lambda: joint_angles(runs, joint_names, positions),

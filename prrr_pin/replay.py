@@ -25,8 +25,8 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from .errors import PrrrPinError
 from .loop import Recording
-from .model import RobotModel
 from .results import write_whole
+from .robot import Robot
 
 FPS = 30  #: animation frames per second of motion
 MAX_PATH_POINTS = 2000  #: points of each drawn path line
@@ -46,8 +46,10 @@ class ReplayRun:
     """One recorded run to show: its label, its robot and its arrays."""
 
     label: str
-    model: RobotModel
+    robot: Robot
     recording: Recording
+    frame_id: int  #: the frame marked, whose path is drawn
+    task_axes: Sequence[str]  #: the axes of the recording's desired path (x_des)
 
 
 def frame_steps(t: np.ndarray, fps: float = FPS) -> np.ndarray:
@@ -106,11 +108,11 @@ def _sampled(n: int, limit: int = MAX_PATH_POINTS) -> np.ndarray:
 def _paths(run: ReplayRun) -> tuple[np.ndarray, np.ndarray]:
     """(actual, desired) end-effector paths in 3-D [m]: forward kinematics of q; the desired
     positions on the task axes, the actual ones on the axes the task leaves free."""
-    rec, model = run.recording, run.model
+    rec, robot = run.recording, run.robot
     steps = _sampled(len(rec.t))
-    actual = np.array([model.frame_pose(rec.q[k])[:3, 3] for k in steps])
+    actual = np.array([robot.frame_pose(rec.q[k], run.frame_id)[:3, 3] for k in steps])
     desired = actual.copy()
-    desired[:, [("x", "y", "z").index(a) for a in model.task_axes]] = rec.x_des[steps]
+    desired[:, [("x", "y", "z").index(a) for a in run.task_axes]] = rec.x_des[steps]
     return actual, desired
 
 
@@ -166,8 +168,8 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     """Run ``i``'s robot at its start, its paths and its frame marker."""
     root, rec = node_name(run.label), run.recording
     trace_color = TRACE_COLORS[i % len(TRACE_COLORS)]
-    visual = run.model.visual_model()
-    viz = MeshcatVisualizer(run.model.model, None, visual)
+    visual = run.robot.visual_model()
+    viz = MeshcatVisualizer(run.robot.model, None, visual)
     viz.initViewer(viewer=vis)
     ghost = None if i == 0 else [*_rgb(trace_color), GHOST_OPACITY]
     viz.loadViewerModel(rootNodeName=f"{root}/robot", visual_color=ghost)
@@ -176,9 +178,9 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     vis[f"{root}/desired"].set_object(_line(desired, DESIRED_COLOR))
     vis[f"{root}/actual"].set_object(_line(actual, trace_color))
     vis[f"{root}/ee_frame"].set_object(mg.triad(0.15))
-    vis[f"{root}/ee_frame"].set_transform(run.model.frame_pose(rec.q[0]))
+    vis[f"{root}/ee_frame"].set_transform(run.robot.frame_pose(rec.q[0], run.frame_id))
     steps = frame_steps(rec.t)
-    joints = [run.model.joint_origins(rec.q[k]) for k in steps]
+    joints = [run.robot.joint_origins(rec.q[k]) for k in steps]
     return _DrawnRun(viz, root, steps, np.vstack([actual, desired, *joints]))
 
 
@@ -194,7 +196,7 @@ def _animation(
                 q = run.recording.q[d.steps[min(frame, len(d.steps) - 1)]]
                 d.viz.viewer = at  # the frame stands in for the viewer: Pinocchio 4.1 cannot record
                 d.viz.display(q)
-                at[f"{d.root}/ee_frame"].set_transform(run.model.frame_pose(q))
+                at[f"{d.root}/ee_frame"].set_transform(run.robot.frame_pose(q, run.frame_id))
     for d in drawn:
         d.viz.viewer = vis
     return anim
@@ -208,7 +210,7 @@ def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = 
     visuals; translucent after the first run), ``desired`` and ``actual`` path lines and
     ``ee_frame``, a triad at the task frame."""
     drawn = [_draw_run(vis, i, run) for i, run in enumerate(runs)]
-    task_axes = {axis for run in runs for axis in run.model.task_axes}
+    task_axes = {axis for run in runs for axis in run.task_axes}
     _set_camera(vis, np.vstack([d.points for d in drawn]), task_axes)
     vis.set_animation(_animation(vis, runs, drawn), play=True, repetitions=np.inf if loop else 1)
 

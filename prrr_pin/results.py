@@ -22,7 +22,7 @@ import numpy as np
 from .energy import EnergyRecord
 from .errors import PrrrPinError
 from .loop import PHASES, Recording
-from .methods import Status
+from .problem import Status
 
 ARRAYS = Recording.PER_SAMPLE + Recording.PER_STEP
 ENERGY_ARRAYS = EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP
@@ -33,7 +33,8 @@ class ResultsError(PrrrPinError, ValueError):
 
 
 def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
-    """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, step
+    """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, the
+    smallest share of the command applied (alpha) and the most QP iterations of a step, step
     times [us] of a run (whole steps, and the median of each phase)."""
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
     over = np.maximum(rec.qdot - rec.qdot_max, rec.qdot_min - rec.qdot)
@@ -46,6 +47,8 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
         "tracking_error_final": float(error[-1]),
         "bound_violation_max": float(max(over.max(), 0.0)) if over.size else 0.0,
         "status_counts": {s.name: int(np.sum(rec.status == s)) for s in Status},
+        "alpha_min": float(rec.alpha.min()) if rec.n_steps else 1.0,
+        "iterations_max": int(rec.iterations.max()) if rec.n_steps else 0,
         "step_time_median_us": float(np.median(total_us)) if total_us.size else 0.0,
         "step_time_p95_us": float(np.percentile(total_us, 95)) if total_us.size else 0.0,
         "phase_median_us": {

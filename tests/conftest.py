@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
-from prrr_pin.model import RobotModel
+from prrr_pin.robot import Robot
 
 ROOT = Path(__file__).resolve().parents[1]
 PRRR_URDF = ROOT / "urdf" / "prrr.urdf"
@@ -18,8 +18,16 @@ Q_START = np.array([0.0, 0.5, -1.0, 0.8])
 
 
 @pytest.fixture(scope="session")
-def prrr() -> RobotModel:
-    return RobotModel.from_urdf(PRRR_URDF, "ee", ["x", "z"])
+def prrr() -> Robot:
+    return Robot.from_urdf(PRRR_URDF)
+
+
+@pytest.fixture(scope="module", params=["prrr", "ur5", "panda"])
+def robot(request):
+    """The PRRR, the UR5 and the Panda, each with its yourdfpy oracle (tests/oracles.py)."""
+    from oracles import load_robot  # oracles imports this module
+
+    return load_robot(request.param)
 
 
 def paper_fk(q: np.ndarray) -> np.ndarray:

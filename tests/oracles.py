@@ -11,7 +11,8 @@ import numpy as np
 import yourdfpy
 from conftest import PRRR_URDF
 
-from prrr_pin.model import RobotModel
+from prrr_pin.robot import Robot as Model
+from prrr_pin.sources.example_robot_data import ExampleRobotData
 
 G0 = 9.81
 H = 1e-6  # [rad or m] step of the central differences of the kinematics
@@ -19,11 +20,17 @@ H = 1e-6  # [rad or m] step of the central differences of the kinematics
 
 @dataclass
 class Robot:
-    """A model under test and its oracle: the same URDF read by yourdfpy."""
+    """A model under test and its oracle: the same URDF read by yourdfpy; ``frame`` is the
+    frame its tasks use."""
 
-    model: RobotModel
+    model: Model
     urdf: yourdfpy.URDF
     locked: dict[str, float]
+    frame: str
+
+    @property
+    def frame_id(self) -> int:
+        return self.model.frame_id(self.frame)
 
     def cfg(self, q: np.ndarray) -> dict[str, float]:
         """yourdfpy's configuration: the model's joints, and the locked ones at their value."""
@@ -43,18 +50,17 @@ PANDA_LOCKED = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
 
 @cache
 def load_robot(name: str) -> Robot:
-    """"prrr", "ur5" or "panda" (fingers locked, pose task), read once per test session."""
+    """"prrr", "ur5" or "panda" (fingers locked), read once per test session."""
     if name == "prrr":
-        model, locked = RobotModel.from_urdf(PRRR_URDF, "ee", ["x", "y", "z"]), {}
+        model, locked, frame = Model.from_urdf(PRRR_URDF), {}, "ee"
     elif name == "ur5":
-        model, locked = RobotModel.from_example_robot_data("ur5", "tool0", ["x", "y", "z"])[0], {}
+        model, locked, frame = ExampleRobotData().load("ur5", {})[0], {}, "tool0"
     else:
-        locked = PANDA_LOCKED
-        model = RobotModel.from_example_robot_data(
-            "panda", "panda_hand_tcp", ["x", "y", "z"], orientation=True, locked_joints=locked
-        )[0]
+        locked, frame = PANDA_LOCKED, "panda_hand_tcp"
+        model = ExampleRobotData().load("panda", locked)[0]
     urdf = yourdfpy.URDF.load(str(model.urdf), load_meshes=False, build_collision_scene_graph=False)
-    return Robot(model, urdf, {k: v for k, v in locked.items() if k in urdf.actuated_joint_names})
+    locked = {k: v for k, v in locked.items() if k in urdf.actuated_joint_names}
+    return Robot(model, urdf, locked, frame)
 
 
 def com_poses(robot: Robot, q: np.ndarray) -> dict[str, np.ndarray]:

@@ -14,7 +14,7 @@ import yourdfpy
 
 from prrr_pin.cli import BENCH, main
 from prrr_pin.loop import PHASES
-from prrr_pin.model import RobotModel
+from prrr_pin.robot import Robot
 
 _spec = importlib.util.spec_from_file_location("bench", BENCH)
 benchmark = importlib.util.module_from_spec(_spec)
@@ -42,7 +42,7 @@ def test_pink_solves_the_same_path() -> None:
 def test_chains_have_the_joints_and_mass_they_claim(tmp_path: Path, n_dof: int) -> None:
     urdf = tmp_path / "chain.urdf"
     urdf.write_text(benchmark.chain_urdf(n_dof))
-    model = RobotModel.from_urdf(urdf, "ee", ["x", "z"])
+    model = Robot.from_urdf(urdf)
     assert model.nv == n_dof and model.total_mass() == pytest.approx(2.0 + (n_dof - 1))
     parsed = yourdfpy.URDF.load(str(urdf), load_meshes=False, build_collision_scene_graph=False)
     assert len(parsed.actuated_joint_names) == n_dof

@@ -33,8 +33,8 @@ from conftest import (
 from prrr_pin.cli import main
 from prrr_pin.config import ConfigError, parse_config
 from prrr_pin.experiment import build
-from prrr_pin.model import RobotModel
 from prrr_pin.results import read_run
+from prrr_pin.robot import Robot
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 
@@ -293,7 +293,8 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             variant(["robot", "q0"], [0.0, True, -1.0, 0.8]), "robot.q0[1]"
         ),
         "flag as a string": (variant(["ik", "position_limits"], "yes"), "ik.position_limits"),
-        "a fixed frame": (variant(["robot", "frame"], "world"), "no joint moves 'world'"),
+        "a fixed frame": (variant(["robot", "frame"], "world"),
+                          "robot: no joint moves the position of frame 'world'"),
         "mass metric, link without inertia": (
             variant(["robot", "urdf"], str(without_inertia(tmp, "link3"))),
             "links without inertia: link3)",
@@ -338,11 +339,12 @@ def test_a_continuous_joint_is_an_angle(tmp_path: Path) -> None:
     assert continuous.q.shape[1] == 5
     np.testing.assert_allclose(continuous.q[0, 3:], [np.cos(0.8), np.sin(0.8)], atol=1e-15)
     np.testing.assert_allclose(continuous.qdot, revolute.qdot, atol=1e-9)
-    model = RobotModel.from_urdf(urdf, "ee", ["x", "z"])
+    model = Robot.from_urdf(urdf)
     np.testing.assert_allclose(model.positions(continuous.q), revolute.q, atol=1e-9)
-    locked = RobotModel.from_urdf(urdf, "ee", ["x", "z"], locked_joints={"q3": 0.8})
-    np.testing.assert_allclose(locked.frame_position(np.array([0.0, 0.5, -1.0])),
-                               paper_fk(np.array([0.0, 0.5, -1.0, 0.8])), atol=1e-12)
+    locked = Robot.from_urdf(urdf, locked_joints={"q3": 0.8})
+    pose = locked.frame_pose(np.array([0.0, 0.5, -1.0]), locked.frame_id("ee"))
+    np.testing.assert_allclose(pose[[0, 2], 3], paper_fk(np.array([0.0, 0.5, -1.0, 0.8])),
+                               atol=1e-12)
 
 
 def test_an_srdf_posture_outside_the_limits_names_the_joint(capsys) -> None:

@@ -17,7 +17,7 @@ from prrr_pin.config import load_config
 from prrr_pin.energy import EnergyRecord, account, energy_metrics
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.loop import Recording
-from prrr_pin.methods import Status
+from prrr_pin.problem import Status
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 #: the oracle robot of each shipped config
@@ -84,7 +84,7 @@ def test_work_energy_theorem_holds_on_every_shipped_config(config: Path) -> None
     exp, rec = run_of(config.stem)
     dt, record = exp.config.trajectory.dt, rec.energy
     assert record is not None and not rec.interrupted
-    m = energy_metrics(rec, dt, exp.model.joint_names, exp.model.effort_limit)
+    m = energy_metrics(rec, dt, exp.robot.joint_names, exp.robot.effort_limit)
     gross = float(np.abs(record.power).sum() * dt)
     assert gross > 1.0  # the run moved the arm
     assert abs(m["work"] - (m["kinetic_final"] + m["potential_change"])) <= 1e-3 * gross
@@ -139,7 +139,7 @@ def test_the_identity_metric_spends_the_least_squared_joint_speed() -> None:
 
 def test_effort_ratio_against_the_urdf_limits_and_none_without_them(tmp_path: Path) -> None:
     exp, rec = run_of("case2_energy", 0.2)
-    m = energy_metrics(rec, 1e-3, exp.model.joint_names, exp.model.effort_limit)
+    m = energy_metrics(rec, 1e-3, exp.robot.joint_names, exp.robot.effort_limit)
     assert rec.energy is not None
     peak = np.abs(rec.energy.torque).max(axis=0)
     assert m["effort_ratio_peak"] == pytest.approx((peak / [200.0, 100.0, 60.0, 30.0]).max())
@@ -149,17 +149,17 @@ def test_effort_ratio_against_the_urdf_limits_and_none_without_them(tmp_path: Pa
         text = text.replace(f'effort="{effort}"', 'effort="0"')
     unlimited.write_text(text)
     exp, rec = run_of("case2_energy", 0.2, unlimited)
-    assert np.all(np.isinf(exp.model.effort_limit))
-    m = energy_metrics(rec, 1e-3, exp.model.joint_names, exp.model.effort_limit)
+    assert np.all(np.isinf(exp.robot.effort_limit))
+    m = energy_metrics(rec, 1e-3, exp.robot.joint_names, exp.robot.effort_limit)
     assert m["effort_ratio_peak"] is None and m["torque_peak"]["q1"] == pytest.approx(peak[1])
 
 
 def test_the_account_is_the_same_chunk_by_chunk(monkeypatch) -> None:
     exp, rec = run_of("drift_corrected", 0.05)
     dt = exp.config.trajectory.dt
-    whole = account(exp.model, rec, exp.energy, dt)
+    whole = account(exp.robot, rec, exp.objective, dt)
     monkeypatch.setattr(energy, "CHUNK", 7)  # 50 steps: 8 chunks, the last one short
-    chunked = account(exp.model, rec, exp.energy, dt)
+    chunked = account(exp.robot, rec, exp.objective, dt)
     for name in EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP:
         np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name))
 
@@ -167,7 +167,7 @@ def test_the_account_is_the_same_chunk_by_chunk(monkeypatch) -> None:
 def test_an_empty_run_has_an_empty_account() -> None:
     exp, rec = run_of("case1_pseudoinverse", 0.2)
     empty = rec.truncated(0)
-    empty.energy = account(exp.model, empty, exp.energy, 1e-3)
+    empty.energy = account(exp.robot, empty, exp.objective, 1e-3)
     assert empty.energy.torque.shape == (0, 4) and empty.energy.potential_energy.shape == (1,)
-    m = energy_metrics(empty, 1e-3, exp.model.joint_names, exp.model.effort_limit)
+    m = energy_metrics(empty, 1e-3, exp.robot.joint_names, exp.robot.effort_limit)
     assert m["work"] == m["kinetic_peak"] == m["potential_change"] == 0.0

@@ -1,124 +1,182 @@
 """The step loop: recorded arrays are consistent, feedback makes the error decay as exp(-K t),
-bounds hold at every step, Ctrl-C keeps the steps done."""
+bounds hold at every step, the limits get the previous step's qd, Ctrl-C keeps the steps
+done."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import Q_START, ROOT
+from conftest import Q_START, ROOT, paper_fk
+from oracles import PANDA_LOCKED
 from scipy.spatial.transform import Rotation
 
 from prrr_pin import loop
 from prrr_pin.config import load_config
+from prrr_pin.energy import EnergyRecord
 from prrr_pin.experiment import build
-from prrr_pin.limits import VelocityBox
-from prrr_pin.loop import simulate
-from prrr_pin.methods import Analytic, DriftQP, Energy, Status
-from prrr_pin.model import RobotModel
-from prrr_pin.trajectories import Line, Orientation, paper_circle
+from prrr_pin.limits import Limit, Limits
+from prrr_pin.limits.position import PositionLimit
+from prrr_pin.limits.velocity import VelocityLimit
+from prrr_pin.loop import Recording, simulate
+from prrr_pin.methods.analytic import Analytic
+from prrr_pin.methods.drift_qp import DriftQP
+from prrr_pin.objective import Objective
+from prrr_pin.objective.kinetic import Kinetic
+from prrr_pin.objective.potential import Potential
+from prrr_pin.problem import Status
+from prrr_pin.robot import Robot
+from prrr_pin.sources.example_robot_data import ExampleRobotData
+from prrr_pin.tasks.frame_orientation import FrameOrientation
+from prrr_pin.tasks.frame_position import FramePosition
+from prrr_pin.trajectories.circle import paper_circle
+from prrr_pin.trajectories.line import Line
+from prrr_pin.trajectories.orientation import Orientation
 
 DT = 1e-3
 FREE = np.full(4, np.inf)
+START = paper_fk(Q_START)  # the end effector at Q_START on the task axes x, z
 
 
-def run(prrr, method, n_steps, q0=Q_START, K=0.0, limit=FREE, traj=None, **kw):
-    traj = traj or paper_circle(prrr.frame_position(Q_START))
-    box = VelocityBox(-limit, limit, DT, prrr.position_limits)
-    return simulate(prrr, method, traj, q0, DT, n_steps, box, K, **kw)
+def run(prrr: Robot, method, n_steps: int, q0=Q_START, K=0.0, limit=FREE, traj=None,
+        wp: float = 0.5, metric: str = "mass", wt: float = 300.0, extra=(), **kw) -> Recording:
+    """The PRRR's end effector on x, z following ``traj`` (the paper's circle)."""
+    task = FramePosition("ee", prrr.frame_id("ee"), [0, 2], traj or paper_circle(START), K, wt)
+    objective = Objective([Kinetic(1.0, metric), Potential(wp)])
+    limits = Limits([VelocityLimit(-limit, limit), PositionLimit(prrr.position_limits, 4),
+                     *extra], 4)
+    return simulate(prrr, [task], objective, limits, method, q0, DT, n_steps, **kw)
 
 
-def test_recorded_arrays_are_consistent(prrr: RobotModel) -> None:
-    rec = run(prrr, Analytic(4, 2, Energy(1.0, 0.5, "mass")), 200)
+def test_recorded_arrays_are_consistent(prrr: Robot) -> None:
+    rec = run(prrr, Analytic(4, 2), 200)
     assert rec.t.shape == (201,) and rec.q.shape == (201, 4) and rec.qdot.shape == (200, 4)
-    assert rec.x.shape == rec.x_des.shape == rec.xdot_des.shape == (201, 2)
-    assert rec.status.shape == (200,) and rec.step_time.shape == (200, 5)
+    assert rec.task_error.shape == (201, 2)
+    assert rec.status.shape == rec.alpha.shape == rec.iterations.shape == (200,)
+    assert rec.step_time.shape == (200, 5)
     np.testing.assert_allclose(rec.t[1] - rec.t[0], DT)
     np.testing.assert_allclose(rec.q[1:], rec.q[:-1] + DT * rec.qdot, atol=1e-15)
-    for k in (0, 57, 200):
-        np.testing.assert_allclose(rec.x[k], prrr.frame_position(rec.q[k]), atol=1e-15)
+    x_des, _ = paper_circle(START).sample(rec.t)
+    for k in (0, 57, 200):  # e = x - x_d, x by the paper's closed form
+        np.testing.assert_allclose(rec.task_error[k], paper_fk(rec.q[k]) - x_des[k], atol=1e-14)
     assert np.all(rec.status == Status.SOLVED)
+    assert np.all(rec.alpha == 1.0) and np.all(rec.iterations == 0)  # no QP in analytic
     assert np.all(rec.step_time >= 0) and np.all(rec.step_time[:, 2] > 0)  # solver time
     assert not rec.interrupted
 
 
-def test_open_loop_pseudo_inverse_follows_the_paper_circle(prrr: RobotModel) -> None:
-    n = round(2 * np.pi / DT)
-    rec = run(prrr, Analytic(4, 2, Energy(1.0, 0.0, "identity")), n)
-    error = np.linalg.norm(rec.x - rec.x_des, axis=1)
+def test_open_loop_pseudo_inverse_follows_the_paper_circle(prrr: Robot) -> None:
+    rec = run(prrr, Analytic(4, 2), round(2 * np.pi / DT), wp=0.0, metric="identity")
+    error = np.linalg.norm(rec.task_error, axis=1)
     assert error.max() < 5e-3  # Euler drift only, first order in dt
-    np.testing.assert_allclose(rec.x[-1], rec.x[0], atol=5e-3)  # closed the circle
+    np.testing.assert_allclose(paper_fk(rec.q[-1]), START, atol=5e-3)  # closed the circle
 
 
 @pytest.mark.parametrize("K", [5.0, 20.0])
-def test_feedback_error_decays_as_exp_minus_gain_times_t(prrr: RobotModel, K: float) -> None:
+def test_feedback_error_decays_as_exp_minus_gain_times_t(prrr: Robot, K: float) -> None:
     """Task term dominating, no bound active: e' = -K e, so |e(t)| = |e0| exp(-K t)."""
     q0 = Q_START + np.array([0.0, 0.02, -0.03, 0.01])  # start off the path
-    hold = Line(prrr.frame_position(Q_START), prrr.frame_position(Q_START), duration=1.0)
-    energy = Energy(1.0, 0.0, "mass")  # no gravity term to pull against the task
-    rec = run(prrr, DriftQP(4, 2, energy, 1e5), 300, q0=q0, K=K, traj=hold)
+    hold = Line(START, START, duration=1.0)
+    rec = run(prrr, DriftQP(4, 2), 300, q0=q0, K=K, traj=hold, wp=0.0, wt=1e5)
     assert np.all(rec.status == Status.SOLVED)
-    error = np.linalg.norm(rec.x - rec.x_des, axis=1)
+    error = np.linalg.norm(rec.task_error, axis=1)
     assert error[0] > 0.01
     assert np.all(np.diff(error) < 0)
     rate = -np.diff(np.log(error)) / DT  # the decay rate, step by step
     np.testing.assert_allclose(rate, K, rtol=0.02)  # Euler's (1 - K dt)^k is within 1 %
 
 
-def test_drift_qp_keeps_every_step_inside_the_box(prrr: RobotModel) -> None:
+def test_drift_qp_keeps_every_step_inside_the_box(prrr: Robot) -> None:
     limit = np.array([0.5, 1.0, 1.0, 1.0])
-    rec = run(prrr, DriftQP(4, 2, Energy(1.0, 0.5, "mass"), 300.0), 1500, K=10.0, limit=limit)
+    rec = run(prrr, DriftQP(4, 2), 1500, K=10.0, limit=limit)
     assert np.all(rec.qdot >= rec.qdot_min - 1e-9) and np.all(rec.qdot <= rec.qdot_max + 1e-9)
     assert np.all(np.abs(rec.qdot) <= limit + 1e-9)
     assert np.isclose(np.abs(rec.qdot).max(axis=0), limit, atol=1e-6).any()  # bounds do bite
+    assert rec.iterations.max() > 0
 
 
-def test_ctrl_c_keeps_the_steps_done(prrr: RobotModel) -> None:
+class Witness(Limit):
+    """A limit that keeps what it was given, and bounds nothing."""
+
+    def __init__(self) -> None:
+        self.seen: list[np.ndarray] = []
+
+    def bounds(self, q, qdot_previous, dt):
+        self.seen.append(qdot_previous.copy())
+        return np.full(4, -np.inf), np.full(4, np.inf)
+
+
+def test_limits_get_the_previous_steps_velocity_and_zero_first(prrr: Robot) -> None:
+    witness, limit = Witness(), np.array([0.5, 1.0, 1.0, 1.0])
+    rec = run(prrr, DriftQP(4, 2), 50, K=10.0, limit=limit, extra=[witness])
+    np.testing.assert_array_equal(witness.seen[0], 0.0)
+    np.testing.assert_array_equal(np.array(witness.seen[1:]), rec.qdot[:-1])
+    without = run(prrr, DriftQP(4, 2), 50, K=10.0, limit=limit)  # a limit of +-inf: no change
+    for name in ("qdot_min", "qdot_max", "qdot"):
+        np.testing.assert_array_equal(getattr(rec, name), getattr(without, name))
+
+
+def test_ctrl_c_keeps_the_steps_done(prrr: Robot) -> None:
     def stop_at_300(k: int) -> None:
         if k >= 300:
             raise KeyboardInterrupt
 
-    rec = run(prrr, Analytic(4, 2, Energy()), 1000, on_progress=stop_at_300)
+    rec = run(prrr, Analytic(4, 2), 1000, on_progress=stop_at_300)
     assert rec.interrupted
     n = rec.n_steps
     assert 300 <= n < 1000
     assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,) and rec.status.shape == (n,)
-    np.testing.assert_allclose(rec.x[n], prrr.frame_position(rec.q[n]))
+    x_des, _ = paper_circle(START).sample(rec.t[n : n + 1])
+    np.testing.assert_allclose(rec.task_error[n], paper_fk(rec.q[n]) - x_des[0], atol=1e-14)
 
 
 @pytest.fixture(scope="module")
 def panda_turn():
     """Panda, fingers locked: hold the hand's centre and turn it 0.4 rad in 1 s; a function
-    of the number of steps that runs it (fresh method and box each time)."""
-    locked = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
-    model, q0 = RobotModel.from_example_robot_data(
-        "panda", "panda_hand_tcp", ["x", "y", "z"], orientation=True, locked_joints=locked
-    )
-    start = model.frame_pose(q0)
+    of the number of steps and the orientation's weight that runs it (fresh parts)."""
+    robot, q0 = ExampleRobotData().load("panda", PANDA_LOCKED)
+    frame = robot.frame_id("panda_hand_tcp")
+    start = robot.frame_pose(q0, frame)
     goal = start[:3, :3] @ Rotation.from_rotvec([0.0, 0.0, 0.4]).as_matrix()
-    hold = Line(start[:3, 3], start[:3, 3], duration=1.0)
-    limit = model.velocity_limit
+    limit = robot.velocity_limit
 
-    def turn(n_steps: int):
-        box = VelocityBox(-limit, limit, 0.002, model.position_limits)
-        method = DriftQP(7, 6, Energy(1.0, 0.0, "mass"), task_weight=300.0)
-        return simulate(model, method, hold, q0, 0.002, n_steps, box, 10.0,
-                        orientation=Orientation(start[:3, :3], goal, 1.0))
+    def turn(n_steps: int, turn_weight: float = 300.0) -> Recording:
+        tasks = [
+            FramePosition("panda_hand_tcp", frame, [0, 1, 2],
+                          Line(start[:3, 3], start[:3, 3], duration=1.0), 10.0, 300.0),
+            FrameOrientation("panda_hand_tcp", frame, Orientation(start[:3, :3], goal, 1.0),
+                             10.0, turn_weight),
+        ]
+        limits = Limits([VelocityLimit(-limit, limit), PositionLimit(robot.position_limits, 7)],
+                        7)
+        return simulate(robot, tasks, Objective([Kinetic(1.0, "mass")]), limits, DriftQP(7, 6),
+                        q0, 0.002, n_steps)
 
-    return model, start, goal, turn
+    return robot, frame, start, goal, turn
 
 
 def test_pose_task_reaches_a_goal_orientation_while_holding_position(panda_turn) -> None:
     """The error decays and the goal is reached (scipy's rotations, not Pinocchio's)."""
-    model, start, goal, turn = panda_turn
+    robot, frame, start, goal, turn = panda_turn
     rec = turn(750)
-    assert rec.orientation_error.shape == (751, 3)
+    assert rec.task_error.shape == (751, 6)
     assert np.all(rec.status == Status.SOLVED)
-    final = model.frame_pose(rec.q[-1])
+    final = robot.frame_pose(rec.q[-1], frame)
     angle = np.linalg.norm(Rotation.from_matrix(goal.T @ final[:3, :3]).as_rotvec())
-    assert angle < 1e-3 and np.linalg.norm(rec.orientation_error[-1]) == pytest.approx(angle)
+    assert angle < 1e-3 and np.linalg.norm(rec.task_error[-1, 3:]) == pytest.approx(angle)
     assert np.linalg.norm(final[:3, 3] - start[:3, 3]) < 1e-3
     turned = np.linalg.norm(Rotation.from_matrix(start[:3, :3].T @ final[:3, :3]).as_rotvec())
     assert turned == pytest.approx(0.4, abs=1e-3)
+
+
+def test_each_task_has_its_own_weight(panda_turn) -> None:
+    """The orientation weighted 1e5 times less than the position: the hand still holds its
+    centre, but the turn lags far behind the equally weighted run's."""
+    *_, turn = panda_turn
+    even, light = turn(400), turn(400, turn_weight=3e-3)
+    lag_even = np.linalg.norm(even.task_error[-1, 3:])
+    lag_light = np.linalg.norm(light.task_error[-1, 3:])
+    assert lag_light > 0.1 > 100 * lag_even
+    assert np.linalg.norm(light.task_error[:, :3], axis=1).max() < 2e-3
 
 
 def test_a_reference_sampled_in_chunks_gives_the_same_run(panda_turn, monkeypatch) -> None:
@@ -126,14 +184,8 @@ def test_a_reference_sampled_in_chunks_gives_the_same_run(panda_turn, monkeypatc
     whole = turn(40)  # one chunk
     monkeypatch.setattr(loop, "CHUNK", 7)  # 6 chunks, the last one short
     chunked = turn(40)
-    for name in ("x_des", "xdot_des", "q", "qdot", "orientation_error"):
+    for name in ("task_error", "q", "qdot"):
         np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name), err_msg=name)
-
-
-def test_pose_task_needs_an_orientation_and_a_position_task_refuses_one(prrr) -> None:
-    with pytest.raises(ValueError, match="pose task"):
-        run(prrr, Analytic(4, 2, Energy(1.0, 0.0, "identity")), 10,
-            orientation=Orientation(np.eye(3), np.eye(3)))
 
 
 @pytest.mark.parametrize("config", ["drift_corrected", "panda_circle"])
@@ -144,7 +196,26 @@ def test_the_memory_a_run_needs_is_that_of_its_arrays(config: str) -> None:
     rec = exp.run()
     arrays = [a for a in (*vars(rec).values(), *vars(rec.energy).values())
               if isinstance(a, np.ndarray)]
-    model = exp.model
-    needed = loop.Recording.bytes_needed(rec.n_steps, model.nq, model.nv, model.n_task,
-                                         len(model.task_axes))
+    robot, m = exp.robot, rec.task_error.shape[1]
+    shapes = Recording.row_shapes(robot.nq, robot.nv, m, rec.x.shape[1],
+                                  rec.orientation_error.shape[1])
+    needed = Recording.bytes_needed(rec.n_steps, shapes, EnergyRecord.row_bytes(robot.nv))
     assert needed == sum(a.nbytes for a in arrays)
+
+
+def test_a_scaled_steps_alpha_is_recorded() -> None:
+    """bounded_qp: the SCALED steps apply alpha v (alpha < 1, recorded), the others v whole."""
+    exp = build(load_config(ROOT / "configs" / "bounded_qp.yaml")[0])
+    exp = build(exp.config.model_copy(update={
+        "trajectory": exp.config.trajectory.model_copy(update={"duration": 1.0})}))
+    rec = exp.simulate()
+    scaled = rec.status == Status.SCALED
+    assert scaled.any() and np.all(rec.alpha[scaled] < 1.0) and np.all(rec.alpha[~scaled] == 1.0)
+    task = exp.tasks[0]
+    from prrr_pin.state import KinematicState
+
+    for k in np.flatnonzero(scaled)[::25]:
+        state = KinematicState(exp.robot).update(rec.q[k])
+        _, J_e, ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
+        np.testing.assert_allclose(J_e @ rec.qdot[k], rec.alpha[k] * ff, atol=1e-8)
+    assert rec.iterations[scaled].min() > 0

@@ -3,6 +3,8 @@ cvxopt (the paper's solver), and scipy's linear programming for the scaling poli
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cvxopt
 import numpy as np
 import pytest
@@ -13,29 +15,76 @@ from scipy.optimize import linprog, minimize
 
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.methods import Analytic, BoundedQP, DriftQP, Energy, Status, box_least_squares
-from prrr_pin.model import ModelTerms, RobotModel
+from prrr_pin.methods.analytic import Analytic
+from prrr_pin.methods.bounded_qp import BoundedQP
+from prrr_pin.methods.drift_qp import DriftQP, box_least_squares
+from prrr_pin.objective.kinetic import Kinetic
+from prrr_pin.problem import Status, StepProblem
+from prrr_pin.robot import Robot as RobotModel
+from prrr_pin.state import KinematicState
 
 cvxopt.solvers.options["show_progress"] = False
 cvxopt.solvers.options["abstol"] = 1e-11
 cvxopt.solvers.options["reltol"] = 1e-11
 cvxopt.solvers.options["feastol"] = 1e-11
 WIDE = np.full(4, 1e3)
+
+
+@dataclass(frozen=True)
+class Energy:
+    """The paper's weights: W = wk D or wk I, c = wp g (eq. 1)."""
+
+    wk: float = 1.0
+    wp: float = 0.0
+    metric: str = "mass"
+
+
 MASS = Energy(wk=1.0, wp=0.5, metric="mass")
 
 
-def random_terms(rng: np.random.Generator, n: int = 4, m: int = 2) -> ModelTerms:
+@dataclass
+class Terms:
+    """What a step's problem is made from: the task rows J, D(q), g(q)."""
+
+    J: np.ndarray
+    D: np.ndarray
+    g: np.ndarray
+
+
+def terms_at(robot: RobotModel, q: np.ndarray) -> Terms:
+    """The PRRR's terms at q: D, g, and the x, z rows of the end effector's Jacobian."""
+    state = KinematicState(robot).update(q)
+    J6 = state.frame(robot.frame_id("ee"))[1]
+    return Terms(J6[[0, 2]].copy(), state.D.copy(), state.g.copy())
+
+
+def random_terms(rng: np.random.Generator, n: int = 4, m: int = 2) -> Terms:
     R = rng.standard_normal((n, n))
-    return ModelTerms(
-        x=np.zeros(m), J=rng.standard_normal((m, n)), D=R @ R.T + 0.5 * np.eye(n),
-        g=rng.standard_normal(n),
-    )
+    return Terms(J=rng.standard_normal((m, n)), D=R @ R.T + 0.5 * np.eye(n),
+                 g=rng.standard_normal(n))
 
 
-def metric(energy: Energy, terms: ModelTerms) -> tuple[np.ndarray, np.ndarray]:
+def metric(energy: Energy, terms: Terms) -> tuple[np.ndarray, np.ndarray]:
     n = terms.D.shape[0]
     W = energy.wk * (terms.D if energy.metric == "mass" else np.eye(n))
     return W, energy.wp * terms.g
+
+
+def problem(terms: Terms, v, lower, upper, energy: Energy = MASS, wt: float = 300.0
+            ) -> StepProblem:
+    """The step problem of these terms, filled here in numpy."""
+    m, n = terms.J.shape
+    out = StepProblem(n, m)
+    out.W, out.c = metric(energy, terms)
+    out.J, out.v, out.lower, out.upper = terms.J, v, lower, upper
+    out.set_weights(np.full(m, wt))
+    return out
+
+
+def solve(method, terms: Terms, v, lower, upper, energy: Energy = MASS, wt: float = 300.0):
+    """(qdot, status, the result) of one step."""
+    result = method.solve(problem(terms, v, lower, upper, energy, wt))
+    return result.qdot.copy(), result.status, result
 
 
 def kkt_solution(W, c, J, v) -> np.ndarray:
@@ -61,7 +110,7 @@ def cvxopt_qp(W, c, J, v, lower, upper) -> np.ndarray:
     return np.array(sol["x"]).ravel()
 
 
-def drift_problem(terms: ModelTerms, v, wt: float) -> tuple[np.ndarray, np.ndarray]:
+def drift_problem(terms: Terms, v, wt: float) -> tuple[np.ndarray, np.ndarray]:
     """The drift QP's H = W + wt J^T J and f = c - wt J^T v (ERRATA eq. 33-38), energy MASS."""
     W, c = metric(MASS, terms)
     return W + wt * terms.J.T @ terms.J, c - wt * terms.J.T @ v
@@ -72,9 +121,9 @@ def drift_problem(terms: ModelTerms, v, wt: float) -> tuple[np.ndarray, np.ndarr
 @pytest.mark.parametrize("energy", [MASS, Energy(2.0, 0.0, "mass"), Energy(1.0, 0.3, "identity")])
 def test_analytic_solves_the_kkt_system(prrr: RobotModel, seed: int, energy: Energy) -> None:
     rng = np.random.default_rng(seed)
-    terms = prrr.compute_terms(random_prrr_q(rng))
+    terms = terms_at(prrr, random_prrr_q(rng))
     v = rng.standard_normal(2)
-    qdot, status = Analytic(4, 2, energy).solve(terms, v, -WIDE, WIDE)
+    qdot, status = solve(Analytic(4, 2), terms, v, -WIDE, WIDE, energy)[:2]
     assert status == Status.SOLVED
     W, c = metric(energy, terms)
     np.testing.assert_allclose(qdot, kkt_solution(W, c, terms.J, v), atol=1e-10)
@@ -83,21 +132,21 @@ def test_analytic_solves_the_kkt_system(prrr: RobotModel, seed: int, energy: Ene
 
 def test_analytic_matches_the_papers_closed_form(prrr: RobotModel) -> None:
     """ERRATA eq. 8-10 term by term: G = W^-1 J^T B, qd = G v - (I - G J) W^-1 c."""
-    terms = prrr.compute_terms(Q_START)
+    terms = terms_at(prrr, Q_START)
     v = np.array([-1.0, 0.0])
     W, c = metric(MASS, terms)
     Winv = np.linalg.inv(W)
     B = np.linalg.inv(terms.J @ Winv @ terms.J.T)
     G = Winv @ terms.J.T @ B
     expected = G @ v - (np.eye(4) - G @ terms.J) @ Winv @ c
-    qdot, _ = Analytic(4, 2, MASS).solve(terms, v, -WIDE, WIDE)
+    qdot, _ = solve(Analytic(4, 2), terms, v, -WIDE, WIDE, MASS)[:2]
     np.testing.assert_allclose(qdot, expected, atol=1e-12)
 
 
 def test_the_null_space_term_moves_the_arm_down_the_potential(prrr: RobotModel) -> None:
     """ERRATA's sign: with v = 0 the joint velocity lowers U (g . qd < 0)."""
-    terms = prrr.compute_terms(Q_START)
-    qdot, _ = Analytic(4, 2, MASS).solve(terms, np.zeros(2), -WIDE, WIDE)
+    terms = terms_at(prrr, Q_START)
+    qdot, _ = solve(Analytic(4, 2), terms, np.zeros(2), -WIDE, WIDE, MASS)[:2]
     assert terms.g @ qdot < 0.0
     np.testing.assert_allclose(terms.J @ qdot, 0.0, atol=1e-12)
 
@@ -106,9 +155,9 @@ def test_the_null_space_term_moves_the_arm_down_the_potential(prrr: RobotModel) 
 @given(seed=st.integers(0, 2**32 - 1))
 def test_identity_metric_without_potential_is_the_pseudo_inverse(prrr: RobotModel, seed) -> None:
     rng = np.random.default_rng(seed)
-    terms = prrr.compute_terms(random_prrr_q(rng))
+    terms = terms_at(prrr, random_prrr_q(rng))
     v = rng.uniform(-2, 2, 2)
-    qdot, status = Analytic(4, 2, Energy(1.0, 0.0, "identity")).solve(terms, v, -WIDE, WIDE)
+    qdot, status = solve(Analytic(4, 2), terms, v, -WIDE, WIDE, Energy(1.0, 0.0, "identity"))[:2]
     if status == Status.SOLVED:
         np.testing.assert_allclose(qdot, np.linalg.pinv(terms.J) @ v, atol=1e-9)
 
@@ -116,9 +165,10 @@ def test_identity_metric_without_potential_is_the_pseudo_inverse(prrr: RobotMode
 @pytest.mark.parametrize("q", [[0.0, np.pi / 2, 0.0, 0.0], [0.3, -np.pi / 2, 0.0, 0.0]])
 def test_analytic_at_a_singular_configuration_is_damped_and_finite(prrr, q) -> None:
     """Arm straight up or down: the revolute joints cannot move the tip vertically."""
-    terms = prrr.compute_terms(np.array(q))
+    terms = terms_at(prrr, np.array(q))
     for energy in (MASS, Energy(1.0, 0.0, "identity")):
-        qdot, status = Analytic(4, 2, energy).solve(terms, np.array([0.0, -1.0]), -WIDE, WIDE)
+        v = np.array([0.0, -1.0])
+        qdot, status = solve(Analytic(4, 2), terms, v, -WIDE, WIDE, energy)[:2]
         assert status == Status.DAMPED
         assert np.all(np.isfinite(qdot))
 
@@ -126,7 +176,7 @@ def test_analytic_at_a_singular_configuration_is_damped_and_finite(prrr, q) -> N
 def test_analytic_reports_a_metric_that_is_not_positive_definite() -> None:
     terms = random_terms(np.random.default_rng(0))
     terms.D = -terms.D
-    qdot, status = Analytic(4, 2, MASS).solve(terms, np.ones(2), -WIDE, WIDE)
+    qdot, status = solve(Analytic(4, 2), terms, np.ones(2), -WIDE, WIDE, MASS)[:2]
     assert status == Status.FAILED
     np.testing.assert_array_equal(qdot, 0.0)
 
@@ -136,7 +186,7 @@ def test_analytic_reports_a_metric_that_is_not_positive_definite() -> None:
 def test_a_non_finite_term_fails_the_step_with_zero_velocity(make, term: str) -> None:
     terms = random_terms(np.random.default_rng(0))
     getattr(terms, term).flat[1] = np.nan
-    qdot, status = make(4, 2, MASS).solve(terms, np.full(2, 0.1), -WIDE, WIDE)
+    qdot, status = solve(make(4, 2), terms, np.full(2, 0.1), -WIDE, WIDE)[:2]
     assert status == Status.FAILED
     np.testing.assert_array_equal(qdot, 0.0)
 
@@ -145,10 +195,10 @@ def test_a_non_finite_term_fails_the_step_with_zero_velocity(make, term: str) ->
 @pytest.mark.parametrize("seed", range(6))
 def test_qp_equals_analytic_where_no_bound_is_active(prrr: RobotModel, seed: int) -> None:
     rng = np.random.default_rng(seed)
-    terms = prrr.compute_terms(random_prrr_q(rng))
+    terms = terms_at(prrr, random_prrr_q(rng))
     v = rng.uniform(-1, 1, 2)
-    expected, _ = Analytic(4, 2, MASS).solve(terms, v, -WIDE, WIDE)
-    qdot, status = BoundedQP(4, 2, MASS).solve(terms, v, -WIDE, WIDE)
+    expected, _ = solve(Analytic(4, 2), terms, v, -WIDE, WIDE, MASS)[:2]
+    qdot, status = solve(BoundedQP(4, 2), terms, v, -WIDE, WIDE, MASS)[:2]
     assert status == Status.SOLVED
     np.testing.assert_allclose(qdot, expected, atol=1e-7)
 
@@ -170,7 +220,7 @@ def feasible_box_problem(seed: int):
 @example(seed=17883252)  # proxsuite called this feasible problem infeasible
 def test_qp_agrees_with_cvxopt_and_meets_kkt_with_active_bounds(seed) -> None:
     terms, v, lower, upper = feasible_box_problem(seed)
-    qdot, status = BoundedQP(4, 2, MASS).solve(terms, v, lower, upper)
+    qdot, status = solve(BoundedQP(4, 2), terms, v, lower, upper, MASS)[:2]
     assert status == Status.SOLVED
     W, c = metric(MASS, terms)
     np.testing.assert_allclose(qdot, cvxopt_qp(W, c, terms.J, v, lower, upper), atol=1e-6)
@@ -189,11 +239,11 @@ def test_qp_agrees_with_cvxopt_and_meets_kkt_with_active_bounds(seed) -> None:
 
 
 def test_qp_scales_an_infeasible_command_along_its_direction(prrr: RobotModel) -> None:
-    terms = prrr.compute_terms(Q_START)
+    terms = terms_at(prrr, Q_START)
     limit = np.array([0.5, 1.0, 1.0, 1.0])
     v = np.array([-1.0, 0.0])  # the paper's command at t = 0: more than the box allows
-    method = BoundedQP(4, 2, MASS)
-    qdot, status = method.solve(terms, v, -limit, limit)
+    method = BoundedQP(4, 2)
+    qdot, status, result = solve(method, terms, v, -limit, limit)
     assert status == Status.SCALED
     # largest feasible alpha, by scipy's LP: max alpha s.t. J qd = alpha v, box
     lp = linprog(
@@ -202,19 +252,21 @@ def test_qp_scales_an_infeasible_command_along_its_direction(prrr: RobotModel) -
     )
     alpha = lp.x[-1]
     assert 0.5 < alpha < 1.0
-    assert method.alpha == pytest.approx(alpha, abs=1e-5)
-    np.testing.assert_allclose(terms.J @ qdot, method.alpha * v, atol=1e-7)
+    assert result.alpha == pytest.approx(alpha, abs=1e-5)
+    np.testing.assert_allclose(terms.J @ qdot, result.alpha * v, atol=1e-7)
     assert np.all(np.abs(qdot) <= limit + 1e-9)
     # the next, feasible, step is solved again as posed
-    qdot, status = method.solve(terms, 0.5 * v, -limit, limit)
+    qdot, status, result = solve(method, terms, 0.5 * v, -limit, limit)
+    assert result.alpha == 1.0
     assert status == Status.SOLVED
     np.testing.assert_allclose(terms.J @ qdot, 0.5 * v, atol=1e-8)
 
 
 def test_qp_without_a_feasible_box_fails_with_zero_velocity(prrr: RobotModel) -> None:
-    terms = prrr.compute_terms(Q_START)
+    terms = terms_at(prrr, Q_START)
     lower = np.array([0.1, 0.1, 0.1, 0.1])  # zero is outside the box: even alpha = 0 fails
-    qdot, status = BoundedQP(4, 2, MASS).solve(terms, np.array([-1.0, 0.0]), lower, lower + 0.01)
+    v = np.array([-1.0, 0.0])
+    qdot, status = solve(BoundedQP(4, 2), terms, v, lower, lower + 0.01)[:2]
     assert status == Status.FAILED
     np.testing.assert_array_equal(qdot, 0.0)
 
@@ -244,7 +296,7 @@ def test_qp_scales_where_proxsuite_stalls_and_never_fails_a_feasible_step() -> N
     scaled = np.flatnonzero(rec.status == Status.SCALED)
     assert np.all(rec.status != Status.FAILED) and len(scaled) > 80
     for k in scaled[::10]:
-        J, v = exp.model.compute_terms(rec.q[k]).J, rec.xdot_des[k]
+        J, v = task_jacobian(exp, rec.q[k]), rec.xdot_des[k]
         lower, upper = rec.qdot_min[k], rec.qdot_max[k]
         lp = linprog(np.r_[np.zeros(len(lower)), -1.0], A_eq=np.column_stack([J, -v]),
                      b_eq=np.zeros(3), bounds=[*zip(lower, upper, strict=True), (0.0, 1.0)])
@@ -256,10 +308,17 @@ def test_qp_scales_where_proxsuite_stalls_and_never_fails_a_feasible_step() -> N
         assert np.all(rec.qdot[k] >= lower - 1e-9) and np.all(rec.qdot[k] <= upper + 1e-9)
     # past the first scaled step (proxsuite's own scaling QP), the alpha is linprog's
     k = scaled[-1]
-    J, v = exp.model.compute_terms(rec.q[k]).J, rec.xdot_des[k]
+    J, v = task_jacobian(exp, rec.q[k]), rec.xdot_des[k]
     lp = linprog(np.r_[np.zeros(12), -1.0], A_eq=np.column_stack([J, -v]), b_eq=np.zeros(3),
                  bounds=[*zip(rec.qdot_min[k], rec.qdot_max[k], strict=True), (0.0, 1.0)])
     assert (J @ rec.qdot[k]) @ v / (v @ v) == pytest.approx(lp.x[-1], abs=1e-7)
+
+
+def task_jacobian(exp: Experiment, q: np.ndarray) -> np.ndarray:
+    """J_e of the experiment's first task at q."""
+    task = exp.tasks[0]
+    state = KinematicState(exp.robot).update(q)
+    return task.compute(state, task.reference(np.zeros(1)), 0)[1]
 
 
 def run_of_steps(prrr: RobotModel, seed: int, n: int = 48):
@@ -267,24 +326,24 @@ def run_of_steps(prrr: RobotModel, seed: int, n: int = 48):
     rng = np.random.default_rng(seed)
     for k in range(n):
         limit = np.array([0.5, 1.0, 1.0, 1.0]) * (10.0 if (k // 8) % 2 else 0.2)
-        yield prrr.compute_terms(random_prrr_q(rng)), rng.uniform(-0.4, 0.4, 2), -limit, limit
+        yield terms_at(prrr, random_prrr_q(rng)), rng.uniform(-0.4, 0.4, 2), -limit, limit
 
 
 @pytest.mark.parametrize("energy", [MASS, Energy(1.0, 0.0, "identity")])
 def test_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel, energy: Energy) -> None:
     """Warm starts, and steps that skip proxsuite (no bound active) between them, give the
     same answers as fresh solves."""
-    method = BoundedQP(4, 2, energy)
+    method = BoundedQP(4, 2)
     skipped = []
     for terms, v, lower, upper in run_of_steps(prrr, 3):
-        qdot, status = method.solve(terms, v, lower, upper)
+        qdot, status, result = solve(method, terms, v, lower, upper, energy)
         skipped.append(method.inside_box)
         W, c = metric(energy, terms)
         if status == Status.SOLVED:
             np.testing.assert_allclose(qdot, cvxopt_qp(W, c, terms.J, v, lower, upper), atol=1e-6)
         else:
             assert status == Status.SCALED and not method.inside_box
-            np.testing.assert_allclose(terms.J @ qdot, method.alpha * v, atol=1e-7)
+            np.testing.assert_allclose(terms.J @ qdot, result.alpha * v, atol=1e-7)
     assert 5 < sum(skipped) < len(skipped) - 5  # both paths, many times each
 
 
@@ -294,7 +353,7 @@ def test_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel, energy: Energy)
 def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
     terms, v, lower, upper = feasible_box_problem(seed)
     v = v * 3.0
-    qdot, status = DriftQP(4, 2, MASS, wt).solve(terms, v, lower, upper)
+    qdot, status = solve(DriftQP(4, 2), terms, v, lower, upper, MASS, wt)[:2]
     assert status == Status.SOLVED
     H, f = drift_problem(terms, v, wt)
     sol = cvxopt_box_qp(H, f, lower, upper)
@@ -311,10 +370,10 @@ def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
 
 
 def test_drift_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel) -> None:
-    method, wt = DriftQP(4, 2, MASS, 300.0), 300.0
+    method, wt = DriftQP(4, 2), 300.0
     skipped = []
     for terms, v, lower, upper in run_of_steps(prrr, 5):
-        qdot, status = method.solve(terms, v, lower, upper)
+        qdot, status, _ = solve(method, terms, v, lower, upper, MASS, wt)
         assert status == Status.SOLVED
         skipped.append(method.inside_box)
         sol = cvxopt_box_qp(*drift_problem(terms, v, wt), lower, upper)
@@ -324,9 +383,9 @@ def test_drift_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel) -> None:
 
 
 def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:
-    terms = prrr.compute_terms(Q_START)
+    terms = terms_at(prrr, Q_START)
     v = np.array([0.2, -0.3])
-    qdot, _ = DriftQP(4, 2, MASS, 1e6).solve(terms, v, -WIDE, WIDE)
+    qdot, _ = solve(DriftQP(4, 2), terms, v, -WIDE, WIDE, MASS, 1e6)[:2]
     np.testing.assert_allclose(terms.J @ qdot, v, atol=1e-4)
 
 
@@ -336,7 +395,7 @@ def test_box_least_squares_is_the_drift_qps_optimum() -> None:
         terms, v, lower, upper = feasible_box_problem(seed)
         lower[2] = upper[2] = 0.5 * (lower[2] + upper[2])
         W, c = metric(MASS, terms)
-        qdot = box_least_squares(W, c, terms.J, 3.0 * v, 100.0, lower, upper)
+        qdot = box_least_squares(W, c, terms.J, 3.0 * v, np.full(2, 100.0), lower, upper)
         sol = cvxopt_box_qp(*drift_problem(terms, 3.0 * v, 100.0), lower, upper)
         assert sol["status"] == "optimal"
         np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
@@ -350,7 +409,7 @@ def test_drift_qp_with_a_stiff_task_weight_never_fails() -> None:
     rec = exp.simulate()
     assert np.all(rec.status == Status.SOLVED)
     for k in range(0, rec.n_steps, 50):
-        terms = exp.model.compute_terms(rec.q[k])
+        terms = terms_at(exp.robot, rec.q[k])
         v = rec.xdot_des[k] + 10.0 * (rec.x_des[k] - rec.x[k])
         H, f = drift_problem(terms, v, 1e12)
         qdot, lower, upper = rec.qdot[k], rec.qdot_min[k], rec.qdot_max[k]
@@ -365,23 +424,27 @@ def test_drift_qp_with_a_stiff_task_weight_never_fails() -> None:
 
 @pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP])
 def test_a_step_of_the_wrong_size_is_refused_by_name(prrr: RobotModel, make) -> None:
-    terms, box = prrr.compute_terms(Q_START), np.ones(4)
-    method = make(4, 2, MASS)
+    terms, box = terms_at(prrr, Q_START), np.ones(4)
+    method = make(4, 2)
     for v, lower, upper in ((np.ones(3), -box, box), (np.ones(2), -box[:3], box),
                             (np.ones(2), -box, np.ones((4, 1)))):
         with pytest.raises(ValueError, match=r"built for 4 joints and 2 task rows: .* given "):
-            method.solve(terms, v, lower, upper)
+            solve(method, terms, v, lower, upper)
     with pytest.raises(ValueError, match="must be numpy arrays"):
-        method.solve(terms, [0.1, 0.0], -box, box)
-    assert method.solve(terms, np.full(2, 0.01), -box, box)[1] == Status.SOLVED
+        solve(method, terms, [0.1, 0.0], -box, box)
+    wide = Terms(np.hstack([terms.J, terms.J]), np.eye(8), np.zeros(8))  # 8 joints, not 4
+    with pytest.raises(ValueError, match=r"built for 4 joints .* W \(8, 8\)"):
+        solve(method, wide, np.ones(2), -np.ones(8), np.ones(8))
+    assert solve(method, terms, np.full(2, 0.01), -box, box)[1] == Status.SOLVED
 
 
 @pytest.mark.parametrize(
     ("make", "match"),
     [
-        (lambda: Energy(wk=0.0), "wk"),
-        (lambda: Energy(metric="euclid"), "metric"),
-        (lambda: DriftQP(4, 2, MASS, 0.0), "task weight"),
+        (lambda: Kinetic(wk=0.0), "wk"),
+        (lambda: Kinetic(metric="euclid"), "metric"),
+        (lambda: StepProblem(4, 2).set_weights(np.array([300.0, 0.0])), "task weights"),
+        (lambda: BoundedQP(4, 2).solve(StepProblem(4, 2, n_in=1)), "general inequality rows"),
     ],
 )
 def test_bad_parameters_are_refused(make, match) -> None:

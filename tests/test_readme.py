@@ -13,10 +13,12 @@ def test_readme_examples_run(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
     one_step, whole_run = re.findall(r"```python\n(.*?)```", text, re.S)
     monkeypatch.chdir(ROOT)
     exec(compile(one_step, "README.md", "exec"), {})
-    printed = capsys.readouterr().out.split("\n")
-    assert [line.split()[:2] for line in printed if line] == [
-        ["analytic", "SOLVED"], ["qp", "SOLVED"], ["drift_qp", "SOLVED"],
+    printed = [line.split() for line in capsys.readouterr().out.split("\n") if line]
+    # the paper's command at t = 0 is more than the URDF's speed limits allow: qp scales it
+    assert [line[:2] for line in printed] == [
+        ["analytic", "SOLVED"], ["qp", "SCALED"], ["drift_qp", "SOLVED"],
     ]
+    assert 0.5 < float(printed[1][3]) < 1.0 and printed[0][3] == printed[2][3] == "1.000"
     exec(compile(whole_run, "README.md", "exec"), {})
     # the figure the README's energy table gives for case 2
     assert capsys.readouterr().out.startswith("kinetic integral 13.1 J s, peak torque ")

@@ -24,6 +24,7 @@ from PIL import Image
 
 from prrr_pin.config import parse_config
 from prrr_pin.experiment import build
+from prrr_pin.outputs import replay_run
 from prrr_pin.replay import (
     FPS,
     READY_FLAG,
@@ -50,7 +51,7 @@ def short_run(label: str = "short run", K: float = 10.0) -> ReplayRun:
         "test",
     )
     exp = build(config)
-    return ReplayRun(label, exp.model, exp.run())
+    return replay_run(label, exp, exp.run())
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,8 @@
-"""Robot model: a URDF (a file, or a robot of example-robot-data) in Pinocchio, and the terms
-the IK methods need at a configuration q.
+"""The robot: a fixed-base URDF (a file, or a robot of example-robot-data) or a Pinocchio model
+given from Python, with the limits its description declares and its joints as users write them.
 
-This is the one module that knows Pinocchio's API. Everything above it works with the plain
-numpy arrays of :class:`ModelTerms`.
+This module and :mod:`prrr_pin.state` are the ones that know Pinocchio's API. The per-step
+kinematic state (frames, Jacobians, D(q), g(q) at one q) is :class:`prrr_pin.state.KinematicState`.
 """
 
 from __future__ import annotations
@@ -10,35 +10,13 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from .errors import PrrrPinError
-
-TASK_AXES = ("x", "y", "z")
-
-
-class ModelError(PrrrPinError, ValueError):
-    """A robot description that cannot be used: missing file, unknown frame, bad axes."""
-
-
-@dataclass
-class ModelTerms:
-    """The terms of the paper's problem (eq. 1-2) at one configuration q.
-
-    :meth:`RobotModel.compute_terms` returns the same object at every call, with new arrays.
-    """
-
-    x: np.ndarray  #: (p,) frame position on the task axes, world frame [m]
-    J: np.ndarray  #: (m, nv) task Jacobian: p rows world-aligned (xdot = J qdot), then for a
-    #: pose task 3 rows of the frame's angular velocity in its own (local) axes
-    D: np.ndarray  #: (nv, nv) joint-space inertia (CRBA), symmetric positive definite
-    g: np.ndarray  #: (nv,) generalized gravity g(q) = dU/dq [N or N m]
-    #: (3, 3) frame orientation in the world; filled for pose tasks only (identity otherwise)
-    R: np.ndarray = field(default_factory=lambda: np.eye(3))
+from .errors import ModelError
 
 
 @dataclass(frozen=True)
@@ -77,44 +55,26 @@ class _Reduction:
     q_full: np.ndarray  #: the full configuration holding the locked values
 
 
-class RobotModel:
-    """A fixed-base robot and one task on ``frame``: its position along ``task_axes`` and, with
-    ``orientation``, its orientation too (a pose task)."""
+class Robot:
+    """A fixed-base robot whose joints each have one degree of freedom (revolute, prismatic,
+    continuous), read from ``source``; ``urdf`` is the file its visuals come from."""
 
     def __init__(
         self,
         model: pin.Model,
-        frame: str,
-        task_axes: Sequence[str],
         source: str,
         urdf: Path | None = None,
-        orientation: bool = False,
         reduction: _Reduction | None = None,
     ):
-        _refuse_floating_base(model, source)
+        refuse_floating_base(model, source)
         if model.nv == 0:
             raise ModelError(f"{source}: no joint left to move (every joint is locked)")
         self.model = model
-        self.data = model.createData()
+        self.data = model.createData()  #: for the post-run kinematics here, not the step's
         self.source = source
         self.urdf = urdf  #: the URDF file the model was read from, for its visuals
         self._reduction = reduction
         self._visuals: pin.GeometryModel | None = None
-        if not model.existFrame(frame):
-            names = ", ".join(f.name for f in model.frames if f.name != "universe")
-            raise ModelError(f"{source}: no frame '{frame}' (frames: {names})")
-        self.frame = frame
-        self.frame_id = model.getFrameId(frame)
-        bad = [a for a in task_axes if a not in TASK_AXES]
-        if bad or not task_axes or len(set(task_axes)) != len(task_axes):
-            raise ModelError(f"task_axes {list(task_axes)}: pick distinct axes among x, y, z")
-        self.task_axes = tuple(task_axes)
-        self.orientation = orientation
-        self._rows = _row_selector([TASK_AXES.index(a) for a in task_axes])
-        p, nv = len(task_axes), model.nv
-        self._terms = ModelTerms(
-            x=np.zeros(p), J=np.zeros((self.n_task, nv)), D=np.zeros((nv, nv)), g=np.zeros(nv)
-        )
         #: (nv,) joint speed limits from the URDF [m/s or rad/s]; inf where none is given
         self.velocity_limit = _declared(model.velocityLimit)
         #: (nv,) joint effort limits from the URDF [N m or N]; inf where none is given
@@ -126,12 +86,10 @@ class RobotModel:
     def from_urdf(
         cls,
         path: str | Path,
-        frame: str,
-        task_axes: Sequence[str],
-        orientation: bool = False,
         locked_joints: Mapping[str, float] | None = None,
         q_reference: np.ndarray | None = None,
-    ) -> RobotModel:
+        source: str | None = None,
+    ) -> Robot:
         """Load a fixed-base URDF file (gravity along -z, Pinocchio's default).
 
         ``locked_joints`` (name -> value [rad or m]) are removed from the model, held at their
@@ -144,34 +102,19 @@ class RobotModel:
         except (RuntimeError, ValueError) as exc:
             first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else "parse error"
             raise ModelError(f"{path}: not a usable URDF ({first_line})") from None
+        source = source or str(path)
         reduction = None
         if locked_joints:
             reduction = _lock(model, locked_joints, q_reference, str(path))
             model = pin.buildReducedModel(model, reduction.joint_ids, reduction.q_full)
-        return cls(model, frame, task_axes, str(path), path, orientation, reduction)
+        return cls(model, source, path, reduction)
 
-    @classmethod
-    def from_example_robot_data(
-        cls,
-        name: str,
-        frame: str,
-        task_axes: Sequence[str],
-        orientation: bool = False,
-        locked_joints: Mapping[str, float] | None = None,
-    ) -> tuple[RobotModel, np.ndarray]:
-        """A robot shipped by example-robot-data, by name ("ur5", "panda", ...), and its
-        reference posture from the robot's SRDF (without the locked joints)."""
-        import example_robot_data  # the loaders package; slow to import, so only when asked
-
-        try:
-            robot, q_reference, urdf, _ = example_robot_data.load_full(name)
-        except ValueError as exc:
-            raise ModelError(f"example_robot_data: {exc}") from None
-        source = f"example_robot_data '{name}'"
-        _refuse_floating_base(robot.model, source)  # its URDF alone would read as fixed-base
-        model = cls.from_urdf(urdf, frame, task_axes, orientation, locked_joints, q_reference)
-        model.source = source
-        return model, model.reduce(q_reference)
+    def frame_id(self, frame: str) -> int:
+        """The index of the frame named ``frame``. Raises ModelError listing the frames."""
+        if not self.model.existFrame(frame):
+            names = ", ".join(f.name for f in self.model.frames if f.name != "universe")
+            raise ModelError(f"{self.source}: no frame '{frame}' (frames: {names})")
+        return self.model.getFrameId(frame)
 
     def reduce(self, q_full: np.ndarray) -> np.ndarray:
         """The configuration of this (possibly reduced) model from a full one."""
@@ -189,11 +132,6 @@ class RobotModel:
     @property
     def nv(self) -> int:
         return self.model.nv
-
-    @property
-    def n_task(self) -> int:
-        """Rows of the task: one per position axis, and 3 more for a pose task."""
-        return len(self.task_axes) + (3 if self.orientation else 0)
 
     @property
     def joint_names(self) -> list[str]:
@@ -288,42 +226,7 @@ class RobotModel:
                 out[..., joint.idx_v] = q[..., joint.idx_q]
         return out
 
-    # -- the terms of the problem ------------------------------------------------------------
-    def compute_terms(self, q: np.ndarray) -> ModelTerms:
-        """x(q), J(q), D(q), g(q) in one pass over the kinematic tree."""
-        model, data, terms, rows = self.model, self.data, self._terms, self._rows
-        pin.computeJointJacobians(model, data, q)  # also runs forward kinematics
-        placement = pin.updateFramePlacement(model, data, self.frame_id)
-        # each call below returns a new array: the terms never alias Pinocchio's data
-        terms.x = placement.translation[rows].copy()  # translation is a view into data
-        J6 = pin.getFrameJacobian(model, data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
-        if self.orientation:
-            terms.R = placement.rotation.copy()
-            terms.J = np.vstack([J6[rows], terms.R.T @ J6[3:]])  # angular rows in local axes
-        else:
-            terms.J = J6[rows]
-        terms.D = pin.crba(model, data, q)  # pin >= 3 fills the whole symmetric matrix
-        terms.g = pin.computeGeneralizedGravity(model, data, q)
-        return terms
-
-    @staticmethod
-    def orientation_task(
-        terms: ModelTerms, R_des: np.ndarray, w_des: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """The orientation rows of a pose task: e = log3(R_des^T R), the rotation [rad] that
-        takes the desired orientation to the actual one, in the desired frame's axes.
-
-        With R = R_des exp(e), de/dt = Jlog3(R_des^T R) (w - R^T R_des w_des) for the frame's
-        local angular velocity w and the desired one w_des (its own axes). This turns the last
-        three rows of ``terms.J`` (w = J qdot) into de/dq in place and returns
-        (e, the feed-forward Jlog3 R^T R_des w_des), so that J qdot = feed-forward - K e gives
-        de/dt = -K e."""
-        R_err = R_des.T @ terms.R
-        e = pin.log3(R_err)
-        Jlog = pin.Jlog3(R_err)
-        terms.J[-3:] = Jlog @ terms.J[-3:]
-        return e, Jlog @ (R_err.T @ w_des)
-
+    # -- kinematics and dynamics along a recorded run ----------------------------------------
     def motion_dynamics(
         self, q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -354,16 +257,10 @@ class RobotModel:
         """U(q) [J], the gravity potential of the moving links (zero at height zero)."""
         return float(pin.computePotentialEnergy(self.model, self.data, q))
 
-    def frame_position(self, q: np.ndarray) -> np.ndarray:
-        """(m,) position of the task frame on the task axes [m] (a new array)."""
+    def frame_pose(self, q: np.ndarray, frame_id: int) -> np.ndarray:
+        """(4, 4) homogeneous pose of frame ``frame_id`` in the world frame [m]."""
         pin.forwardKinematics(self.model, self.data, q)
-        placement = pin.updateFramePlacement(self.model, self.data, self.frame_id)
-        return placement.translation[self._rows].copy()
-
-    def frame_pose(self, q: np.ndarray) -> np.ndarray:
-        """(4, 4) homogeneous pose of the task frame in the world frame [m]."""
-        pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, self.frame_id).homogeneous
+        return pin.updateFramePlacement(self.model, self.data, frame_id).homogeneous
 
     def joint_origins(self, q: np.ndarray) -> np.ndarray:
         """(n_joints, 3) world positions of the joint frames [m], the base first."""
@@ -438,7 +335,7 @@ def mimic_joints(path: Path | None) -> dict[str, str]:
     }
 
 
-def _refuse_floating_base(model: pin.Model, source: str) -> None:
+def refuse_floating_base(model: pin.Model, source: str) -> None:
     """The methods assume a fixed base and joints of one degree of freedom each (revolute,
     prismatic, continuous); anything else is refused rather than answered wrongly."""
     for joint, name in zip(model.joints[1:], model.names[1:], strict=True):
@@ -456,11 +353,3 @@ def _declared(limit: np.ndarray) -> np.ndarray:
     limit = np.array(limit, dtype=float)
     limit[limit <= 0.0] = np.inf
     return limit
-
-
-def _row_selector(rows: list[int]) -> slice | np.ndarray:
-    """Rows of the 6-D frame Jacobian as a slice where it can be one (a view, no copy)."""
-    step = rows[1] - rows[0] if len(rows) > 1 else 1
-    if step > 0 and rows == list(range(rows[0], rows[-1] + 1, step)):
-        return slice(rows[0], rows[-1] + 1, step)
-    return np.array(rows)

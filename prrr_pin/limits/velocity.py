@@ -1,0 +1,52 @@
+"""The joint velocity limits: the URDF's, or the config's own ``qdot_min``, ``qdot_max``."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import model_validator
+
+from ..errors import ConfigError
+from ..schema import BuildContext, FiniteFloat, Section
+from . import Limit
+
+
+class VelocityLimit(Limit):
+    """qd_min <= qd <= qd_max, the same every step [m/s or rad/s]."""
+
+    def __init__(self, qdot_min: np.ndarray, qdot_max: np.ndarray):
+        self.qdot_min = np.array(qdot_min, dtype=float)
+        self.qdot_max = np.array(qdot_max, dtype=float)
+        if np.any(self.qdot_min > self.qdot_max):
+            raise ValueError("qdot_min must not exceed qdot_max")
+
+    def bounds(
+        self, q: np.ndarray, qdot_previous: np.ndarray, dt: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        return self.qdot_min, self.qdot_max
+
+
+class VelocityLimitOptions(Section):
+    qdot_min: list[FiniteFloat] | None = None  #: both omitted: minus/plus the URDF limits
+    qdot_max: list[FiniteFloat] | None = None
+
+    @model_validator(mode="after")
+    def _bounds_pair(self) -> VelocityLimitOptions:
+        if (self.qdot_min is None) != (self.qdot_max is None):
+            raise ValueError("give both qdot_min and qdot_max, or neither")
+        if self.qdot_min is not None and self.qdot_max is not None:
+            if len(self.qdot_min) != len(self.qdot_max):
+                raise ValueError("qdot_min and qdot_max differ in length")
+            pairs = zip(self.qdot_min, self.qdot_max, strict=True)
+            bad = [i for i, (low, high) in enumerate(pairs) if low > high]
+            if bad:
+                raise ValueError(f"qdot_min above qdot_max at joint index {bad[0]}")
+        return self
+
+    def limit(self, context: BuildContext) -> Limit:
+        robot = context.robot
+        if self.qdot_min is None or self.qdot_max is None:
+            return VelocityLimit(-robot.velocity_limit, robot.velocity_limit)
+        if len(self.qdot_min) != robot.nv:
+            raise ConfigError(f"ik.qdot_min: {len(self.qdot_min)} values, the robot needs "
+                              f"{robot.nv} (nv)")
+        return VelocityLimit(np.array(self.qdot_min), np.array(self.qdot_max))

@@ -1,0 +1,109 @@
+"""The paper's drift-corrected form (eq. 33-38, ERRATA): the tasks as weighted least-squares
+terms, so the box never makes the problem infeasible."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.linalg import blas, cholesky, solve_triangular
+from scipy.optimize import lsq_linear
+
+from ..problem import Status, StepProblem, StepResult
+from . import MethodBase
+from .analytic import cholesky_solve
+from .proxsuite_qp import ProxsuiteQP, dense_qp, finite
+
+_clock = time.perf_counter
+_gemm = blas.dgemm  # (alpha, a, b, beta, c, trans_a) -> alpha op(a) b + beta c, in one call
+_gemv = blas.dgemv  # (alpha, a, x, beta, y, trans) -> alpha op(a) x + beta y
+
+
+class DriftQP(MethodBase, ProxsuiteQP):
+    """The tasks as least-squares terms, each row r weighted by w_r (its task's weight):
+
+        min 1/2 qd^T (W + J^T diag(w) J) qd + (c - J^T diag(w) v)^T qd   s.t.  box
+
+    i.e. the objective plus sum_r w_r/2 (J_r qd - v_r)^2. The weight [wt] sets how hard tracking
+    is pushed against the objective terms: too small and gravity wins (the arm sags off the
+    path), too large and the problem is stiff near singular configurations (the joint
+    velocities chatter) and costs solver iterations. README: measured trade-off on the paper's
+    circle. H is positive definite: the optimum without the box is -H^-1 g, the answer when it
+    lies inside the box. The problem always has a solution: where proxsuite stops short on it
+    (a stiff H, wt of 1e12), :func:`box_least_squares` finds it.
+    """
+
+    name = "drift_qp"
+
+    def __init__(self, nv: int, m: int):
+        MethodBase.__init__(self, nv, m)
+        ProxsuiteQP.__init__(self, dense_qp(nv, 0))
+        self._weighted_J = np.zeros((m, nv))
+        self._weighted_v = np.zeros(m)
+
+    def solve(self, problem: StepProblem) -> StepResult:
+        self._check(problem)
+        J, v, wt, out = problem.J, problem.v, problem.weight, self.result
+        lower, upper = problem.lower, problem.upper
+        if wt is not None:  # one weight for every row
+            H = _gemm(wt, J, J, 1.0, problem.W, trans_a=True)  # W + wt J^T J
+            g = _gemv(-wt, J, v, 1.0, problem.c, trans=True)  # c - wt J^T v
+        else:
+            np.multiply(problem.weights[:, None], J, out=self._weighted_J)
+            np.multiply(problem.weights, v, out=self._weighted_v)
+            H = _gemm(1.0, self._weighted_J, J, 1.0, problem.W, trans_a=True)
+            g = _gemv(-1.0, J, self._weighted_v, 1.0, problem.c, trans=True)
+        self.solver_time = 0.0
+        self.iterations = 0
+        if self.try_unbounded:
+            start = _clock()
+            _, qdot, info = cholesky_solve(H, g)  # H^-1 g
+            self.solver_time = _clock() - start
+            np.negative(qdot, out=qdot)
+            if self.bypassed(info == 0, qdot, lower, upper):
+                return self._answer(qdot)
+        if self.qp_solve(H, g, None, None, lower, upper):
+            return self._answer(self.x.copy())
+        start = _clock()  # proxsuite stopped short (a stiff H): the exact route decides
+        qdot = box_least_squares(problem.W, problem.c, J, v, problem.weights, lower, upper)
+        self.solver_time += _clock() - start
+        if qdot is None:
+            out.solver_time, out.iterations = self.solver_time, self.iterations
+            return self._failed()
+        return self._answer(qdot)
+
+    def _answer(self, qdot: np.ndarray) -> StepResult:
+        out = self.result
+        out.qdot, out.status, out.alpha = qdot, Status.SOLVED, 1.0
+        out.solver_time, out.iterations = self.solver_time, self.iterations
+        return out
+
+
+def box_least_squares(
+    W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray, weights: np.ndarray,
+    lower: np.ndarray, upper: np.ndarray,
+) -> np.ndarray | None:
+    """The drift QP solved exactly as bounded least squares (scipy's BVLS, an active-set
+    method): 1/2 qd^T (W + J^T diag(w) J) qd + (c - J^T diag(w) v)^T qd = 1/2 |A qd - b|^2 +
+    const with A = [L^T; sqrt(w) J], b = [-L^-1 c; sqrt(w) v], W = L L^T, which squares no
+    stiff matrix; ``weights`` w (m,) per row. Joints whose box is a point are held there. None
+    where W is not positive definite or the terms are not finite."""
+    if not finite(W, c, J, v, weights):
+        return None
+    try:
+        L = cholesky(W, lower=True)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    root = np.sqrt(weights)
+    A = np.vstack([L.T, root[:, None] * J])
+    b = np.concatenate([-solve_triangular(L, c, lower=True), root * v])
+    qdot = lower.copy()
+    free = upper > lower
+    if not free.any():
+        return qdot
+    b -= A[:, ~free] @ lower[~free]
+    result = lsq_linear(A[:, free], b, bounds=(lower[free], upper[free]), method="bvls")
+    if result.status < 1 or not np.all(np.isfinite(result.x)):
+        return None
+    qdot[free] = np.clip(result.x, lower[free], upper[free])
+    return qdot

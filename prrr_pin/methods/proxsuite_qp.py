@@ -1,0 +1,127 @@
+"""What the QP methods share: proxsuite's dense solver, built once and updated each step, and
+the shortcut that skips it where no bound is active."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from proxsuite import proxqp
+
+_clock = time.perf_counter
+MARGIN = 1e-6  # [m/s or rad/s] a bound closer than this to a QP's answer counts as active
+_SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
+_WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+_COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+
+
+def dense_qp(n: int, n_eq: int) -> proxqp.dense.QP:
+    """A dense box-constrained proxsuite QP, to absolute tolerance 1e-9 on the residuals and
+    on the duality gap. Without the gap test proxsuite stopped 1.6e-6 short of an active
+    bound with an objective 2e-4 above cvxopt's (measured here on a random 4-DoF box QP).
+
+    At most 100 iterations: the shipped configs need 25 at most, while an infeasible problem
+    that proxsuite did not detect ran 16 s to its default limit (10000); such a step now
+    fails in about a millisecond."""
+    qp = proxqp.dense.QP(n, n_eq, 0, True)
+    qp.settings.max_iter = 100
+    qp.settings.eps_abs = 1e-9
+    qp.settings.eps_rel = 0.0
+    qp.settings.check_duality_gap = True
+    qp.settings.eps_duality_gap_abs = 1e-9
+    qp.settings.eps_duality_gap_rel = 0.0
+    qp.settings.verbose = False
+    return qp
+
+
+def finite(*arrays: np.ndarray) -> bool:
+    """Whether every entry is finite: a sum of squares is NaN or inf if any entry is (faster
+    than np.isfinite(...).all() on these sizes)."""
+    total = 0.0
+    for a in arrays:
+        flat = a.ravel("K")
+        total += flat.dot(flat)
+    return math.isfinite(total)
+
+
+def within(
+    x: np.ndarray | float, lower: np.ndarray, upper: np.ndarray, margin: float = 0.0
+) -> bool:
+    """Whether x lies in the box, at least ``margin`` from either side (NaN never does)."""
+    return bool((x - lower).min() >= margin and (upper - x).min() >= margin)
+
+
+class ProxsuiteQP:
+    """Builds a proxsuite problem once (``init`` on the first step), then ``update`` + ``solve``.
+
+    A solve warm-starts from the previous result when that one was solved, and starts from
+    proxsuite's equality-constrained guess otherwise: measured here, warm-starting from no
+    result or from an infeasible one made proxsuite report feasible problems infeasible or run
+    to its iteration limit. proxsuite's dense solver reads only the lower triangle of H: every
+    H given here is full and symmetric.
+
+    Where no bound is active the box changes nothing. After a step whose answer touched no
+    bound (by more than ``MARGIN``), the next step first computes the optimum without the box
+    (a Cholesky solve) and calls proxsuite only when that leaves the box; after a step with an
+    active bound it goes straight to proxsuite, warm. The answer is the same either way (the
+    guess decides only which solve comes first). A proxsuite solve after skipped steps starts
+    from proxsuite's own guess, not from its stale last result. ``skips_when_slack=False``
+    keeps a QP out of this (the scaling QP, which only runs when the box binds).
+    """
+
+    def __init__(self, qp: proxqp.dense.QP, skips_when_slack: bool = True):
+        self.qp = qp
+        self._skips_when_slack = skips_when_slack
+        self._ready = False
+        self._warm = False
+        self.iterations = 0  #: solver iterations of the last solve
+        self.solver_time = 0.0
+        self.x = np.zeros(qp.model.dim)  #: the last solution (proxsuite's array: copy to keep)
+        #: whether the next step first tries the optimum without the box
+        self.try_unbounded = True
+        #: whether the last step's optimum without the box lay inside it (proxsuite skipped)
+        self.inside_box = False
+
+    def qp_solve(self, H, g, A, b, lower, upper) -> bool:
+        """One update and solve (its time added to ``solver_time``); True when solved. A
+        problem with a NaN or an infinity in H, g, A or b is not solved: proxsuite would run
+        to its iteration limit on it."""
+        qp = self.qp
+        self.inside_box = False
+        if not finite(H, g) or (A is not None and not finite(A, b)):
+            self.try_unbounded = False
+            return False
+        start = _clock()
+        if self._ready:
+            qp.update(H=H, g=g, A=A, b=b, l_box=lower, u_box=upper)
+        else:
+            qp.init(H, g, A, b, None, None, None, lower, upper)
+            self._ready = True
+        qp.solve()
+        self.solver_time += _clock() - start
+        results = qp.results  # each access of qp.results converts it: read it once
+        info, self.x = results.info, results.x
+        self.iterations += info.iter
+        solved = info.status == _SOLVED and math.isfinite(self.x.dot(self.x))
+        self._start_next(warm=solved)
+        self.try_unbounded = (
+            solved and self._skips_when_slack and within(self.x, lower, upper, MARGIN)
+        )
+        return solved
+
+    def _start_next(self, warm: bool) -> None:
+        """The next solve warm-starts from this result, or starts from proxsuite's guess."""
+        if warm != self._warm:
+            self._warm = warm
+            self.qp.settings.initial_guess = _WARM if warm else _COLD
+
+    def bypassed(
+        self, found: bool, qdot: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    ) -> bool:
+        """True, and proxsuite is skipped this step, when the optimum without the box was
+        ``found`` and qdot lies in the box (NaN never does)."""
+        self.inside_box = found and within(qdot, lower, upper)
+        if self.inside_box:
+            self._start_next(warm=False)
+        return self.inside_box

@@ -1,0 +1,75 @@
+"""The objective each step minimises, as a sum of terms (paper eq. 1 and beyond):
+
+    min  1/2 qd^T W qd + c^T qd,   W = sum_i s_i A_i(q),   c = sum_i r_i b_i(q)
+
+Each term gives its quadratic part s A (nv, nv) and its linear part r b (nv,) from the step's
+kinematic state, as a scale and an array (either may be absent), and reports its value for
+recorded joint velocities (the energy account's ``objective``). A term is built by its
+options, keys of the config's ``ik`` section; :mod:`prrr_pin.registry` lists the built-in ones.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..state import KinematicState
+
+
+class ObjectiveTerm(ABC):
+    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        """Its part of W as (s, A (nv, nv) symmetric); a term without one does not define it."""
+        raise NotImplementedError
+
+    def linear(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        """Its part of c as (r, b (nv,)); a term without one does not define it."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+        """The term's value at recorded steps (N,), from their joint velocities (N, nv), their
+        kinetic energies 1/2 qd^T D qd (N,) [J] and generalized gravity g(q) (N, nv)."""
+
+
+def _defines(term: ObjectiveTerm, part: str) -> bool:
+    return getattr(type(term), part) is not getattr(ObjectiveTerm, part)
+
+
+class Objective:
+    """The sum of ``terms``."""
+
+    def __init__(self, terms: Sequence[ObjectiveTerm]):
+        self.terms = tuple(terms)
+        quadratic = [t.quadratic for t in self.terms if _defines(t, "quadratic")]
+        linear = [t.linear for t in self.terms if _defines(t, "linear")]
+        if not quadratic:
+            raise ValueError("an objective needs a term with a quadratic part (W > 0)")
+        self._first_quadratic, self._more_quadratic = quadratic[0], quadratic[1:]
+        self._first_linear = linear[0] if linear else None
+        self._more_linear = linear[1:]
+
+    def fill(self, state: KinematicState, W: np.ndarray, c: np.ndarray) -> None:
+        """W and c of the step at the state's q, written in place: the first part of each
+        written, the others added."""
+        scale, A = self._first_quadratic(state)
+        np.multiply(A, scale, out=W)
+        for part in self._more_quadratic:
+            scale, A = part(state)
+            W += A * scale
+        if self._first_linear is None:
+            c.fill(0.0)
+            return
+        scale, b = self._first_linear(state)
+        np.multiply(b, scale, out=c)
+        for part in self._more_linear:
+            scale, b = part(state)
+            c += b * scale
+
+    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+        """1/2 qd^T W qd + c^T qd at recorded steps (N,) (see :meth:`ObjectiveTerm.value`)."""
+        total = np.zeros(qdot.shape[0])
+        for term in self.terms:
+            total = total + term.value(qdot, kinetic, gravity)
+        return total

@@ -1,0 +1,46 @@
+"""The kinetic term wk/2 qd^T D(q) qd (paper eq. 1), or wk/2 |qd|^2 with the identity metric
+(the paper's case 1: the pseudo-inverse)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from ..schema import PositiveFloat, Section
+from ..state import KinematicState
+from . import ObjectiveTerm
+
+Metric = Literal["identity", "mass"]
+
+
+class Kinetic(ObjectiveTerm):
+    """W part wk D(q) (``metric="mass"``) or wk I (``metric="identity"``)."""
+
+    def __init__(self, wk: float = 1.0, metric: Metric = "mass"):
+        if not wk > 0.0:
+            raise ValueError(f"wk must be positive (it weights the metric), got {wk}")
+        if metric not in ("identity", "mass"):
+            raise ValueError(f"metric must be 'identity' or 'mass', got {metric!r}")
+        self.wk, self.metric = wk, metric
+        self._identity: np.ndarray | None = None  # I (nv, nv), made for the first state
+
+    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        if self.metric == "mass":
+            return self.wk, state.D
+        if self._identity is None or self._identity.shape[0] != state.D.shape[0]:
+            self._identity = np.eye(state.D.shape[0])
+        return self.wk, self._identity
+
+    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+        mass = self.metric == "mass"
+        quadratic = 2.0 * kinetic if mass else np.einsum("ki,ki->k", qdot, qdot)
+        return 0.5 * self.wk * quadratic
+
+
+class KineticOptions(Section):
+    metric: Metric = "mass"
+    wk: PositiveFloat = 1.0  #: weight of the kinetic term
+
+    def objective_term(self) -> ObjectiveTerm:
+        return Kinetic(self.wk, self.metric)

@@ -1,0 +1,29 @@
+"""The gravity potential's rate wp g(q)^T qd = wp dU/dt (paper eq. 1)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..schema import NonNegativeFloat, Section
+from ..state import KinematicState
+from . import ObjectiveTerm
+
+
+class Potential(ObjectiveTerm):
+    """c part wp g(q)."""
+
+    def __init__(self, wp: float = 0.0):
+        self.wp = wp
+
+    def linear(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        return self.wp, state.g
+
+    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+        return self.wp * np.einsum("ki,ki->k", gravity, qdot)
+
+
+class PotentialOptions(Section):
+    wp: NonNegativeFloat = 0.0  #: weight of the potential
+
+    def objective_term(self) -> ObjectiveTerm:
+        return Potential(self.wp)

@@ -1,0 +1,65 @@
+"""The building blocks of the experiment schema that every part's options use: strict numbers
+and flags, feedback gains, the frozen no-extra-keys base model, and the context a part is
+built in.
+
+A part (task, objective term, limit, trajectory, method, robot source) declares its config
+keys as a model built from these, next to its code; :mod:`prrr_pin.config` assembles the
+schema from the parts :mod:`prrr_pin.registry` lists.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Annotated, Any, Literal
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from .robot import Robot
+    from .state import KinematicState
+    from .trajectories import TrajectoryOptions
+
+Axis = Literal["x", "y", "z"]
+AXES: tuple[Axis, ...] = ("x", "y", "z")
+# numbers are numbers: a string or a boolean is refused, an integer is taken as a float
+FiniteFloat = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+PositiveFloat = Annotated[float, Strict(), Field(gt=0.0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Strict(), Field(ge=0.0, allow_inf_nan=False)]
+Flag = Annotated[bool, Strict()]
+Text = Annotated[str, Strict()]
+
+
+def _check_gains(value: Any) -> Any:
+    """A finite number >= 0, or a list of them; the message names the element."""
+    gains = value if isinstance(value, list) else [value]
+    for i, gain in enumerate(gains):
+        where = f"element {i} = " if isinstance(value, list) else ""
+        if isinstance(gain, bool) or not isinstance(gain, int | float):
+            raise ValueError(f"{where}{gain!r}: not a number")
+        if not (math.isfinite(gain) and gain >= 0.0):
+            raise ValueError(f"{where}{gain!r}: a gain must be finite and >= 0")
+    return value
+
+
+#: a feedback gain K [1/s]: one for every row, or one per row
+Gain = Annotated[float | list[float], BeforeValidator(_check_gains)]
+
+
+class Section(BaseModel):
+    """A config section: unknown keys refused, frozen once validated."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+@dataclass(frozen=True)
+class BuildContext:
+    """What a part is built from besides its own options: the robot, the start q0 with the
+    kinematic state there, and the run's trajectory section."""
+
+    robot: Robot
+    q0: np.ndarray
+    start: KinematicState  #: updated at q0
+    trajectory: TrajectoryOptions

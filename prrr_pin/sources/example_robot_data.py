@@ -1,0 +1,37 @@
+"""A robot shipped by example-robot-data: ``robot.example_robot_data: NAME`` ("ur5", "panda",
+...), started at its SRDF's reference posture."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ModelError
+from ..robot import Robot, refuse_floating_base
+from ..schema import Text
+
+
+class ExampleRobotData:
+    key = "example_robot_data"
+    value_type = Text
+
+    def load(self, value: str, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
+        """The robot and its reference posture (without the locked joints)."""
+        import example_robot_data  # the loaders package; slow to import, so only when asked
+
+        try:
+            loaded, q_reference, urdf, _ = example_robot_data.load_full(value)
+        except ValueError as exc:
+            raise ModelError(f"example_robot_data: {exc}") from None
+        source = f"example_robot_data '{value}'"
+        refuse_floating_base(loaded.model, source)  # its URDF alone would read as fixed-base
+        robot = Robot.from_urdf(urdf, locked_joints, q_reference, source)
+        return robot, robot.reduce(q_reference)
+
+    def claims(self, target: str) -> bool:
+        return True  # a name: asked last
+
+    def resolved(self, value: str, folder: Path) -> str:
+        return value

@@ -1,0 +1,27 @@
+"""A URDF file: ``robot.urdf: PATH``, relative to the config file's folder."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from ..robot import Robot
+
+
+class URDFFile:
+    key = "urdf"
+    value_type = Path
+
+    def load(self, value: Path, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
+        """The robot and its neutral configuration."""
+        robot = Robot.from_urdf(value, locked_joints)
+        return robot, robot.neutral()
+
+    def claims(self, target: str) -> bool:
+        return Path(target).suffix == ".urdf" or Path(target).exists()
+
+    def resolved(self, value: Path, folder: Path) -> Path:
+        """Absolute: a run's recorded config replays from anywhere."""
+        return (folder / value.expanduser()).resolve()

@@ -1,0 +1,72 @@
+"""Tasks: what the motion must do, each as rows of one equation on the joint velocity.
+
+A task has an error e(q, t) (actual minus desired) and its Jacobian J_e = de/dq, and asks
+
+    J_e qd = ff - K e                                                (one row each)
+
+with ff the feed-forward that makes de/dt = -K e on the rows where the task is met. Every
+task uses this one sign convention. Tasks stack: their rows, in order, are the problem's
+(J, v); the hard methods meet them exactly, the soft ones weigh each task's rows by its
+``weight``. A task's rows are a function of (q, t) alone: computing them twice gives the same
+rows.
+
+A task is built by its options (a config section with a ``type`` tag) from a
+:class:`~prrr_pin.schema.BuildContext`; :mod:`prrr_pin.registry` lists the built-in ones.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any
+
+import numpy as np
+
+from ..schema import BuildContext, Gain, PositiveFloat, Section
+from ..state import KinematicState
+
+
+class Task(ABC):
+    """Rows of J_e qd = ff - K e. Subclasses set ``n_rows`` and implement the two methods."""
+
+    n_rows: int
+
+    def __init__(self, gain: np.ndarray | float = 0.0, weight: float = 1.0):
+        #: (n_rows,) the feedback gain K of each row [1/s]
+        self.gain = np.broadcast_to(np.asarray(gain, dtype=float), (self.n_rows,)).copy()
+        self.weight = float(weight)  #: the soft methods' weight on |J_e qd - v|^2 of its rows
+        if not self.weight > 0.0:
+            raise ValueError(f"a task's weight must be positive, got {weight}")
+
+    @property
+    def what(self) -> str:
+        """The task in a message: "frame 'ee'", "the centre of mass"."""
+        return f"the {type(self).__name__} task"
+
+    @abstractmethod
+    def reference(self, t: np.ndarray) -> Any:
+        """The desired motion at times t (N,) [s], in the form :meth:`compute` reads."""
+
+    @abstractmethod
+    def compute(
+        self, state: KinematicState, reference: Any, i: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(e (n_rows,), J_e (n_rows, nv), ff (n_rows,)) at the state's q and sample i of
+        ``reference``: new arrays, or views of arrays made for this call."""
+
+
+class TaskOptions(Section):
+    """A task's config: its ``type`` tag, and a gain and a weight that default to the ``ik``
+    section's ``K`` and ``wt``."""
+
+    K: Gain | None = None  #: [1/s], one for all its rows or one per row; default ik.K
+    weight: PositiveFloat | None = None  #: the soft methods' weight; default ik.wt
+
+    @property
+    def n_rows(self) -> int:
+        """The task's rows (known before the robot is)."""
+        raise NotImplementedError
+
+    def build(self, context: BuildContext, key: str, gain: np.ndarray, weight: float) -> Task:
+        """The task on the context's robot; ``key`` is this section's key path, for errors.
+        Raises ConfigError naming the key."""
+        raise NotImplementedError

@@ -1,0 +1,91 @@
+"""A frame's position on chosen world axes follows the run's trajectory (paper eq. 2):
+
+    e = x(q) - x_d(t)     J_e = the frame Jacobian's linear rows     ff = xd_d(t)
+
+so J_e qd = xd_d - K e is the paper's v = xd_d + K (x_d - x) (ERRATA, drift correction).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, field_validator
+
+from ..errors import ConfigError, ModelError
+from ..schema import AXES, Axis, BuildContext, Text
+from ..state import KinematicState
+from ..trajectories import Trajectory
+from . import Task, TaskOptions
+
+
+class FramePosition(Task):
+    """The position of frame ``frame_id`` on ``axes`` (indices into x, y, z) following
+    ``trajectory`` [m]."""
+
+    def __init__(
+        self, frame: str, frame_id: int, axes: list[int], trajectory: Trajectory,
+        gain: np.ndarray | float = 0.0, weight: float = 1.0,
+    ):
+        self.n_rows = len(axes)
+        super().__init__(gain, weight)
+        self.frame_id = frame_id
+        self.frame = frame
+        self.axes = axes
+        self.trajectory = trajectory
+        self._rows = _row_selector(axes)
+
+    @property
+    def what(self) -> str:
+        return f"the position of frame '{self.frame}'"
+
+    def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(x_d (N, rows) [m], xd_d (N, rows) [m/s])."""
+        return self.trajectory.sample(t)
+
+    def position(self, state: KinematicState) -> np.ndarray:
+        """x(q) on the task's axes [m] (a new array)."""
+        return state.frame(self.frame_id)[0].translation[self._rows].copy()
+
+    def compute(
+        self, state: KinematicState, reference: tuple[np.ndarray, np.ndarray], i: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        placement, J6 = state.frame(self.frame_id)
+        x_des, xdot_des = reference
+        # translation is a view into Pinocchio's data; the difference is a new array
+        return placement.translation[self._rows] - x_des[i], J6[self._rows], xdot_des[i]
+
+
+class FramePositionOptions(TaskOptions):
+    type: Literal["frame_position"]
+    frame: Text = "ee"
+    axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
+
+    @field_validator("axes")
+    @classmethod
+    def _distinct(cls, axes: list[Axis]) -> list[Axis]:
+        if len(set(axes)) != len(axes):
+            raise ValueError(f"{axes}: pick distinct axes among x, y, z")
+        return axes
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.axes)
+
+    def build(self, context: BuildContext, key: str, gain: np.ndarray, weight: float) -> Task:
+        try:
+            frame_id = context.robot.frame_id(self.frame)
+        except ModelError as exc:
+            raise ConfigError(f"{key}.frame: {exc}") from None
+        rows = [AXES.index(a) for a in self.axes]
+        start = context.start.frame(frame_id)[0].translation[rows].copy()
+        trajectory = context.trajectory.build(start, list(self.axes))
+        return FramePosition(self.frame, frame_id, rows, trajectory, gain, weight)
+
+
+def _row_selector(rows: list[int]) -> slice | np.ndarray:
+    """Rows of the 6-D frame Jacobian as a slice where it can be one (a view, no copy)."""
+    step = rows[1] - rows[0] if len(rows) > 1 else 1
+    if step > 0 and rows == list(range(rows[0], rows[-1] + 1, step)):
+        return slice(rows[0], rows[-1] + 1, step)
+    return np.array(rows)

@@ -1,0 +1,81 @@
+"""The robot layer against oracles that share no code with it: yourdfpy's kinematics and the
+URDF's declared limits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import PRRR_URDF, Q_START
+from oracles import PANDA_LOCKED, Robot, load_robot
+
+from prrr_pin.errors import ModelError
+from prrr_pin.robot import Robot as Model
+from prrr_pin.sources.example_robot_data import ExampleRobotData
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_forward_kinematics_matches_yourdfpy(robot: Robot, seed: int) -> None:
+    q = robot.random_q(np.random.default_rng(seed))
+    robot.urdf.update_cfg(robot.cfg(q))
+    pose = robot.urdf.get_transform(robot.frame, robot.urdf.base_link)
+    np.testing.assert_allclose(robot.model.frame_pose(q, robot.frame_id), pose, atol=1e-12)
+
+
+def test_locked_fingers_are_out_of_the_model_and_held_at_their_value() -> None:
+    robot = load_robot("panda")
+    assert robot.model.nq == robot.model.nv == 7
+    assert not [n for n in robot.model.joint_names if "finger" in n]
+    finger = ExampleRobotData().load("panda", PANDA_LOCKED)[0]
+    finger_id = finger.frame_id("panda_leftfinger")
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        q = robot.random_q(rng)
+        robot.urdf.update_cfg(robot.cfg(q))  # yourdfpy: finger joint at 0.02 m
+        expected = robot.urdf.get_transform("panda_leftfinger", robot.urdf.base_link)
+        np.testing.assert_allclose(finger.frame_pose(q, finger_id), expected, atol=1e-12)
+    assert any("finger" in g.name for g in robot.model.visual_model().geometryObjects)
+
+
+def test_urdf_limits_are_read(prrr: Model) -> None:
+    np.testing.assert_array_equal(prrr.velocity_limit, [0.5, 1.0, 1.0, 1.0])
+    lim = prrr.position_limits
+    np.testing.assert_array_equal(lim.q_index, [0, 1, 2, 3])
+    np.testing.assert_array_equal(lim.lower, [-3.0, -3.1, -2.6, -2.6])
+    np.testing.assert_array_equal(lim.upper, [3.0, 3.1, 2.6, 2.6])
+    assert prrr.within_limits(Q_START)
+    assert not prrr.within_limits(np.array([0.0, 0.0, 2.7, 0.0]))
+    assert prrr.joint_names == ["q0", "q1", "q2", "q3"]
+
+
+def test_integrate_adds_velocity_times_dt(prrr: Model) -> None:
+    qdot = np.array([0.1, -0.2, 0.3, -0.4])
+    np.testing.assert_allclose(prrr.integrate(Q_START, qdot, 0.01), Q_START + 0.01 * qdot)
+
+
+def test_unknown_frame_lists_the_frames(prrr: Model) -> None:
+    with pytest.raises(ModelError, match=r"no frame 'tip'.*ee"):
+        prrr.frame_id("tip")
+
+
+def test_missing_urdf_names_the_file(tmp_path) -> None:
+    with pytest.raises(ModelError, match=r"nope\.urdf"):
+        Model.from_urdf(tmp_path / "nope.urdf")
+
+
+def test_broken_urdf_names_the_file(tmp_path) -> None:
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot>")
+    with pytest.raises(ModelError, match=r"bad\.urdf"):
+        Model.from_urdf(bad)
+
+
+def test_a_model_given_from_python_needs_no_file() -> None:
+    """A Pinocchio model built in a script is a robot too (no visuals: it has no URDF)."""
+    import pinocchio as pin
+
+    built = Model.from_urdf(PRRR_URDF).model.copy()
+    robot = Model(built, "my script")
+    assert robot.nv == 4 and robot.joint_names == ["q0", "q1", "q2", "q3"]
+    with pytest.raises(ModelError, match="my script: no URDF file"):
+        robot.visual_model()
+    assert pin.neutral(built).shape == (4,)
