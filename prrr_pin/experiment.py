@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import registry
 from .config import ExperimentConfig, RobotConfig
 from .energy import EnergyRecord, account
 from .errors import ConfigError, ModelError
@@ -19,7 +20,6 @@ from .limits import Limits
 from .loop import CHUNK, Recording, simulate, task_rows
 from .methods import Method
 from .objective import Objective
-from .registry import LIMITS, METHODS, OBJECTIVE_TERMS
 from .robot import Robot, mimic_joints
 from .schema import AXES, BuildContext
 from .state import KinematicState
@@ -159,10 +159,11 @@ def _build(config: ExperimentConfig) -> Experiment:
         tasks.append(options.build(context, key, gain, weight))
         row += options.n_rows
     _check_tasks(tasks, [key for key, _ in task_options], context)
-    objective = Objective([term.objective_term(ik) for term in OBJECTIVE_TERMS])
+    objective = Objective([term.objective_term(ik) for term in registry.OBJECTIVE_TERMS])
     _check_objective(objective, context, ik.metric)
-    limits = [limit for options in LIMITS if (limit := options.limit(ik, context)) is not None]
-    method_class = next(method for method in METHODS if method.name == ik.method)
+    limits = [limit for options in registry.LIMITS
+              if (limit := options.limit(ik, context)) is not None]
+    method_class = next(method for method in registry.METHODS if method.name == ik.method)
     method = method_class.from_config(ik, nv, m)
     return Experiment(config, robot, q0, tasks, objective, Limits(limits, nv), method)
 

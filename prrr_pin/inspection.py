@@ -9,8 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 import yourdfpy
 
+from . import registry
 from .errors import ModelError
-from .registry import SOURCES
 from .robot import JointInfo, Robot
 from .state import KinematicState
 
@@ -31,7 +31,7 @@ class Inspection:
 def load(target: str) -> Robot:
     """The robot of the first source that claims ``target`` (a URDF file, or else the name of
     an example-robot-data robot). Raises ModelError."""
-    source = next(s for s in SOURCES if s.claims(target))
+    source = next(s for s in registry.SOURCES if s.claims(target))
     return source.load(target, {})[0]
 
 

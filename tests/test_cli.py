@@ -68,8 +68,12 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     assert rec.t.shape == (n + 1,) and rec.q.shape == (n + 1, nq) and rec.qdot.shape == (n, nq)
     assert rec.x.shape == rec.x_des.shape == rec.xdot_des.shape == (n + 1, p)
     assert rec.status.shape == (n,)
-    pose = summary["config"]["robot"]["orientation"]
+    tasks = summary["config"]["tasks"] or []
+    pose = summary["config"]["robot"]["orientation"] or any(
+        task["type"] == "frame_orientation" for task in tasks)
     assert rec.orientation_error.shape == (n + 1, 3 if pose else 0)
+    assert rec.task_error.shape == (n + 1, p + (3 if pose else 0))
+    assert rec.alpha.shape == rec.iterations.shape == (n,)
     assert ("orientation_error_max" in summary["metrics"]) == pose
     assert summary["config"]["ik"]["wk"] == 1.0  # defaults are filled in
     assert summary["metrics"]["steps"] == n and not summary["interrupted"]
@@ -315,6 +319,37 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             variant(["robot", "locked_joints"], {"q0": 0.0, "q1": 0.5, "q2": -1.0, "q3": 0.8}),
             "no joint left to move",
         ),
+        "unknown task type": (
+            variant(["tasks"], [{"type": "centre_of_mass"}]),
+            "tasks[0]: Input tag 'centre_of_mass' found using 'type' does not match any of the "
+            "expected tags: 'frame_position', 'frame_orientation'"
+        ),
+        "misspelt task key": (
+            variant(["tasks"], [{"type": "frame_position", "axis": ["x"]}]),
+            "tasks[0].axis: unknown key (did you mean 'axes'?)",
+        ),
+        "unknown task frame": (
+            variant(["tasks"], [{"type": "frame_position"},
+                                {"type": "frame_orientation", "frame": "tip"}]),
+            "tasks[1].frame: ",
+        ),
+        "task gain length": (
+            variant(["tasks"], [{"type": "frame_position", "K": [1.0]}]),
+            "tasks[0].K: 1 values, the robot needs 2 (one per task row)",
+        ),
+        "task weight not positive": (
+            variant(["tasks"], [{"type": "frame_position", "weight": 0.0}]), "tasks[0].weight"
+        ),
+        "repeated axes": (
+            variant(["tasks"], [{"type": "frame_position", "axes": ["x", "x"]}]),
+            "pick distinct axes",
+        ),
+        "tasks and robot.frame": (
+            variant(["tasks"], [{"type": "frame_position"}]) | {
+                "robot": base["robot"] | {"frame": "link3"}},
+            "robot.frame: the tasks name their frames and axes",
+        ),
+        "no task": (variant(["tasks"], []), "tasks: List should have at least 1 item"),
     }
 
 

@@ -1,0 +1,225 @@
+"""A part of each kind (task, objective term, limit, trajectory, method, robot source), written
+here as a contributor would write it (docs/architecture.md): its own code and options, plus one
+registry entry; nothing else in the package changes. The schema then takes their keys, and a
+config that uses them runs."""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from prrr_pin import config as config_module
+from prrr_pin import registry
+from prrr_pin.errors import ConfigError, ModelError
+from prrr_pin.experiment import build
+from prrr_pin.limits import Limit
+from prrr_pin.methods import MethodBase
+from prrr_pin.objective import ObjectiveTerm
+from prrr_pin.problem import Status, StepProblem, StepResult
+from prrr_pin.robot import Robot
+from prrr_pin.schema import BuildContext, NonNegativeFloat, PositiveFloat, Section, Text
+from prrr_pin.state import KinematicState
+from prrr_pin.tasks import Task, TaskOptions
+from prrr_pin.trajectories import TrajectoryOptions
+
+
+# -- a task: hold one joint at a position ---------------------------------------------------
+class JointPosition(Task):
+    """e = q_j - value, J_e = the unit row of joint j, ff = 0."""
+
+    n_rows = 1
+
+    def __init__(self, index: int, value: float, nv: int, gain, weight):
+        super().__init__(gain, weight)
+        self.index, self.value = index, value
+        self._row = np.zeros((1, nv))
+        self._row[0, index] = 1.0
+
+    def reference(self, t: np.ndarray) -> None:
+        return None  # the target does not move
+
+    def compute(self, state: KinematicState, reference: None, i: int):
+        return np.array([state.q[self.index] - self.value]), self._row, np.zeros(1)
+
+
+class JointPositionOptions(TaskOptions):
+    type: Literal["joint_position"]
+    joint: Text
+    value: float | None = None  #: default: where q0 has it
+
+    @property
+    def n_rows(self) -> int:
+        return 1
+
+    def build(self, context: BuildContext, key: str, gain, weight) -> Task:
+        names = context.robot.joint_names
+        if self.joint not in names:
+            raise ConfigError(f"{key}.joint: no joint '{self.joint}' (joints: {names})")
+        index = names.index(self.joint)
+        value = context.q0[index] if self.value is None else self.value
+        return JointPosition(index, value, context.robot.nv, gain, weight)
+
+
+# -- an objective term: damping, W part d I ---------------------------------------------------
+class Damping(ObjectiveTerm):
+    def __init__(self, d: float):
+        self.d = d
+
+    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        return self.d, np.eye(state.D.shape[0])
+
+    def value(self, qdot, kinetic, gravity):
+        return 0.5 * self.d * np.einsum("ki,ki->k", qdot, qdot)
+
+
+class DampingOptions(Section):
+    damping: NonNegativeFloat = 0.0
+
+    def objective_term(self) -> ObjectiveTerm:
+        return Damping(self.damping)
+
+
+# -- a limit: a share of the URDF's speed limits ----------------------------------------------
+class SpeedShare(Limit):
+    def __init__(self, limit: np.ndarray):
+        self.lo, self.hi = -limit, limit
+
+    def bounds(self, q, qdot_previous, dt):
+        return self.lo, self.hi
+
+
+class SpeedShareOptions(Section):
+    speed_share: PositiveFloat | None = None  #: null: off
+
+    def limit(self, context: BuildContext) -> Limit | None:
+        if self.speed_share is None:
+            return None
+        return SpeedShare(self.speed_share * context.robot.velocity_limit)
+
+
+# -- a trajectory: hold the start ------------------------------------------------------------
+class Hold:
+    def __init__(self, start: np.ndarray):
+        self.start = start
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return np.tile(self.start, (t.size, 1)), np.zeros((t.size, self.start.size))
+
+
+class HoldOptions(TrajectoryOptions):
+    type: Literal["hold"]
+
+    def build(self, start: np.ndarray, axes: list[str]) -> Hold:
+        return Hold(start)
+
+
+# -- a method: the pseudo-inverse, blind to the objective and the box ---------------------------
+class PseudoInverse(MethodBase):
+    name = "pseudo_inverse"
+
+    def solve(self, problem: StepProblem) -> StepResult:
+        self._check(problem)
+        out = self.result
+        out.qdot, out.status = np.linalg.pinv(problem.J) @ problem.v, Status.SOLVED
+        return out
+
+
+# -- a robot source: Pinocchio's sample models, built in Python --------------------------------
+class PinocchioSample:
+    key = "pinocchio_sample"
+    value_type = Text
+
+    def load(self, value: str, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
+        if value != "manipulator":
+            raise ModelError(f"pinocchio_sample: no sample '{value}' (samples: manipulator)")
+        robot = Robot(pin.buildSampleModelManipulator(), f"pinocchio sample '{value}'")
+        return robot, robot.neutral()
+
+    def claims(self, target: str) -> bool:
+        return target == "manipulator"
+
+    def resolved(self, value: str, folder: Path) -> str:
+        return value
+
+
+@pytest.fixture
+def registered(monkeypatch) -> Iterator[object]:
+    """The six parts in the registry (one entry each), the schema rebuilt from it; the
+    package's own schema back afterwards."""
+    saved = dict(vars(config_module))
+    monkeypatch.setattr(registry, "TASKS", [*registry.TASKS, JointPositionOptions])
+    monkeypatch.setattr(registry, "OBJECTIVE_TERMS", [*registry.OBJECTIVE_TERMS, DampingOptions])
+    monkeypatch.setattr(registry, "LIMITS", [*registry.LIMITS, SpeedShareOptions])
+    monkeypatch.setattr(registry, "TRAJECTORIES", [*registry.TRAJECTORIES, HoldOptions])
+    monkeypatch.setattr(registry, "SOURCES", [*registry.SOURCES, PinocchioSample()])
+    monkeypatch.setattr(registry, "METHODS", [*registry.METHODS, PseudoInverse])
+    yield importlib.reload(config_module)
+    vars(config_module).clear()
+    vars(config_module).update(saved)
+
+
+def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registered) -> None:
+    config = registered.parse_config({
+        "robot": {"pinocchio_sample": "manipulator"},
+        "tasks": [{"type": "frame_position", "frame": "effector_body", "axes": ["x", "y", "z"]},
+                  {"type": "joint_position", "joint": "wrist2_joint", "weight": 10.0}],
+        "ik": {"method": "drift_qp", "K": 5.0, "damping": 0.1, "speed_share": 0.2,
+               "position_limits": False},
+        "trajectory": {"type": "hold", "dt": 0.01, "duration": 0.5},
+    }, "parts")
+    exp = build(config, "parts")
+    assert exp.robot.nv == 6 and exp.robot.source == "pinocchio sample 'manipulator'"
+    rec = exp.run()
+    assert np.all(rec.status == Status.SOLVED)
+    np.testing.assert_array_equal(rec.x_des, rec.x_des[:1].repeat(rec.t.size, axis=0))
+    np.testing.assert_allclose(rec.task_error, 0.0, atol=1e-9)  # held still: nothing to do
+    assert np.all(np.abs(rec.qdot_max) <= 0.2 * exp.robot.velocity_limit)
+    # the objective's value: kinetic + potential + damping, each by its own formula
+    T, qdot = rec.energy.kinetic_energy, rec.qdot
+    expected = T + 0.5 * 0.1 * np.einsum("ki,ki->k", qdot, qdot)
+    np.testing.assert_allclose(rec.energy.objective, expected, atol=1e-12)
+
+
+def test_a_new_method_runs_on_the_same_problem(registered) -> None:
+    """The pseudo-inverse through the loop: J qd = v at every step, the box ignored."""
+    config = registered.parse_config({
+        "robot": {"pinocchio_sample": "manipulator", "q0": [0.0, 0.6, -0.4, 0.3, 0.8, 0.0]},
+        "tasks": [{"type": "frame_position", "frame": "effector_body", "axes": ["x", "z"]}],
+        "ik": {"method": "pseudo_inverse", "K": 10.0},
+        "trajectory": {"type": "circle", "radius": 0.05, "dt": 0.01, "duration": 0.3},
+    }, "parts")
+    exp = build(config, "parts")
+    rec = exp.simulate()
+    assert exp.method.name == "pseudo_inverse" and np.all(rec.status == Status.SOLVED)
+    assert np.abs(rec.x - rec.x_des).max() < 1e-4  # Euler drift, corrected by K e (1e-5)
+
+
+def test_a_new_parts_keys_are_checked_like_the_built_in_ones(registered) -> None:
+    def attempt(**changes) -> str:
+        data = {"robot": {"pinocchio_sample": "manipulator"},
+                "tasks": [{"type": "frame_position", "frame": "effector_body"}],
+                "ik": {"method": "qp"}, "trajectory": {"type": "hold"}} | changes
+        with pytest.raises(ConfigError) as caught:
+            build(registered.parse_config(data, "parts"), "parts")
+        return str(caught.value)
+
+    assert "ik.damping: Input should be greater than or equal to 0" in attempt(
+        ik={"method": "qp", "damping": -1.0})
+    assert "did you mean 'speed_share'?" in attempt(ik={"method": "qp", "speed_shar": 0.5})
+    assert "tasks[0].joint: no joint 'elbow'" in attempt(
+        tasks=[{"type": "joint_position", "joint": "elbow"}])
+    assert "no sample 'humanoid'" in attempt(robot={"pinocchio_sample": "humanoid"})
+    assert "give exactly one of urdf and example_robot_data and pinocchio_sample" in attempt(
+        robot={"pinocchio_sample": "manipulator", "urdf": "a.urdf"})
+
+
+def test_without_the_entries_the_schema_knows_none_of_them() -> None:
+    with pytest.raises(ConfigError, match="trajectory: Input tag 'hold'"):
+        config_module.parse_config({"robot": {"urdf": "a.urdf"}, "ik": {"method": "qp"},
+                                    "trajectory": {"type": "hold"}}, "parts")
