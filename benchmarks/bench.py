@@ -42,7 +42,6 @@ from prrr_pin.loop import PHASES, Recording, task_rows
 from prrr_pin.methods.proxsuite_qp import dense_qp
 from prrr_pin.problem import StepProblem
 from prrr_pin.state import KinematicState
-from prrr_pin.tasks.frame_orientation import FrameOrientation
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
@@ -119,7 +118,7 @@ def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
     position_cost = [1.0 if i in rows else 0.0 for i in range(3)]
     t = np.arange(n_steps + 1) * dt
     x_des, _ = path.reference(t)
-    turn = _orientation_task(exp)
+    turn = exp.orientation
     R_des = None if turn is None else turn.reference(t)[0]
     q = exp.q0.copy()
     configuration = pink.Configuration(model, model.createData(), q)
@@ -141,10 +140,6 @@ def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
         per_step[k] = done - start
         phases[k] = (updated - start, solved - updated, done - solved)
     return _summary(per_step, phases)
-
-
-def _orientation_task(exp: Experiment) -> FrameOrientation | None:
-    return next((t for t in exp.tasks if isinstance(t, FrameOrientation)), None)
 
 
 def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ...]]:
@@ -176,7 +171,7 @@ def time_floor(exp: Experiment, rec: Recording) -> dict[str, dict[str, Any]]:
     frame_id = exp.marker_frame
     problems = floor_problems(exp, rec)
     n, nv, dt = rec.n_steps, exp.robot.nv, exp.config.trajectory.dt
-    turn = _orientation_task(exp)
+    turn = exp.orientation
     R_des = None if turn is None else turn.reference(rec.t)[0]
     qp = dense_qp(nv, 0)  # the same settings as drift_qp's
     H, g, lower, upper = problems[0]

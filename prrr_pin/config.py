@@ -92,20 +92,15 @@ class ExperimentConfig(Section):
     #: and its orientation with robot.orientation
     tasks: list[TaskConfig] | None = Field(default=None, min_length=1)
 
-    @model_validator(mode="after")
-    def _one_task_list(self) -> ExperimentConfig:
-        if self.tasks is None:
-            return self
-        defaults = _RobotKeys.model_fields
-        for key in ("frame", "task_axes", "orientation"):
-            if getattr(self.robot, key) != defaults[key].default:
-                raise ValueError(f"robot.{key}: the tasks name their frames and axes; give "
-                                 "them there, not here")
-        return self
-
     def task_list(self) -> list[tuple[str, TaskOptions]]:
-        """The tasks as (key path, options): ``tasks``, or the default task of ``robot``."""
+        """The tasks as (key path, options): ``tasks``, or the default task of ``robot``.
+        Raises ConfigError where both are given."""
         if self.tasks is not None:
+            defaults = _RobotKeys.model_fields
+            for key in ("frame", "task_axes", "orientation"):
+                if getattr(self.robot, key) != defaults[key].default:
+                    raise ConfigError(f"robot.{key}: the tasks name their frames and axes; "
+                                      "give them there, not here")
             return [(f"tasks[{i}]", task) for i, task in enumerate(self.tasks)]
         robot = self.robot
         tasks: list[tuple[str, TaskOptions]] = [("robot", FramePositionOptions(

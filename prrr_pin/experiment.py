@@ -44,6 +44,12 @@ class Experiment:
         return next((t for t in self.tasks if isinstance(t, FramePosition)), None)
 
     @property
+    def orientation(self) -> FrameOrientation | None:
+        """The task whose error the results report as the orientation error: the first
+        frame-orientation task."""
+        return next((t for t in self.tasks if isinstance(t, FrameOrientation)), None)
+
+    @property
     def marker_frame(self) -> int:
         """The frame the replay marks: the path's, else the robot's last frame."""
         return self.robot.model.nframes - 1 if self.path is None else self.path.frame_id
@@ -68,7 +74,7 @@ class Experiment:
                 rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = path.reference(
                     rec.t[k : k + CHUNK])
             rec.x = rec.x_des + rec.task_error[:, rows[id(path)]]
-        turn = next((t for t in self.tasks if isinstance(t, FrameOrientation)), None)
+        turn = self.orientation
         if turn is not None:
             rec.orientation_error = rec.task_error[:, rows[id(turn)]].copy()
         return rec
