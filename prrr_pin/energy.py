@@ -79,7 +79,7 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> En
         out.kinetic_energy[steps] = T
         out.potential_energy[steps] = U
         out.torque[steps] = tau
-        out.objective[steps] = objective.value(qdot, T, g)
+        out.objective[steps] = objective.value(rec.q[steps], qdot, T, g)
         out.power[steps] = np.einsum("ki,ki->k", tau, v)
     out.potential_energy[n] = robot.potential_energy(rec.q[n])
     return out

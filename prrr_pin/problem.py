@@ -25,6 +25,8 @@ class Status(IntEnum):
     DAMPED = 1  #: analytic, near a singular configuration: damped, J qd = v only approximately
     SCALED = 2  #: qp, J qd = v infeasible in the box: solved for the largest feasible alpha v
     FAILED = 3  #: no solution; qdot is zero for this step
+    #: prioritized, J qd = v infeasible in the box: the task velocity closest to v it allows
+    LIMITED = 4
 
 
 class StepProblem:

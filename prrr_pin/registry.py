@@ -4,12 +4,15 @@ these lists (docs/architecture.md)."""
 
 from __future__ import annotations
 
+from .limits.acceleration import AccelerationLimitOptions
 from .limits.position import PositionLimitOptions
 from .limits.velocity import VelocityLimitOptions
 from .methods.analytic import Analytic, AnalyticOptions
 from .methods.bounded_qp import BoundedQP
 from .methods.drift_qp import DriftQP
+from .methods.prioritized import Prioritized
 from .objective.kinetic import KineticOptions
+from .objective.posture import PostureOptions
 from .objective.potential import PotentialOptions
 from .sources.example_robot_data import ExampleRobotData
 from .sources.urdf import URDFFile
@@ -19,7 +22,7 @@ from .trajectories.circle import CircleOptions, PaperCircleOptions
 from .trajectories.line import LineOptions
 
 #: ``ik.method``: the method classes, each with ``name`` and ``from_config(ik, nv, m)``
-METHODS = [Analytic, BoundedQP, DriftQP]
+METHODS = [Analytic, BoundedQP, DriftQP, Prioritized]
 #: ``tasks[i].type``: each options model builds its task
 TASKS = [FramePositionOptions, FrameOrientationOptions]
 #: ``trajectory.type``: each options model builds its trajectory
@@ -31,6 +34,6 @@ SOURCES = [URDFFile(), ExampleRobotData()]
 #: model's class (``Options.limit(ik, context)``: the ``ik`` section holds them all): objective
 #: terms (``objective_term``); limits (``limit``), combined in this order, the velocity limits
 #: first; and the methods' own options
-OBJECTIVE_TERMS = [KineticOptions, PotentialOptions]
-LIMITS = [VelocityLimitOptions, PositionLimitOptions]
+OBJECTIVE_TERMS = [KineticOptions, PotentialOptions, PostureOptions]
+LIMITS = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions]
 METHOD_OPTIONS = [AnalyticOptions]

@@ -254,7 +254,7 @@ def flat_metrics(summary: dict[str, Any]) -> dict[str, Any]:
 
 #: the columns of ``metrics.md``: (heading, key of :func:`flat_metrics`)
 TABLE = (
-    ("failed / scaled steps", None),
+    ("failed / scaled / limited steps", None),
     ("tracking max [m]", "tracking_error_max"),
     ("tracking final [m]", "tracking_error_final"),
     ("kinetic integral [J s]", "energy.kinetic_integral"),
@@ -288,7 +288,9 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
         cells = [row["run"], row["method"], row["metric"], _cell(row["wp"])]
         for _, key in TABLE:
             if key is None:
-                cells.append(f"{row['status_counts.FAILED']} / {row['status_counts.SCALED']}")
+                counts = [row.get(f"status_counts.{name}", 0) for name in ("FAILED", "SCALED",
+                                                                            "LIMITED")]
+                cells.append(" / ".join(map(str, counts)))
             else:
                 cells.append(_cell(row.get(key)))
         lines.append("| " + " | ".join(cells) + " |")

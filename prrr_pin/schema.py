@@ -32,20 +32,28 @@ Flag = Annotated[bool, Strict()]
 Text = Annotated[str, Strict()]
 
 
-def _check_gains(value: Any) -> Any:
-    """A finite number >= 0, or a list of them; the message names the element."""
-    gains = value if isinstance(value, list) else [value]
-    for i, gain in enumerate(gains):
-        where = f"element {i} = " if isinstance(value, list) else ""
-        if isinstance(gain, bool) or not isinstance(gain, int | float):
-            raise ValueError(f"{where}{gain!r}: not a number")
-        if not (math.isfinite(gain) and gain >= 0.0):
-            raise ValueError(f"{where}{gain!r}: a gain must be finite and >= 0")
-    return value
+def _numbers(what: str, positive: bool) -> BeforeValidator:
+    """A finite number (> 0 or >= 0), or a list of them, checked before pydantic's union of
+    the two so that the message names the element (``what``: the noun in it)."""
+    sign = "> 0" if positive else ">= 0"
+
+    def check(value: Any) -> Any:
+        items = value if isinstance(value, list) else [value]
+        for i, item in enumerate(items):
+            where = f"element {i} = " if isinstance(value, list) else ""
+            if isinstance(item, bool) or not isinstance(item, int | float):
+                raise ValueError(f"{where}{item!r}: not a number")
+            if not (math.isfinite(item) and (item > 0.0 if positive else item >= 0.0)):
+                raise ValueError(f"{where}{item!r}: {what} must be finite and {sign}")
+        return value
+
+    return BeforeValidator(check)
 
 
 #: a feedback gain K [1/s]: one for every row, or one per row
-Gain = Annotated[float | list[float], BeforeValidator(_check_gains)]
+Gain = Annotated[float | list[float], _numbers("a gain", positive=False)]
+#: a positive bound, one for every joint or one per joint
+PositivePerJoint = Annotated[float | list[float], _numbers("a limit", positive=True)]
 
 
 class Section(BaseModel):

@@ -350,6 +350,27 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             "robot.frame: the tasks name their frames and axes",
         ),
         "no task": (variant(["tasks"], []), "tasks: List should have at least 1 item"),
+        "negative acceleration limit": (
+            variant(["ik", "qddot_max"], -1.0), "ik.qddot_max: -1.0: a limit must be finite and > 0"
+        ),
+        "acceleration limit element": (
+            variant(["ik", "qddot_max"], [5.0, 0.0, 5.0, 5.0]), "ik.qddot_max: element 1 = 0.0"
+        ),
+        "acceleration limits length": (
+            variant(["ik", "qddot_max"], [5.0, 5.0]), "ik.qddot_max: 2 values, the robot needs 4"
+        ),
+        "acceleration limits on analytic": (
+            {**variant(["ik", "qddot_max"], 5.0), "ik": base["ik"] | {
+                "method": "analytic", "qddot_max": 5.0}},
+            "ik.qddot_max: analytic knows no limits",
+        ),
+        "posture reference length": (
+            variant(["ik", "posture"], {"weight": 1.0, "q_ref": [0.0, 0.5]}),
+            "ik.posture.q_ref: 2 values, the robot needs 4 (one per joint: q0, q1, q2, q3)",
+        ),
+        "posture without a weight": (
+            variant(["ik", "posture"], {"gain": 1.0}), "ik.posture.weight: Field required"
+        ),
     }
 
 

@@ -13,7 +13,7 @@ from conftest import PRRR_URDF, ROOT, paper_jacobian
 from oracles import gravity, inverse_dynamics, load_robot, mass_matrix, potential_energy
 
 from prrr_pin import energy
-from prrr_pin.config import load_config
+from prrr_pin.config import load_config, parse_config
 from prrr_pin.energy import EnergyRecord, account, energy_metrics
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.loop import Recording
@@ -171,3 +171,27 @@ def test_an_empty_run_has_an_empty_account() -> None:
     assert empty.energy.torque.shape == (0, 4) and empty.energy.potential_energy.shape == (1,)
     m = energy_metrics(empty, 1e-3, exp.robot.joint_names, exp.robot.effort_limit)
     assert m["work"] == m["kinetic_peak"] == m["potential_change"] == 0.0
+
+
+def test_a_posture_term_keeps_the_panda_near_its_start_and_reports_its_value() -> None:
+    """panda_circle with the posture term: the arm ends nearer q0 than without, tracks within
+    the shipped run's error, and the objective's value holds the term's weight/2 |qd - gain
+    (q0 - q)|^2 (q0 - q: the Panda's joints are all revolute with limits) besides the
+    kinetic and potential terms (the latter from the oracle's g)."""
+    plain = build(load_config(ROOT / "configs" / "panda_circle.yaml")[0])
+    data = plain.config.model_dump(mode="json")
+    data["ik"]["posture"] = {"weight": 0.2, "gain": 2.0}
+    held = build(parse_config(data, "posture"))
+    without, rec = plain.run(), held.run()
+    distance = [np.linalg.norm(r.q[-1] - plain.q0) for r in (without, rec)]
+    assert distance[1] < 0.2 * distance[0]
+    error = [np.linalg.norm(r.x - r.x_des, axis=1).max() for r in (without, rec)]
+    assert error[1] <= error[0]
+    q, qdot, record, ik = rec.q[:-1], rec.qdot, rec.energy, held.config.ik
+    off = qdot - 2.0 * (held.q0 - q)
+    posture = 0.5 * 0.2 * np.einsum("ki,ki->k", off, off)
+    robot = load_robot("panda")
+    for k in (0, 700, 2000):
+        expected = (ik.wk * record.kinetic_energy[k] + ik.wp * gravity(robot, q[k]) @ qdot[k]
+                    + posture[k])
+        assert record.objective[k] == pytest.approx(expected, rel=1e-5, abs=1e-6)

@@ -93,3 +93,34 @@ def test_limits_combine_in_order_into_a_box_that_is_never_empty(first, second, t
         low, high = new_low, new_high
     np.testing.assert_array_equal(lower, low)
     np.testing.assert_array_equal(upper, high)
+
+
+def test_an_acceleration_limit_bounds_the_change_from_the_previous_step() -> None:
+    from prrr_pin.limits.acceleration import AccelerationLimit
+
+    far = PositionLimits(q_index=np.array([0]), v_index=np.array([0]), lower=np.array([-50.0]),
+                         upper=np.array([50.0]))
+    limit = AccelerationLimit(np.array([2.0, 4.0, 6.0]), far)
+    lo, hi = limit.bounds(np.zeros(3), np.array([0.5, -1.0, 0.0]), DT)
+    np.testing.assert_allclose(lo, [0.48, -1.04, -0.06])
+    np.testing.assert_allclose(hi, [0.52, -0.96, 0.06])
+
+
+def test_near_a_position_limit_the_acceleration_limit_brakes_in_time() -> None:
+    """Pushed at full speed toward a limit: it brakes, never faster than qddot_max, and
+    stops at the limit without crossing it (the velocity and position limits first)."""
+    from prrr_pin.limits.acceleration import AccelerationLimit
+
+    a = np.array([5.0, 5.0, 5.0])
+    limits = Limits([VelocityLimit(-VMAX, VMAX), PositionLimit(LIMITS, 3),
+                     AccelerationLimit(a, LIMITS)], 3)
+    q, qdot = np.array([-0.9, 0.0, 0.0]), np.zeros(3)
+    for _ in range(3000):
+        lower, upper = limits.box(q, qdot, DT)
+        assert np.all(lower <= upper)
+        new = upper.copy()  # as fast as the box lets it go up
+        assert np.all(np.abs(new - qdot) <= a * DT * (1 + 1e-9) + 1e-12)
+        qdot, q = new, q + new * DT
+        assert q[0] <= 1.0 and q[2] <= 2.0
+    np.testing.assert_allclose(q[[0, 2]], [1.0, 2.0], atol=1e-3)
+    np.testing.assert_allclose(qdot[[0, 2]], 0.0, atol=a[0] * DT)

@@ -219,3 +219,25 @@ def test_a_scaled_steps_alpha_is_recorded() -> None:
         _, J_e, ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
         np.testing.assert_allclose(J_e @ rec.qdot[k], rec.alpha[k] * ff, atol=1e-8)
     assert rec.iterations[scaled].min() > 0
+
+
+@pytest.mark.parametrize(("method", "q0"), [
+    ("prioritized", [0.0, 0.5, -1.0, 0.8]),  # case2_smooth's start, at rest
+    ("drift_qp", [0.0, 0.5, 2.55, 0.8]),  # q2 0.05 rad below its limit
+    ("qp", [2.9, 0.5, -1.0, 0.8]),  # the carriage 0.1 m from its end
+])
+def test_acceleration_limits_hold_at_every_step(method: str, q0: list[float]) -> None:
+    """From the recorded arrays: |qd[k] - qd[k-1]| <= qddot_max dt with qd[-1] = 0, the box
+    never empty, the position limits never crossed."""
+    config, _ = load_config(ROOT / "configs" / "case2_smooth.yaml")
+    ik = config.ik.model_copy(update={"method": method, "K": 10.0})
+    robot = config.robot.model_copy(update={"q0": q0})
+    trajectory = config.trajectory.model_copy(update={"duration": 2.0})
+    exp = build(config.model_copy(update={"ik": ik, "robot": robot, "trajectory": trajectory}))
+    rec = exp.simulate()
+    assert np.all(rec.status != Status.FAILED)
+    step = np.diff(np.vstack([np.zeros(4), rec.qdot]), axis=0)
+    assert np.abs(step).max() <= 5.0 * 1e-3 + 1e-9  # to the QP tolerance on the box
+    assert np.all(rec.qdot_min <= rec.qdot_max)
+    assert np.all(rec.qdot >= rec.qdot_min - 1e-9) and np.all(rec.qdot <= rec.qdot_max + 1e-9)
+    assert all(exp.robot.within_limits(q) for q in rec.q)

@@ -18,6 +18,7 @@ from prrr_pin.experiment import Experiment, build
 from prrr_pin.methods.analytic import Analytic
 from prrr_pin.methods.bounded_qp import BoundedQP
 from prrr_pin.methods.drift_qp import DriftQP, box_least_squares
+from prrr_pin.methods.prioritized import Prioritized
 from prrr_pin.objective.kinetic import Kinetic
 from prrr_pin.problem import Status, StepProblem
 from prrr_pin.robot import Robot as RobotModel
@@ -182,7 +183,7 @@ def test_analytic_reports_a_metric_that_is_not_positive_definite() -> None:
 
 
 @pytest.mark.parametrize("term", ["D", "J", "g"])
-@pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP])
+@pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP, Prioritized])
 def test_a_non_finite_term_fails_the_step_with_zero_velocity(make, term: str) -> None:
     terms = random_terms(np.random.default_rng(0))
     getattr(terms, term).flat[1] = np.nan
@@ -422,7 +423,78 @@ def test_drift_qp_with_a_stiff_task_weight_never_fails() -> None:
     assert np.abs(rec.x - rec.x_des).max() < 2e-3
 
 
-@pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP])
+# -- prioritized ---------------------------------------------------------------------------
+def closest_by_cvxopt(J, v, lower, upper) -> np.ndarray:
+    """Stage 1's task velocity, independently: min 1/2 |J qd - v|^2 in the box (cvxopt)."""
+    sol = cvxopt_box_qp(J.T @ J, -J.T @ v, lower, upper)
+    assert sol["status"] in ("optimal", "unknown")
+    return J @ np.array(sol["x"]).ravel()
+
+
+def energy(W, c, qdot) -> float:
+    return float(0.5 * qdot @ W @ qdot + c @ qdot)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_prioritized_is_the_qp_where_the_task_is_feasible(seed) -> None:
+    terms, v, lower, upper = feasible_box_problem(seed)
+    qdot, status = solve(Prioritized(4, 2), terms, v, lower, upper)[:2]
+    assert status == Status.SOLVED
+    W, c = metric(MASS, terms)
+    np.testing.assert_allclose(qdot, cvxopt_qp(W, c, terms.J, v, lower, upper), atol=1e-6)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), reach=st.sampled_from([2.0, 5.0, 50.0]))
+def test_prioritized_tracks_as_closely_as_the_box_allows_then_saves_energy(seed, reach) -> None:
+    """An infeasible command: the residual is the box's least (cvxopt on |J qd - v|^2), and
+    among the joint velocities with that task velocity the energy is the least (cvxopt)."""
+    terms, v, lower, upper = feasible_box_problem(seed)
+    v = reach * v + 1.0  # past what the box can give
+    qdot, status = solve(Prioritized(4, 2), terms, v, lower, upper)[:2]
+    w = closest_by_cvxopt(terms.J, v, lower, upper)
+    assert np.all(qdot >= lower - 1e-9) and np.all(qdot <= upper + 1e-9)
+    residual = np.linalg.norm(terms.J @ qdot - v)
+    if np.linalg.norm(w - v) < 1e-7:  # feasible after all
+        assert status == Status.SOLVED
+        return
+    assert status == Status.LIMITED
+    assert residual == pytest.approx(np.linalg.norm(w - v), abs=1e-6)
+    np.testing.assert_allclose(terms.J @ qdot, w, atol=1e-5)
+    W, c = metric(MASS, terms)
+    sol = cvxopt_box_qp(W, c, lower, upper, terms.J, J_w := terms.J @ qdot)
+    if sol["status"] == "optimal":  # on a face with no interior cvxopt may report "unknown"
+        best = np.array(sol["x"]).ravel()
+        assert np.linalg.norm(terms.J @ best - J_w) < 1e-7
+        assert energy(W, c, qdot) <= energy(W, c, best) + 1e-6
+
+
+def test_prioritized_on_the_shipped_config_matches_the_independent_lexicographic_pair() -> None:
+    """configs/prioritized.yaml, first 2.5 s: at sampled steps where the box cannot give v,
+    stage 1 by cvxopt and stage 2 by cvxopt give the recorded joint velocity."""
+    exp = shortened("prioritized", 2.5)
+    rec = exp.simulate()
+    limited = np.flatnonzero(rec.status == Status.LIMITED)
+    assert limited.size > 100 and np.all(rec.status != Status.FAILED)
+    task, state = exp.tasks[0], KinematicState(exp.robot)
+    checked = 0
+    for k in limited[::40]:
+        state.update(rec.q[k])
+        e, J, ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
+        v, lower, upper = ff - task.gain * e, rec.qdot_min[k], rec.qdot_max[k]
+        w = closest_by_cvxopt(J, v, lower, upper)
+        assert np.linalg.norm(J @ rec.qdot[k] - v) == pytest.approx(np.linalg.norm(w - v),
+                                                                   abs=1e-6)
+        W, c = state.D, 0.5 * state.g
+        sol = cvxopt_box_qp(W, c, lower, upper, J, J @ rec.qdot[k])
+        if sol["status"] == "optimal":
+            np.testing.assert_allclose(rec.qdot[k], np.array(sol["x"]).ravel(), atol=1e-5)
+            checked += 1
+    assert checked >= 5
+
+
+@pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP, Prioritized])
 def test_a_step_of_the_wrong_size_is_refused_by_name(prrr: RobotModel, make) -> None:
     terms, box = terms_at(prrr, Q_START), np.ones(4)
     method = make(4, 2)

@@ -74,14 +74,14 @@ class Damping(ObjectiveTerm):
     def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
         return self.d, np.eye(state.D.shape[0])
 
-    def value(self, qdot, kinetic, gravity):
+    def value(self, q, qdot, kinetic, gravity):
         return 0.5 * self.d * np.einsum("ki,ki->k", qdot, qdot)
 
 
 class DampingOptions(Section):
     damping: NonNegativeFloat = 0.0
 
-    def objective_term(self) -> ObjectiveTerm:
+    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
         return Damping(self.damping)
 
 

@@ -35,6 +35,7 @@ class MethodBase:
     """Sizes, the one result object, and the check of each new problem's sizes."""
 
     name = "method"
+    honours_limits = True  #: whether the box (and any limit) shapes its answer
 
     def __init__(self, nv: int, m: int):
         self.nv, self.m = nv, m  #: the joints and task rows it was built for

@@ -32,6 +32,7 @@ class Analytic(MethodBase):
     """
 
     name = "analytic"
+    honours_limits = False
 
     def __init__(self, nv: int, m: int, singular_tol: float = 1e-4):
         super().__init__(nv, m)
@@ -45,34 +46,46 @@ class Analytic(MethodBase):
 
     def solve(self, problem: StepProblem) -> StepResult:
         self._check(problem)
-        J, m, out = problem.J, self.m, self.result
-        self._rhs[:, :m] = J.T
-        self._rhs[:, m] = problem.c
+        out = self.result
+        qdot, status, out.solver_time = self.closed_form(problem.W, problem.c, problem.J,
+                                                         problem.v)
         out.alpha, out.iterations = 1.0, 0
-        start = _clock()
-        _, X, info = cholesky_solve(problem.W, self._rhs)  # [W^-1 J^T | W^-1 c]
-        out.solver_time = _clock() - start
-        if info != 0:  # W not positive definite: a URDF without proper inertias
+        if qdot is None:
             return self._failed()
+        out.qdot, out.status = qdot, status
+        return out
+
+    def closed_form(
+        self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray
+    ) -> tuple[np.ndarray | None, Status, float]:
+        """(qd, SOLVED or DAMPED, the seconds spent in LAPACK); qd None where W is not
+        positive definite or a term is not finite."""
+        m = self.m
+        self._rhs[:, :m] = J.T
+        self._rhs[:, m] = c
+        start = _clock()
+        _, X, info = cholesky_solve(W, self._rhs)  # [W^-1 J^T | W^-1 c]
+        spent = _clock() - start
+        if info != 0:  # W not positive definite: a URDF without proper inertias
+            return None, Status.FAILED, spent
         Winv_Jt, Winv_c = X[:, :m], X[:, m]
         A = J @ Winv_Jt
         start = _clock()
         eig, _, _ = _symmetric_eigenvalues(A, compute_v=0)
-        out.solver_time += _clock() - start
+        spent += _clock() - start
         floor = max(self.singular_tol * eig[-1], 1e-12)
         status = Status.SOLVED
         if eig[0] < floor:
             A[self._diag, self._diag] += floor - eig[0]
             status = Status.DAMPED
-        b = problem.v + J @ Winv_c
+        b = v + J @ Winv_c
         start = _clock()
         _, y, info = cholesky_solve(A, b)
-        out.solver_time += _clock() - start
+        spent += _clock() - start
         qdot = Winv_Jt @ y - Winv_c
         if info != 0 or not math.isfinite(qdot.dot(qdot)):  # NaN terms pass LAPACK's checks
-            return self._failed()
-        out.qdot, out.status = qdot, status
-        return out
+            return None, Status.FAILED, spent
+        return qdot, status, spent
 
 
 class AnalyticOptions(Section):

@@ -14,70 +14,98 @@ from .analytic import Analytic
 from .proxsuite_qp import ProxsuiteQP, dense_qp, finite, within
 
 _clock = time.perf_counter
+_PRIMAL_INFEASIBLE = dense_qp(1, 0).settings.eps_primal_inf  # proxsuite's default test
 
 
-class BoundedQP(MethodBase, ProxsuiteQP):
+class EqualityQP(ProxsuiteQP):
+    """min 1/2 qd^T W qd + c^T qd  s.t.  J qd = v,  lower <= qd <= upper, on proxsuite, with
+    the closed form of :class:`~prrr_pin.methods.analytic.Analytic` (undamped) as the answer
+    wherever it lies inside the box (:class:`ProxsuiteQP`)."""
+
+    def __init__(self, nv: int, m: int):
+        super().__init__(dense_qp(nv, m))
+        self._unbounded = Analytic(nv, m)
+
+    def solve(
+        self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray, lower: np.ndarray,
+        upper: np.ndarray, feasible: bool = False,
+    ) -> np.ndarray | None:
+        """The optimum (a new array), or None where proxsuite finds none; its time and
+        iterations are added to ``solver_time`` and ``iterations``. ``feasible``: the caller
+        knows the problem has a solution, so proxsuite's infeasibility test is off for this
+        solve (on a problem whose solutions form a single face of the box it fired)."""
+        if self.try_unbounded:
+            qdot, status, spent = self._unbounded.closed_form(W, c, J, v)
+            self.solver_time += spent
+            if self.bypassed(status == Status.SOLVED, qdot, lower, upper):
+                return qdot
+        settings = self.qp.settings
+        if feasible:
+            settings.eps_primal_inf = 0.0
+        try:
+            solved = self.qp_solve(W, c, J, v, lower, upper)
+        finally:
+            settings.eps_primal_inf = _PRIMAL_INFEASIBLE
+        return self.x.copy() if solved else None
+
+
+class BoundedQP(MethodBase):
     """min 1/2 qd^T W qd + c^T qd  s.t.  J qd = v,  lower <= qd <= upper  (eq. 28-32, ERRATA).
 
     When no joint velocity inside the box gives J qd = v (the solver reports it), the command
-    is scaled along its own direction: the step takes the largest alpha in [0, 1] for which
-    J qd = alpha v has a solution in the box, and among those solutions the one of least
-    energy (:class:`_LargestScale`). The task direction is kept and the arm slows down; the
-    step reports ``SCALED`` with that alpha. Where proxsuite stops short on that problem, a
-    linear program settles it exactly (:meth:`_exact_scaling`), so a step reports ``FAILED``
-    only when no alpha has a solution in the box. The optimum without the box is
-    :class:`~prrr_pin.methods.analytic.Analytic`'s (undamped); inside the box it is the answer.
+    is scaled along its own direction: the step takes alpha in [0, 1] and qd from one QP that
+    weighs the two, max alpha - eps E(qd) s.t. J qd = alpha v in the box, E the objective
+    (:class:`_LargestScale`, eps = 1e-3). The task direction is kept and the arm slows down;
+    the step reports ``SCALED`` with that alpha. Its shortfall from the largest feasible
+    alpha* is bounded step by step: alpha* - alpha <= eps (E*(alpha*) - E(qd)), E*(alpha*) the
+    least energy at alpha* (README, "The methods", for why not lexicographic). Where proxsuite
+    stops short on that problem, a linear program settles it exactly
+    (:meth:`_exact_scaling`), so a step reports ``FAILED`` only when no alpha has a solution
+    in the box.
     """
 
     name = "qp"
 
     def __init__(self, nv: int, m: int):
-        MethodBase.__init__(self, nv, m)
-        ProxsuiteQP.__init__(self, dense_qp(nv, m))
+        super().__init__(nv, m)
+        self._qp = EqualityQP(nv, m)
         self._scaling = _LargestScale(nv, m)
         #: whether the scaling QP stopped short since the last step solved as posed: the
         #: scaled steps in between go to the exact route directly
         self._scaling_stalls = False
-        self._unbounded = Analytic(nv, m)
+
+    @property
+    def inside_box(self) -> bool:
+        """Whether the last step's optimum without the box lay inside it (proxsuite skipped)."""
+        return self._qp.inside_box
 
     def solve(self, problem: StepProblem) -> StepResult:
         self._check(problem)
-        out = self.result
-        out.alpha = 1.0
-        self.solver_time = 0.0
-        self.iterations = 0
-        W, c, J, v, lower, upper = (problem.W, problem.c, problem.J, problem.v, problem.lower,
-                                    problem.upper)
-        if self.try_unbounded:
-            free = self._unbounded.solve(problem)
-            self.solver_time = free.solver_time
-            if self.bypassed(free.status == Status.SOLVED, free.qdot, lower, upper):
-                return self._answer(free.qdot, Status.SOLVED)
-        if self.qp_solve(W, c, J, v, lower, upper):
+        qp, scaling, out = self._qp, self._scaling, self.result
+        qp.solver_time = qp.iterations = scaling.solver_time = scaling.iterations = 0
+        W, c, J, v = problem.W, problem.c, problem.J, problem.v
+        lower, upper = problem.lower, problem.upper
+        qdot, alpha = qp.solve(W, c, J, v, lower, upper), 1.0
+        if qdot is not None:
             self._scaling_stalls = False
-            return self._answer(self.x.copy(), Status.SOLVED)
-        scaled = None
-        if not self._scaling_stalls:
-            self._scaling.solver_time = self._scaling.iterations = 0
-            scaled = self._scaling.solve(W, c, J, v, lower, upper)
-            self.solver_time += self._scaling.solver_time
-            self.iterations += self._scaling.iterations
-            self._scaling_stalls = scaled is None
-        if scaled is None:
-            scaled = self._exact_scaling(W, c, J, v, lower, upper)
-        if scaled is None:
-            out.solver_time, out.iterations = self.solver_time, self.iterations
+        else:
+            scaled = None
+            if not self._scaling_stalls:
+                scaled = scaling.solve(W, c, J, v, lower, upper)
+                self._scaling_stalls = scaled is None
+            if scaled is None:
+                scaled = self._exact_scaling(W, c, J, v, lower, upper)
+            if scaled is not None:
+                qdot, alpha = scaled
+        out.solver_time = qp.solver_time + scaling.solver_time
+        out.iterations = qp.iterations + scaling.iterations
+        if qdot is None:
             return self._failed()
-        qdot, alpha = scaled
-        if alpha >= 1.0 - 1e-9:  # proxsuite's infeasibility test fired on a feasible problem:
-            return self._answer(qdot, Status.SOLVED)  # at alpha = 1, that problem's optimum
-        out.alpha = alpha
-        return self._answer(qdot, Status.SCALED)
-
-    def _answer(self, qdot: np.ndarray, status: Status) -> StepResult:
-        out = self.result
-        out.qdot, out.status = qdot, status
-        out.solver_time, out.iterations = self.solver_time, self.iterations
+        # alpha = 1: proxsuite's infeasibility test fired on a feasible problem, whose own
+        # optimum this is
+        whole = alpha >= 1.0 - 1e-9
+        out.qdot, out.alpha = qdot, 1.0 if whole else alpha
+        out.status = Status.SOLVED if whole else Status.SCALED
         return out
 
     def _exact_scaling(
@@ -93,13 +121,12 @@ class BoundedQP(MethodBase, ProxsuiteQP):
             return None
         start = _clock()
         found = largest_scale(J, v, lower, upper)
-        self.solver_time += _clock() - start
+        self._qp.solver_time += _clock() - start
         if found is None:
             return None
         qdot, alpha = found
-        if self.qp_solve(W, c, J, alpha * v, lower, upper):
-            return self.x.copy(), alpha
-        return qdot, alpha
+        least = self._qp.solve(W, c, J, alpha * v, lower, upper)
+        return (qdot if least is None else least), alpha
 
 
 def largest_scale(
@@ -144,7 +171,8 @@ class _LargestScale(ProxsuiteQP):
         self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray,
         lower: np.ndarray, upper: np.ndarray,
     ) -> tuple[np.ndarray, float] | None:
-        """(qd, alpha), or None when the solver fails."""
+        """(qd, alpha), or None when the solver fails; its time and iterations are added to
+        ``solver_time`` and ``iterations``."""
         np.multiply(W, self.eps, out=self._H[:-1, :-1])
         np.multiply(c, self.eps, out=self._g[:-1])
         self._A[:, :-1] = J

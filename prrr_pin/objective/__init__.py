@@ -28,9 +28,12 @@ class ObjectiveTerm(ABC):
         raise NotImplementedError
 
     @abstractmethod
-    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
-        """The term's value at recorded steps (N,), from their joint velocities (N, nv), their
-        kinetic energies 1/2 qd^T D qd (N,) [J] and generalized gravity g(q) (N, nv)."""
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
+        """The term's value at recorded steps (N,), from their configurations (N, nq), joint
+        velocities (N, nv), kinetic energies 1/2 qd^T D qd (N,) [J] and generalized gravity
+        g(q) (N, nv)."""
 
 
 def _defines(term: ObjectiveTerm, part: str) -> bool:
@@ -67,9 +70,11 @@ class Objective:
             scale, b = part(state)
             c += b * scale
 
-    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
         """1/2 qd^T W qd + c^T qd at recorded steps (N,) (see :meth:`ObjectiveTerm.value`)."""
         total = np.zeros(qdot.shape[0])
         for term in self.terms:
-            total = total + term.value(qdot, kinetic, gravity)
+            total = total + term.value(q, qdot, kinetic, gravity)
         return total

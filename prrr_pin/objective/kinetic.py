@@ -7,7 +7,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..schema import PositiveFloat, Section
+from ..schema import BuildContext, PositiveFloat, Section
 from ..state import KinematicState
 from . import ObjectiveTerm
 
@@ -32,7 +32,9 @@ class Kinetic(ObjectiveTerm):
             self._identity = np.eye(state.D.shape[0])
         return self.wk, self._identity
 
-    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
         mass = self.metric == "mass"
         quadratic = 2.0 * kinetic if mass else np.einsum("ki,ki->k", qdot, qdot)
         return 0.5 * self.wk * quadratic
@@ -42,5 +44,5 @@ class KineticOptions(Section):
     metric: Metric = "mass"
     wk: PositiveFloat = 1.0  #: weight of the kinetic term
 
-    def objective_term(self) -> ObjectiveTerm:
+    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
         return Kinetic(self.wk, self.metric)

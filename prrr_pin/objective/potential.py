@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..schema import NonNegativeFloat, Section
+from ..schema import BuildContext, NonNegativeFloat, Section
 from ..state import KinematicState
 from . import ObjectiveTerm
 
@@ -18,12 +18,14 @@ class Potential(ObjectiveTerm):
     def linear(self, state: KinematicState) -> tuple[float, np.ndarray]:
         return self.wp, state.g
 
-    def value(self, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray) -> np.ndarray:
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
         return self.wp * np.einsum("ki,ki->k", gravity, qdot)
 
 
 class PotentialOptions(Section):
     wp: NonNegativeFloat = 0.0  #: weight of the potential
 
-    def objective_term(self) -> ObjectiveTerm:
+    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
         return Potential(self.wp)

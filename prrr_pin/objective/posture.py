@@ -1,0 +1,68 @@
+"""A posture term: weight/2 |qd - gain (q_ref - q)|^2, which keeps a redundant arm near a
+chosen posture q_ref by asking its joint velocity to follow the first-order return to it.
+
+Expanded, its parts are W += weight I and c += -weight gain (q_ref (-) q), with q_ref (-) q the
+tangent vector from q to q_ref (``pin.difference``: q_ref - q for 1-DoF joints); the constant
+weight/2 gain^2 |q_ref (-) q|^2 changes no answer but is part of the value reported.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ConfigError
+from ..robot import Robot
+from ..schema import BuildContext, FiniteFloat, NonNegativeFloat, PositiveFloat, Section
+from ..state import KinematicState
+from . import ObjectiveTerm
+
+
+class Posture(ObjectiveTerm):
+    """weight [in the objective's units per (rad/s)^2], gain [1/s], q_ref (nq,) on ``robot``."""
+
+    def __init__(self, robot: Robot, q_ref: np.ndarray, weight: float, gain: float = 1.0):
+        if not weight > 0.0 or not gain >= 0.0:
+            raise ValueError(f"posture: weight > 0 and gain >= 0, got {weight} and {gain}")
+        self.model, self.q_ref = robot.model, np.array(q_ref, dtype=float)
+        self.weight, self.gain = weight, gain
+        self._identity = np.eye(robot.nv)
+
+    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        return self.weight, self._identity
+
+    def linear(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        return -self.weight * self.gain, pin.difference(self.model, state.q, self.q_ref)
+
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
+        back = np.array([pin.difference(self.model, q_k, self.q_ref) for q_k in q])
+        off = qdot - self.gain * back
+        return 0.5 * self.weight * np.einsum("ki,ki->k", off, off)
+
+
+class PostureKeys(Section):
+    weight: PositiveFloat
+    gain: NonNegativeFloat = 1.0  #: [1/s]
+    #: one position per joint [rad or m], as robot.q0; default: q0
+    q_ref: list[FiniteFloat] | None = None
+
+
+class PostureOptions(Section):
+    posture: PostureKeys | None = None  #: null: off
+
+    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
+        keys = self.posture
+        if keys is None:
+            return None
+        robot = context.robot
+        if keys.q_ref is None:
+            q_ref = context.q0
+        elif len(keys.q_ref) != robot.nv:
+            names = ", ".join(robot.joint_names)
+            raise ConfigError(f"ik.posture.q_ref: {len(keys.q_ref)} values, the robot needs "
+                              f"{robot.nv} (one per joint: {names})")
+        else:
+            q_ref = robot.configuration(keys.q_ref)
+        return Posture(robot, q_ref, keys.weight, keys.gain)
