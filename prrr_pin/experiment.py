@@ -168,16 +168,19 @@ def _build(config: ExperimentConfig) -> Experiment:
     objective = Objective([term for options in registry.OBJECTIVE_TERMS
                            if (term := options.objective_term(ik, context)) is not None])
     _check_objective(objective, context, ik.metric)
-    limits = [limit for options in registry.LIMITS
-              if (limit := options.limit(ik, context)) is not None]
     method_class = next(method for method in registry.METHODS if method.name == ik.method)
-    for options in registry.LIMITS:  # a limit the config turns on, on a method that has none
-        key = getattr(options, "OPT_IN", None)
-        if key is not None and getattr(ik, key) is not None and not method_class.honours_limits:
+    limits = []
+    for options in registry.LIMITS:
+        limit = options.limit(ik, context)
+        key = getattr(options, "OPT_IN", None)  # a limit the config turns on explicitly
+        if limit is not None and key is not None and not method_class.honours_limits:
             raise ConfigError(f"ik.{key}: {ik.method} knows no limits (give it to a QP "
                               "method: qp, drift_qp or prioritized)")
-    method = method_class.from_config(ik, nv, m)
-    return Experiment(config, robot, q0, tasks, objective, Limits(limits, nv), method)
+        if limit is not None:
+            limits.append(limit)
+    combined = Limits(limits, nv)
+    method = method_class.from_config(ik, nv, m, combined.n_rows)
+    return Experiment(config, robot, q0, tasks, objective, combined, method)
 
 
 def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> None:

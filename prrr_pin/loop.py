@@ -5,7 +5,7 @@ Each step k at t_k = k dt fills one :class:`~prrr_pin.problem.StepProblem`:
     state    = kinematic state at q_k                 one Pinocchio pass: frames, J, D, g
     J, v     = each task's rows: J_e, ff - K e         e = actual - desired at t_k
     W, c     = the objective terms at q_k
-    box      = the limits at (q_k, qd_k-1, dt)         qd_-1 = 0: the run starts at rest
+    box, C   = the limits at (q_k, qd_k-1, dt)         qd_-1 = 0: the run starts at rest
     qd_k     = method.solve(problem)                  qdot, status, alpha, iterations
     q_k+1    = q_k (+) qd_k dt                         pin.integrate
 
@@ -163,7 +163,7 @@ def simulate(
     rec = Recording.allocate(n_steps, Recording.row_shapes(robot.nq, nv, m, 0, 0))
     np.multiply(np.arange(n_steps + 1, dtype=float), dt, out=rec.t)
     rec.step_time[:] = 0.0
-    state, problem = KinematicState(robot), StepProblem(nv, m)
+    state, problem = KinematicState(robot), StepProblem(nv, m, limits.n_rows)
     problem.set_weights(np.concatenate([np.full(task.n_rows, task.weight) for task in tasks]))
     slots = [_Slot(task, r, problem) for task, r in zip(tasks, rows, strict=True)]
     t, report_every, clock = rec.t, max(1, n_steps // 100), time.perf_counter
@@ -190,6 +190,8 @@ def simulate(
             got_terms = clock()
             objective.fill(state, problem.W, problem.c)
             problem.lower, problem.upper = lower, upper = limits.box(q, previous, dt)
+            if limits.n_rows:
+                limits.fill_rows(state, previous, dt, problem)
             result = method.solve(problem)
             solved = clock()
             qdot = result.qdot

@@ -67,26 +67,24 @@ class StepProblem:
         same = self.weights.min() == self.weights.max() if self.m else True
         self.weight = float(self.weights[0]) if same and self.m else None
 
-    def check(self, name: str, nv: int, m: int) -> None:
+    def check(self, name: str, nv: int, m: int, n_in: int = 0) -> None:
         """The arrays' sizes against those the method ``name`` was built for: a wrong size
         would end in a BLAS message or, broadcast, in a wrong answer. Raises ValueError."""
         arrays = {"W": self.W, "c": self.c, "J": self.J, "v": self.v, "lower": self.lower,
-                  "upper": self.upper}
+                  "upper": self.upper, "C": self.C, "l": self.l, "u": self.u}
         try:
             got = {key: a.shape for key, a in arrays.items()}
         except AttributeError:
-            raise ValueError(f"{name}: W, c, J, v, lower and upper must be numpy arrays"
-                             ) from None
+            raise ValueError(f"{name}: W, c, J, v, lower, upper, C, l and u must be numpy "
+                             "arrays") from None
         want = {"W": (nv, nv), "c": (nv,), "J": (m, nv), "v": (m,), "lower": (nv,),
-                "upper": (nv,)}
+                "upper": (nv,), "C": (n_in, nv), "l": (n_in,), "u": (n_in,)}
         if got != want:
             given = ", ".join(f"{key} {shape}" for key, shape in got.items())
             raise ValueError(
-                f"{name} was built for {nv} joints and {m} task rows: W ({nv}, {nv}), J "
-                f"({m}, {nv}), c, lower and upper ({nv},), v ({m},); given {given}")
-        if self.n_in:
-            raise ValueError(f"{name}: the problem has {self.n_in} general inequality rows "
-                             "(l <= C qd <= u), which no built-in method takes yet")
+                f"{name} was built for {nv} joints, {m} task rows and {n_in} inequality rows: "
+                f"W ({nv}, {nv}), J ({m}, {nv}), C ({n_in}, {nv}), c, lower and upper ({nv},), "
+                f"v ({m},), l and u ({n_in},); given {given}")
 
 
 @dataclass(slots=True)

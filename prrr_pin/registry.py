@@ -6,9 +6,10 @@ from __future__ import annotations
 
 from .limits.acceleration import AccelerationLimitOptions
 from .limits.position import PositionLimitOptions
+from .limits.torque import TorqueLimitOptions
 from .limits.velocity import VelocityLimitOptions
 from .methods.analytic import Analytic, AnalyticOptions
-from .methods.bounded_qp import BoundedQP
+from .methods.bounded_qp import BoundedQP, BoundedQPOptions
 from .methods.drift_qp import DriftQP
 from .methods.prioritized import Prioritized
 from .objective.kinetic import KineticOptions
@@ -33,7 +34,8 @@ SOURCES = [URDFFile(), ExampleRobotData()]
 #: keys of the ``ik`` section, each a model whose own method builds its part, called on the
 #: model's class (``Options.limit(ik, context)``: the ``ik`` section holds them all): objective
 #: terms (``objective_term``); limits (``limit``), combined in this order, the velocity limits
-#: first; and the methods' own options
+#: first (inequality rows stack in this order); and the methods' own options
 OBJECTIVE_TERMS = [KineticOptions, PotentialOptions, PostureOptions]
-LIMITS = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions]
-METHOD_OPTIONS = [AnalyticOptions]
+LIMITS = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
+          TorqueLimitOptions]
+METHOD_OPTIONS = [AnalyticOptions, BoundedQPOptions]

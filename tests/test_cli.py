@@ -368,6 +368,20 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             variant(["ik", "posture"], {"weight": 1.0, "q_ref": [0.0, 0.5]}),
             "ik.posture.q_ref: 2 values, the robot needs 4 (one per joint: q0, q1, q2, q3)",
         ),
+        "torque limits on analytic": (
+            {**variant(["ik", "torque_limits"], True), "ik": base["ik"] | {
+                "method": "analytic", "torque_limits": True}},
+            "ik.torque_limits: analytic knows no limits",
+        ),
+        "torque limits without efforts": (
+            {**variant(["ik", "torque_limits"], True), "robot": base["robot"] | {
+                "urdf": str(edited_prrr(tmp, "no_effort", *(
+                    (f'effort="{e}"', 'effort="0"') for e in (200, 100, 60, 30))))}},
+            "no_effort.urdf declares no effort limit for any joint",
+        ),
+        "torque limit scale above 1": (
+            variant(["ik", "torque_limit_scale"], 1.5), "ik.torque_limit_scale"
+        ),
         "posture without a weight": (
             variant(["ik", "posture"], {"gain": 1.0}), "ik.posture.weight: Field required"
         ),

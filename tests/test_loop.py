@@ -241,3 +241,23 @@ def test_acceleration_limits_hold_at_every_step(method: str, q0: list[float]) ->
     assert np.all(rec.qdot_min <= rec.qdot_max)
     assert np.all(rec.qdot >= rec.qdot_min - 1e-9) and np.all(rec.qdot <= rec.qdot_max + 1e-9)
     assert all(exp.robot.within_limits(q) for q in rec.q)
+
+
+@pytest.mark.parametrize(("method", "scale"), [("prioritized", 1.0), ("drift_qp", 0.5),
+                                               ("qp", 1.0)])
+def test_torque_limits_hold_at_every_step_up_to_the_linearisation(method, scale) -> None:
+    """Case 2's energy with torque limits: the energy account's torques (RNEA at the
+    recorded motion; its agreement with Lagrange's equations from yourdfpy is checked in
+    tests/test_energy.py) stay within scale x effort, but for the difference between h at
+    qd[k-1] (the limit's) and at the midpoint velocity (the account's): measured up to 0.2 %."""
+    config, _ = load_config(ROOT / "configs" / "case2_energy.yaml")
+    ik = config.ik.model_copy(update={"method": method, "K": 10.0, "torque_limits": True,
+                                      "torque_limit_scale": scale})
+    trajectory = config.trajectory.model_copy(update={"duration": 2.0})
+    exp = build(config.model_copy(update={"ik": ik, "trajectory": trajectory}))
+    rec = exp.run()
+    assert np.all(rec.status != Status.FAILED)
+    ratio = np.abs(rec.energy.torque) / (scale * exp.robot.effort_limit)
+    assert ratio.max() <= 1.002
+    assert ratio.max() > 0.99  # the limits bind
+    assert np.all(rec.qdot >= rec.qdot_min - 1e-9) and np.all(rec.qdot <= rec.qdot_max + 1e-9)

@@ -500,12 +500,13 @@ def test_a_step_of_the_wrong_size_is_refused_by_name(prrr: RobotModel, make) -> 
     method = make(4, 2)
     for v, lower, upper in ((np.ones(3), -box, box), (np.ones(2), -box[:3], box),
                             (np.ones(2), -box, np.ones((4, 1)))):
-        with pytest.raises(ValueError, match=r"built for 4 joints and 2 task rows: .* given "):
+        with pytest.raises(ValueError, match=r"built for 4 joints, 2 task rows and 0 inequality "
+                           r"rows: .* given "):
             solve(method, terms, v, lower, upper)
     with pytest.raises(ValueError, match="must be numpy arrays"):
         solve(method, terms, [0.1, 0.0], -box, box)
     wide = Terms(np.hstack([terms.J, terms.J]), np.eye(8), np.zeros(8))  # 8 joints, not 4
-    with pytest.raises(ValueError, match=r"built for 4 joints .* W \(8, 8\)"):
+    with pytest.raises(ValueError, match=r"built for 4 joints.* given W \(8, 8\)"):
         solve(method, wide, np.ones(2), -np.ones(8), np.ones(8))
     assert solve(method, terms, np.full(2, 0.01), -box, box)[1] == Status.SOLVED
 
@@ -516,9 +517,104 @@ def test_a_step_of_the_wrong_size_is_refused_by_name(prrr: RobotModel, make) -> 
         (lambda: Kinetic(wk=0.0), "wk"),
         (lambda: Kinetic(metric="euclid"), "metric"),
         (lambda: StepProblem(4, 2).set_weights(np.array([300.0, 0.0])), "task weights"),
-        (lambda: BoundedQP(4, 2).solve(StepProblem(4, 2, n_in=1)), "general inequality rows"),
+        (lambda: BoundedQP(4, 2).solve(StepProblem(4, 2, n_in=1)), r"C \(1, 4\)"),
+        (lambda: Analytic(4, 2, n_in=1), "analytic knows no limits"),
     ],
 )
 def test_bad_parameters_are_refused(make, match) -> None:
     with pytest.raises(ValueError, match=match):
         make()
+
+
+def with_rows(seed: int):
+    """A feasible random box problem with two general inequality rows l <= C qd <= u that
+    cut through the box (both sides finite on one row, one side on the other)."""
+    terms, v, lower, upper = feasible_box_problem(seed)
+    rng = np.random.default_rng(seed + 1)
+    C = rng.standard_normal((2, 4))
+    inside = np.linalg.lstsq(terms.J, v, rcond=None)[0]  # J inside = v, maybe off the box
+    middle = C @ np.clip(inside, lower, upper)
+    low = np.array([middle[0] - 0.05, -np.inf])
+    high = np.array([middle[0] + 0.05, middle[1] + 0.01])
+    return terms, v, lower, upper, (C, low, high)
+
+
+def cvxopt_with_rows(P, q, lower, upper, rows, *equality) -> dict:
+    C, low, high = rows
+    n = P.shape[0]
+    below, above = np.isfinite(low), np.isfinite(high)
+    G = np.vstack([np.eye(n), -np.eye(n), -C[below], C[above]])
+    h = np.r_[upper, -lower, -low[below], high[above]]
+    return cvxopt.solvers.qp(*(cvxopt.matrix(a) for a in (P, q, G, h, *equality)))
+
+
+@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("make", [BoundedQP, DriftQP, Prioritized])
+def test_general_inequality_rows_are_met_and_the_answer_is_cvxopts(make, seed: int) -> None:
+    """The three QP methods with rows as the torque limits give them, against cvxopt: the
+    bounded problem where J qd = v is feasible with the rows, the drift QP always."""
+    terms, v, lower, upper, rows = with_rows(seed)
+    method = make(4, 2, n_in=2)
+    step = problem(terms, v, lower, upper)
+    step.C, step.l, step.u = rows
+    result = method.solve(step)
+    C, low, high = rows
+    W, c = metric(MASS, terms)
+    if make is DriftQP:
+        sol = cvxopt_with_rows(*drift_problem(terms, v, 300.0), lower, upper, rows)
+    else:
+        sol = cvxopt_with_rows(W, c, lower, upper, rows, terms.J, v)
+    if sol["status"] != "optimal":  # J qd = v infeasible with these rows
+        assert make is not DriftQP and result.status in (Status.SCALED, Status.LIMITED)
+    else:
+        assert result.status == Status.SOLVED
+        np.testing.assert_allclose(result.qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+    assert np.all(C @ result.qdot >= low - 1e-8) and np.all(C @ result.qdot <= high + 1e-8)
+    assert np.all(result.qdot >= lower - 1e-9) and np.all(result.qdot <= upper + 1e-9)
+
+
+def scaled_steps(scaling: str):
+    """bounded_qp with the given scaling policy: per SCALED step (J, v, box, qdot, alpha,
+    W, c), from the recorded arrays."""
+    exp = shortened("bounded_qp", 2 * np.pi, scaling=scaling)
+    rec = exp.simulate()
+    assert np.all(rec.status != Status.FAILED)
+    task, state = exp.tasks[0], KinematicState(exp.robot)
+    for k in np.flatnonzero(rec.status == Status.SCALED):
+        state.update(rec.q[k])
+        e, J, ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
+        yield (J, ff - task.gain * e, rec.qdot_min[k], rec.qdot_max[k], rec.qdot[k],
+               rec.alpha[k], state.D, 0.5 * state.g)
+
+
+def largest_alpha(J, v, lower, upper) -> float:
+    lp = linprog(np.r_[np.zeros(J.shape[1]), -1.0], A_eq=np.column_stack([J, -v]),
+                 b_eq=np.zeros(J.shape[0]), bounds=[*zip(lower, upper, strict=True), (0, 1)])
+    assert lp.status == 0
+    return float(lp.x[-1])
+
+
+def test_exact_scaling_applies_the_largest_feasible_alpha_at_every_scaled_step() -> None:
+    count = 0
+    for J, v, lower, upper, qdot, alpha, *_ in scaled_steps("exact"):
+        assert alpha == pytest.approx(largest_alpha(J, v, lower, upper), abs=1e-7)
+        np.testing.assert_allclose(J @ qdot, alpha * v, atol=1e-8)
+        count += 1
+    assert count > 1000
+
+
+def test_smooth_scalings_shortfall_is_within_its_bound_at_every_scaled_step() -> None:
+    """alpha* - alpha <= eps (E*(alpha*) - E(qd)), eps = 1e-3: alpha* by scipy's linprog,
+    E*(alpha*) the least energy at alpha* by cvxopt (a hair inside, where the face has no
+    interior); measured, the shortfall stays below 0.9 %."""
+    count, worst = 0, 0.0
+    for J, v, lower, upper, qdot, alpha, W, c in scaled_steps("smooth"):
+        best = largest_alpha(J, v, lower, upper)
+        sol = cvxopt_box_qp(W, c, lower, upper, J, best * (1 - 1e-9) * v)
+        if sol["status"] != "optimal":
+            continue
+        least = energy(W, c, np.array(sol["x"]).ravel())
+        assert best - alpha <= 1e-3 * (least - energy(W, c, qdot)) + 1e-6
+        worst = max(worst, best - alpha)
+        count += 1
+    assert count > 1000 and 0.0 < worst < 0.009

@@ -8,7 +8,9 @@ box so far,
 
 so a later limit narrows the box as far as the earlier ones allow and never empties it, and
 the first (the velocity limits) always holds. The previous qd is an argument, never state kept
-between steps. A limit is built by its options, keys of the config's ``ik`` section;
+between steps. A limit that is linear in qd but not a box (torque limits) gives general
+inequality rows l <= C qd <= u instead (:class:`Inequality`), stacked in registry order into the
+step problem's C, l, u. A limit is built by its options, keys of the config's ``ik`` section;
 :mod:`prrr_pin.registry` lists the built-in ones in the order they combine.
 """
 
@@ -18,6 +20,9 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 
 import numpy as np
+
+from ..problem import StepProblem
+from ..state import KinematicState
 
 
 class Limit(ABC):
@@ -29,14 +34,31 @@ class Limit(ABC):
         before the first step) [m/s or rad/s]. The arrays may be reused by the next call."""
 
 
-class Limits:
-    """``limits`` combined into one box for a robot of ``nv`` joints."""
+class Inequality(ABC):
+    """A limit as ``n_rows`` general inequality rows."""
 
-    def __init__(self, limits: Sequence[Limit], nv: int):
-        if not limits:
-            raise ValueError("give at least one limit (the velocity limits)")
+    n_rows: int
+
+    @abstractmethod
+    def rows(
+        self, state: KinematicState, qdot_previous: np.ndarray, dt: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(C (n_rows, nv), l, u (n_rows,)) for the step from the state's q after
+        ``qdot_previous``; l <= u, infinite where a row has no bound on that side."""
+
+
+class Limits:
+    """``limits`` combined for a robot of ``nv`` joints: the box limits into one box, the
+    inequality limits into ``n_rows`` stacked rows."""
+
+    def __init__(self, limits: Sequence[Limit | Inequality], nv: int):
         self.limits = tuple(limits)
-        self._first, self._rest = self.limits[0], self.limits[1:]
+        boxes = [limit for limit in self.limits if isinstance(limit, Limit)]
+        if not boxes:
+            raise ValueError("give at least one box limit (the velocity limits)")
+        self._first, self._rest = boxes[0], boxes[1:]
+        self._inequalities = [limit for limit in self.limits if isinstance(limit, Inequality)]
+        self.n_rows = sum(limit.n_rows for limit in self._inequalities)
         self._lower, self._upper, self._scratch = np.empty(nv), np.empty(nv), np.empty(nv)
 
     def box(
@@ -53,3 +75,14 @@ class Limits:
             np.maximum(hi, lower, out=self._scratch)
             lower, upper = new_lower, np.minimum(self._scratch, upper, out=self._upper)
         return lower, upper
+
+    def fill_rows(
+        self, state: KinematicState, qdot_previous: np.ndarray, dt: float, problem: StepProblem
+    ) -> None:
+        """The inequality limits' rows, stacked into the problem's C, l, u."""
+        start = 0
+        for limit in self._inequalities:
+            C, low, high = limit.rows(state, qdot_previous, dt)
+            end = start + limit.n_rows
+            problem.C[start:end], problem.l[start:end], problem.u[start:end] = C, low, high
+            start = end

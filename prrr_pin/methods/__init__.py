@@ -37,20 +37,23 @@ class MethodBase:
     name = "method"
     honours_limits = True  #: whether the box (and any limit) shapes its answer
 
-    def __init__(self, nv: int, m: int):
-        self.nv, self.m = nv, m  #: the joints and task rows it was built for
+    def __init__(self, nv: int, m: int, n_in: int = 0):
+        if n_in and not self.honours_limits:
+            raise ValueError(f"{self.name} knows no limits: no inequality rows")
+        #: the joints, task rows and general inequality rows it was built for
+        self.nv, self.m, self.n_in = nv, m, n_in
         self.result = StepResult()
         self._checked: StepProblem | None = None
 
     @classmethod
-    def from_config(cls, ik: Any, nv: int, m: int) -> MethodBase:
+    def from_config(cls, ik: Any, nv: int, m: int, n_in: int = 0) -> MethodBase:
         """The method with the ``ik`` section's options."""
-        return cls(nv, m)
+        return cls(nv, m, n_in)
 
     def _check(self, problem: StepProblem) -> None:
         """Sizes checked once per problem object (the loop passes the same one every step)."""
         if problem is not self._checked:
-            problem.check(self.name, self.nv, self.m)
+            problem.check(self.name, self.nv, self.m, self.n_in)
             self._checked = problem
 
     def _failed(self) -> StepResult:

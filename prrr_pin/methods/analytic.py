@@ -34,15 +34,15 @@ class Analytic(MethodBase):
     name = "analytic"
     honours_limits = False
 
-    def __init__(self, nv: int, m: int, singular_tol: float = 1e-4):
-        super().__init__(nv, m)
+    def __init__(self, nv: int, m: int, singular_tol: float = 1e-4, n_in: int = 0):
+        super().__init__(nv, m, n_in)
         self.singular_tol = singular_tol
         self._rhs = np.zeros((nv, m + 1))
         self._diag = np.arange(m)
 
     @classmethod
-    def from_config(cls, ik: Any, nv: int, m: int) -> Analytic:
-        return cls(nv, m, ik.singular_tol)
+    def from_config(cls, ik: Any, nv: int, m: int, n_in: int = 0) -> Analytic:
+        return cls(nv, m, ik.singular_tol, n_in)
 
     def solve(self, problem: StepProblem) -> StepResult:
         self._check(problem)

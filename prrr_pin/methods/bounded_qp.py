@@ -4,14 +4,16 @@ give whole."""
 from __future__ import annotations
 
 import time
+from typing import Any, Literal
 
 import numpy as np
 from scipy.optimize import linprog
 
 from ..problem import Status, StepProblem, StepResult
+from ..schema import Section
 from . import MethodBase
 from .analytic import Analytic
-from .proxsuite_qp import ProxsuiteQP, dense_qp, finite, within
+from .proxsuite_qp import ProxsuiteQP, Rows, dense_qp, finite, rows_of, within
 
 _clock = time.perf_counter
 _PRIMAL_INFEASIBLE = dense_qp(1, 0).settings.eps_primal_inf  # proxsuite's default test
@@ -22,28 +24,29 @@ class EqualityQP(ProxsuiteQP):
     the closed form of :class:`~prrr_pin.methods.analytic.Analytic` (undamped) as the answer
     wherever it lies inside the box (:class:`ProxsuiteQP`)."""
 
-    def __init__(self, nv: int, m: int):
-        super().__init__(dense_qp(nv, m))
+    def __init__(self, nv: int, m: int, n_in: int = 0):
+        super().__init__(dense_qp(nv, m, n_in))
         self._unbounded = Analytic(nv, m)
 
     def solve(
         self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray, lower: np.ndarray,
-        upper: np.ndarray, feasible: bool = False,
+        upper: np.ndarray, rows: Rows | None = None, feasible: bool = False,
     ) -> np.ndarray | None:
         """The optimum (a new array), or None where proxsuite finds none; its time and
-        iterations are added to ``solver_time`` and ``iterations``. ``feasible``: the caller
-        knows the problem has a solution, so proxsuite's infeasibility test is off for this
-        solve (on a problem whose solutions form a single face of the box it fired)."""
+        iterations are added to ``solver_time`` and ``iterations``. ``rows``: the general
+        inequalities, for a problem built with them. ``feasible``: the caller knows the
+        problem has a solution, so proxsuite's infeasibility test is off for this solve (on a
+        problem whose solutions form a single face of the box it fired)."""
         if self.try_unbounded:
             qdot, status, spent = self._unbounded.closed_form(W, c, J, v)
             self.solver_time += spent
-            if self.bypassed(status == Status.SOLVED, qdot, lower, upper):
+            if self.bypassed(status == Status.SOLVED, qdot, lower, upper, rows):
                 return qdot
         settings = self.qp.settings
         if feasible:
             settings.eps_primal_inf = 0.0
         try:
-            solved = self.qp_solve(W, c, J, v, lower, upper)
+            solved = self.qp_solve(W, c, J, v, lower, upper, rows)
         finally:
             settings.eps_primal_inf = _PRIMAL_INFEASIBLE
         return self.x.copy() if solved else None
@@ -53,26 +56,39 @@ class BoundedQP(MethodBase):
     """min 1/2 qd^T W qd + c^T qd  s.t.  J qd = v,  lower <= qd <= upper  (eq. 28-32, ERRATA).
 
     When no joint velocity inside the box gives J qd = v (the solver reports it), the command
-    is scaled along its own direction: the step takes alpha in [0, 1] and qd from one QP that
-    weighs the two, max alpha - eps E(qd) s.t. J qd = alpha v in the box, E the objective
-    (:class:`_LargestScale`, eps = 1e-3). The task direction is kept and the arm slows down;
-    the step reports ``SCALED`` with that alpha. Its shortfall from the largest feasible
-    alpha* is bounded step by step: alpha* - alpha <= eps (E*(alpha*) - E(qd)), E*(alpha*) the
-    least energy at alpha* (README, "The methods", for why not lexicographic). Where proxsuite
-    stops short on that problem, a linear program settles it exactly
-    (:meth:`_exact_scaling`), so a step reports ``FAILED`` only when no alpha has a solution
-    in the box.
+    is scaled along its own direction, and the step reports ``SCALED`` with the alpha applied:
+    the task direction is kept and the arm slows down. Two policies (``scaling``):
+
+    - ``"smooth"`` (default): alpha in [0, 1] and qd from one QP that weighs the two,
+      max alpha - eps E(qd) s.t. J qd = alpha v in the box, E the objective
+      (:class:`_LargestScale`, eps = 1e-3). Its shortfall from the largest feasible alpha* is
+      bounded step by step: alpha* - alpha <= eps (E*(alpha*) - E(qd)), E*(alpha*) the least
+      energy at alpha* (the LP's optimum is a candidate of the QP).
+    - ``"exact"``: lexicographic, alpha* by a linear program (HiGHS), then the least energy at
+      alpha* (:meth:`_exact_scaling`). On the paper's bounded circle this switches between
+      faces of the box from step to step (README, "The methods", measured), and a linear
+      program costs about a millisecond.
+
+    Where proxsuite stops short on the smooth QP, the exact route settles that step, so a
+    step reports ``FAILED`` only when no alpha has a solution in the box.
     """
 
     name = "qp"
 
-    def __init__(self, nv: int, m: int):
-        super().__init__(nv, m)
-        self._qp = EqualityQP(nv, m)
-        self._scaling = _LargestScale(nv, m)
+    def __init__(self, nv: int, m: int, n_in: int = 0, scaling: str = "smooth"):
+        if scaling not in ("smooth", "exact"):
+            raise ValueError(f"scaling must be 'smooth' or 'exact', got {scaling!r}")
+        super().__init__(nv, m, n_in)
+        self.scaling = scaling
+        self._qp = EqualityQP(nv, m, n_in)
+        self._scaling = _LargestScale(nv, m, n_in)
         #: whether the scaling QP stopped short since the last step solved as posed: the
         #: scaled steps in between go to the exact route directly
         self._scaling_stalls = False
+
+    @classmethod
+    def from_config(cls, ik: Any, nv: int, m: int, n_in: int = 0) -> BoundedQP:
+        return cls(nv, m, n_in, ik.scaling)
 
     @property
     def inside_box(self) -> bool:
@@ -84,17 +100,17 @@ class BoundedQP(MethodBase):
         qp, scaling, out = self._qp, self._scaling, self.result
         qp.solver_time = qp.iterations = scaling.solver_time = scaling.iterations = 0
         W, c, J, v = problem.W, problem.c, problem.J, problem.v
-        lower, upper = problem.lower, problem.upper
-        qdot, alpha = qp.solve(W, c, J, v, lower, upper), 1.0
+        lower, upper, rows = problem.lower, problem.upper, rows_of(problem)
+        qdot, alpha = qp.solve(W, c, J, v, lower, upper, rows), 1.0
         if qdot is not None:
             self._scaling_stalls = False
         else:
             scaled = None
-            if not self._scaling_stalls:
-                scaled = scaling.solve(W, c, J, v, lower, upper)
+            if self.scaling == "smooth" and not self._scaling_stalls:
+                scaled = scaling.solve(W, c, J, v, lower, upper, rows)
                 self._scaling_stalls = scaled is None
             if scaled is None:
-                scaled = self._exact_scaling(W, c, J, v, lower, upper)
+                scaled = self._exact_scaling(W, c, J, v, lower, upper, rows)
             if scaled is not None:
                 qdot, alpha = scaled
         out.solver_time = qp.solver_time + scaling.solver_time
@@ -110,7 +126,7 @@ class BoundedQP(MethodBase):
 
     def _exact_scaling(
         self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray,
-        lower: np.ndarray, upper: np.ndarray,
+        lower: np.ndarray, upper: np.ndarray, rows: Rows | None = None,
     ) -> tuple[np.ndarray, float] | None:
         """The scaling problem when :class:`_LargestScale`'s solve stops short (its
         near-linear objective can take proxsuite past its iteration cap): the largest alpha by
@@ -120,26 +136,40 @@ class BoundedQP(MethodBase):
         if not finite(W, c, J, v):
             return None
         start = _clock()
-        found = largest_scale(J, v, lower, upper)
+        found = largest_scale(J, v, lower, upper, rows)
         self._qp.solver_time += _clock() - start
         if found is None:
             return None
         qdot, alpha = found
-        least = self._qp.solve(W, c, J, alpha * v, lower, upper)
+        least = self._qp.solve(W, c, J, alpha * v, lower, upper, rows, feasible=True)
         return (qdot if least is None else least), alpha
 
 
+class BoundedQPOptions(Section):
+    #: qp's policy where the box cannot give v whole: "smooth" or "exact" (BoundedQP)
+    scaling: Literal["smooth", "exact"] = "smooth"
+
+
 def largest_scale(
-    J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+    J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+    rows: Rows | None = None,
 ) -> tuple[np.ndarray, float] | None:
-    """max alpha  s.t.  J qd = alpha v,  lower <= qd <= upper,  0 <= alpha <= 1, as a linear
-    program (HiGHS): (qd, alpha) at the optimum, None when the problem has no solution."""
+    """max alpha  s.t.  J qd = alpha v,  lower <= qd <= upper,  l <= C qd <= u (``rows``),
+    0 <= alpha <= 1, as a linear program (HiGHS): (qd, alpha) at the optimum, None when the
+    problem has no solution."""
     n, m = J.shape[1], J.shape[0]
     cost = np.zeros(n + 1)
     cost[-1] = -1.0
     bounds = np.column_stack([np.append(lower, 0.0), np.append(upper, 1.0)])
-    result = linprog(cost, A_eq=np.column_stack([J, -v]), b_eq=np.zeros(m), bounds=bounds,
-                     method="highs")
+    A_ub = b_ub = None
+    if rows is not None:
+        C, low, high = rows
+        below, above = np.isfinite(low), np.isfinite(high)
+        A_ub = np.column_stack([np.vstack([-C[below], C[above]]),
+                                np.zeros(below.sum() + above.sum())])
+        b_ub = np.concatenate([-low[below], high[above]])
+    result = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=np.column_stack([J, -v]),
+                     b_eq=np.zeros(m), bounds=bounds, method="highs")
     if result.status != 0 or not np.all(np.isfinite(result.x)):
         return None
     return np.clip(result.x[:-1], lower, upper), float(result.x[-1])
@@ -156,8 +186,8 @@ class _LargestScale(ProxsuiteQP):
     holds zero, so this problem always has a solution then.
     """
 
-    def __init__(self, nv: int, m: int, eps: float = 1e-3):
-        super().__init__(dense_qp(nv + 1, m), skips_when_slack=False)
+    def __init__(self, nv: int, m: int, n_in: int = 0, eps: float = 1e-3):
+        super().__init__(dense_qp(nv + 1, m, n_in), skips_when_slack=False)
         self.eps = eps
         self._H = np.zeros((nv + 1, nv + 1))
         self._g = np.zeros(nv + 1)
@@ -166,10 +196,11 @@ class _LargestScale(ProxsuiteQP):
         self._b = np.zeros(m)
         self._lower = np.zeros(nv + 1)
         self._upper = np.ones(nv + 1)
+        self._C = np.zeros((n_in, nv + 1))  # [C, 0]: the rows do not scale with alpha
 
     def solve(
         self, W: np.ndarray, c: np.ndarray, J: np.ndarray, v: np.ndarray,
-        lower: np.ndarray, upper: np.ndarray,
+        lower: np.ndarray, upper: np.ndarray, rows: Rows | None = None,
     ) -> tuple[np.ndarray, float] | None:
         """(qd, alpha), or None when the solver fails; its time and iterations are added to
         ``solver_time`` and ``iterations``."""
@@ -179,11 +210,19 @@ class _LargestScale(ProxsuiteQP):
         self._A[:, -1] = -v
         self._lower[:-1] = lower
         self._upper[:-1] = upper
-        # feasible by construction when the box holds zero: proxsuite's infeasibility test is
-        # then switched off, it fired on feasible steps (measured: 42 of 6283 on the paper's
-        # circle at its default 1e-4, 2 of 40 in tests/test_methods.py at 1e-12)
-        self.qp.settings.eps_primal_inf = 0.0 if within(0.0, lower, upper) else 1e-12
-        if not self.qp_solve(self._H, self._g, self._A, self._b, self._lower, self._upper):
+        scaled_rows = None
+        if rows is not None:
+            self._C[:, :-1] = rows[0]
+            scaled_rows = (self._C, rows[1], rows[2])
+        # feasible by construction when the box and the rows hold zero: proxsuite's
+        # infeasibility test is then switched off, it fired on feasible steps (measured: 42 of
+        # 6283 on the paper's circle at its default 1e-4, 2 of 40 in tests/test_methods.py at
+        # 1e-12)
+        holds_zero = within(0.0, lower, upper) and (rows is None
+                                                    or within(0.0, rows[1], rows[2]))
+        self.qp.settings.eps_primal_inf = 0.0 if holds_zero else 1e-12
+        if not self.qp_solve(self._H, self._g, self._A, self._b, self._lower, self._upper,
+                             scaled_rows):
             return None
         z = self.x
         return z[:-1].copy(), float(z[-1])

@@ -12,7 +12,7 @@ from scipy.optimize import lsq_linear
 from ..problem import Status, StepProblem, StepResult
 from . import MethodBase
 from .analytic import cholesky_solve
-from .proxsuite_qp import ProxsuiteQP, dense_qp, finite
+from .proxsuite_qp import ProxsuiteQP, active_set_qp, dense_qp, finite, rows_of
 
 _clock = time.perf_counter
 _gemm = blas.dgemm  # (alpha, a, b, beta, c, trans_a) -> alpha op(a) b + beta c, in one call
@@ -29,22 +29,24 @@ class DriftQP(MethodBase, ProxsuiteQP):
     path), too large and the problem is stiff near singular configurations (the joint
     velocities chatter) and costs solver iterations. README: measured trade-off on the paper's
     circle. H is positive definite: the optimum without the box is -H^-1 g, the answer when it
-    lies inside the box. The problem always has a solution: where proxsuite stops short on it
-    (a stiff H, wt of 1e12), :func:`box_least_squares` finds it.
+    lies inside the box. In the box alone the problem always has a solution: where proxsuite
+    stops short on it (a stiff H, wt of 1e12), :func:`box_least_squares` finds it; with general
+    inequality rows (torque limits), which may leave no solution, scipy's SLSQP
+    (:func:`~prrr_pin.methods.proxsuite_qp.active_set_qp`) is that route.
     """
 
     name = "drift_qp"
 
-    def __init__(self, nv: int, m: int):
-        MethodBase.__init__(self, nv, m)
-        ProxsuiteQP.__init__(self, dense_qp(nv, 0))
+    def __init__(self, nv: int, m: int, n_in: int = 0):
+        MethodBase.__init__(self, nv, m, n_in)
+        ProxsuiteQP.__init__(self, dense_qp(nv, 0, n_in))
         self._weighted_J = np.zeros((m, nv))
         self._weighted_v = np.zeros(m)
 
     def solve(self, problem: StepProblem) -> StepResult:
         self._check(problem)
         J, v, wt, out = problem.J, problem.v, problem.weight, self.result
-        lower, upper = problem.lower, problem.upper
+        lower, upper, rows = problem.lower, problem.upper, rows_of(problem)
         if wt is not None:  # one weight for every row
             H = _gemm(wt, J, J, 1.0, problem.W, trans_a=True)  # W + wt J^T J
             g = _gemv(-wt, J, v, 1.0, problem.c, trans=True)  # c - wt J^T v
@@ -60,12 +62,15 @@ class DriftQP(MethodBase, ProxsuiteQP):
             _, qdot, info = cholesky_solve(H, g)  # H^-1 g
             self.solver_time = _clock() - start
             np.negative(qdot, out=qdot)
-            if self.bypassed(info == 0, qdot, lower, upper):
+            if self.bypassed(info == 0, qdot, lower, upper, rows):
                 return self._answer(qdot)
-        if self.qp_solve(H, g, None, None, lower, upper):
+        if self.qp_solve(H, g, None, None, lower, upper, rows):
             return self._answer(self.x.copy())
         start = _clock()  # proxsuite stopped short (a stiff H): the exact route decides
-        qdot = box_least_squares(problem.W, problem.c, J, v, problem.weights, lower, upper)
+        if rows is None:
+            qdot = box_least_squares(problem.W, problem.c, J, v, problem.weights, lower, upper)
+        else:
+            qdot = active_set_qp(H, g, lower, upper, self.x, rows=rows) if finite(H, g) else None
         self.solver_time += _clock() - start
         if qdot is None:
             out.solver_time, out.iterations = self.solver_time, self.iterations

@@ -7,12 +7,12 @@ import time
 
 import numpy as np
 from scipy.linalg import blas
-from scipy.optimize import lsq_linear, minimize
+from scipy.optimize import lsq_linear
 
 from ..problem import Status, StepProblem, StepResult
 from . import MethodBase
 from .bounded_qp import EqualityQP
-from .proxsuite_qp import ProxsuiteQP, dense_qp, finite
+from .proxsuite_qp import ProxsuiteQP, Rows, active_set_qp, dense_qp, finite, rows_of
 
 _clock = time.perf_counter
 _gemm = blas.dgemm
@@ -34,20 +34,22 @@ class Prioritized(MethodBase):
     the box allows. Stage 1 is a proxsuite QP (H = J^T J, positive semi-definite), with
     scipy's bounded least squares (BVLS, exact) where proxsuite stops short; stage 2 is a
     problem known to have a solution (qd1), solved by proxsuite and, where it stops short, by
-    scipy's SLSQP from qd1 (:func:`least_energy`); qd1 itself where both do.
+    scipy's SLSQP from qd1 (:func:`~prrr_pin.methods.proxsuite_qp.active_set_qp`); qd1 itself
+    where both stop short. With general inequality rows (torque limits) both stages take them,
+    and stage 1's exact route is SLSQP too.
     """
 
     name = "prioritized"
 
-    def __init__(self, nv: int, m: int):
-        super().__init__(nv, m)
-        self._energy = EqualityQP(nv, m)
-        self._closest = ProxsuiteQP(dense_qp(nv, 0), skips_when_slack=False)
+    def __init__(self, nv: int, m: int, n_in: int = 0):
+        super().__init__(nv, m, n_in)
+        self._energy = EqualityQP(nv, m, n_in)
+        self._closest = ProxsuiteQP(dense_qp(nv, 0, n_in), skips_when_slack=False)
         # stage 2 on a proxsuite problem of its own, without the duality-gap test and with
         # more iterations: its solutions lie on a face of the box (w is on the boundary of what
         # the box can give), where the gap test held 503 of the shipped config's 2052 such steps
         # at the iteration cap; without it 60 stopped at 100 iterations, 7 at 1000
-        self._energy_closest = EqualityQP(nv, m)
+        self._energy_closest = EqualityQP(nv, m, n_in)
         self._energy_closest.qp.settings.check_duality_gap = False
         self._energy_closest.qp.settings.max_iter = 1000
 
@@ -58,17 +60,17 @@ class Prioritized(MethodBase):
         for qp in (energy, closest, second):
             qp.solver_time, qp.iterations = 0.0, 0
         W, c, J, v = problem.W, problem.c, problem.J, problem.v
-        lower, upper = problem.lower, problem.upper
-        qdot, status = energy.solve(W, c, J, v, lower, upper), Status.SOLVED
+        lower, upper, rows = problem.lower, problem.upper, rows_of(problem)
+        qdot, status = energy.solve(W, c, J, v, lower, upper, rows), Status.SOLVED
         if qdot is None and finite(W, c):  # a NaN objective has no least energy
-            found = self._closest_velocity(J, v, lower, upper)
+            found = self._closest_velocity(J, v, lower, upper, rows)
             if found is not None:
                 w = J @ found
                 met = math.sqrt(float((w - v) @ (w - v))) <= RESIDUAL_TOL
-                least = second.solve(W, c, J, w, lower, upper, feasible=True)
+                least = second.solve(W, c, J, w, lower, upper, rows, feasible=True)
                 if least is None:
                     start = _clock()
-                    least = least_energy(W, c, J, w, lower, upper, found)
+                    least = active_set_qp(W, c, lower, upper, found, (J, w), rows)
                     second.solver_time += _clock() - start
                 qdot = found if least is None else least
                 status = Status.SOLVED if met else Status.LIMITED
@@ -80,36 +82,25 @@ class Prioritized(MethodBase):
         return out
 
     def _closest_velocity(
-        self, J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+        self, J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+        rows: Rows | None = None,
     ) -> np.ndarray | None:
-        """A qd of the box nearest to J qd = v (stage 1), inside the box; None where the terms
-        are not finite or the box is empty."""
+        """A qd of the limits nearest to J qd = v (stage 1), inside the box; None where the
+        terms are not finite or the limits leave no qd."""
         if not finite(J, v) or np.any(lower > upper):
             return None
         H = _gemm(1.0, J, J, trans_a=True)  # J^T J
         g = _gemv(-1.0, J, v, trans=True)  # -J^T v
-        if self._closest.qp_solve(H, g, None, None, lower, upper):
+        if self._closest.qp_solve(H, g, None, None, lower, upper, rows):
             return np.clip(self._closest.x, lower, upper)
         start = _clock()
-        result = lsq_linear(J, v, bounds=(lower, upper), method="bvls")
+        if rows is None:
+            result = lsq_linear(J, v, bounds=(lower, upper), method="bvls")
+            found = result.x if result.status >= 1 else None
+        else:
+            found = active_set_qp(H, g, lower, upper, self._closest.x, rows=rows)
         self._closest.solver_time += _clock() - start
-        if result.status < 1 or not np.all(np.isfinite(result.x)):
+        if found is None or not np.all(np.isfinite(found)):
             return None
-        return np.clip(result.x, lower, upper)
+        return np.clip(found, lower, upper)
 
-
-def least_energy(
-    W: np.ndarray, c: np.ndarray, J: np.ndarray, w: np.ndarray, lower: np.ndarray,
-    upper: np.ndarray, start: np.ndarray,
-) -> np.ndarray | None:
-    """Stage 2 by scipy's SLSQP (an active-set SQP, exact on a convex QP) from the feasible
-    ``start``; None where it does not converge."""
-    result = minimize(
-        lambda x: 0.5 * x @ W @ x + c @ x, start, jac=lambda x: W @ x + c, method="SLSQP",
-        bounds=list(zip(lower, upper, strict=True)),
-        constraints=[{"type": "eq", "fun": lambda x: J @ x - w, "jac": lambda x: J}],
-        options={"ftol": 1e-14, "maxiter": 200},
-    )
-    if not result.success or not np.all(np.isfinite(result.x)):
-        return None
-    return np.clip(result.x, lower, upper)

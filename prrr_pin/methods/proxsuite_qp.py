@@ -8,23 +8,29 @@ import time
 
 import numpy as np
 from proxsuite import proxqp
+from scipy.optimize import linprog, minimize
+
+from ..problem import StepProblem
 
 _clock = time.perf_counter
+#: general inequality rows l <= C qd <= u, as (C, l, u)
+Rows = tuple[np.ndarray, np.ndarray, np.ndarray]
 MARGIN = 1e-6  # [m/s or rad/s] a bound closer than this to a QP's answer counts as active
 _SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
 _WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
 _COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
 
 
-def dense_qp(n: int, n_eq: int) -> proxqp.dense.QP:
-    """A dense box-constrained proxsuite QP, to absolute tolerance 1e-9 on the residuals and
+def dense_qp(n: int, n_eq: int, n_in: int = 0) -> proxqp.dense.QP:
+    """A dense box-constrained proxsuite QP (``n_eq`` equality rows, ``n_in`` general
+    inequality rows), to absolute tolerance 1e-9 on the residuals and
     on the duality gap. Without the gap test proxsuite stopped 1.6e-6 short of an active
     bound with an objective 2e-4 above cvxopt's (measured here on a random 4-DoF box QP).
 
     At most 100 iterations: the shipped configs need 25 at most, while an infeasible problem
     that proxsuite did not detect ran 16 s to its default limit (10000); such a step now
     fails in about a millisecond."""
-    qp = proxqp.dense.QP(n, n_eq, 0, True)
+    qp = proxqp.dense.QP(n, n_eq, n_in, True)
     qp.settings.max_iter = 100
     qp.settings.eps_abs = 1e-9
     qp.settings.eps_rel = 0.0
@@ -83,20 +89,23 @@ class ProxsuiteQP:
         #: whether the last step's optimum without the box lay inside it (proxsuite skipped)
         self.inside_box = False
 
-    def qp_solve(self, H, g, A, b, lower, upper) -> bool:
+    def qp_solve(self, H, g, A, b, lower, upper, rows: Rows | None = None) -> bool:
         """One update and solve (its time added to ``solver_time``); True when solved. A
         problem with a NaN or an infinity in H, g, A or b is not solved: proxsuite would run
-        to its iteration limit on it."""
+        to its iteration limit on it. ``rows``: the general inequalities (C, l, u), for a
+        problem built with them."""
         qp = self.qp
         self.inside_box = False
-        if not finite(H, g) or (A is not None and not finite(A, b)):
+        if not finite(H, g) or (A is not None and not finite(A, b)) or (
+                rows is not None and not finite(rows[0])):
             self.try_unbounded = False
             return False
+        C, low, high = (None, None, None) if rows is None else rows
         start = _clock()
         if self._ready:
-            qp.update(H=H, g=g, A=A, b=b, l_box=lower, u_box=upper)
+            qp.update(H=H, g=g, A=A, b=b, C=C, l=low, u=high, l_box=lower, u_box=upper)
         else:
-            qp.init(H, g, A, b, None, None, None, lower, upper)
+            qp.init(H, g, A, b, C, low, high, lower, upper)
             self._ready = True
         qp.solve()
         self.solver_time += _clock() - start
@@ -107,6 +116,7 @@ class ProxsuiteQP:
         self._start_next(warm=solved)
         self.try_unbounded = (
             solved and self._skips_when_slack and within(self.x, lower, upper, MARGIN)
+            and (rows is None or within(rows[0] @ self.x, rows[1], rows[2], MARGIN))
         )
         return solved
 
@@ -117,11 +127,67 @@ class ProxsuiteQP:
             self.qp.settings.initial_guess = _WARM if warm else _COLD
 
     def bypassed(
-        self, found: bool, qdot: np.ndarray, lower: np.ndarray, upper: np.ndarray
+        self, found: bool, qdot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+        rows: Rows | None = None,
     ) -> bool:
         """True, and proxsuite is skipped this step, when the optimum without the box was
-        ``found`` and qdot lies in the box (NaN never does)."""
-        self.inside_box = found and within(qdot, lower, upper)
+        ``found`` and qdot lies in the box and meets the ``rows`` (NaN never does)."""
+        self.inside_box = found and within(qdot, lower, upper) and (
+            rows is None or within(rows[0] @ qdot, rows[1], rows[2]))
         if self.inside_box:
             self._start_next(warm=False)
         return self.inside_box
+
+
+def rows_of(problem: StepProblem) -> Rows | None:
+    """The problem's general inequalities, None where it has none."""
+    return (problem.C, problem.l, problem.u) if problem.n_in else None
+
+
+def active_set_qp(
+    H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray, start: np.ndarray,
+    equality: tuple[np.ndarray, np.ndarray] | None = None, rows: Rows | None = None,
+) -> np.ndarray | None:
+    """min 1/2 x^T H x + g^T x in the box, with A x = b (``equality``) and the ``rows``, by
+    scipy's SLSQP (an active-set SQP, exact on a convex QP) from ``start``: the route where
+    proxsuite stops short. None where it does not converge."""
+    if rows is not None:  # SLSQP from outside the rows can stall: start from an LP's point
+        start = feasible_point(lower, upper, equality, rows)
+        if start is None:
+            return None
+    constraints = []
+    if equality is not None:
+        A, b = equality
+        constraints.append({"type": "eq", "fun": lambda x: A @ x - b, "jac": lambda x: A})
+    if rows is not None:
+        C, low, high = rows
+        below, above = np.isfinite(low), np.isfinite(high)
+        constraints += [
+            {"type": "ineq", "fun": lambda x: C[below] @ x - low[below],
+             "jac": lambda x: C[below]},
+            {"type": "ineq", "fun": lambda x: high[above] - C[above] @ x,
+             "jac": lambda x: -C[above]},
+        ]
+    result = minimize(
+        lambda x: 0.5 * x @ H @ x + g @ x, np.clip(start, lower, upper),
+        jac=lambda x: H @ x + g, method="SLSQP", bounds=list(zip(lower, upper, strict=True)),
+        constraints=constraints, options={"ftol": 1e-14, "maxiter": 300},
+    )
+    if not result.success or not np.all(np.isfinite(result.x)):
+        return None
+    return np.clip(result.x, lower, upper)
+
+
+def feasible_point(
+    lower: np.ndarray, upper: np.ndarray, equality: tuple[np.ndarray, np.ndarray] | None,
+    rows: Rows,
+) -> np.ndarray | None:
+    """A qd in the box with A qd = b (``equality``) and l <= C qd <= u, by a linear program
+    (HiGHS); None where there is none."""
+    C, low, high = rows
+    below, above = np.isfinite(low), np.isfinite(high)
+    A_eq, b_eq = (None, None) if equality is None else equality
+    result = linprog(np.zeros(lower.size), A_ub=np.vstack([-C[below], C[above]]),
+                     b_ub=np.concatenate([-low[below], high[above]]), A_eq=A_eq, b_eq=b_eq,
+                     bounds=np.column_stack([lower, upper]), method="highs")
+    return result.x if result.status == 0 else None

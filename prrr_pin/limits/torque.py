@@ -1,0 +1,69 @@
+"""Joint torque limits, linear in the step's joint velocity (precedents: TSID, ARC-OPT wbc).
+
+With the acceleration a finite difference over the step, (qd - qd[k-1]) / dt,
+
+    tau = D(q) (qd - qd[k-1]) / dt + h(q, qd[k-1]),    h = rnea(q, qd[k-1], 0)
+
+so -s effort <= tau <= s effort are rows l <= C qd <= u with C = D / dt and
+l, u = -+s effort - h + D qd[k-1] / dt (qd[-1] = 0), one per joint with a declared effort.
+The energy account evaluates tau at the midpoint velocity (qd[k-1] + qd[k]) / 2 instead of
+qd[k-1]: the recorded torques meet the limits up to that difference in h (the linearisation
+margin, measured in the tests: 0.1 % on case 2's energy).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, ClassVar
+
+import numpy as np
+import pinocchio as pin
+from pydantic import Field, Strict
+
+from ..errors import ConfigError
+from ..schema import BuildContext, Flag, Section
+from ..state import KinematicState
+from . import Inequality
+
+
+class TorqueLimit(Inequality):
+    """|tau_i| <= scale effort_i [N m or N] for the joints with a finite ``effort`` (nv,), a
+    row each. Each row is divided by its bound, so that it reads -1 <= tau_i / bound_i <= 1:
+    the rows of D / dt (10^3 to 10^4 on the PRRR at dt = 1 ms) against the box's unit scale
+    made proxsuite and SLSQP stop short on feasible steps."""
+
+    def __init__(self, effort: np.ndarray, scale: float = 1.0):
+        if not 0.0 < scale <= 1.0:
+            raise ValueError(f"torque limit scale must be in (0, 1], got {scale}")
+        effort = np.asarray(effort, dtype=float)
+        self.joints = np.flatnonzero(np.isfinite(effort))  #: the rows' joints
+        self.n_rows = self.joints.size
+        self.bound = scale * effort[self.joints]  #: [N m or N]
+        self._C = np.empty((self.n_rows, effort.size))
+        self._low, self._high = np.empty(self.n_rows), np.empty(self.n_rows)
+
+    def rows(
+        self, state: KinematicState, qdot_previous: np.ndarray, dt: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        D = state.D[self.joints]
+        h = pin.nonLinearEffects(state.model, state.data, state.q, qdot_previous)[self.joints]
+        np.divide(D, (dt * self.bound)[:, None], out=self._C)
+        shift = (D @ qdot_previous / dt - h) / self.bound  # tau / bound = C qd - shift
+        np.subtract(shift, 1.0, out=self._low)
+        np.add(shift, 1.0, out=self._high)
+        return self._C, self._low, self._high
+
+
+class TorqueLimitOptions(Section):
+    torque_limits: Flag = False  #: |tau| <= torque_limit_scale x the URDF's effort limits
+    torque_limit_scale: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 1.0
+
+    OPT_IN: ClassVar = "torque_limits"  #: the key that turns it on (methods without limits refuse)
+
+    def limit(self, context: BuildContext) -> Inequality | None:
+        if not self.torque_limits:
+            return None
+        effort = context.robot.effort_limit
+        if not np.isfinite(effort).any():
+            raise ConfigError(f"ik.torque_limits: {context.robot.source} declares no effort "
+                              "limit for any joint (<limit effort=...> in its URDF)")
+        return TorqueLimit(effort, self.torque_limit_scale)
