@@ -45,16 +45,20 @@ from prrr_pin.state import KinematicState
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
-METHODS = ("analytic", "qp", "drift_qp")
+METHODS = ("analytic", "qp", "drift_qp", "prioritized")
+#: the PRRR's limits beyond the velocity and position ones, timed per QP method
+LIMIT_SETS = {"box": {}, "acceleration": {"qddot_max": 5.0}, "torque": {"torque_limits": True},
+              "both": {"qddot_max": 5.0, "torque_limits": True}}
 TARGET_STEP_US, TARGET_PINK_RATIO, TARGET_FLOOR_RATIO = 15.0, 5.0, 3.0
 
 
-def configured(robot: str, method: str, n_steps: int) -> ExperimentConfig:
-    """The shipped config of ``robot`` with ``method`` and ``n_steps`` steps."""
+def configured(robot: str, method: str, n_steps: int, **keys: Any) -> ExperimentConfig:
+    """The shipped config of ``robot`` with ``method``, ``n_steps`` steps and the ik
+    ``keys``."""
     config, _ = load_config(CONFIGS / ROBOTS[robot])
     timing = config.trajectory
     trajectory = timing.model_copy(update={"duration": n_steps * timing.dt})
-    ik = config.ik.model_copy(update={"method": method})
+    ik = config.ik.model_copy(update={"method": method, **keys})
     return config.model_copy(update={"ik": ik, "trajectory": trajectory})
 
 
@@ -302,6 +306,20 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
             for (n, box), row in _medians(samples).items()]
 
 
+def time_limits(n_steps: int, reps: int) -> dict[str, dict[str, Any]]:
+    """The PRRR's QP methods with each set of LIMIT_SETS (drift_corrected.yaml otherwise)."""
+    samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
+    for _ in range(reps):
+        for method in ("qp", "drift_qp", "prioritized"):
+            for name, keys in LIMIT_SETS.items():
+                rec = build(configured("prrr", method, n_steps, **keys)).simulate()
+                samples[method, name].append(_summary(rec.step_time.sum(axis=1)))
+    out: dict[str, dict[str, Any]] = {}
+    for (method, name), row in _medians(samples).items():
+        out.setdefault(method, {})[name] = row
+    return out
+
+
 def time_shipped(names: list[str], reps: int) -> list[dict[str, Any]]:
     """Shipped configs as they ship: the step loop and the energy account after it [s], in
     process (medians of ``reps`` runs), and the whole ``prrr-pin run`` command once [s], in a
@@ -358,6 +376,7 @@ def run(
                 samples[robot, name].append(timed)
     for (robot, name), row in _medians(samples).items():
         report["robots"].setdefault(robot, {})[name] = row
+    report["limits"] = time_limits(n_steps, reps)
     report["lengths"] = time_lengths(lengths)
     report["dofs"] = time_dofs(dofs, n_steps, reps)
     report["shipped"] = time_shipped(shipped, reps)
@@ -402,6 +421,11 @@ def table(report: dict[str, Any]) -> str:
         lines.append(f"{robot:<6} " + ", ".join(
             f"{m} {row[m]['account_us']:.1f} ({row[m]['account_us'] / row[m]['median_us']:.0%})"
             for m in METHODS))
+    lines += ["", "PRRR, limits beyond the velocity and position ones [us per step, median / p95]:",
+              f"{'method':<12} " + " ".join(f"{name:>18}" for name in LIMIT_SETS)]
+    for method, row in report["limits"].items():
+        lines.append(f"{method:<12} " + " ".join(
+            f"{row[name]['median_us']:>8.1f} / {row[name]['p95_us']:>7.1f}" for name in LIMIT_SETS))
     lines += ["", f"{'steps':>9} {'median':>8} {'p95':>8} {'arrays MB':>10} {'RSS before':>11}"
               f" {'peak RSS':>9} {'peak - before - arrays':>23}"]
     for r in report["lengths"]:

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Install prrr_pin into .venv (created if missing) and run all of the paper's experiments into
-# results/: one folder per experiment (arrays, energy account, summary, plots, replay) and three
+# results/: one folder per experiment (arrays, energy account, summary, plots, replay) and five
 # comparisons.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,9 +15,15 @@ done
     configs/case2_no_potential.yaml --out results/compare_analytic --quiet
 "$run" compare configs/bounded_qp.yaml configs/drift_corrected.yaml \
     --out results/compare_bounded --quiet
+# beyond the paper: tracking first (prioritized), and case 2 without its jump from rest
+"$run" compare configs/drift_corrected.yaml configs/prioritized.yaml \
+    --out results/compare_prioritized --quiet
+"$run" compare configs/case2_energy.yaml configs/case2_smooth.yaml \
+    --out results/compare_smooth --quiet
 # what each method costs in energy, side by side (each run's replay is in its own folder)
 "$run" compare configs/case1_pseudoinverse.yaml configs/case2_no_potential.yaml \
     configs/case2_energy.yaml configs/bounded_qp.yaml configs/drift_corrected.yaml \
+    configs/prioritized.yaml configs/case2_smooth.yaml \
     --out results/compare_energy --quiet --no-replay
 echo "results/: one folder per experiment (open its replay.html in a browser);"
 echo "results/compare_*/: plots, metrics.md and metrics.csv (tracking and energy side by side),"

@@ -70,6 +70,8 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
     for row in report["robots"].values():
         assert {"analytic", "qp", "drift_qp", "pink", "floor", "floor_no_box"} <= set(row)
     assert report["machine"]["cpu"] and report["lengths"][0]["steps"] == 200
+    assert set(report["limits"]) == {"qp", "drift_qp", "prioritized"}
+    assert all(set(row) == set(benchmark.LIMIT_SETS) for row in report["limits"].values())
     assert report["dofs"][0]["dof"] == 4 and report["command"].startswith("prrr-pin bench")
     (shipped,) = report["shipped"]
     assert shipped["config"] == "line_point_to_point" and shipped["steps"] == 5000

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import Q_START, ROOT, paper_fk
-from oracles import PANDA_LOCKED
+from oracles import PANDA_LOCKED, inverse_dynamics, load_robot
 from scipy.spatial.transform import Rotation
 
 from prrr_pin import loop
@@ -261,3 +261,18 @@ def test_torque_limits_hold_at_every_step_up_to_the_linearisation(method, scale)
     assert ratio.max() <= 1.002
     assert ratio.max() > 0.99  # the limits bind
     assert np.all(rec.qdot >= rec.qdot_min - 1e-9) and np.all(rec.qdot <= rec.qdot_max + 1e-9)
+    # where they bind most, the oracle's inverse dynamics (Lagrange's equations on yourdfpy's
+    # model, no Pinocchio) agrees
+    robot, dt = load_robot("prrr"), exp.config.trajectory.dt
+    for k in np.argsort(ratio.max(axis=1))[-2:]:
+        before = rec.qdot[k - 1] if k > 0 else np.zeros(4)
+        tau = inverse_dynamics(robot, rec.q[k], 0.5 * (before + rec.qdot[k]),
+                               (rec.qdot[k] - before) / dt)
+        assert np.all(np.abs(tau) <= scale * exp.robot.effort_limit * 1.003)
+
+
+def test_the_shipped_prioritized_run_ends_on_the_path() -> None:
+    """configs/prioritized.yaml: within 1e-4 m at the end (drift_corrected: 3.9e-3 m)."""
+    rec = build(load_config(ROOT / "configs" / "prioritized.yaml")[0]).simulate()
+    assert np.all(rec.status != Status.FAILED) and np.any(rec.status == Status.LIMITED)
+    assert np.linalg.norm(rec.x[-1] - rec.x_des[-1]) < 1e-4

@@ -105,10 +105,19 @@ def cvxopt_box_qp(P, q, lower, upper, *equality) -> dict:
 
 
 def cvxopt_qp(W, c, J, v, lower, upper) -> np.ndarray:
-    """The bounded problem's optimum by cvxopt."""
+    """The bounded problem's optimum by cvxopt; by scipy's SLSQP where cvxopt stalls
+    ("unknown": seed 79621 of the random box problems, 0.03 above the optimum)."""
     sol = cvxopt_box_qp(W, c, lower, upper, J, v)
-    assert sol["status"] == "optimal"
-    return np.array(sol["x"]).ravel()
+    if sol["status"] == "optimal":
+        return np.array(sol["x"]).ravel()
+    fit = minimize(
+        lambda x: 0.5 * x @ W @ x + c @ x, np.clip(0.0, lower, upper), jac=lambda x: W @ x + c,
+        method="SLSQP", bounds=list(zip(lower, upper, strict=True)),
+        constraints=[{"type": "eq", "fun": lambda x: J @ x - v, "jac": lambda x: J}],
+        options={"ftol": 1e-15, "maxiter": 500},
+    )
+    assert fit.success
+    return fit.x
 
 
 def drift_problem(terms: Terms, v, wt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -219,6 +228,7 @@ def feasible_box_problem(seed: int):
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 @example(seed=17883252)  # proxsuite called this feasible problem infeasible
+@example(seed=79621)  # cvxopt stalled on this one
 def test_qp_agrees_with_cvxopt_and_meets_kkt_with_active_bounds(seed) -> None:
     terms, v, lower, upper = feasible_box_problem(seed)
     qdot, status = solve(BoundedQP(4, 2), terms, v, lower, upper, MASS)[:2]
