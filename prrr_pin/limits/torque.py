@@ -28,8 +28,8 @@ from . import Inequality
 class TorqueLimit(Inequality):
     """|tau_i| <= scale effort_i [N m or N] for the joints with a finite ``effort`` (nv,), a
     row each. Each row is divided by its bound, so that it reads -1 <= tau_i / bound_i <= 1:
-    the rows of D / dt (10^3 to 10^4 on the PRRR at dt = 1 ms) against the box's unit scale
-    made proxsuite and SLSQP stop short on feasible steps."""
+    the rows of D / dt are orders of magnitude above the box's, and unscaled they made the
+    solvers stop short on feasible steps (docs/benchmarks.md)."""
 
     def __init__(self, effort: np.ndarray, scale: float = 1.0):
         if not 0.0 < scale <= 1.0:

@@ -45,10 +45,10 @@ class Prioritized(MethodBase):
         super().__init__(nv, m, n_in)
         self._energy = EqualityQP(nv, m, n_in)
         self._closest = ProxsuiteQP(dense_qp(nv, 0, n_in), skips_when_slack=False)
-        # stage 2 on a proxsuite problem of its own, without the duality-gap test and with
-        # more iterations: its solutions lie on a face of the box (w is on the boundary of what
-        # the box can give), where the gap test held 503 of the shipped config's 2052 such steps
-        # at the iteration cap; without it 60 stopped at 100 iterations, 7 at 1000
+        # stage 2 on a proxsuite problem of its own (after the infeasible first try, the
+        # updated one started far off), without the duality-gap test and with up to 1000
+        # iterations: its solutions lie on a face of the box, w on the boundary of what the
+        # box can give, where the gap test does not settle (docs/benchmarks.md)
         self._energy_closest = EqualityQP(nv, m, n_in)
         self._energy_closest.qp.settings.check_duality_gap = False
         self._energy_closest.qp.settings.max_iter = 1000
