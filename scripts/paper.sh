@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# Install prrr_pin into .venv (created if missing) and run all of the paper's experiments into
+# Install prrr_pin into .venv (created if missing), at the versions of requirements/, and run
+# all of the paper's experiments into
 # results/: one folder per experiment (arrays, energy account, summary, plots, replay) and five
 # comparisons.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python3 -m venv .venv
-.venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet -e .
+source scripts/install.sh
+install_prrr_pin ""
 run=.venv/bin/prrr-pin
 for config in configs/*.yaml; do
     "$run" run "$config" --out "results/$(basename "$config" .yaml)"

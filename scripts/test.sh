@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Install prrr_pin with its test extra into .venv (created if missing), Debian's chromium for the
+# Install prrr_pin with its test extra into .venv (created if missing; PYTHON and VENV choose
+# another interpreter and folder), at the versions of requirements/, Debian's chromium for the
 # browser tests (as root, when it is missing), and run the checks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,8 +12,8 @@ if ! command -v chromium >/dev/null; then
         echo "chromium not found: the browser tests will be skipped (apt-get install chromium)"
     fi
 fi
-python3 -m venv .venv
-.venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet -e ".[test]"
-.venv/bin/ruff check prrr_pin tests scripts benchmarks
-.venv/bin/python -m pytest "$@"
+source scripts/install.sh
+install_prrr_pin "[test]"
+venv="${VENV:-.venv}"
+"$venv/bin/ruff" check prrr_pin tests scripts benchmarks
+"$venv/bin/python" -m pytest "$@"

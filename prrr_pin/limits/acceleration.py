@@ -68,7 +68,7 @@ class AccelerationLimitOptions(Section):
     #: [rad/s^2 or m/s^2], one for every joint or one per joint; null: off
     qddot_max: PositivePerJoint | None = None
 
-    OPT_IN: ClassVar = "qddot_max"  #: the key that turns it on (methods without limits refuse)
+    OPT_IN: ClassVar[str] = "qddot_max"  #: the key that turns it on (analytic refuses)
 
     def limit(self, context: BuildContext) -> Limit | None:
         if self.qddot_max is None:

@@ -57,7 +57,7 @@ class TorqueLimitOptions(Section):
     torque_limits: Flag = False  #: |tau| <= torque_limit_scale x the URDF's effort limits
     torque_limit_scale: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 1.0
 
-    OPT_IN: ClassVar = "torque_limits"  #: the key that turns it on (methods without limits refuse)
+    OPT_IN: ClassVar[str] = "torque_limits"  #: the key that turns it on (analytic refuses)
 
     def limit(self, context: BuildContext) -> Inequality | None:
         if not self.torque_limits:
