@@ -151,7 +151,8 @@ def _build(config: ExperimentConfig) -> Experiment:
     _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
                                                        EnergyRecord.row_bytes(nv)))
     if traj.goal_rpy is not None and not turn:
-        raise ConfigError("trajectory.goal_rpy: only for pose tasks (robot.orientation: true)")
+        raise ConfigError("trajectory.goal_rpy: only with an orientation task "
+                          "(robot.orientation: true, or a frame_orientation task)")
     context = BuildContext(robot, q0, KinematicState(robot).update(q0), traj)
     gains = (_vector(ik.K, m, "ik.K", "one per task row") if isinstance(ik.K, list)
              else np.full(m, ik.K))
@@ -167,7 +168,7 @@ def _build(config: ExperimentConfig) -> Experiment:
     _check_tasks(tasks, [key for key, _ in task_options], context)
     objective = Objective([term for options in registry.OBJECTIVE_TERMS
                            if (term := options.objective_term(ik, context)) is not None])
-    _check_objective(objective, context, ik.metric)
+    _check_metric(context, ik.metric)
     method_class = next(method for method in registry.METHODS if method.name == ik.method)
     limits = []
     for options in registry.LIMITS:
@@ -192,7 +193,7 @@ def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> N
                               ": pick a frame on the arm")
 
 
-def _check_objective(objective: Objective, context: BuildContext, metric: str) -> None:
+def _check_metric(context: BuildContext, metric: str) -> None:
     """A mass metric whose D(q0) is singular (links without inertia) has no optimum."""
     if metric != "mass":
         return
