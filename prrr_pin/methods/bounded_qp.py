@@ -13,7 +13,7 @@ from ..problem import Status, StepProblem, StepResult
 from ..schema import Section
 from . import MethodBase
 from .analytic import Analytic
-from .proxsuite_qp import ProxsuiteQP, Rows, dense_qp, finite, rows_of, within
+from .proxsuite_qp import ProxsuiteQP, Rows, dense_qp, finite, one_sided, rows_of, within
 
 _clock = time.perf_counter
 _PRIMAL_INFEASIBLE = dense_qp(1, 0).settings.eps_primal_inf  # proxsuite's default test
@@ -163,11 +163,8 @@ def largest_scale(
     bounds = np.column_stack([np.append(lower, 0.0), np.append(upper, 1.0)])
     A_ub = b_ub = None
     if rows is not None:
-        C, low, high = rows
-        below, above = np.isfinite(low), np.isfinite(high)
-        A_ub = np.column_stack([np.vstack([-C[below], C[above]]),
-                                np.zeros(below.sum() + above.sum())])
-        b_ub = np.concatenate([-low[below], high[above]])
+        G, b_ub = one_sided(rows)
+        A_ub = np.column_stack([G, np.zeros(G.shape[0])])  # the rows do not scale with alpha
     result = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=np.column_stack([J, -v]),
                      b_eq=np.zeros(m), bounds=bounds, method="highs")
     if result.status != 0 or not np.all(np.isfinite(result.x)):

@@ -160,14 +160,8 @@ def active_set_qp(
         A, b = equality
         constraints.append({"type": "eq", "fun": lambda x: A @ x - b, "jac": lambda x: A})
     if rows is not None:
-        C, low, high = rows
-        below, above = np.isfinite(low), np.isfinite(high)
-        constraints += [
-            {"type": "ineq", "fun": lambda x: C[below] @ x - low[below],
-             "jac": lambda x: C[below]},
-            {"type": "ineq", "fun": lambda x: high[above] - C[above] @ x,
-             "jac": lambda x: -C[above]},
-        ]
+        G, h = one_sided(rows)
+        constraints.append({"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G})
     result = minimize(
         lambda x: 0.5 * x @ H @ x + g @ x, np.clip(start, lower, upper),
         jac=lambda x: H @ x + g, method="SLSQP", bounds=list(zip(lower, upper, strict=True)),
@@ -184,10 +178,15 @@ def feasible_point(
 ) -> np.ndarray | None:
     """A qd in the box with A qd = b (``equality``) and l <= C qd <= u, by a linear program
     (HiGHS); None where there is none."""
-    C, low, high = rows
-    below, above = np.isfinite(low), np.isfinite(high)
+    G, h = one_sided(rows)
     A_eq, b_eq = (None, None) if equality is None else equality
-    result = linprog(np.zeros(lower.size), A_ub=np.vstack([-C[below], C[above]]),
-                     b_ub=np.concatenate([-low[below], high[above]]), A_eq=A_eq, b_eq=b_eq,
+    result = linprog(np.zeros(lower.size), A_ub=G, b_ub=h, A_eq=A_eq, b_eq=b_eq,
                      bounds=np.column_stack([lower, upper]), method="highs")
     return result.x if result.status == 0 else None
+
+
+def one_sided(rows: Rows) -> tuple[np.ndarray, np.ndarray]:
+    """l <= C x <= u as G x <= h, the sides that are finite only: G = [-C; C], h = [-l; u]."""
+    C, low, high = rows
+    below, above = np.isfinite(low), np.isfinite(high)
+    return np.vstack([-C[below], C[above]]), np.concatenate([-low[below], high[above]])
