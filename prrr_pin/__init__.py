@@ -6,7 +6,7 @@ imported on first use, so that ``import prrr_pin`` (and the ``prrr-pin`` command
 stays light.
 
     from prrr_pin import run_experiment
-    rec, summary = run_experiment("configs/drift_corrected.yaml", out_dir="results/mine")
+    rec, summary = run_experiment("prrr:drift_corrected", out_dir="results/mine")
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ _WHERE = {
     "read_run": "results", "ResultsError": "results",
     "run_experiment": "outputs", "write_results": "outputs",
     "PrrrPinError": "errors", "ConfigError": "errors", "ModelError": "errors",
+    "MissingExtraError": "extras", "prrr_urdf": "shipped",
 }
 __all__ = ["__version__", *_WHERE]
 

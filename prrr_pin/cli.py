@@ -33,31 +33,59 @@ def _port(text: str) -> int:
     return port
 
 
+def _config_help(what: str) -> str:
+    return f"{what} (a YAML file, or prrr:NAME for a shipped one: prrr-pin examples)"
+
+
+def _products(command: argparse.ArgumentParser) -> None:
+    """The flags of what a run writes besides its arrays (run, compare)."""
+    command.add_argument("--quiet", action="store_true", help="no progress bar, no report")
+    command.add_argument("--no-plots", action="store_true",
+                         help="do not write the figures (plots/; they need the [viz] extra)")
+    command.add_argument("--no-replay", action="store_true",
+                         help="do not write replay.html (it needs the [viz] extra)")
+
+
 def parser() -> argparse.ArgumentParser:
     p = _Parser(prog="prrr-pin", description="Energy-optimal inverse kinematics experiments.")
     p.add_argument("--version", action="version", version=f"prrr-pin {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run one experiment file")
-    run.add_argument("config", type=_path, help="experiment YAML file")
-    run.add_argument("--out", type=_path, help="output folder (default: results/<config name>)")
-    run.add_argument("--quiet", action="store_true", help="no progress bar, no report")
-    run.add_argument("--no-replay", action="store_true", help="do not write replay.html")
-    compare = sub.add_parser("compare", help="run several files and overlay their plots")
-    compare.add_argument("configs", nargs="+", type=_path, help="experiment YAML files")
-    compare.add_argument("--out", required=True, type=_path, help="output folder")
-    compare.add_argument("--quiet", action="store_true", help="no progress bar, no report")
-    compare.add_argument("--no-replay", action="store_true", help="do not write replay.html")
-    validate = sub.add_parser("validate", help="check a file without running it")
-    validate.add_argument("config", type=_path, help="experiment YAML file")
-    replay = sub.add_parser("replay", help="serve recorded runs to the browser, live")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    run = sub.add_parser("run", help="run one experiment file",
+                         description="Run one experiment and write its results folder.")
+    run.add_argument("config", type=_path, help=_config_help("experiment"))
+    run.add_argument("--out", type=_path, metavar="DIR",
+                     help="output folder (default: results/<config name>)")
+    _products(run)
+    compare = sub.add_parser("compare", help="run several files and overlay their plots",
+                             description="Run several experiments on one robot into DIR/<name>"
+                             " each, and overlay their figures, metrics and replay in DIR.")
+    compare.add_argument("configs", nargs="+", type=_path, metavar="CONFIG",
+                         help=_config_help("experiments"))
+    compare.add_argument("--out", required=True, type=_path, metavar="DIR",
+                         help="output folder")
+    _products(compare)
+    validate = sub.add_parser("validate", help="check a file without running it",
+                              description="Check an experiment against its robot; run nothing.")
+    validate.add_argument("config", type=_path, help=_config_help("experiment"))
+    replay = sub.add_parser("replay", help="serve recorded runs to the browser, live",
+                            description="Serve recorded runs to the browser with meshcat.")
     replay.add_argument("run_dirs", nargs="+", metavar="DIR", type=_path,
                         help="run folders (overlaid)")
     replay.add_argument("--port", type=_port,
                         help="HTTP port on 127.0.0.1 (default: a free one)")
     replay.add_argument("--loop", action="store_true", help="play the motion over and over")
-    inspect_ = sub.add_parser("inspect", help="joints, frames and mass of a robot, with warnings")
+    inspect_ = sub.add_parser("inspect", help="joints, frames and mass of a robot, with warnings",
+                              description="Read a robot with Pinocchio and yourdfpy and compare.")
     inspect_.add_argument("robot", type=_path,
                           help="a URDF file or an example-robot-data name (ur5, ...)")
+    sub.add_parser("examples", help="list the shipped experiment files (prrr:NAME)",
+                   description="List the experiment files that ship with prrr_pin.")
+    init = sub.add_parser("init", help="copy the shipped experiment files into a folder",
+                          description="Copy the shipped experiment files (DIR/configs) and the "
+                          "PRRR URDF (DIR/urdf) into DIR, to edit; nothing is overwritten.")
+    init.add_argument("dir", type=_path, metavar="DIR", help="a new or empty folder")
+    sub.add_parser("schema", help="print the experiment files' JSON Schema",
+                   description="Print the JSON Schema of an experiment file, for editors.")
     # listed for --help; main hands its options to benchmarks/bench.py unparsed
     sub.add_parser("bench", help="per-step cost against pink and the floor (see bench --help)")
     return p

@@ -1,9 +1,12 @@
 """What each ``prrr-pin`` command does: run, compare and validate experiment files; replay
-recorded runs; inspect a robot. :mod:`prrr_pin.cli` parses the command line and calls these."""
+recorded runs; inspect a robot; list, copy and describe the experiment files.
+:mod:`prrr_pin.cli` parses the command line and calls these. The optional parts (figures,
+replay, inspection) are imported where a command needs them."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import signal
 import sys
 import time
@@ -12,16 +15,24 @@ from typing import Any
 
 from tqdm import tqdm
 
-from . import plots
-from .config import ConfigError, parse_config
+from . import shipped
+from .config import ConfigError, ExperimentConfig
 from .errors import EXIT_FAILED_STEPS, EXIT_INTERRUPTED
-from .experiment import Experiment, build
-from .inspection import inspect
+from .experiment import Experiment
+from .extras import require
 from .loop import Recording
-from .outputs import prepare, replay_run, staged, summarize, write_results
-from .replay import ReplayRun, show, write_html
-from .results import OutputFolder, read_run, write_metrics_table
-from .server import MeshcatServer, ServerError
+from .outputs import (
+    Products,
+    prepare,
+    recorded,
+    replay_run,
+    save_plots,
+    staged,
+    summarize,
+    write_results,
+)
+from .results import OutputFolder, write_metrics_table
+from .schema import json_schema
 
 
 def _execute(exp: Experiment, label: str, quiet: bool) -> tuple[Recording, float]:
@@ -66,14 +77,18 @@ def _exit_code(interrupted: bool, failed: int) -> int:
     return EXIT_FAILED_STEPS if failed else 0
 
 
+def _products(args: argparse.Namespace) -> Products:
+    return Products(plots=not args.no_plots, replay=not args.no_replay)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
-    exp, text, label = prepare(args.config, not args.no_replay)
+    exp, text, label = prepare(args.config, _products(args))
     output = OutputFolder(Path(args.out) if args.out else Path("results") / label)
     output.check()
     rec, wall = _execute(exp, label, args.quiet)
     summary = summarize(exp, rec, wall)
     with staged(output) as folder:
-        size = write_results(folder, exp, rec, summary, text, label, not args.no_replay)
+        size = write_results(folder, exp, rec, summary, text, label, _products(args))
     if not args.quiet:
         print(_report(output.target, summary) + _replay_note(size))
     return _exit_code(rec.interrupted, _failed(output.target, summary))
@@ -87,7 +102,8 @@ def _labels(paths: list[str]) -> list[str]:
     """The configs' file names, each once: a name that recurs gets -2, -3, ..."""
     labels: list[str] = []
     for path in paths:
-        stem, label, n = Path(path).stem, Path(path).stem, 1
+        stem = label = shipped.config_path(path).stem
+        n = 1
         while label in labels:
             n += 1
             label = f"{stem}-{n}"
@@ -97,7 +113,8 @@ def _labels(paths: list[str]) -> list[str]:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     # every file and the output folder checked before any run
-    prepared = [prepare(path, not args.no_replay)[:2] for path in args.configs]
+    products = _products(args)
+    prepared = [prepare(path, products)[:2] for path in args.configs]
     joints = {tuple(exp.robot.joint_names) for exp, _ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
@@ -108,8 +125,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
             rec, wall = _execute(exp, label, args.quiet)
             summary = summarize(exp, rec, wall)
-            size = write_results(folder / label, exp, rec, summary, text, label,
-                                 not args.no_replay)
+            size = write_results(folder / label, exp, rec, summary, text, label, products)
             if not args.quiet:
                 print(_report(output.target / label, summary) + _replay_note(size))
             failed += _failed(output.target / label, summary)
@@ -118,26 +134,19 @@ def cmd_compare(args: argparse.Namespace) -> int:
             interrupted |= rec.interrupted
             if interrupted:
                 break
-        labelled = [(run.label, run.recording) for run in runs]
-        plots.save_all(
-            labelled, summary["joint_names"], summary["task_axes"], exp.robot.effort_limit,
-            folder / "plots", exp.robot.positions,
-        )
+        if products.plots:
+            save_plots(folder / "plots", exp, [(run.label, run.recording) for run in runs])
         write_metrics_table(folder, summaries)
-        if not args.no_replay:
+        if products.replay:
+            from .replay import write_html
+
             write_html(folder / "replay.html", runs,
                        "compare: " + ", ".join(r.label for r in runs))
     if not args.quiet:
-        print(f"{output.target}: {len(runs)} runs compared (plots/, metrics.md, metrics.csv"
-              f"{'' if args.no_replay else ', replay.html'})")
+        written = ["plots/"] * products.plots + ["metrics.md", "metrics.csv"]
+        written += ["replay.html"] * products.replay
+        print(f"{output.target}: {len(runs)} runs compared ({', '.join(written)})")
     return _exit_code(interrupted, failed)
-
-
-def _recorded(run_dir: str) -> ReplayRun:
-    rec, summary = read_run(run_dir)
-    source = str(Path(run_dir) / "summary.json")
-    exp = build(parse_config(summary.get("config"), source), source)
-    return replay_run(Path(run_dir).resolve().name, exp, rec)
 
 
 def _interrupt(signum: int, frame: object) -> None:
@@ -145,7 +154,11 @@ def _interrupt(signum: int, frame: object) -> None:
 
 
 def cmd_replay(args: argparse.Namespace) -> int:
-    runs = [_recorded(run_dir) for run_dir in args.run_dirs]
+    require("viz", [("replay", "meshcat", "")])
+    from .replay import show
+    from .server import MeshcatServer, ServerError
+
+    runs = [recorded(run_dir) for run_dir in args.run_dirs]
     # SIGTERM and SIGHUP (a closed terminal; POSIX only) stop the server as Ctrl-C does
     for stop in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
         if stop is not None:
@@ -163,7 +176,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    exp = prepare(args.config, replay=False)[0]
+    exp = prepare(args.config, Products(plots=False, replay=False))[0]
     c = exp.config
     tasks = ", ".join(task.what for task in exp.tasks)
     print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
@@ -172,8 +185,31 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:
+    require("inspect", [("inspect", "yourdfpy", "")])
+    from .inspection import inspect
+
     report = inspect(args.robot)
     print("\n".join(report.lines))
     for warning in report.warnings:
         print(f"warning: {warning}")
+    return 0
+
+
+def cmd_examples(args: argparse.Namespace) -> int:
+    width = max(map(len, shipped.names()))
+    for name in shipped.names():
+        print(f"{shipped.PREFIX}{name:<{width}}  {shipped.title(name)}")
+    return 0
+
+
+def cmd_init(args: argparse.Namespace) -> int:
+    written = shipped.init(Path(args.dir))
+    configs = [path for path in written if path.suffix == ".yaml"]
+    print(f"{args.dir}: {len(configs)} experiment files in configs/, the PRRR URDF in urdf/; "
+          f"run one with: prrr-pin run {configs[0]}")
+    return 0
+
+
+def cmd_schema(args: argparse.Namespace) -> int:
+    print(json.dumps(json_schema(ExperimentConfig), indent=2))
     return 0

@@ -37,14 +37,17 @@ class _RobotKeys(Section):
     """Exactly one source key (:data:`prrr_pin.registry.SOURCES`), and the default task:
     ``frame``'s position on ``task_axes``, and its orientation with ``orientation``."""
 
-    frame: Text = "ee"  #: the end-effector frame
+    frame: Text = "ee"
+    """The end-effector frame."""
     task_axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
-    orientation: Flag = False  #: a pose task: the frame's orientation too
-    #: joint name -> value held [rad or m]
+    """The world axes of the default task's position rows, distinct."""
+    orientation: Flag = False
+    """A pose task: the frame's orientation too."""
     locked_joints: dict[str, FiniteFloat] = Field(default_factory=dict)
-    #: start, one position per joint [rad or m] (an angle for a continuous joint); default:
-    #: the source's (the SRDF's reference posture, or the neutral configuration)
+    """Joint name -> value held [rad or m]."""
     q0: list[FiniteFloat] | None = None
+    """Start, one position per joint [rad or m] (an angle for a continuous joint); default: the
+    source's (the SRDF's reference posture, or the neutral configuration)."""
 
     @model_validator(mode="after")
     def _one_source(self) -> _RobotKeys:
@@ -62,14 +65,18 @@ class _RobotKeys(Section):
 #: the ``robot`` section: a key per source, so the schema follows the registry
 RobotConfig = create_model(
     "RobotConfig", __base__=_RobotKeys, __module__=__name__,
-    **{s.key: (s.value_type | None, None) for s in SOURCES},  # type: ignore[call-overload]
+    **{s.key: (s.value_type | None, Field(None, description=s.description))  # type: ignore[call-overload]
+       for s in SOURCES},
 )
 
 
 class _IKKeys(Section):
     method: Literal[tuple(m.name for m in METHODS)]  # type: ignore[valid-type]
-    K: Gain = 0.0  #: feedback gain [1/s] of every task without its own, or one per task row
-    wt: PositiveFloat = 300.0  #: the soft methods' task weight, for tasks without their own
+    """How each step's joint velocity is chosen (README: "Which method")."""
+    K: Gain = 0.0
+    """Feedback gain [1/s] of every task without its own, or one per task row."""
+    wt: PositiveFloat = 300.0
+    """The soft methods' task weight, for tasks without their own."""
 
 
 class IKConfig(_IKKeys, *OBJECTIVE_TERMS, *LIMITS, *METHOD_OPTIONS):  # type: ignore[misc]
@@ -85,12 +92,16 @@ TrajectoryConfig = Annotated[Union[tuple(TRAJECTORIES)], Field(discriminator="ty
 
 class ExperimentConfig(Section):
     name: Text | None = None
+    """A title for the run's figures and replay."""
     robot: RobotConfig  # type: ignore[valid-type]
+    """The robot, its start and its default task."""
     ik: IKConfig
+    """The method, its objective, its limits and the task defaults."""
     trajectory: TrajectoryConfig
-    #: the tasks, stacked in this order; default: robot.frame's position on robot.task_axes,
-    #: and its orientation with robot.orientation
+    """The desired path, by its ``type``, and the run's timing."""
     tasks: list[TaskConfig] | None = Field(default=None, min_length=1)
+    """The tasks, stacked in this order; default: robot.frame's position on robot.task_axes, and
+    its orientation with robot.orientation."""
 
     def task_list(self) -> list[tuple[str, TaskOptions]]:
         """The tasks as (key path, options): ``tasks``, or the default task of ``robot``.

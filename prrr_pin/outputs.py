@@ -1,40 +1,85 @@
-"""What a run leaves behind, as ``prrr-pin run`` writes it: the summary (the resolved config and
-the metrics), the files, the figures and the replay, in one folder written as one unit.
-:func:`run_experiment` is that whole pipeline for a script."""
+"""What a run leaves behind, as ``prrr-pin run`` writes it: the summary (the resolved config,
+the versions and the metrics), the files, the figures and the replay, in one folder written as
+one unit. :func:`run_experiment` is that whole pipeline for a script."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from . import plots
-from .config import ExperimentConfig, load_config
+from . import __version__, shipped
+from .config import ExperimentConfig, load_config, parse_config
 from .energy import energy_metrics
 from .experiment import Experiment, build
+from .extras import require
 from .loop import Recording
-from .replay import ReplayRun, write_html
-from .results import OutputFolder, ResultsError, metrics, write_run, write_summary
+from .results import (
+    URDF_COPY,
+    OutputFolder,
+    ResultsError,
+    metrics,
+    read_run,
+    write_run,
+    write_summary,
+)
+
+if TYPE_CHECKING:
+    from .replay import ReplayRun
+
+#: the packages whose versions summary.json records, besides prrr_pin
+RECORDED_VERSIONS = ("pin", "proxsuite", "numpy", "scipy")
 
 
-def prepare(config: ExperimentConfig | str | Path, replay: bool = True
+@dataclass(frozen=True)
+class Products:
+    """What a run writes besides its arrays and summary: the figures, the browser replay."""
+
+    plots: bool = True
+    replay: bool = True
+
+    def check(self, exp: Experiment) -> None:
+        """Raise PrrrPinError now if a product cannot be made: its extra is not installed, or
+        (the replay) the robot's visuals do not load."""
+        require("viz", [("figures", "matplotlib", "--no-plots")] * self.plots
+                + [("replay", "meshcat", "--no-replay")] * self.replay)
+        if self.replay:
+            exp.robot.visual_model()
+
+
+def prepare(config: ExperimentConfig | str | Path, products: Products = Products()
             ) -> tuple[Experiment, str, str]:
-    """(experiment, the config's text, its label) of a file or a config, every check made
-    before anything runs: with ``replay``, the robot's visuals too. Raises PrrrPinError."""
+    """(experiment, the config's text, its label) of a file (or ``prrr:NAME``, a shipped
+    one) or a config, every check made before anything runs, ``products`` included. Raises
+    PrrrPinError."""
     if isinstance(config, ExperimentConfig):
         text, label = yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False), "run"
         exp = build(config)
     else:
-        parsed, text = load_config(config)
-        label = Path(config).stem
+        path = shipped.config_path(config)
+        parsed, text = load_config(path)
+        label = path.stem
         exp = build(parsed, source=str(config))
-    if replay:
-        exp.robot.visual_model()
+    products.check(exp)
     return exp, text, label
+
+
+def versions() -> dict[str, str | None]:
+    """The versions of prrr_pin and of the packages its results depend on (None: not
+    installed)."""
+    found: dict[str, str | None] = {"prrr_pin": __version__}
+    for package in RECORDED_VERSIONS:
+        try:
+            found[package] = version(package)
+        except PackageNotFoundError:
+            found[package] = None
+    return found
 
 
 def summarize(exp: Experiment, rec: Recording, wall_time: float) -> dict[str, Any]:
@@ -51,25 +96,26 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float) -> dict[str, An
         "joint_names": names,
         "task_axes": exp.task_axes,
         "interrupted": rec.interrupted,
+        "versions": versions(),
         "metrics": figures,
     }
 
 
 def write_results(
     folder: Path, exp: Experiment, rec: Recording, summary: dict[str, Any], config_text: str,
-    label: str, replay: bool = True,
+    label: str, products: Products = Products(),
 ) -> int:
-    """A run's files into ``folder``: arrays and summary, figures, and the replay (its size
-    [bytes] returned; 0 without). Ctrl-C after the summary marks the run interrupted (figures
-    or replay missing)."""
-    write_run(folder, rec, summary, config_text)
+    """A run's files into ``folder``: arrays, summary, the robot's URDF, and the ``products``
+    (the replay's size [bytes] returned; 0 without). Ctrl-C after the summary marks the run
+    interrupted (figures or replay missing)."""
+    write_run(folder, rec, summary, config_text, exp.robot.urdf)
     try:
-        plots.save_all(
-            [(label, rec)], summary["joint_names"], summary["task_axes"], exp.robot.effort_limit,
-            folder / "plots", exp.robot.positions,
-        )
-        if not replay:
+        if products.plots:
+            save_plots(folder / "plots", exp, [(label, rec)])
+        if not products.replay:
             return 0
+        from .replay import write_html
+
         return write_html(folder / "replay.html", [replay_run(label, exp, rec)],
                           exp.config.name or label)
     except KeyboardInterrupt:
@@ -78,9 +124,40 @@ def write_results(
         raise
 
 
+def save_plots(folder: Path, exp: Experiment, runs: list[tuple[str, Recording]]) -> None:
+    """The figures of labelled runs of ``exp``'s robot into ``folder``."""
+    from . import plots
+
+    plots.save_all(runs, exp.robot.joint_names, exp.task_axes, exp.robot.effort_limit, folder,
+                   exp.robot.positions)
+
+
 def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:
     """A run to replay: its robot, arrays, marked frame and path axes."""
+    from .replay import ReplayRun
+
     return ReplayRun(label, exp.robot, rec, exp.marker_frame, exp.task_axes)
+
+
+def recorded(run_dir: str | Path) -> ReplayRun:
+    """A run folder, to replay: its recording and its experiment rebuilt from the summary's
+    config. The robot is its URDF as recorded; where that file is gone or changed since (a
+    folder moved to another machine), the run's own copy, ``robot.urdf``. Raises
+    PrrrPinError."""
+    run_dir = Path(run_dir)
+    rec, summary = read_run(run_dir)
+    source = str(run_dir / "summary.json")
+    config = parse_config(summary.get("config"), source)
+    original, copy = config.robot.urdf, run_dir / URDF_COPY
+    if original is not None and copy.is_file() and not _same_file(original, copy):
+        config = config.model_copy(
+            update={"robot": config.robot.model_copy(update={"urdf": copy.resolve()})})
+    exp = build(config, source)
+    return replay_run(run_dir.resolve().name, exp, rec)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    return a.is_file() and a.read_bytes() == b.read_bytes()
 
 
 @contextmanager
@@ -109,12 +186,15 @@ def staged(output: OutputFolder) -> Iterator[Path]:
 
 def run_experiment(
     config: ExperimentConfig | str | Path, out_dir: str | Path | None = None,
-    replay: bool = True, on_progress: Callable[[int], None] | None = None,
+    plots: bool = True, replay: bool = True, on_progress: Callable[[int], None] | None = None,
 ) -> tuple[Recording, dict[str, Any]]:
-    """Run an experiment (a YAML file or a config) and, given ``out_dir``, write exactly what
-    ``prrr-pin run`` writes there; returns (recording, summary). The output folder is checked
-    before the run. Raises PrrrPinError (bad input, a folder that cannot take the results)."""
-    exp, text, label = prepare(config, replay and out_dir is not None)
+    """Run an experiment (a YAML file, ``prrr:NAME`` or a config) and, given ``out_dir``,
+    write exactly what ``prrr-pin run`` writes there (figures and replay unless turned off);
+    returns (recording, summary). The output folder is checked before the run. Raises
+    PrrrPinError (bad input, a folder that cannot take the results, a missing extra)."""
+    writes = out_dir is not None
+    products = Products(plots and writes, replay and writes)
+    exp, text, label = prepare(config, products)
     output = None if out_dir is None else OutputFolder(Path(out_dir).expanduser())
     if output is not None:
         output.check()
@@ -123,5 +203,5 @@ def run_experiment(
     summary = summarize(exp, rec, time.perf_counter() - start)
     if output is not None:
         with staged(output) as folder:
-            write_results(folder, exp, rec, summary, text, label, replay)
+            write_results(folder, exp, rec, summary, text, label, products)
     return rec, summary

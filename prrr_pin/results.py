@@ -1,5 +1,6 @@
-"""A recorded run on disk: ``trajectory.npz`` (arrays, the energy account's among them),
-``summary.json`` (config and metrics), ``config.yaml`` (the file as given); and the table of
+"""A recorded run on disk: ``trajectory.npz`` (arrays, the energy account's among them, and the
+names of the joints and of the step statuses), ``summary.json`` (config, versions and metrics),
+``config.yaml`` (the file as given), ``robot.urdf`` (the URDF the run used); and the table of
 several runs' metrics that ``compare`` writes (``metrics.csv``, ``metrics.md``). Each file is
 written whole: to a temporary name, then renamed, so a reader never sees half a file."""
 
@@ -82,16 +83,28 @@ def write_whole(path: Path, write: Callable[[BinaryIO], object]) -> None:
         raise
 
 
+#: the run's copy of its robot's URDF: the folder replays after it is moved
+URDF_COPY = "robot.urdf"
+
+
 def write_run(
-    out_dir: Path, rec: Recording, summary: dict[str, Any], config_text: str
+    out_dir: Path, rec: Recording, summary: dict[str, Any], config_text: str,
+    urdf: Path | None = None,
 ) -> None:
-    """Write the three files of a run into ``out_dir`` (created if needed)."""
+    """Write the files of a run into ``out_dir`` (created if needed), with a copy of ``urdf``.
+    The npz's ``joint_names`` name the columns of q and qdot; ``status_names[k]`` is the name
+    of status code k."""
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = {name: getattr(rec, name) for name in ARRAYS}
     if rec.energy is not None:
         arrays |= {name: getattr(rec.energy, name) for name in ENERGY_ARRAYS}
+    arrays["joint_names"] = np.array(summary["joint_names"], dtype=str)
+    arrays["status_names"] = np.array([s.name for s in sorted(Status)], dtype=str)
     write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
     write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
+    if urdf is not None:
+        text = urdf.read_bytes()
+        write_whole(out_dir / URDF_COPY, lambda f: f.write(text))
     write_summary(out_dir, summary)  # last: a folder with a summary has all its arrays
 
 
@@ -175,8 +188,8 @@ class OutputFolder:
 
 #: what a run's or a comparison's folder holds; plus, for a comparison, its runs' folders
 WRITTEN = frozenset({
-    "trajectory.npz", "summary.json", "config.yaml", "plots", "replay.html", "metrics.csv",
-    "metrics.md",
+    "trajectory.npz", "summary.json", "config.yaml", URDF_COPY, "plots", "replay.html",
+    "metrics.csv", "metrics.md",
 })
 
 

@@ -9,8 +9,13 @@ schema from the parts :mod:`prrr_pin.registry` lists.
 
 from __future__ import annotations
 
+import ast
+import inspect
 import math
+import textwrap
+from collections.abc import Iterator
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict
@@ -57,9 +62,48 @@ PositivePerJoint = Annotated[float | list[float], _numbers("a limit", positive=T
 
 
 class Section(BaseModel):
-    """A config section: unknown keys refused, frozen once validated."""
+    """A config section: unknown keys refused, frozen once validated. The docstring under a
+    key is its description in :func:`json_schema`."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+def _sections(cls: type[Section] = Section) -> Iterator[type[Section]]:
+    for sub in cls.__subclasses__():
+        yield sub
+        yield from _sections(sub)
+
+
+def key_docs(cls: type) -> dict[str, str]:
+    """The docstrings under the keys of a section class and of its bases (read from the
+    source here, not by pydantic as it builds each class: that would read every module's
+    source at import)."""
+    docs: dict[str, str] = {}
+    for base in reversed(cls.__mro__):
+        try:
+            tree = ast.parse(textwrap.dedent(inspect.getsource(base)))
+        except (OSError, TypeError):  # a builtin, or a class made by create_model
+            continue
+        body = tree.body[0].body if isinstance(tree.body[0], ast.ClassDef) else []
+        for key, doc in pairwise(body):
+            if (isinstance(key, ast.AnnAssign) and isinstance(key.target, ast.Name)
+                    and isinstance(doc, ast.Expr) and isinstance(doc.value, ast.Constant)
+                    and isinstance(doc.value.value, str)):
+                docs[key.target.id] = inspect.cleandoc(doc.value.value)
+    return docs
+
+
+def json_schema(model: type[Section]) -> dict[str, Any]:
+    """The JSON Schema of ``model`` (the experiment file's, for editors), each key described
+    by its docstring."""
+    schema = model.model_json_schema()
+    classes = {cls.__name__: cls for cls in _sections()}
+    for name, body in [(model.__name__, schema), *schema.get("$defs", {}).items()]:
+        docs = key_docs(classes[name]) if name in classes else {}
+        for key, field in body.get("properties", {}).items():
+            if key in docs:
+                field.setdefault("description", docs[key])
+    return schema
 
 
 @dataclass(frozen=True)

@@ -134,6 +134,7 @@ class PseudoInverse(MethodBase):
 class PinocchioSample:
     key = "pinocchio_sample"
     value_type = Text
+    description = "One of Pinocchio's sample models, by name."
 
     def load(self, value: str, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
         if value != "manipulator":

@@ -1,4 +1,4 @@
-"""The README's Python examples run as written (from the repository root)."""
+"""The README's Python examples run as written, from any folder."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import pytest
 from conftest import ROOT
 
 
-def test_readme_examples_run(monkeypatch: pytest.MonkeyPatch, capsys) -> None:
+def test_readme_examples_run(monkeypatch: pytest.MonkeyPatch, capsys, tmp_path) -> None:
     text = (ROOT / "README.md").read_text()
     one_step, whole_run = re.findall(r"```python\n(.*?)```", text, re.S)
-    monkeypatch.chdir(ROOT)
+    monkeypatch.chdir(tmp_path)  # the shipped files, not the checkout's
     exec(compile(one_step, "README.md", "exec"), {})
     printed = [line.split() for line in capsys.readouterr().out.split("\n") if line]
     # the paper's command at t = 0 is more than the URDF's speed limits allow: qp scales it

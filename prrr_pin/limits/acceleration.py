@@ -65,8 +65,8 @@ class AccelerationLimit(Limit):
 
 
 class AccelerationLimitOptions(Section):
-    #: [rad/s^2 or m/s^2], one for every joint or one per joint; null: off
     qddot_max: PositivePerJoint | None = None
+    """[rad/s^2 or m/s^2], one for every joint or one per joint; null: off."""
 
     OPT_IN: ClassVar[str] = "qddot_max"  #: the key that turns it on (analytic refuses)
 

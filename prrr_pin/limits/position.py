@@ -57,8 +57,10 @@ class PositionLimit(Limit):
 
 
 class PositionLimitOptions(Section):
-    position_limits: Flag = True  #: narrow the box near the URDF's joint position limits
+    position_limits: Flag = True
+    """Narrow the box near the URDF's joint position limits."""
     limit_gain: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 0.5
+    """Share (0, 1] of the distance left to a position limit that one step may cover."""
 
     def limit(self, context: BuildContext) -> Limit | None:
         limits = context.robot.position_limits

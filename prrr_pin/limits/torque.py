@@ -54,8 +54,10 @@ class TorqueLimit(Inequality):
 
 
 class TorqueLimitOptions(Section):
-    torque_limits: Flag = False  #: |tau| <= torque_limit_scale x the URDF's effort limits
+    torque_limits: Flag = False
+    """|tau| <= torque_limit_scale x the URDF's effort limits."""
     torque_limit_scale: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 1.0
+    """Share (0, 1] of the URDF's effort limits the torque limits allow."""
 
     OPT_IN: ClassVar[str] = "torque_limits"  #: the key that turns it on (analytic refuses)
 

@@ -26,8 +26,12 @@ class VelocityLimit(Limit):
 
 
 class VelocityLimitOptions(Section):
-    qdot_min: list[FiniteFloat] | None = None  #: both omitted: minus/plus the URDF limits
+    qdot_min: list[FiniteFloat] | None = None
+    """Lower joint-velocity bounds, one per joint [rad/s or m/s]; both omitted: minus the
+    URDF's velocity limits."""
     qdot_max: list[FiniteFloat] | None = None
+    """Upper joint-velocity bounds, one per joint [rad/s or m/s]; both omitted: the URDF's
+    velocity limits."""
 
     @model_validator(mode="after")
     def _bounds_pair(self) -> VelocityLimitOptions:

@@ -22,7 +22,13 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from ..deferred import deferred
 from ..problem import Status, StepProblem, StepResult
+
+# scipy's BLAS and LAPACK wrappers (a step calls them directly: numpy.linalg costs about 12 us
+# a call on 4x4 systems, these about 2 us) and its optimizers (the exact fallbacks)
+linalg = deferred("scipy.linalg")
+optimize = deferred("scipy.optimize")
 
 
 class Method(Protocol):

@@ -7,16 +7,12 @@ import time
 from typing import Any
 
 import numpy as np
-from scipy.linalg import lapack
 
 from ..problem import Status, StepProblem, StepResult
 from ..schema import PositiveFloat, Section
-from . import MethodBase
+from . import MethodBase, linalg
 
-# LAPACK directly: numpy.linalg costs about 12 us a call on 4x4 systems, these about 2 us
 _clock = time.perf_counter
-cholesky_solve = lapack.dposv  # (a, b) -> (cholesky factor, a^-1 b, info)
-_symmetric_eigenvalues = lapack.dsyev  # (a, compute_v=0) -> (ascending eigenvalues, _, info)
 
 
 class Analytic(MethodBase):
@@ -64,14 +60,14 @@ class Analytic(MethodBase):
         self._rhs[:, :m] = J.T
         self._rhs[:, m] = c
         start = _clock()
-        _, X, info = cholesky_solve(W, self._rhs)  # [W^-1 J^T | W^-1 c]
+        _, X, info = linalg.lapack.dposv(W, self._rhs)  # (L, [W^-1 J^T | W^-1 c], info)
         spent = _clock() - start
         if info != 0:  # W not positive definite: a URDF without proper inertias
             return None, Status.FAILED, spent
         Winv_Jt, Winv_c = X[:, :m], X[:, m]
         A = J @ Winv_Jt
         start = _clock()
-        eig, _, _ = _symmetric_eigenvalues(A, compute_v=0)
+        eig, _, _ = linalg.lapack.dsyev(A, compute_v=0)
         spent += _clock() - start
         floor = max(self.singular_tol * eig[-1], 1e-12)
         status = Status.SOLVED
@@ -80,7 +76,7 @@ class Analytic(MethodBase):
             status = Status.DAMPED
         b = v + J @ Winv_c
         start = _clock()
-        _, y, info = cholesky_solve(A, b)
+        _, y, info = linalg.lapack.dposv(A, b)
         spent += _clock() - start
         qdot = Winv_Jt @ y - Winv_c
         if info != 0 or not math.isfinite(qdot.dot(qdot)):  # NaN terms pass LAPACK's checks
@@ -89,4 +85,6 @@ class Analytic(MethodBase):
 
 
 class AnalyticOptions(Section):
-    singular_tol: PositiveFloat = 1e-4  #: analytic's damping threshold
+    singular_tol: PositiveFloat = 1e-4
+    """analytic: the smallest eigenvalue of J W^-1 J^T allowed, relative to the largest;
+    below it the step is damped (DAMPED)."""

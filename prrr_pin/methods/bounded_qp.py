@@ -7,11 +7,10 @@ import time
 from typing import Any, Literal
 
 import numpy as np
-from scipy.optimize import linprog
 
 from ..problem import Status, StepProblem, StepResult
 from ..schema import Section
-from . import MethodBase
+from . import MethodBase, optimize
 from .analytic import Analytic
 from .proxsuite_qp import ProxsuiteQP, Rows, dense_qp, finite, one_sided, rows_of, within
 
@@ -146,8 +145,9 @@ class BoundedQP(MethodBase):
 
 
 class BoundedQPOptions(Section):
-    #: qp's policy where the box cannot give v whole: "smooth" or "exact" (BoundedQP)
     scaling: Literal["smooth", "exact"] = "smooth"
+    """qp: where the box cannot give v whole, "smooth" (the default) or "exact", the largest
+    share of v first (README: "qp's scaling")."""
 
 
 def largest_scale(
@@ -165,7 +165,7 @@ def largest_scale(
     if rows is not None:
         G, b_ub = one_sided(rows)
         A_ub = np.column_stack([G, np.zeros(G.shape[0])])  # the rows do not scale with alpha
-    result = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=np.column_stack([J, -v]),
+    result = optimize.linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=np.column_stack([J, -v]),
                      b_eq=np.zeros(m), bounds=bounds, method="highs")
     if result.status != 0 or not np.all(np.isfinite(result.x)):
         return None

@@ -6,17 +6,12 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.linalg import blas, cholesky, solve_triangular
-from scipy.optimize import lsq_linear
 
 from ..problem import Status, StepProblem, StepResult
-from . import MethodBase
-from .analytic import cholesky_solve
+from . import MethodBase, linalg, optimize
 from .proxsuite_qp import ProxsuiteQP, active_set_qp, dense_qp, finite, rows_of
 
 _clock = time.perf_counter
-_gemm = blas.dgemm  # (alpha, a, b, beta, c, trans_a) -> alpha op(a) b + beta c, in one call
-_gemv = blas.dgemv  # (alpha, a, x, beta, y, trans) -> alpha op(a) x + beta y
 
 
 class DriftQP(MethodBase, ProxsuiteQP):
@@ -48,18 +43,20 @@ class DriftQP(MethodBase, ProxsuiteQP):
         J, v, wt, out = problem.J, problem.v, problem.weight, self.result
         lower, upper, rows = problem.lower, problem.upper, rows_of(problem)
         if wt is not None:  # one weight for every row
-            H = _gemm(wt, J, J, 1.0, problem.W, trans_a=True)  # W + wt J^T J
-            g = _gemv(-wt, J, v, 1.0, problem.c, trans=True)  # c - wt J^T v
+            # BLAS: dgemm(alpha, a, b, beta, c) = alpha op(a) b + beta c, dgemv alike
+            H = linalg.blas.dgemm(wt, J, J, 1.0, problem.W, trans_a=True)  # W + wt J^T J
+            g = linalg.blas.dgemv(-wt, J, v, 1.0, problem.c, trans=True)  # c - wt J^T v
         else:
             np.multiply(problem.weights[:, None], J, out=self._weighted_J)
             np.multiply(problem.weights, v, out=self._weighted_v)
-            H = _gemm(1.0, self._weighted_J, J, 1.0, problem.W, trans_a=True)
-            g = _gemv(-1.0, J, self._weighted_v, 1.0, problem.c, trans=True)
+            blas = linalg.blas
+            H = blas.dgemm(1.0, self._weighted_J, J, 1.0, problem.W, trans_a=True)
+            g = blas.dgemv(-1.0, J, self._weighted_v, 1.0, problem.c, trans=True)
         self.solver_time = 0.0
         self.iterations = 0
         if self.try_unbounded:
             start = _clock()
-            _, qdot, info = cholesky_solve(H, g)  # H^-1 g
+            _, qdot, info = linalg.lapack.dposv(H, g)  # H^-1 g
             self.solver_time = _clock() - start
             np.negative(qdot, out=qdot)
             if self.bypassed(info == 0, qdot, lower, upper, rows):
@@ -96,18 +93,18 @@ def box_least_squares(
     if not finite(W, c, J, v, weights):
         return None
     try:
-        L = cholesky(W, lower=True)
+        L = linalg.cholesky(W, lower=True)
     except (np.linalg.LinAlgError, ValueError):
         return None
     root = np.sqrt(weights)
     A = np.vstack([L.T, root[:, None] * J])
-    b = np.concatenate([-solve_triangular(L, c, lower=True), root * v])
+    b = np.concatenate([-linalg.solve_triangular(L, c, lower=True), root * v])
     qdot = lower.copy()
     free = upper > lower
     if not free.any():
         return qdot
     b -= A[:, ~free] @ lower[~free]
-    result = lsq_linear(A[:, free], b, bounds=(lower[free], upper[free]), method="bvls")
+    result = optimize.lsq_linear(A[:, free], b, bounds=(lower[free], upper[free]), method="bvls")
     if result.status < 1 or not np.all(np.isfinite(result.x)):
         return None
     qdot[free] = np.clip(result.x, lower[free], upper[free])

@@ -6,17 +6,13 @@ import math
 import time
 
 import numpy as np
-from scipy.linalg import blas
-from scipy.optimize import lsq_linear
 
 from ..problem import Status, StepProblem, StepResult
-from . import MethodBase
+from . import MethodBase, linalg, optimize
 from .bounded_qp import EqualityQP
 from .proxsuite_qp import ProxsuiteQP, Rows, active_set_qp, dense_qp, finite, rows_of
 
 _clock = time.perf_counter
-_gemm = blas.dgemm
-_gemv = blas.dgemv
 #: [m/s or rad/s] a residual |J qd - v| below this counts as the task met
 RESIDUAL_TOL = 1e-9
 
@@ -89,13 +85,13 @@ class Prioritized(MethodBase):
         terms are not finite or the limits leave no qd."""
         if not finite(J, v) or np.any(lower > upper):
             return None
-        H = _gemm(1.0, J, J, trans_a=True)  # J^T J
-        g = _gemv(-1.0, J, v, trans=True)  # -J^T v
+        H = linalg.blas.dgemm(1.0, J, J, trans_a=True)  # J^T J
+        g = linalg.blas.dgemv(-1.0, J, v, trans=True)  # -J^T v
         if self._closest.qp_solve(H, g, None, None, lower, upper, rows):
             return np.clip(self._closest.x, lower, upper)
         start = _clock()
         if rows is None:
-            result = lsq_linear(J, v, bounds=(lower, upper), method="bvls")
+            result = optimize.lsq_linear(J, v, bounds=(lower, upper), method="bvls")
             found = result.x if result.status >= 1 else None
         else:
             found = active_set_qp(H, g, lower, upper, self._closest.x, rows=rows)

@@ -8,9 +8,9 @@ import time
 
 import numpy as np
 from proxsuite import proxqp
-from scipy.optimize import linprog, minimize
 
 from ..problem import StepProblem
+from . import optimize
 
 _clock = time.perf_counter
 #: general inequality rows l <= C qd <= u, as (C, l, u)
@@ -162,7 +162,7 @@ def active_set_qp(
     if rows is not None:
         G, h = one_sided(rows)
         constraints.append({"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G})
-    result = minimize(
+    result = optimize.minimize(
         lambda x: 0.5 * x @ H @ x + g @ x, np.clip(start, lower, upper),
         jac=lambda x: H @ x + g, method="SLSQP", bounds=list(zip(lower, upper, strict=True)),
         constraints=constraints, options={"ftol": 1e-14, "maxiter": 300},
@@ -180,7 +180,7 @@ def feasible_point(
     (HiGHS); None where there is none."""
     G, h = one_sided(rows)
     A_eq, b_eq = (None, None) if equality is None else equality
-    result = linprog(np.zeros(lower.size), A_ub=G, b_ub=h, A_eq=A_eq, b_eq=b_eq,
+    result = optimize.linprog(np.zeros(lower.size), A_ub=G, b_ub=h, A_eq=A_eq, b_eq=b_eq,
                      bounds=np.column_stack([lower, upper]), method="highs")
     return result.x if result.status == 0 else None
 

@@ -42,7 +42,10 @@ class Kinetic(ObjectiveTerm):
 
 class KineticOptions(Section):
     metric: Metric = "mass"
-    wk: PositiveFloat = 1.0  #: weight of the kinetic term
+    """The kinetic term's metric: "mass", D(q) (the paper's case 2), or "identity" (case 1,
+    the pseudo-inverse)."""
+    wk: PositiveFloat = 1.0
+    """Weight wk of the kinetic term wk/2 qd^T D qd."""
 
     def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
         return Kinetic(self.wk, self.metric)

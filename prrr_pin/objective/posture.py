@@ -44,13 +44,16 @@ class Posture(ObjectiveTerm):
 
 class PostureKeys(Section):
     weight: PositiveFloat
-    gain: NonNegativeFloat = 1.0  #: [1/s]
-    #: one position per joint [rad or m], as robot.q0; default: q0
+    """The term's weight in weight/2 |qd - gain (q_ref - q)|^2."""
+    gain: NonNegativeFloat = 1.0
+    """Rate of the return to q_ref asked of the joint velocity [1/s]."""
     q_ref: list[FiniteFloat] | None = None
+    """One position per joint [rad or m], as robot.q0; default: q0."""
 
 
 class PostureOptions(Section):
-    posture: PostureKeys | None = None  #: null: off
+    posture: PostureKeys | None = None
+    """A posture term that keeps the arm near q_ref; null: off."""
 
     def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
         keys = self.posture

@@ -25,7 +25,9 @@ class Potential(ObjectiveTerm):
 
 
 class PotentialOptions(Section):
-    wp: NonNegativeFloat = 0.0  #: weight of the potential
+    wp: NonNegativeFloat = 0.0
+    """Weight wp of the potential term wp g(q)^T qd (the rate of change of gravity's
+    potential energy); 0: off."""
 
     def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
         return Potential(self.wp)

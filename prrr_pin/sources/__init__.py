@@ -17,6 +17,7 @@ from ..robot import Robot
 class Source(Protocol):
     key: str  #: the ``robot`` section's key
     value_type: Any  #: the key's type in the schema
+    description: str  #: the key's description in the schema
 
     def load(self, value: Any, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
         """(the robot, its default start q). Raises ModelError."""

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ModelError
+from ..extras import require
 from ..robot import Robot, refuse_floating_base
 from ..schema import Text
 
@@ -16,9 +17,11 @@ from ..schema import Text
 class ExampleRobotData:
     key = "example_robot_data"
     value_type = Text
+    description = "A robot of example-robot-data by its name (ur5, panda, ...)."
 
     def load(self, value: str, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
         """The robot and its reference posture (without the locked joints)."""
+        require("robots", [(f"robot.example_robot_data '{value}'", "example_robot_data", "")])
         import example_robot_data  # the loaders package; slow to import, so only when asked
 
         try:

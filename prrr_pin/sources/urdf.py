@@ -13,6 +13,7 @@ from ..robot import Robot
 class URDFFile:
     key = "urdf"
     value_type = Path
+    description = "A URDF file, relative to the experiment file's folder."
 
     def load(self, value: Path, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
         """The robot and its neutral configuration."""

@@ -58,8 +58,11 @@ class TaskOptions(Section):
     """A task's config: its ``type`` tag, and a gain and a weight that default to the ``ik``
     section's ``K`` and ``wt``."""
 
-    K: Gain | None = None  #: [1/s], one for all its rows or one per row; default ik.K
-    weight: PositiveFloat | None = None  #: the soft methods' weight; default ik.wt
+    K: Gain | None = None
+    """Feedback gain [1/s] of the task's error, one for all its rows or one per row; default:
+    ik.K."""
+    weight: PositiveFloat | None = None
+    """The task's weight in the soft methods (drift_qp); default: ik.wt."""
 
     @property
     def n_rows(self) -> int:

@@ -60,7 +60,9 @@ class FrameOrientationOptions(TaskOptions):
     (held at the start without a goal)."""
 
     type: Literal["frame_orientation"]
+    """The orientation of a frame, in the world's axes (3 rows)."""
     frame: Text = "ee"
+    """The frame, by its URDF name."""
 
     @property
     def n_rows(self) -> int:

@@ -58,8 +58,11 @@ class FramePosition(Task):
 
 class FramePositionOptions(TaskOptions):
     type: Literal["frame_position"]
+    """The position of a frame's origin on some of the world's axes (a row per axis)."""
     frame: Text = "ee"
+    """The frame, by its URDF name."""
     axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
+    """The world axes the task controls, distinct."""
 
     @field_validator("axes")
     @classmethod

@@ -30,12 +30,15 @@ class TrajectoryOptions(Section):
     """The ``trajectory`` section's keys that every type has: the run's timing, and the goal
     orientation of pose tasks."""
 
-    dt: PositiveFloat = 1e-3  #: step [s]
-    duration: PositiveFloat = 2 * math.pi  #: run length [s]
-    #: pose tasks: a goal orientation (URDF roll, pitch, yaw [rad], world frame) reached in
-    #: ``rotate_time``; default: the start orientation held
+    dt: PositiveFloat = 1e-3
+    """Control period: the length of one step [s]."""
+    duration: PositiveFloat = 2 * math.pi
+    """Length of the run [s]."""
     goal_rpy: tuple[FiniteFloat, FiniteFloat, FiniteFloat] | None = None
-    rotate_time: PositiveFloat = 2.0  #: [s]
+    """Pose tasks: a goal orientation (URDF roll, pitch, yaw [rad], world frame) reached in
+    ``rotate_time``; default: the start orientation held."""
+    rotate_time: PositiveFloat = 2.0
+    """Time to reach ``goal_rpy`` [s], minimum-jerk about one fixed axis."""
 
     @property
     def n_steps(self) -> int:

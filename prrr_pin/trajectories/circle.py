@@ -52,7 +52,8 @@ def paper_circle(start: np.ndarray, plane: tuple[int, int] = (0, 1)) -> Circle:
 
 
 class _InAPlane(TrajectoryOptions):
-    plane: tuple[Axis, Axis] | None = None  #: default: the first two task axes
+    plane: tuple[Axis, Axis] | None = None
+    """The circle's plane, two of the task axes; default: the first two."""
 
     def _plane(self, axes: list[str]) -> tuple[int, int]:
         """The plane's axes as indices into the task axes. Raises ConfigError."""
@@ -69,16 +70,23 @@ class PaperCircleOptions(_InAPlane):
     """xd_d(t) = (-cos t, -sin t) from the start point, in the plane of ``plane``."""
 
     type: Literal["paper_circle"]
+    """The paper's unit circle at 1 rad/s, starting where the frame starts."""
 
     def build(self, start: np.ndarray, axes: list[str]) -> Circle:
         return paper_circle(start, self._plane(axes))
 
 
 class CircleOptions(_InAPlane):
+    """A circle through the start point, in the plane of ``plane``."""
+
     type: Literal["circle"]
-    radius: PositiveFloat = 1.0  #: [m]
-    omega: FiniteFloat = 1.0  #: angular speed [rad/s]
-    phase: FiniteFloat = math.pi / 2  #: angle of the start point from the centre [rad]
+    """A circle of any radius and speed through the start point."""
+    radius: PositiveFloat = 1.0
+    """Radius [m]."""
+    omega: FiniteFloat = 1.0
+    """Angular speed [rad/s]; negative: clockwise in the plane."""
+    phase: FiniteFloat = math.pi / 2
+    """Angle of the start point from the centre [rad]."""
 
     def build(self, start: np.ndarray, axes: list[str]) -> Circle:
         return Circle(start, self.radius, self.omega, self.phase, self._plane(axes))

@@ -29,8 +29,11 @@ class Line:
 
 class LineOptions(TrajectoryOptions):
     type: Literal["line"]
-    goal: list[FiniteFloat]  #: the end point on the task axes [m]
-    move_time: PositiveFloat  #: time to reach the goal [s]; the run may hold it after
+    """A straight minimum-jerk move from the start point to ``goal``, then a hold."""
+    goal: list[FiniteFloat]
+    """The end point on the task axes [m]."""
+    move_time: PositiveFloat
+    """Time to reach the goal [s]; the run may hold it after."""
 
     def build(self, start: np.ndarray, axes: list[str]) -> Line:
         if len(self.goal) != len(axes):

@@ -6,9 +6,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
+from ..deferred import deferred
 from . import minimum_jerk
+
+spatial = deferred("scipy.spatial")  # its transform.Rotation
 
 
 @dataclass(frozen=True)
@@ -26,6 +28,7 @@ class Orientation:
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N,) times [s] -> R_d (N, 3, 3) and its angular velocity (N, 3) [rad/s]."""
+        Rotation = spatial.transform.Rotation
         w = Rotation.from_matrix(self.start.T @ self.goal).as_rotvec()
         s, sdot = minimum_jerk(t, self.duration)
         R = self.start @ Rotation.from_rotvec(s[:, None] * w).as_matrix()
@@ -34,4 +37,5 @@ class Orientation:
 
 def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
     """The rotation of URDF roll, pitch, yaw [rad]: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    return Rotation.from_euler("xyz", rpy).as_matrix()  # lower case: fixed (extrinsic) axes
+    # lower case: fixed (extrinsic) axes
+    return spatial.transform.Rotation.from_euler("xyz", rpy).as_matrix()

@@ -1,0 +1,2 @@
+"""The shipped experiment files, installed as package data ``prrr_pin.configs``
+(:mod:`prrr_pin.shipped` reads them)."""
