@@ -1,7 +1,7 @@
 """What a recorded run cost: kinetic and potential energy, the method's objective, joint
 torques, power and work, from the recorded motion alone (no re-simulation).
 
-Per step k = 0..N-1 (qd_k acts on [t_k, t_k+1]; the arm is at rest before t_0, qd_-1 = 0):
+Per step k = 0..N-1 (qd_k acts on [t_k, t_k+1]; the arm is at rest before t_0, ``qd_-1 = 0``)::
 
     T_k   = 1/2 qd_k^T D(q_k) qd_k                    kinetic energy [J]
     obj_k = wk/2 qd_k^T W qd_k + wp g(q_k)^T qd_k     the objective each step minimised (eq. 1)
@@ -52,7 +52,7 @@ def step_velocities(
 ) -> Iterator[tuple[slice, np.ndarray, np.ndarray]]:
     """(steps, v_k, a_k) for the steps of a run, CHUNK steps at a time (its temporaries stay
     small however long the run): v_k the mean of qd_k-1 and qd_k, a_k their difference over
-    dt, with qd_-1 = 0 (the arm starts at rest)."""
+    dt, with ``qd_-1 = 0`` (the arm starts at rest)."""
     n = qdot.shape[0]
     previous = np.zeros(qdot.shape[1])
     for k in range(0, n, CHUNK):
@@ -94,8 +94,8 @@ def energy_metrics(
     potential_change [J] U at the end minus U at the start; work [J] sum P dt; positive_work
     [J] sum over joints and steps of max(tau_i v_i, 0) dt, what actuators that cannot recover
     energy draw; torque_peak per joint [N m or N]; effort_ratio_peak, the largest
-    |tau_i| / effort limit over the joints with one (None if none has); start_velocity_jump,
-    the largest |qd_0| component, the jump from rest commanded at t = 0."""
+    ``|tau_i|`` / effort limit over the joints with one (None if none has); start_velocity_jump,
+    the largest ``|qd_0|`` component, the jump from rest commanded at t = 0."""
     record = rec.energy
     assert record is not None, "the run has no energy account"
     n = rec.n_steps

@@ -1,6 +1,6 @@
 """The step loop: from q0, choose qd_k, integrate, record, N times.
 
-Each step k at t_k = k dt fills one :class:`~prrr_pin.problem.StepProblem`:
+Each step k at t_k = k dt fills one :class:`~prrr_pin.problem.StepProblem`::
 
     state    = kinematic state at q_k                 one Pinocchio pass: frames, J, D, g
     J, v     = each task's rows: J_e, ff - K e         e = actual - desired at t_k

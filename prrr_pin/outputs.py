@@ -53,7 +53,11 @@ class Products:
             exp.robot.visual_model()
 
 
-def prepare(config: ExperimentConfig | str | Path, products: Products = Products()
+#: the figures and the replay, as ``prrr-pin run`` writes them by default
+EVERYTHING = Products()
+
+
+def prepare(config: ExperimentConfig | str | Path, products: Products = EVERYTHING
             ) -> tuple[Experiment, str, str]:
     """(experiment, the config's text, its label) of a file (or ``prrr:NAME``, a shipped
     one) or a config, every check made before anything runs, ``products`` included. Raises
@@ -103,7 +107,7 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float) -> dict[str, An
 
 def write_results(
     folder: Path, exp: Experiment, rec: Recording, summary: dict[str, Any], config_text: str,
-    label: str, products: Products = Products(),
+    label: str, products: Products = EVERYTHING,
 ) -> int:
     """A run's files into ``folder``: arrays, summary, the robot's URDF, and the ``products``
     (the replay's size [bytes] returned; 0 without). Ctrl-C after the summary marks the run

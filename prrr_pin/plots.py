@@ -64,7 +64,7 @@ def _per_joint(
 def _clip_spikes(ax, curves: Sequence[tuple[str, np.ndarray, np.ndarray]],
                  limit: float = 0.0) -> None:
     """A spike (the jump from rest at t = 0 asks for a large acceleration) would flatten the
-    rest of the curves (label, t, values): where the largest |value| exceeds 20 times the 99th
+    rest of the curves (label, t, values): where the largest ``|value|`` exceeds 20 times the 99th
     percentile, the axis spans the values below that (and +-``limit``) and names the largest
     value it leaves off."""
     values = np.concatenate([v for _, _, v in curves])
@@ -141,7 +141,7 @@ def path(runs: Sequence[Run], task_axes: Sequence[str]):
 
 
 def tracking_error(runs: Sequence[Run]):
-    """Position error [m]; and, for pose tasks, the orientation error angle |e| [rad]."""
+    """Position error [m]; and, for pose tasks, the orientation error angle ``|e|`` [rad]."""
     pose = any(rec.orientation_error.shape[1] for _, rec in runs)
     fig = Figure(figsize=(8, 5.5 if pose else 3.5))
     axes = fig.subplots(2 if pose else 1, 1, sharex=True, squeeze=False)

@@ -1,4 +1,4 @@
-"""The problem every method solves at one step, and what it returns.
+"""The problem every method solves at one step, and what it returns::
 
     min  1/2 qd^T W qd + c^T qd                              objective terms
     s.t. J qd = v                      (hard methods)        tasks

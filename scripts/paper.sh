@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/install.sh
-install_prrr_pin ""
+install_prrr_pin "[all]"
 run=.venv/bin/prrr-pin
 for config in configs/*.yaml; do
     "$run" run "$config" --out "results/$(basename "$config" .yaml)"

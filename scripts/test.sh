@@ -15,5 +15,5 @@ fi
 source scripts/install.sh
 install_prrr_pin "[test]"
 venv="${VENV:-.venv}"
-"$venv/bin/ruff" check prrr_pin tests scripts benchmarks
+"$venv/bin/ruff" check prrr_pin tests scripts benchmarks examples docs
 "$venv/bin/python" -m pytest "$@"

@@ -1,4 +1,4 @@
-"""Joint acceleration limits: |qd[k] - qd[k-1]| <= qddot_max dt, with qd[-1] = 0 (a run starts
+"""Joint acceleration limits: ``|qd[k] - qd[k-1]| <= qddot_max dt``, with qd[-1] = 0 (a run starts
 at rest), and the braking distance: a joint moving toward a position limit is never faster
 than it can stop at qddot_max before the position limit's own rule bites.
 

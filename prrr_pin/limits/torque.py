@@ -26,7 +26,7 @@ from . import Inequality
 
 
 class TorqueLimit(Inequality):
-    """|tau_i| <= scale effort_i [N m or N] for the joints with a finite ``effort`` (nv,), a
+    """``|tau_i| <= scale effort_i`` [N m or N] for the joints with a finite ``effort`` (nv,), a
     row each. Each row is divided by its bound, so that it reads -1 <= tau_i / bound_i <= 1:
     the rows of D / dt are orders of magnitude above the box's, and unscaled they made the
     solvers stop short on feasible steps (docs/benchmarks.md)."""
@@ -55,7 +55,7 @@ class TorqueLimit(Inequality):
 
 class TorqueLimitOptions(Section):
     torque_limits: Flag = False
-    """|tau| <= torque_limit_scale x the URDF's effort limits."""
+    """``|tau| <= torque_limit_scale`` x the URDF's effort limits."""
     torque_limit_scale: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 1.0
     """Share (0, 1] of the URDF's effort limits the torque limits allow."""
 

@@ -86,8 +86,8 @@ def box_least_squares(
     lower: np.ndarray, upper: np.ndarray,
 ) -> np.ndarray | None:
     """The drift QP solved exactly as bounded least squares (scipy's BVLS, an active-set
-    method): 1/2 qd^T (W + J^T diag(w) J) qd + (c - J^T diag(w) v)^T qd = 1/2 |A qd - b|^2 +
-    const with A = [L^T; sqrt(w) J], b = [-L^-1 c; sqrt(w) v], W = L L^T, which squares no
+    method): 1/2 qd^T (W + J^T diag(w) J) qd + (c - J^T diag(w) v)^T qd = ``1/2 |A qd - b|^2 +
+    const`` with A = [L^T; sqrt(w) J], b = [-L^-1 c; sqrt(w) v], W = L L^T, which squares no
     stiff matrix; ``weights`` w (m,) per row. Joints whose box is a point are held there. None
     where W is not positive definite or the terms are not finite."""
     if not finite(W, c, J, v, weights):

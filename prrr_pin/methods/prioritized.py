@@ -13,12 +13,12 @@ from .bounded_qp import EqualityQP
 from .proxsuite_qp import ProxsuiteQP, Rows, active_set_qp, dense_qp, finite, rows_of
 
 _clock = time.perf_counter
-#: [m/s or rad/s] a residual |J qd - v| below this counts as the task met
+#: [m/s or rad/s] a residual ``|J qd - v|`` below this counts as the task met
 RESIDUAL_TOL = 1e-9
 
 
 class Prioritized(MethodBase):
-    """Lexicographic: the task as closely as the box allows, then the least energy.
+    """Lexicographic: the task as closely as the box allows, then the least energy::
 
         stage 1:  w = J qd1,  qd1 in argmin |J qd - v|^2  s.t.  lower <= qd <= upper
         stage 2:  min 1/2 qd^T W qd + c^T qd  s.t.  J qd = w,  lower <= qd <= upper

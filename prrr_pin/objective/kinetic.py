@@ -1,4 +1,4 @@
-"""The kinetic term wk/2 qd^T D(q) qd (paper eq. 1), or wk/2 |qd|^2 with the identity metric
+"""The kinetic term wk/2 qd^T D(q) qd (paper eq. 1), or ``wk/2 |qd|^2`` with the identity metric
 (the paper's case 1: the pseudo-inverse)."""
 
 from __future__ import annotations

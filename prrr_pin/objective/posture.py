@@ -1,9 +1,9 @@
-"""A posture term: weight/2 |qd - gain (q_ref - q)|^2, which keeps a redundant arm near a
+"""A posture term: ``weight/2 |qd - gain (q_ref - q)|^2``, which keeps a redundant arm near a
 chosen posture q_ref by asking its joint velocity to follow the first-order return to it.
 
 Expanded, its parts are W += weight I and c += -weight gain (q_ref (-) q), with q_ref (-) q the
 tangent vector from q to q_ref (``pin.difference``: q_ref - q for 1-DoF joints); the constant
-weight/2 gain^2 |q_ref (-) q|^2 changes no answer but is part of the value reported.
+``weight/2 gain^2 |q_ref (-) q|^2`` changes no answer but is part of the value reported.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ class Posture(ObjectiveTerm):
 
 class PostureKeys(Section):
     weight: PositiveFloat
-    """The term's weight in weight/2 |qd - gain (q_ref - q)|^2."""
+    """The term's weight in ``weight/2 |qd - gain (q_ref - q)|^2``."""
     gain: NonNegativeFloat = 1.0
     """Rate of the return to q_ref asked of the joint velocity [1/s]."""
     q_ref: list[FiniteFloat] | None = None

@@ -33,7 +33,7 @@ class Task(ABC):
     def __init__(self, gain: np.ndarray | float = 0.0, weight: float = 1.0):
         #: (n_rows,) the feedback gain K of each row [1/s]
         self.gain = np.broadcast_to(np.asarray(gain, dtype=float), (self.n_rows,)).copy()
-        self.weight = float(weight)  #: the soft methods' weight on |J_e qd - v|^2 of its rows
+        self.weight = float(weight)  #: the soft methods' weight on ``|J_e qd - v|^2`` of its rows
         if not self.weight > 0.0:
             raise ValueError(f"a task's weight must be positive, got {weight}")
 

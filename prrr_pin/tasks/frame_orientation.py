@@ -1,4 +1,4 @@
-"""A frame's orientation follows a desired rotation R_d(t) (the pose tasks' three more rows):
+"""A frame's orientation follows a desired rotation R_d(t) (the pose tasks' three more rows)::
 
     e = log3(R_d^T R)                   the rotation [rad] from the desired orientation to the
                                         actual one, in the desired frame's axes

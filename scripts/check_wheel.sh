@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# The wheel on its own, as a user gets it: build it, install it into fresh environments outside
+# the checkout, and use it there.
+#   core: the solver alone, with a user's own constraint pin<4.1 (the oldest pin supported):
+#         it imports and solves, the commands name the extra they miss, and it runs without;
+#   all:  every extra, with a user's own constraint numpy<2.4: --version, the shipped
+#         experiments, the README's Python examples, init and a run of the copied files.
+# Every other package at the lock file's version (PYTHON chooses the interpreter).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+python=${PYTHON:-python3}
+lock="$root/requirements/py$("$python" -c 'import sys; print("%d%d" % sys.version_info[:2])').txt"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+"$python" -m pip wheel --quiet --no-deps --wheel-dir "$work/dist" .
+wheel=$(ls "$work"/dist/prrr_pin-*.whl)
+echo "built $(basename "$wheel")"
+cd "$work"  # from here on, no checkout in sight
+
+install() {  # install ENV CONSTRAINT FREED PACKAGE...: the lock but for the FREED packages
+    local env=$1 constraint=$2 freed=$3
+    shift 3
+    "$python" -m venv "$env"
+    grep -v -i -E "^($freed)==" "$lock" > "$env.constraints"
+    "$env/bin/python" -m pip install --quiet --upgrade pip
+    "$env/bin/python" -m pip install --quiet -c "$env.constraints" "$@" "$constraint"
+}
+
+install core "pin<4.1" "pin|libpinocchio" "$wheel"
+core/bin/prrr-pin --version
+core/bin/python - <<'PY'
+import numpy as np
+import prrr_pin
+from prrr_pin import Analytic, DriftQP, FramePosition, KinematicState, Kinetic, Objective
+from prrr_pin import Potential, Robot, StepProblem, paper_circle, prrr_urdf
+arm = Robot.from_urdf(prrr_urdf())
+state = KinematicState(arm).update(np.array([0.0, 0.5, -1.0, 0.8]))
+ee = arm.frame_id("ee")
+task = FramePosition("ee", ee, [0, 2], paper_circle(state.frame(ee)[0].translation[[0, 2]]))
+e, J, ff = task.compute(state, task.reference(np.zeros(1)), 0)
+problem = StepProblem(arm.nv, 2)
+problem.J[:], problem.v[:] = J, ff
+Objective([Kinetic(1.0, "mass"), Potential(0.5)]).fill(state, problem.W, problem.c)
+problem.lower, problem.upper = -arm.velocity_limit, arm.velocity_limit
+for method in (Analytic(4, 2), DriftQP(4, 2)):
+    result = method.solve(problem)
+    assert result.status.name == "SOLVED", result.status
+import pinocchio, sys
+assert pinocchio.__version__.startswith("4.0"), pinocchio.__version__
+heavy = {"matplotlib", "meshcat", "yourdfpy", "trimesh", "example_robot_data"} & set(sys.modules)
+assert not heavy, heavy
+print(f"core: one step solved on pin {pinocchio.__version__}, no extra imported")
+PY
+if core/bin/prrr-pin run prrr:drift_corrected --out run --quiet 2> err.txt; then
+    echo "core: a run with figures should have named the [viz] extra" >&2
+    exit 1
+fi
+grep -q "pip install 'prrr_pin\[viz\]'" err.txt && cat err.txt
+core/bin/prrr-pin run prrr:drift_corrected --out run --no-plots --no-replay
+core/bin/prrr-pin validate prrr:ur5_circle 2> err.txt && exit 1
+grep -q "prrr_pin\[robots\]" err.txt && cat err.txt
+core/bin/prrr-pin bench 2> err.txt && exit 1
+grep -q "bench runs from a prrr_pin checkout" err.txt && cat err.txt
+echo "core environment: $(du -sm core | cut -f1) MB"
+
+install all "numpy<2.4" "numpy" "$wheel[all]"
+all/bin/prrr-pin --version
+all/bin/python -c "import numpy; assert numpy.__version__ < '2.4', numpy.__version__"
+all/bin/prrr-pin examples
+all/bin/prrr-pin run prrr:drift_corrected --out run-all
+all/bin/python - "$root/README.md" <<'PY'
+import re, sys
+for block in re.findall(r"```python\n(.*?)```", open(sys.argv[1]).read(), re.S):
+    exec(compile(block, "README.md", "exec"), {})
+PY
+all/bin/prrr-pin init mine
+all/bin/prrr-pin run mine/configs/case2_energy.yaml --out run-init --quiet
+test -f run-init/replay.html && test -f run-init/plots/joint_angles.png
+echo "all environment: $(du -sm all | cut -f1) MB"
+echo "the wheel works outside the checkout"
