@@ -3,6 +3,7 @@ writes nothing, results round-trip, SIGINT keeps partial results, recorded runs 
 
 from __future__ import annotations
 
+import argparse
 import csv
 import json
 import os
@@ -30,7 +31,7 @@ from conftest import (
     screenshot,
 )
 
-from prrr_pin.cli import main
+from prrr_pin.cli import main, parser
 from prrr_pin.config import ConfigError, parse_config
 from prrr_pin.experiment import build
 from prrr_pin.results import read_run
@@ -738,3 +739,22 @@ def test_replay_bad_input_exits_2_with_one_line(tmp_path: Path, capsys) -> None:
         assert stop.value.code == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "is not a TCP port (1 to 65535)" in err, err
+
+
+def test_every_command_and_flag_says_what_it_does() -> None:
+    commands = next(a for a in parser()._actions if isinstance(a, argparse._SubParsersAction))
+    helped = {c.dest for c in commands._choices_actions if c.help}
+    assert helped == set(commands.choices)
+    for name, command in commands.choices.items():
+        for action in command._actions:
+            assert action.help, f"{name} {action.option_strings or action.dest}"
+
+
+def test_help_and_validate_import_no_optional_part() -> None:
+    code = ("import sys\nfrom prrr_pin.cli import main\n"
+            "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "print(sorted(m for m in ('pinocchio', 'proxsuite', 'scipy', 'matplotlib', 'meshcat')"
+            " if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.splitlines()[-1] == "[]"
