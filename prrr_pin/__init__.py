@@ -43,6 +43,7 @@ _WHERE = {
     "run_experiment": "outputs", "write_results": "outputs",
     "PrrrPinError": "errors", "ConfigError": "errors", "ModelError": "errors",
     "MissingExtraError": "extras", "prrr_urdf": "shipped",
+    "load_sweep": "sweep", "run_sweep": "sweep",
 }
 __all__ = ["__version__", *_WHERE]
 

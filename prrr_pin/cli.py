@@ -26,6 +26,12 @@ def _path(text: str) -> str:
     return os.path.expanduser(text)
 
 
+def _count(text: str) -> int:
+    if not (text.isdigit() and int(text) >= 1):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a count (1, 2, ...)")
+    return int(text)
+
+
 def _port(text: str) -> int:
     port = int(text) if text.isdigit() else 0
     if not 1 <= port <= 65535:
@@ -37,8 +43,16 @@ def _config_help(what: str) -> str:
     return f"{what} (a YAML file, or prrr:NAME for a shipped one: prrr-pin examples)"
 
 
-def _products(command: argparse.ArgumentParser) -> None:
-    """The flags of what a run writes besides its arrays (run, compare)."""
+def _settings(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--set", action="append", metavar="KEY=VALUE",
+                         help="set a key of the experiment file (a dotted path: --set ik.wt=1000"
+                         " --set trajectory.dt=0.002; the value read as YAML), checked as the "
+                         "file is; repeatable")
+
+
+def _run_flags(command: argparse.ArgumentParser) -> None:
+    """The flags of what a run writes besides its arrays (run, compare), and --set."""
+    _settings(command)
     command.add_argument("--quiet", action="store_true", help="no progress bar, no report")
     command.add_argument("--no-plots", action="store_true",
                          help="do not write the figures (plots/; they need the [viz] extra)")
@@ -55,7 +69,7 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("config", type=_path, help=_config_help("experiment"))
     run.add_argument("--out", type=_path, metavar="DIR",
                      help="output folder (default: results/<config name>)")
-    _products(run)
+    _run_flags(run)
     compare = sub.add_parser("compare", help="run several files and overlay their plots",
                              description="Run several experiments on one robot into DIR/<name>"
                              " each, and overlay their figures, metrics and replay in DIR.")
@@ -63,10 +77,11 @@ def parser() -> argparse.ArgumentParser:
                          help=_config_help("experiments"))
     compare.add_argument("--out", required=True, type=_path, metavar="DIR",
                          help="output folder")
-    _products(compare)
+    _run_flags(compare)
     validate = sub.add_parser("validate", help="check a file without running it",
                               description="Check an experiment against its robot; run nothing.")
     validate.add_argument("config", type=_path, help=_config_help("experiment"))
+    _settings(validate)
     replay = sub.add_parser("replay", help="serve recorded runs to the browser, live",
                             description="Serve recorded runs to the browser with meshcat.")
     replay.add_argument("run_dirs", nargs="+", metavar="DIR", type=_path,
@@ -78,6 +93,22 @@ def parser() -> argparse.ArgumentParser:
                               description="Read a robot with Pinocchio and yourdfpy and compare.")
     inspect_.add_argument("robot", type=_path,
                           help="a URDF file or an example-robot-data name (ur5, ...)")
+    sweep = sub.add_parser("sweep", help="run a sweep file's points on Dask, tabulate them",
+                           description="Run every point of a sweep file as an experiment "
+                           "(DIR/runs/<point>) on a Dask cluster, and write DIR/sweep.parquet, "
+                           "sweep.csv, pareto.png and sweep.md. A rerun into the same DIR runs "
+                           "only the points not done.")
+    sweep.add_argument("sweep", type=_path, help="sweep YAML file")
+    sweep.add_argument("--out", required=True, type=_path, metavar="DIR",
+                       help="the sweep's folder")
+    sweep.add_argument("--workers", type=_count, metavar="N",
+                       help="worker processes of the local cluster (default: one per core)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler (tcp://host:8786) instead of a local "
+                       "cluster; its workers must see the same files")
+    sweep.add_argument("--replay", action="store_true", help="write each point's replay.html")
+    sweep.add_argument("--no-plots", action="store_true", help="no figures in the points' folders")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar, no report")
     sub.add_parser("examples", help="list the shipped experiment files (prrr:NAME)",
                    description="List the experiment files that ship with prrr_pin.")
     init = sub.add_parser("init", help="copy the shipped experiment files into a folder",

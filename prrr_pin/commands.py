@@ -16,7 +16,7 @@ from typing import Any
 from tqdm import tqdm
 
 from . import shipped
-from .config import ConfigError, ExperimentConfig
+from .config import ConfigError, ExperimentConfig, parse_setting
 from .errors import EXIT_FAILED_STEPS, EXIT_INTERRUPTED
 from .experiment import Experiment
 from .extras import require
@@ -81,12 +81,18 @@ def _products(args: argparse.Namespace) -> Products:
     return Products(plots=not args.no_plots, replay=not args.no_replay)
 
 
+def _settings(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``--set KEY=VALUE`` options, in order (a key given twice: the last value)."""
+    return dict(parse_setting(text) for text in args.set or [])
+
+
 def cmd_run(args: argparse.Namespace) -> int:
-    exp, text, label = prepare(args.config, _products(args))
+    settings = _settings(args)
+    exp, text, label = prepare(args.config, _products(args), settings)
     output = OutputFolder(Path(args.out) if args.out else Path("results") / label)
     output.check()
     rec, wall = _execute(exp, label, args.quiet)
-    summary = summarize(exp, rec, wall)
+    summary = summarize(exp, rec, wall, settings)
     with staged(output) as folder:
         size = write_results(folder, exp, rec, summary, text, label, _products(args))
     if not args.quiet:
@@ -113,8 +119,8 @@ def _labels(paths: list[str]) -> list[str]:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     # every file and the output folder checked before any run
-    products = _products(args)
-    prepared = [prepare(path, products)[:2] for path in args.configs]
+    products, settings = _products(args), _settings(args)
+    prepared = [prepare(path, products, settings)[:2] for path in args.configs]
     joints = {tuple(exp.robot.joint_names) for exp, _ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
@@ -124,7 +130,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     with staged(output) as folder:
         for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
             rec, wall = _execute(exp, label, args.quiet)
-            summary = summarize(exp, rec, wall)
+            summary = summarize(exp, rec, wall, settings)
             size = write_results(folder / label, exp, rec, summary, text, label, products)
             if not args.quiet:
                 print(_report(output.target / label, summary) + _replay_note(size))
@@ -176,7 +182,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
-    exp = prepare(args.config, Products(plots=False, replay=False))[0]
+    exp = prepare(args.config, Products(plots=False, replay=False), _settings(args))[0]
     c = exp.config
     tasks = ", ".join(task.what for task in exp.tasks)
     print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
@@ -204,12 +210,50 @@ def cmd_examples(args: argparse.Namespace) -> int:
 
 def cmd_init(args: argparse.Namespace) -> int:
     written = shipped.init(Path(args.dir))
-    configs = [path for path in written if path.suffix == ".yaml"]
-    print(f"{args.dir}: {len(configs)} experiment files in configs/, the PRRR URDF in urdf/; "
-          f"run one with: prrr-pin run {configs[0]}")
+    configs = [path for path in written if path.suffix == ".yaml" and path.parent.name ==
+               "configs"]
+    sweeps = [path for path in written if path.parent.name == "sweeps"]
+    print(f"{args.dir}: {len(configs)} experiment files in configs/, {len(sweeps)} sweep in "
+          f"configs/sweeps/, the PRRR URDF in urdf/; run one with: prrr-pin run {configs[0]}")
     return 0
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
     print(json.dumps(json_schema(ExperimentConfig), indent=2))
     return 0
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import load_sweep, run_sweep
+    from .sweep_table import write_pareto, write_table
+
+    points = load_sweep(Path(args.sweep))
+    settings = list(dict.fromkeys(key for point in points for key in point.settings))
+    products = Products(plots=not args.no_plots, replay=args.replay)
+    out = Path(args.out)
+    visible = not args.quiet and sys.stderr.isatty()
+    with tqdm(desc="sweep", unit="point", disable=not visible, leave=False) as bar:
+
+        def on_done(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        def say(text: str) -> None:
+            if text.startswith("point ") or not args.quiet:  # an invalid point, always
+                bar.write(text, file=sys.stderr)
+
+        result = run_sweep(points, out, products, args.workers, args.scheduler, say, on_done)
+    frame = write_table(out, result.rows, settings)
+    write_pareto(out, frame, settings)
+    done = int((frame["status"] == "done").sum())
+    failed = int((frame["status"] == "failed").sum())
+    if not args.quiet or failed or result.interrupted:
+        skipped = f", {result.skipped} of them from an earlier run" if result.skipped else ""
+        left = len(points) - done - failed
+        stop = f"; interrupted, {left} not run (run the same sweep again)" if left else ""
+        print(f"{out}: {len(points)} points, {done} done{skipped}, {failed} failed{stop}; "
+              "sweep.parquet, sweep.csv, pareto.png, sweep.md", file=sys.stderr if failed
+              or result.interrupted else sys.stdout)
+    if result.interrupted:
+        return EXIT_INTERRUPTED
+    return EXIT_FAILED_STEPS if failed else 0

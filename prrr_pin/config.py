@@ -7,10 +7,13 @@ one-line message that names the file and the key path.
 
 from __future__ import annotations
 
+import copy
 import difflib
+import json
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union, get_args
+from typing import Annotated, Any, Literal, TypeVar, Union, get_args
 
 import yaml
 from pydantic import BaseModel, Field, ValidationError, create_model, model_validator
@@ -31,6 +34,8 @@ from .tasks.frame_orientation import FrameOrientationOptions
 from .tasks.frame_position import FramePositionOptions
 
 __all__ = ["ConfigError", "ExperimentConfig", "load_config", "parse_config"]
+
+SectionT = TypeVar("SectionT", bound=Section)
 
 
 class _RobotKeys(Section):
@@ -142,11 +147,14 @@ def _key_path(loc: tuple) -> str:
     return text or "(top level)"
 
 
-def _message(error: Any) -> str:
-    """One validation error as ``key.path: what is wrong (got value)``."""
+def _message(error: Any, top: type[BaseModel]) -> str:
+    """One validation error of a ``top`` model as ``key.path: what is wrong (got value)``."""
     loc, kind = error["loc"], error["type"]
     if kind == "extra_forbidden":
-        models = _SECTIONS.get(str(loc[0]), ()) if len(loc) > 1 else (ExperimentConfig,)
+        if len(loc) == 1:
+            models: tuple[type[BaseModel], ...] = (top,)
+        else:
+            models = _SECTIONS.get(str(loc[0]), ()) if top is ExperimentConfig else ()
         known = {name for model in models for name in model.model_fields}
         close = difflib.get_close_matches(str(loc[-1]), sorted(known), n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
@@ -182,9 +190,53 @@ _UniqueKeys.add_implicit_resolver(
 )
 
 
-def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:
-    """Read and validate a YAML file: (config, the file's text). Raises ConfigError."""
-    path = Path(path).expanduser()
+def parse_setting(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` (``--set``): a dotted key path into the experiment file (``ik.wt``,
+    ``tasks.0.weight``) and its value, read as the files are (a YAML scalar or list). Raises
+    ConfigError."""
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key or "" in key.split("."):
+        raise ConfigError(f"--set {text}: expected KEY=VALUE, KEY a dotted path such as ik.wt")
+    try:
+        return key, yaml.load(value, Loader=_UniqueKeys)
+    except yaml.YAMLError:
+        raise ConfigError(f"--set {key}: {value!r} is not a YAML value") from None
+
+
+def with_settings(data: Any, settings: Mapping[str, Any]) -> Any:
+    """A copy of a parsed experiment file with each dotted key of ``settings`` set to its
+    value (a mapping missing on the way is created; a number indexes a list). Raises
+    ConfigError where a key's parent is neither. What is set is then validated as the file
+    is."""
+    out = copy.deepcopy(data)
+    for key, value in settings.items():
+        parts = key.split(".")
+        node = out
+        for depth, part in enumerate(parts):
+            where = ".".join(parts[:depth]) or "the file"
+            last = depth == len(parts) - 1
+            if isinstance(node, dict):
+                if last:
+                    node[part] = value
+                else:
+                    if node.get(part) is None:  # absent or null: a mapping opens
+                        node[part] = {}
+                    node = node[part]
+            elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
+                if last:
+                    node[int(part)] = value
+                else:
+                    node = node[int(part)]
+            else:
+                kind = "a list of " + str(len(node)) if isinstance(node, list) else repr(node)
+                raise ConfigError(f"--set {key}: {where} is {kind}, not a mapping")
+    return out
+
+
+def read_yaml(path: Path) -> tuple[Any, str]:
+    """(the parsed YAML, the text) of a file read as the experiment files are. Raises
+    ConfigError."""
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
@@ -192,13 +244,26 @@ def load_config(path: str | Path) -> tuple[ExperimentConfig, str]:
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     try:
-        data = yaml.load(text, Loader=_UniqueKeys)
+        return yaml.load(text, Loader=_UniqueKeys), text
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None)
         raise ConfigError(f"{path}: not valid YAML{where}" + (f": {problem}" if problem else "")
                           ) from None
+
+
+def load_config(path: str | Path, settings: Mapping[str, Any] | None = None
+                ) -> tuple[ExperimentConfig, str]:
+    """Read and validate a YAML file, with ``settings`` (dotted key -> value, ``--set``)
+    applied: (config, the text that reproduces it: the file's, or with settings the YAML of
+    the result, headed by where it came from). Raises ConfigError."""
+    path = Path(path).expanduser()
+    data, text = read_yaml(path)
+    if settings:
+        data = with_settings(data, settings)
+        given = " ".join(f"--set {key}={json.dumps(value)}" for key, value in settings.items())
+        text = f"# {path} {given}\n" + yaml.safe_dump(data, sort_keys=False)
     config = parse_config(data, str(path))
     source, value = config.robot.source()
     robot = config.robot.model_copy(update={source.key: source.resolved(value, path.parent)})
@@ -209,11 +274,17 @@ def parse_config(data: object, source: str) -> ExperimentConfig:
     """Validate a parsed experiment (a YAML file's, or a run's summary). Raises ConfigError."""
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: expected a mapping with robot, ik and trajectory")
+    return validated(ExperimentConfig, data, source)
+
+
+def validated(model: type[SectionT], data: dict, source: str) -> SectionT:
+    """``data`` as a ``model`` (a config section); the first error as one line naming its
+    key, prefixed with ``source``. Raises ConfigError."""
     try:
-        return ExperimentConfig.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         # an unknown key first: a misspelt key also makes the key it meant missing
         errors = sorted(exc.errors(), key=lambda e: e["type"] != "extra_forbidden")
         more = len(errors) - 1
         tail = f" (and {more} more)" if more else ""
-        raise ConfigError(f"{source}: {_message(errors[0])}{tail}") from None
+        raise ConfigError(f"{source}: {_message(errors[0], model)}{tail}") from None

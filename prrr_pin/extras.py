@@ -15,6 +15,7 @@ EXTRAS = {
     "viz": ("matplotlib", "meshcat"),  # the figures; the browser replay
     "robots": ("example_robot_data",),  # the robots of example-robot-data
     "inspect": ("yourdfpy",),  # ``prrr-pin inspect``: a second reading of a URDF
+    "sweep": ("distributed", "pandas", "pyarrow"),  # ``prrr-pin sweep``: Dask, the table
 }
 
 

@@ -5,7 +5,7 @@ one unit. :func:`run_experiment` is that whole pipeline for a script."""
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from . import __version__, shipped
-from .config import ExperimentConfig, load_config, parse_config
+from .config import ExperimentConfig, load_config, parse_config, with_settings
 from .energy import energy_metrics
 from .experiment import Experiment, build
 from .extras import require
@@ -57,17 +57,18 @@ class Products:
 EVERYTHING = Products()
 
 
-def prepare(config: ExperimentConfig | str | Path, products: Products = EVERYTHING
-            ) -> tuple[Experiment, str, str]:
+def prepare(config: ExperimentConfig | str | Path, products: Products = EVERYTHING,
+            settings: Mapping[str, Any] | None = None) -> tuple[Experiment, str, str]:
     """(experiment, the config's text, its label) of a file (or ``prrr:NAME``, a shipped
-    one) or a config, every check made before anything runs, ``products`` included. Raises
-    PrrrPinError."""
+    one) or a config, with ``settings`` (dotted key -> value, as ``--set``) applied, every
+    check made before anything runs, ``products`` included. Raises PrrrPinError."""
     if isinstance(config, ExperimentConfig):
-        text, label = yaml.safe_dump(config.model_dump(mode="json"), sort_keys=False), "run"
-        exp = build(config)
+        data = with_settings(config.model_dump(mode="json"), settings or {})
+        text, label = yaml.safe_dump(data, sort_keys=False), "run"
+        exp = build(parse_config(data, "config") if settings else config)
     else:
         path = shipped.config_path(config)
-        parsed, text = load_config(path)
+        parsed, text = load_config(path, settings)
         label = path.stem
         exp = build(parsed, source=str(config))
     products.check(exp)
@@ -86,9 +87,11 @@ def versions() -> dict[str, str | None]:
     return found
 
 
-def summarize(exp: Experiment, rec: Recording, wall_time: float) -> dict[str, Any]:
-    """summary.json: the resolved config, the joints and task axes, and the metrics (energy
-    among them) of a run that took ``wall_time`` seconds."""
+def summarize(exp: Experiment, rec: Recording, wall_time: float,
+              settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """summary.json: the resolved config and the ``settings`` it was made with, the joints
+    and task axes, and the metrics (energy among them) of a run that took ``wall_time``
+    seconds."""
     figures = metrics(rec, wall_time)
     names, dt = exp.robot.joint_names, exp.config.trajectory.dt
     figures["energy"] = (
@@ -97,6 +100,7 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float) -> dict[str, An
     return {
         "name": exp.config.name,
         "config": exp.config.model_dump(mode="json"),
+        "settings": dict(settings or {}),
         "joint_names": names,
         "task_axes": exp.task_axes,
         "interrupted": rec.interrupted,
@@ -191,20 +195,23 @@ def staged(output: OutputFolder) -> Iterator[Path]:
 def run_experiment(
     config: ExperimentConfig | str | Path, out_dir: str | Path | None = None,
     plots: bool = True, replay: bool = True, on_progress: Callable[[int], None] | None = None,
+    settings: Mapping[str, Any] | None = None, extra: Mapping[str, Any] | None = None,
 ) -> tuple[Recording, dict[str, Any]]:
-    """Run an experiment (a YAML file, ``prrr:NAME`` or a config) and, given ``out_dir``,
-    write exactly what ``prrr-pin run`` writes there (figures and replay unless turned off);
-    returns (recording, summary). The output folder is checked before the run. Raises
-    PrrrPinError (bad input, a folder that cannot take the results, a missing extra)."""
+    """Run an experiment (a YAML file, ``prrr:NAME`` or a config, with ``settings`` applied:
+    dotted key -> value, as ``--set``) and, given ``out_dir``, write exactly what
+    ``prrr-pin run`` writes there (figures and replay unless turned off), ``extra`` keys added
+    to the summary; returns (recording, summary). The output folder is checked before the
+    run. Raises PrrrPinError (bad input, a folder that cannot take the results, a missing
+    extra)."""
     writes = out_dir is not None
     products = Products(plots and writes, replay and writes)
-    exp, text, label = prepare(config, products)
+    exp, text, label = prepare(config, products, settings)
     output = None if out_dir is None else OutputFolder(Path(out_dir).expanduser())
     if output is not None:
         output.check()
     start = time.perf_counter()
     rec = exp.run(on_progress)
-    summary = summarize(exp, rec, time.perf_counter() - start)
+    summary = summarize(exp, rec, time.perf_counter() - start, settings) | dict(extra or {})
     if output is not None:
         with staged(output) as folder:
             write_results(folder, exp, rec, summary, text, label, products)

@@ -56,11 +56,12 @@ def config_path(config: str | Path) -> Path:
 
 
 def init(target: Path) -> list[Path]:
-    """Copy the shipped experiment files into ``target/configs`` and the URDF into
-    ``target/urdf``, so that the files' ``../urdf/prrr.urdf`` still holds; returns the files
-    written. Refuses (ConfigError, nothing written) if any of them exists already."""
-    copies = [(path, target / "configs" / path.name)
-              for path in sorted(configs_folder().glob("*.yaml"))]
+    """Copy the shipped experiment and sweep files into ``target/configs`` and the URDF into
+    ``target/urdf``, so that their relative paths still hold; returns the files written.
+    Refuses (ConfigError, nothing written) if any of them exists already."""
+    folder = configs_folder()
+    copies = [(path, target / "configs" / path.relative_to(folder))
+              for path in sorted(folder.rglob("*.yaml"))]
     copies.append((prrr_urdf(), target / "urdf" / prrr_urdf().name))
     if target.exists() and not target.is_dir():
         raise ConfigError(f"{target}: is a file, not a folder")

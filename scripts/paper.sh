@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Install prrr_pin into .venv (created if missing), at the versions of requirements/, and run
 # all of the paper's experiments into
-# results/: one folder per experiment (arrays, energy account, summary, plots, replay) and five
-# comparisons.
+# results/: one folder per experiment (arrays, energy account, summary, plots, replay), five
+# comparisons, and a sweep of the energy weights.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/install.sh
@@ -25,7 +25,10 @@ done
     configs/case2_energy.yaml configs/bounded_qp.yaml configs/drift_corrected.yaml \
     configs/prioritized.yaml configs/case2_smooth.yaml \
     --out results/compare_energy --quiet --no-replay
+# the weights' trade-off: drift_qp's wp x wt on the paper's circle, as a sweep on Dask
+"$run" sweep configs/sweeps/energy_weights.yaml --out results/sweep_energy_weights --quiet
 echo "results/: one folder per experiment (open its replay.html in a browser);"
 echo "results/compare_*/: plots, metrics.md and metrics.csv (tracking and energy side by side),"
-echo "and a replay.html that overlays the methods"
+echo "and a replay.html that overlays the methods; results/sweep_energy_weights/: the sweep's"
+echo "table (sweep.parquet, sweep.csv), pareto.png and sweep.md"
 cat results/compare_energy/metrics.md

@@ -758,3 +758,39 @@ def test_help_and_validate_import_no_optional_part() -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
     assert out.splitlines()[-1] == "[]"
+
+
+def test_set_changes_a_key_as_the_file_would(tmp_path: Path) -> None:
+    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path)
+    edited = tmp_path / "edited.yaml"
+    data = yaml.safe_load(config.read_text())
+    data["ik"]["wt"], data["trajectory"]["dt"] = 1000.0, 0.002
+    edited.write_text(yaml.safe_dump(data))
+    assert main(["run", str(config), "--set", "ik.wt=1000", "--set", "trajectory.dt=2e-3",
+                 "--out", str(tmp_path / "set"), "--quiet", "--no-plots", "--no-replay"]) == 0
+    assert main(["run", str(edited), "--out", str(tmp_path / "file"), "--quiet", "--no-plots",
+                 "--no-replay"]) == 0
+    by_set, by_file = read_run(tmp_path / "set"), read_run(tmp_path / "file")
+    assert (by_set[0].q == by_file[0].q).all() and by_set[0].n_steps == 150
+    assert by_set[1]["settings"] == {"ik.wt": 1000, "trajectory.dt": 0.002}
+    assert by_set[1]["config"] == by_file[1]["config"]
+    text = (tmp_path / "set" / "config.yaml").read_text()
+    assert text.startswith(f"# {config} --set ik.wt=1000 --set trajectory.dt=0.002\n")
+    assert parse_config(yaml.safe_load(text), "copy").ik.wt == 1000.0  # it reproduces the run
+
+
+@pytest.mark.parametrize(("setting", "message"), [
+    ("ik.wtt=1", "ik.wtt: unknown key (did you mean 'wt'?)"),
+    ("ik.wt=heavy", "ik.wt: Input should be a valid number (got 'heavy')"),
+    ("ik.K.x=1", "--set ik.K.x: ik.K is 10.0, not a mapping"),
+    ("ik.wt", "--set ik.wt: expected KEY=VALUE, KEY a dotted path such as ik.wt"),
+    ("ik.wt=[1,", "--set ik.wt: '[1,' is not a YAML value"),
+])
+def test_a_bad_set_is_one_line_and_exit_2(tmp_path, capsys, setting, message) -> None:
+    for command in (["validate"], ["run", "--out", str(tmp_path / "out")],
+                    ["compare", "--out", str(tmp_path / "out")]):
+        argv = [*command, "prrr:drift_corrected", "--set", setting]
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.endswith(f"{message}\n") and err.count("\n") == 1, err
+    assert not (tmp_path / "out").exists()

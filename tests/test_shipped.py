@@ -48,8 +48,9 @@ def test_a_shipped_name_runs_from_any_folder(tmp_path, monkeypatch, capsys) -> N
 def test_init_copies_files_that_run_and_never_overwrites(tmp_path, capsys) -> None:
     target = tmp_path / "mine"
     assert main(["init", str(target)]) == 0
-    assert sorted(p.name for p in (target / "configs").iterdir()) == [
+    assert sorted(p.name for p in (target / "configs").glob("*.yaml")) == [
         f"{n}.yaml" for n in shipped.names()]
+    assert (target / "configs" / "sweeps" / "energy_weights.yaml").is_file()
     assert (target / "urdf" / "prrr.urdf").read_bytes() == shipped.prrr_urdf().read_bytes()
     for name in shipped.names():
         assert main(["validate", str(target / "configs" / f"{name}.yaml")]) == 0

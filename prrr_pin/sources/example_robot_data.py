@@ -3,15 +3,32 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from ..errors import ModelError
 from ..extras import require
 from ..robot import Robot, refuse_floating_base
 from ..schema import Text
+
+
+@functools.cache
+def _shipped(name: str) -> tuple[pin.Model, np.ndarray, str]:
+    """(model, SRDF reference posture, URDF path) of a robot the package ships, read once per
+    process: its loader also builds every geometry, 0.4 s for the UR5, and a sweep checks each
+    point's robot. Raises ModelError."""
+    import example_robot_data  # the loaders package; slow to import, so only when asked
+
+    try:
+        loaded, q_reference, urdf, _ = example_robot_data.load_full(name)
+    except ValueError as exc:
+        raise ModelError(f"example_robot_data: {exc}") from None
+    q_reference.flags.writeable = False  # shared by every caller
+    return loaded.model, q_reference, urdf
 
 
 class ExampleRobotData:
@@ -22,14 +39,9 @@ class ExampleRobotData:
     def load(self, value: str, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
         """The robot and its reference posture (without the locked joints)."""
         require("robots", [(f"robot.example_robot_data '{value}'", "example_robot_data", "")])
-        import example_robot_data  # the loaders package; slow to import, so only when asked
-
-        try:
-            loaded, q_reference, urdf, _ = example_robot_data.load_full(value)
-        except ValueError as exc:
-            raise ModelError(f"example_robot_data: {exc}") from None
+        model, q_reference, urdf = _shipped(value)
         source = f"example_robot_data '{value}'"
-        refuse_floating_base(loaded.model, source)  # its URDF alone would read as fixed-base
+        refuse_floating_base(model, source)  # its URDF alone would read as fixed-base
         robot = Robot.from_urdf(urdf, locked_joints, q_reference, source)
         return robot, robot.reduce(q_reference)
 

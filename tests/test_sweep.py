@@ -1,0 +1,155 @@
+"""Sweeps on Dask: the table holds what the same points give run one by one with --set, the
+points run in several worker processes, an invalid point fails alone, an interrupted sweep
+resumes with only the missing points, and the Pareto front is the non-dominated set."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from conftest import ROOT
+
+from prrr_pin.cli import main
+from prrr_pin.outputs import Products, prepare
+from prrr_pin.results import flat_metrics, read_run
+from prrr_pin.sweep import load_sweep
+from prrr_pin.sweep_table import pareto_mask
+
+GRID = {"ik.wt": [100.0, 1000.0], "ik.wp": [0.0, 0.25, 0.5]}
+
+
+def short_base(folder: Path, duration: float = 0.3) -> Path:
+    data = yaml.safe_load((ROOT / "configs" / "drift_corrected.yaml").read_text())
+    data["robot"]["urdf"] = str(ROOT / "urdf" / "prrr.urdf")
+    data["trajectory"]["duration"] = duration
+    path = folder / "base.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def sweep_file(folder: Path, **body) -> Path:
+    path = folder / "sweep.yaml"
+    path.write_text(yaml.safe_dump({"base": "base.yaml", **body}))
+    return path
+
+
+def timeless(metrics: dict) -> dict:
+    """The metrics that do not depend on how fast the machine was."""
+    return {k: v for k, v in metrics.items() if "time" not in k and "_us" not in k}
+
+
+def test_the_table_is_what_the_points_give_one_by_one(tmp_path, capsys) -> None:
+    short_base(tmp_path)
+    sweep = sweep_file(tmp_path, grid=GRID, points=[{"ik.wt": -1.0}])
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "2", "--no-plots",
+                 "--quiet"]) == 3  # one point failed
+    err = capsys.readouterr().err
+    assert "ik.wt: Input should be greater than 0 (got -1.0)" in err
+    table = pd.read_parquet(out / "sweep.parquet")
+    csv = pd.read_csv(out / "sweep.csv")
+    assert list(csv.columns) == list(table.columns) and list(csv.point) == list(table.point)
+    done, failed = table[table.status == "done"], table[table.status == "failed"]
+    assert len(done) == 6 and len(failed) == 1
+    assert failed.iloc[0]["error"].endswith("ik.wt: Input should be greater than 0 (got -1.0)")
+    assert done["worker"].nunique() >= 2  # two worker processes ran points
+    for _, row in done.iterrows():
+        single = tmp_path / "single" / row["point"]
+        assert main(["run", str(tmp_path / "base.yaml"), "--set", f"ik.wt={row['ik.wt']}",
+                     "--set", f"ik.wp={row['ik.wp']}", "--out", str(single), "--quiet",
+                     "--no-plots", "--no-replay"]) == 0
+        expected = timeless(flat_metrics(read_run(single)[1]))
+        got = {k: row[k] for k in expected}
+        assert got == pytest.approx(expected, rel=0, abs=0, nan_ok=True), row["point"]
+        summary = read_run(out / "runs" / row["point"])[1]
+        assert summary["settings"] == {"ik.wt": row["ik.wt"], "ik.wp": row["ik.wp"]}
+        assert summary["sweep"] == {"point": row["point"], "worker": row["worker"]}
+    assert (out / "pareto.png").stat().st_size > 10_000
+    assert "Pareto-optimal: positive work against tracking" in (out / "sweep.md").read_text()
+
+
+def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path) -> None:
+    short_base(tmp_path, duration=2.0)
+    sweep = sweep_file(tmp_path, grid={"ik.wt": [30.0, 100.0, 300.0, 1000.0, 3000.0],
+                                       "ik.wp": [0.0, 0.5]})
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "prrr_pin.cli", "sweep", str(sweep), "--out", str(out),
+               "--workers", "1", "--no-plots"]
+    # its own process group, which Ctrl-C at a terminal signals whole (workers included)
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not list((out / "runs").glob("*/summary.json")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and "interrupted" in err
+    first = pd.read_parquet(out / "sweep.parquet")
+    assert 1 <= len(first) < 10 and set(first.status) == {"done"}
+    stamps = {p: (out / "runs" / p / "summary.json").stat().st_mtime_ns for p in first.point}
+    again = subprocess.run([*command, "--quiet"], capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    table = pd.read_parquet(out / "sweep.parquet")
+    assert len(table) == 10 and set(table.status) == {"done"}
+    assert {p: (out / "runs" / p / "summary.json").stat().st_mtime_ns
+            for p in first.point} == stamps  # the finished points did not run again
+    assert not list((out / "runs").glob(".*"))  # no staging folder left
+
+
+def test_points_are_the_grid_the_draws_and_the_list_each_once(tmp_path) -> None:
+    short_base(tmp_path)
+    sweep = sweep_file(tmp_path, grid=GRID, points=[{"ik.wt": 100.0, "ik.wp": 0.0}],
+                       random={"n": 4, "seed": 3, "uniform": {"ik.wp": [0, 1]},
+                               "log_uniform": {"ik.wt": [10, 1.0e4]}})
+    points = load_sweep(sweep)
+    assert len(points) == 6 + 4  # the explicit point is a grid point: once
+    drawn = [p.settings for p in points[6:]]
+    assert all(0 <= s["ik.wp"] <= 1 and 10 <= s["ik.wt"] <= 1e4 for s in drawn)
+    assert [p.settings for p in load_sweep(sweep)] == [p.settings for p in points]  # seeded
+    assert len({p.id for p in points}) == 10
+
+
+def test_the_shipped_sweep_is_valid() -> None:
+    points = load_sweep(ROOT / "configs" / "sweeps" / "energy_weights.yaml")
+    assert len(points) == 20
+    for point in points:
+        prepare(point.base, Products(plots=False, replay=False), point.settings)
+
+
+def test_a_sweep_folder_with_other_files_is_refused(tmp_path, capsys) -> None:
+    short_base(tmp_path)
+    sweep = sweep_file(tmp_path, grid=GRID)
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "notes.txt").write_text("mine")
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    assert "notes.txt, which a sweep did not write" in capsys.readouterr().err
+    assert main(["sweep", str(tmp_path / "base.yaml"), "--out", str(tmp_path / "o2")]) == 2
+    assert "base.yaml: an experiment file, not a sweep" in capsys.readouterr().err
+    sweep.write_text("base: base.yaml\ngrid: {ik.wt: 3}\n")
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "o2")]) == 2
+    assert "sweep.yaml: grid.ik.wt: Input should be a valid list" in capsys.readouterr().err
+    sweep.write_text("base: nope.yaml\n")
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "o2")]) == 2
+    assert capsys.readouterr().err == (f"prrr-pin: error: {sweep}: base: nope.yaml: no such "
+                                       "file (relative to the sweep file)\n")
+
+
+def test_the_pareto_front_is_the_non_dominated_points() -> None:
+    rng = np.random.default_rng(0)
+    x, y = rng.random(300), rng.random(300)
+    x[:3], y[:3] = 0.5, 0.5  # equal points: optimal together or not at all
+    best = pareto_mask(x, y)
+    for i in range(x.size):  # the definition, point by point
+        beaten = np.any((x <= x[i]) & (y <= y[i]) & ((x < x[i]) | (y < y[i])))
+        assert best[i] == (not beaten)
+    assert json.dumps(best.tolist())  # a plain mask
