@@ -15,7 +15,8 @@ EXTRAS = {
     "viz": ("matplotlib", "meshcat"),  # the figures; the browser replay
     "robots": ("example_robot_data",),  # the robots of example-robot-data
     "inspect": ("yourdfpy",),  # ``prrr-pin inspect``: a second reading of a URDF
-    "sweep": ("distributed", "pandas", "pyarrow"),  # ``prrr-pin sweep``: Dask, the table
+    # ``prrr-pin sweep``: Dask, the table, the Pareto figure ([sweep] brings [viz])
+    "sweep": ("distributed", "pandas", "pyarrow", "matplotlib"),
 }
 
 
@@ -30,7 +31,7 @@ def require(extra: str, needs: Sequence[tuple[str, str, str]]) -> None:
     if not missing:
         return
     assert all(module in EXTRAS[extra] for _, module, _ in missing)
-    parts = " and ".join(what for what, _, _ in missing)
+    parts = " and ".join(dict.fromkeys(what for what, _, _ in missing))
     modules = " and ".join(module for _, module, _ in missing)
     instead = " ".join(flag for _, _, flag in missing if flag)
     hint = f", or without: {instead}" if instead else ""

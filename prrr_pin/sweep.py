@@ -30,7 +30,7 @@ from pydantic import Field, Strict
 from . import shipped
 from .config import read_yaml, validated
 from .errors import ConfigError, PrrrPinError
-from .extras import require
+from .extras import EXTRAS, require
 from .outputs import Products, prepare, run_experiment
 from .results import ResultsError, flat_metrics
 from .schema import FiniteFloat, PositiveFloat, Section, Text
@@ -237,8 +237,7 @@ def run_sweep(
     invalid points and the dashboard, ``on_done(finished, total)`` counts the points as they
     end. Raises PrrrPinError before anything runs (a folder that cannot take the sweep, a
     missing extra)."""
-    require("sweep", [("sweep", "distributed", ""), ("sweep", "pandas", ""),
-                      ("sweep", "pyarrow", "")])
+    require("sweep", [("sweep", module, "") for module in EXTRAS["sweep"]])
     check_folder(out)
     rows, pending, skipped = [], [], 0
     for point in points:

@@ -52,7 +52,12 @@ def test_a_run_without_viz_names_the_extra_and_writes_nothing(tmp_path, uninstal
 
 
 def test_the_other_extras_are_named_where_needed(tmp_path, uninstalled, capsys) -> None:
-    uninstalled("example_robot_data", "yourdfpy", "meshcat")
+    uninstalled("example_robot_data", "yourdfpy", "meshcat", "distributed", "pyarrow")
+    sweep = Path(__file__).parents[1] / "configs" / "sweeps" / "energy_weights.yaml"
+    assert main(["sweep", str(sweep), "--out", str(tmp_path / "sweep")]) == 2
+    assert capsys.readouterr().err == ("prrr-pin: error: sweep: distributed and pyarrow not "
+                                       "installed (pip install 'prrr_pin[sweep]')\n")
+    assert not (tmp_path / "sweep").exists()
     assert main(["validate", "prrr:ur5_circle"]) == 2
     assert capsys.readouterr().err == (
         "prrr-pin: error: robot.example_robot_data 'ur5': example_robot_data not installed "
