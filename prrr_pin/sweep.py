@@ -177,9 +177,9 @@ def check_folder(out: Path) -> None:
     Raises ResultsError."""
     if out.exists() and not out.is_dir():
         raise ResultsError(f"{out}: is a file, not a folder for a sweep")
-    foreign = [p for p in out.iterdir() if p.name not in WRITTEN
-               and not (p.name.startswith(".") and p.name.endswith(".tmp"))] if out.is_dir() \
-        else []
+    entries = list(out.iterdir()) if out.is_dir() else []
+    foreign = [p for p in entries if p.name not in WRITTEN
+               and not (p.name.startswith(".") and p.name.endswith(".tmp"))]
     if foreign:
         raise ResultsError(f"{out}: holds {foreign[0]}, which a sweep did not write "
                            "(pick a new folder, or the folder of the same sweep to resume)")
@@ -221,7 +221,8 @@ def dask_setup(worker: Any) -> None:
 
 @dataclass
 class SweepRun:
-    """What a sweep did: a row per point (done, failed, or not run if interrupted)."""
+    """What a sweep did: a row per point done or failed (none for the points that an
+    interruption left unrun)."""
 
     rows: list[dict[str, Any]]
     skipped: int  #: points done by an earlier run of the same sweep
