@@ -9,7 +9,14 @@ find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
 execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                 OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
 find_package(nanobind CONFIG REQUIRED)
+# pinocchio and proxsuite live in the wheels' cmeel prefix
+execute_process(COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
+                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CMEEL_PREFIX)
+list(APPEND CMAKE_PREFIX_PATH "${CMEEL_PREFIX}")
 find_package(pinocchio CONFIG REQUIRED)
 find_package(proxsuite CONFIG REQUIRED COMPONENTS proxsuite)
 nanobind_add_module(_core NOMINSIZE src/core.cpp)
 target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
+# beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
+set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+install(TARGETS _core LIBRARY DESTINATION prrr_pin)

@@ -1,10 +1,10 @@
-"""What the wheel holds: every package of prrr_pin, the shipped experiment files and URDF, the
-type marker; the package-data globs miss no shipped file."""
+"""What the wheel holds: the package, the shipped experiment files and URDF beside it, the
+type marker and the license (scikit-build-core copies each mapped folder whole; CMake adds
+the compiled core)."""
 
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 from conftest import ROOT
 
@@ -13,24 +13,19 @@ if sys.version_info >= (3, 11):
 else:  # the oldest Python declared
     import tomli as tomllib
 
-SETUPTOOLS = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 
 
-def test_every_package_is_listed() -> None:
-    found = {".".join(p.parent.relative_to(ROOT).parts)
-             for p in (ROOT / "prrr_pin").rglob("__init__.py")}
-    mapped = set(SETUPTOOLS["package-dir"])
-    assert set(SETUPTOOLS["packages"]) == found | mapped
-    for package, folder in SETUPTOOLS["package-dir"].items():
-        assert (ROOT / folder / "__init__.py").is_file(), package
+def test_the_package_and_its_data_are_mapped() -> None:
+    packages = PYPROJECT["tool"]["scikit-build"]["wheel"]["packages"]
+    assert packages == {"prrr_pin": "prrr_pin", "prrr_pin/configs": "configs",
+                        "prrr_pin/urdf": "urdf"}
+    assert (ROOT / "configs" / "drift_corrected.yaml").is_file()
+    assert (ROOT / "urdf" / "prrr.urdf").is_file()
+    assert (ROOT / "prrr_pin" / "py.typed").is_file()
+    assert (ROOT / "LICENSE").read_text().startswith("BSD 3-Clause License")
 
 
-def test_every_shipped_file_is_package_data() -> None:
-    data = SETUPTOOLS["package-data"]
-    for package, folder in SETUPTOOLS["package-dir"].items():
-        files = {p for p in (ROOT / folder).rglob("*")
-                 if p.is_file() and p.name != "__init__.py" and "__pycache__" not in p.parts}
-        covered = {p for glob in data[package] for p in (ROOT / folder).glob(glob)}
-        assert files and files == covered, package
-    assert data["prrr_pin"] == ["py.typed"] and (ROOT / "prrr_pin" / "py.typed").is_file()
-    assert Path(ROOT / "LICENSE").read_text().startswith("BSD 3-Clause License")
+def test_the_core_is_built_against_the_pinned_pin_and_proxsuite() -> None:
+    requires = PYPROJECT["build-system"]["requires"]
+    assert "pin==4.1.0" in requires and "proxsuite==0.8.0" in requires
