@@ -116,6 +116,11 @@ class Robot:
             raise ModelError(f"{self.source}: no frame '{frame}' (frames: {names})")
         return self.model.getFrameId(frame)
 
+    @property
+    def locked(self) -> bool:
+        """Whether joints of the URDF are locked out of this model."""
+        return self._reduction is not None
+
     def reduce(self, q_full: np.ndarray) -> np.ndarray:
         """The configuration of this (possibly reduced) model from a full one."""
         if self._reduction is None:
