@@ -77,14 +77,12 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
     lower = np.asarray(limits.lower, float) if position is not None else np.zeros(0)
     upper = np.asarray(limits.upper, float) if position is not None else np.zeros(0)
 
-    def fallback(W, c, J, v, weights, lo, hi):  # noqa: ANN001, ANN202 (called from C++)
-        return box_least_squares(W, c, J, v, weights, lo, hi)
-
     run = core().drift_qp_run(
         str(robot.urdf), task.frame, list(task.axes), exp.q0, np.ascontiguousarray(x_des),
         np.ascontiguousarray(xd_des), timing.dt, kinetic.wk, wp, task.weight,
         np.broadcast_to(np.asarray(task.gain, float), (task.n_rows,)).copy(),
-        velocity.qdot_min, velocity.qdot_max, q_index, v_index, lower, upper, gain, fallback,
+        velocity.qdot_min, velocity.qdot_max, q_index, v_index, lower, upper, gain,
+        box_least_squares,
         on_progress or _nothing)
     done = run.done
     rec = Recording(

@@ -82,6 +82,9 @@ class _IKKeys(Section):
     """Feedback gain [1/s] of every task without its own, or one per task row."""
     wt: PositiveFloat = 300.0
     """The soft methods' task weight, for tasks without their own."""
+    backend: Literal["auto", "compiled", "python"] = "auto"
+    """Where the step loop runs: the compiled core, the Python path, or auto (compiled where
+    the core has every part of the experiment)."""
 
 
 class IKConfig(_IKKeys, *OBJECTIVE_TERMS, *LIMITS, *METHOD_OPTIONS):  # type: ignore[misc]

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import registry
+from . import compiled, registry
 from .config import ExperimentConfig, RobotConfig
 from .energy import EnergyRecord, account
 from .errors import ConfigError, ModelError
@@ -37,6 +37,7 @@ class Experiment:
     objective: Objective
     limits: Limits
     method: Method
+    backend: str = "python"  #: where the step loop runs: "compiled" or "python"
 
     @property
     def path(self) -> FramePosition | None:
@@ -63,8 +64,11 @@ class Experiment:
         """The step loop alone (:func:`prrr_pin.loop.simulate`), with the path's desired and
         actual positions and the orientation error drawn from its task errors."""
         timing = self.config.trajectory
-        rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method,
-                       self.q0, timing.dt, timing.n_steps, on_progress)
+        if self.backend == "compiled":
+            rec = compiled.simulate(self, on_progress)
+        else:
+            rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method,
+                           self.q0, timing.dt, timing.n_steps, on_progress)
         rows = dict(zip(map(id, self.tasks), task_rows(self.tasks), strict=True))
         path = self.path
         if path is not None:
@@ -181,7 +185,14 @@ def _build(config: ExperimentConfig) -> Experiment:
             limits.append(limit)
     combined = Limits(limits, nv)
     method = method_class.from_config(ik, nv, m, combined.n_rows)
-    return Experiment(config, robot, q0, tasks, objective, combined, method)
+    exp = Experiment(config, robot, q0, tasks, objective, combined, method)
+    if ik.backend != "python":
+        why = compiled.unsupported(exp)
+        if why is not None and ik.backend == "compiled":
+            raise ConfigError(f"ik.backend: compiled, but the compiled core runs an experiment "
+                              f"only where {why}")
+        exp.backend = "compiled" if why is None else "python"
+    return exp
 
 
 def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> None:

@@ -603,7 +603,9 @@ def test_the_installed_command_reports_without_traceback(tmp_path) -> None:
 
 
 def test_sigint_leaves_readable_partial_results(tmp_path: Path) -> None:
-    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path, duration=600.0)
+    # the Python path: the compiled core runs these 600 000 steps in the 6 s waited
+    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path, duration=600.0,
+                        backend="python")
     out = tmp_path / "out"
     proc = subprocess.Popen(
         [sys.executable, "-m", "prrr_pin.cli", "run", str(config), "--out", str(out), "--quiet"],
