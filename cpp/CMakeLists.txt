@@ -20,3 +20,8 @@ target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
 # beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _core LIBRARY DESTINATION prrr_pin)
+# the releases it links: the wheels' shared libraries carry no version in their names, so
+# prrr_pin loads the core only beside these (prrr_pin/compiled.py)
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/_core_build.txt"
+     "pin ${pinocchio_VERSION}\nproxsuite ${proxsuite_VERSION}\n")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core_build.txt" DESTINATION prrr_pin)

@@ -56,7 +56,7 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
         f"{out_dir}: {m['steps']} steps ({counts}); tracking error"
         f" max {m['tracking_error_max']:.3g} m, final {m['tracking_error_final']:.3g} m;"
         f"{energy} step median {m['step_time_median_us']:.1f} us"
-        f" (solver {m['phase_median_us']['solver']:.1f} us);"
+        f" ({summary['backend']}, solver {m['phase_median_us']['solver']:.1f} us);"
         f" bound violation {m['bound_violation_max']:.2g}"
     )
 
@@ -185,8 +185,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
     exp = prepare(args.config, Products(plots=False, replay=False), _settings(args))[0]
     c = exp.config
     tasks = ", ".join(task.what for task in exp.tasks)
+    backend = exp.backend + (f": {exp.backend_note}" if exp.backend_note else "")
     print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
-          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps)")
+          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps; {backend})")
     return 0
 
 

@@ -8,7 +8,11 @@ terms, the velocity and position limits and ``drift_qp``."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
+from importlib.metadata import version
+from importlib.util import find_spec
+from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING
 
@@ -26,19 +30,50 @@ if TYPE_CHECKING:
     from .experiment import Experiment
 
 
-def core() -> ModuleType | None:
-    """The compiled module, or None where it is not built."""
-    try:
-        from . import _core  # type: ignore[attr-defined]
-    except ImportError:
+def built_for() -> dict[str, str] | None:
+    """The pin and proxsuite releases the core was built against, read beside it without
+    loading it (None: no core built)."""
+    spec = find_spec(f"{__package__}._core")
+    if spec is None or spec.origin is None:
         return None
+    try:
+        text = (Path(spec.origin).parent / "_core_build.txt").read_text()
+    except OSError:
+        return None
+    return dict(line.split(" ", 1) for line in text.splitlines() if " " in line)
+
+
+@functools.cache
+def missing() -> str | None:
+    """Why the core cannot load here (None: it can): not built, or built against other
+    releases of pin or proxsuite than those installed (their libraries would not match)."""
+    releases = built_for()
+    if releases is None:
+        return "the compiled core is not built"
+    for package, release in releases.items():
+        if version(package) != release:
+            return (f"the compiled core was built against {package} {release}, and "
+                    f"{package} {version(package)} is installed")
+    return None
+
+
+def core() -> ModuleType | None:
+    """The compiled module, or None where it cannot load (:func:`missing`)."""
+    if missing() is not None:
+        return None
+    from . import _core  # type: ignore[attr-defined]
+
     return _core
 
 
 def unsupported(exp: Experiment) -> str | None:
-    """Why ``exp`` cannot run compiled (None: it can)."""
-    if core() is None:
-        return "the compiled core is not built"
+    """Why ``exp`` cannot run compiled (None: it can): a part the core does not have, or
+    else (:func:`missing`) no core to run it."""
+    reason = _part_missing(exp)
+    return reason if reason is not None else missing()
+
+
+def _part_missing(exp: Experiment) -> str | None:
     if exp.robot.urdf is None or exp.robot.locked:
         return "its robot is a URDF file's whole model (no locked joints)"
     if len(exp.tasks) != 1 or not isinstance(exp.tasks[0], FramePosition):

@@ -38,6 +38,8 @@ class Experiment:
     limits: Limits
     method: Method
     backend: str = "python"  #: where the step loop runs: "compiled" or "python"
+    #: why an experiment the compiled core has every part of runs on the Python path
+    backend_note: str = ""
 
     @property
     def path(self) -> FramePosition | None:
@@ -189,9 +191,12 @@ def _build(config: ExperimentConfig) -> Experiment:
     if ik.backend != "python":
         why = compiled.unsupported(exp)
         if why is not None and ik.backend == "compiled":
-            raise ConfigError(f"ik.backend: compiled, but the compiled core runs an experiment "
-                              f"only where {why}")
+            raise ConfigError(f"ik.backend: compiled, but {why}" if why == compiled.missing()
+                              else f"ik.backend: compiled, but the compiled core runs an "
+                              f"experiment only where {why}")
         exp.backend = "compiled" if why is None else "python"
+        if why is not None and why == compiled.missing():
+            exp.backend_note = why  # it would have run compiled
     return exp
 
 

@@ -49,5 +49,25 @@ def test_asking_for_the_core_where_it_cannot_run_is_one_line(capsys) -> None:
 
 
 def test_without_the_core_auto_is_the_python_path(monkeypatch) -> None:
-    monkeypatch.setattr(compiled, "core", lambda: None)
-    assert on(ROOT / "configs" / "drift_corrected.yaml", "auto").backend == "python"
+    monkeypatch.setattr(compiled, "built_for", lambda: None)
+    compiled.missing.cache_clear()
+    try:
+        exp = on(ROOT / "configs" / "drift_corrected.yaml", "auto")
+        assert exp.backend == "python" and exp.backend_note == "the compiled core is not built"
+    finally:
+        compiled.missing.cache_clear()
+
+
+def test_a_core_built_for_another_pin_is_not_loaded(monkeypatch, capsys) -> None:
+    monkeypatch.setattr(compiled, "built_for", lambda: {"pin": "0.0.1", "proxsuite": "0.8.0"})
+    compiled.missing.cache_clear()
+    try:
+        exp = on(ROOT / "configs" / "drift_corrected.yaml", "auto")
+        assert exp.backend == "python" and compiled.core() is None
+        assert exp.backend_note.startswith("the compiled core was built against pin 0.0.1")
+        assert main(["validate", "prrr:drift_corrected"]) == 0
+        assert capsys.readouterr().out.rstrip().endswith(
+            "; python: the compiled core was built against pin 0.0.1, and pin "
+            f"{compiled.version('pin')} is installed)")
+    finally:
+        compiled.missing.cache_clear()
