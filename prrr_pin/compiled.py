@@ -69,11 +69,13 @@ def core() -> ModuleType | None:
 def unsupported(exp: Experiment) -> str | None:
     """Why ``exp`` cannot run compiled (None: it can): a part the core does not have, or
     else (:func:`missing`) no core to run it."""
-    reason = _part_missing(exp)
+    reason = part_missing(exp)
     return reason if reason is not None else missing()
 
 
-def _part_missing(exp: Experiment) -> str | None:
+def part_missing(exp: Experiment) -> str | None:
+    """The part of ``exp`` the core does not have, as the end of "the compiled core runs an
+    experiment only where ..." (None: it has every part)."""
     if exp.robot.urdf is None or exp.robot.locked:
         return "its robot is a URDF file's whole model (no locked joints)"
     if len(exp.tasks) != 1 or not isinstance(exp.tasks[0], FramePosition):
@@ -104,13 +106,12 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
     kinetic, *rest = exp.objective.terms
     wp = rest[0].wp if rest else 0.0
     velocity = exp.limits.limits[0]
-    position = exp.limits.limits[1] if len(exp.limits.limits) > 1 else None
-    limits = robot.position_limits
-    gain = position.gain if position is not None else 1.0
-    q_index = list(map(int, limits.q_index)) if position is not None else []
-    v_index = list(map(int, limits.v_index)) if position is not None else []
-    lower = np.asarray(limits.lower, float) if position is not None else np.zeros(0)
-    upper = np.asarray(limits.upper, float) if position is not None else np.zeros(0)
+    if len(exp.limits.limits) > 1:  # the position rule, on the joints with limits
+        gain, limits = exp.limits.limits[1].gain, robot.position_limits
+        q_index, v_index = list(map(int, limits.q_index)), list(map(int, limits.v_index))
+        lower, upper = np.asarray(limits.lower, float), np.asarray(limits.upper, float)
+    else:
+        gain, q_index, v_index, lower, upper = 1.0, [], [], np.zeros(0), np.zeros(0)
 
     run = core().drift_qp_run(
         str(robot.urdf), task.frame, list(task.axes), exp.q0, np.ascontiguousarray(x_des),
@@ -120,7 +121,7 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
         box_least_squares,
         on_progress or _nothing)
     done = run.done
-    rec = Recording(
+    return Recording(
         t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1],
         x=np.zeros((done + 1, 0)), x_des=np.zeros((done + 1, 0)),
         xdot_des=np.zeros((done + 1, 0)), orientation_error=np.zeros((done + 1, 0)),
@@ -128,4 +129,3 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
         status=run.status[:done].astype(np.int8), alpha=np.ones(done),
         iterations=run.iterations[:done].astype(np.int32), step_time=run.step_time[:done],
         interrupted=done < n)
-    return rec

@@ -189,14 +189,17 @@ def _build(config: ExperimentConfig) -> Experiment:
     method = method_class.from_config(ik, nv, m, combined.n_rows)
     exp = Experiment(config, robot, q0, tasks, objective, combined, method)
     if ik.backend != "python":
-        why = compiled.unsupported(exp)
-        if why is not None and ik.backend == "compiled":
-            raise ConfigError(f"ik.backend: compiled, but {why}" if why == compiled.missing()
-                              else f"ik.backend: compiled, but the compiled core runs an "
-                              f"experiment only where {why}")
-        exp.backend = "compiled" if why is None else "python"
-        if why is not None and why == compiled.missing():
-            exp.backend_note = why  # it would have run compiled
+        part, absent = compiled.part_missing(exp), compiled.missing()
+        if part is not None:
+            if ik.backend == "compiled":
+                raise ConfigError("ik.backend: compiled, but the compiled core runs an "
+                                  f"experiment only where {part}")
+        elif absent is not None:
+            if ik.backend == "compiled":
+                raise ConfigError(f"ik.backend: compiled, but {absent}")
+            exp.backend_note = absent  # it would have run compiled
+        else:
+            exp.backend = "compiled"
     return exp
 
 
