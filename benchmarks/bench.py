@@ -35,6 +35,7 @@ import pinocchio as pin
 import proxsuite
 from scipy.linalg import lapack
 
+from prrr_pin import compiled
 from prrr_pin.config import ExperimentConfig, load_config, parse_config
 from prrr_pin.energy import account
 from prrr_pin.experiment import Experiment, build
@@ -50,15 +51,23 @@ METHODS = ("analytic", "qp", "drift_qp", "prioritized")
 LIMIT_SETS = {"box": {}, "acceleration": {"qddot_max": 5.0}, "torque": {"torque_limits": True},
               "both": {"qddot_max": 5.0, "torque_limits": True}}
 TARGET_STEP_US, TARGET_PINK_RATIO, TARGET_FLOOR_RATIO = 15.0, 5.0, 3.0
+COMPILED = "/c"  #: the rows of the compiled core's runs: the method's name and this
+PINK_SOLVERS = {"proxqp": "pink", "daqp": "pink/daqp"}  #: pink's QP solvers and their rows
+#: the compiled core's targets (PRRR drift_qp): its step [us]; how many times faster than pink
+#: with proxqp and with daqp, and than pink on the UR5 and the Panda; one step called from
+#: Python [us]
+TARGET_CORE_US, TARGET_CORE_PINK, TARGET_CORE_DAQP, TARGET_CORE_ARMS, TARGET_CALL_US = (
+    6.0, 15.0, 10.0, 10.0, 10.0)
 
 
-def configured(robot: str, method: str, n_steps: int, **keys: Any) -> ExperimentConfig:
-    """The shipped config of ``robot`` with ``method``, ``n_steps`` steps and the ik
-    ``keys``."""
+def configured(robot: str, method: str, n_steps: int, backend: str = "python", **keys: Any
+               ) -> ExperimentConfig:
+    """The shipped config of ``robot`` with ``method``, ``n_steps`` steps, the step loop on
+    ``backend`` and the ik ``keys``."""
     config, _ = load_config(CONFIGS / ROBOTS[robot])
     timing = config.trajectory
     trajectory = timing.model_copy(update={"duration": n_steps * timing.dt})
-    ik = config.ik.model_copy(update={"method": method, **keys})
+    ik = config.ik.model_copy(update={"method": method, "backend": backend, **keys})
     return config.model_copy(update={"ik": ik, "trajectory": trajectory})
 
 
@@ -97,10 +106,11 @@ def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
     return float(np.mean(on_a_side.any(axis=1)))
 
 
-def time_method(robot: str, method: str, n_steps: int) -> tuple[dict, Experiment, Recording]:
-    """One run of prrr_pin's own step loop, and the energy account that follows it [us per
-    step]; also returns its experiment and recording."""
-    exp = build(configured(robot, method, n_steps))
+def time_method(robot: str, method: str, n_steps: int, backend: str
+                ) -> tuple[dict, Experiment, Recording]:
+    """One run of prrr_pin's own step loop on ``backend``, and the energy account that follows
+    it [us per step]; also returns its experiment and recording."""
+    exp = build(configured(robot, method, n_steps, backend))
     rec = exp.simulate()
     timed = _summary(rec.step_time.sum(axis=1), rec.step_time)
     start = time.perf_counter()
@@ -109,12 +119,16 @@ def time_method(robot: str, method: str, n_steps: int) -> tuple[dict, Experiment
     return timed | {"active_box_share": active_box_share(rec), "account_us": account_us}, exp, rec
 
 
-def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
-    """One run of pink on the same robot, start and path; None when pin-pink is absent."""
+def time_pink(exp: Experiment, n_steps: int, solver: str) -> dict[str, Any] | None:
+    """One run of pink on the same robot, start and path, its QP solved by ``solver`` (through
+    qpsolvers); None when pin-pink or the solver is absent."""
     try:
         import pink
+        import qpsolvers
         from pink.tasks import FrameTask
     except ImportError:
+        return None
+    if solver not in qpsolvers.available_solvers:
         return None
     path, dt = exp.path, exp.config.trajectory.dt
     assert path is not None, "the benchmark's configs have a frame-position task"
@@ -137,13 +151,32 @@ def time_pink(exp: Experiment, n_steps: int) -> dict[str, Any] | None:
         if R_des is not None:
             target.rotation = R_des[k + 1]
         task.set_target(target)
-        v = pink.solve_ik(configuration, [task], dt, solver="proxqp", damping=1e-12)
+        v = pink.solve_ik(configuration, [task], dt, solver=solver, damping=1e-12)
         solved = time.perf_counter()
         q = pin.integrate(model, q, v * dt)
         done = time.perf_counter()
         per_step[k] = done - start
         phases[k] = (updated - start, solved - updated, done - solved)
     return _summary(per_step, phases)
+
+
+def time_compiled_step(exp: Experiment, rec: Recording) -> dict[str, Any]:
+    """The compiled core's step called once per step from a Python loop, as a user's own loop
+    calls it (:func:`prrr_pin.compiled.pipeline`), along the recorded run: the call alone [us],
+    the references set beforehand, q integrated by the core in between."""
+    core = compiled.pipeline(exp.robot, exp.tasks, exp.objective, exp.limits, exp.method)
+    for i, task in enumerate(exp.tasks):
+        core.set_reference(i, *(np.ascontiguousarray(a).reshape(rec.t.size, -1)
+                                for a in task.reference(rec.t)))
+    dt, q, previous = exp.config.trajectory.dt, rec.q[0].copy(), np.zeros(exp.robot.nv)
+    per_step, clock = np.empty(rec.n_steps), time.perf_counter
+    for k in range(rec.n_steps):
+        start = clock()
+        result = core.step(q, previous, dt, k)
+        per_step[k] = clock() - start
+        previous = result.qdot.copy()
+        q = core.integrate(q, previous, dt)
+    return _summary(per_step) | {"max_q_difference": float(np.abs(q - rec.q[-1]).max())}
 
 
 def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ...]]:
@@ -224,7 +257,7 @@ def _memory_mb(field: str) -> float:
 def length_child(n_steps: int) -> dict[str, Any]:
     """One drift_qp run of ``n_steps`` on the PRRR: per-step time and memory, in a child
     process whose peak-memory mark is reset just before the run (Linux clear_refs)."""
-    exp = build(configured("prrr", "drift_qp", n_steps))
+    exp = build(configured("prrr", "drift_qp", n_steps, "compiled"))
     Path("/proc/self/clear_refs").write_text("5")  # 5: reset the peak resident set size
     before = _memory_mb("VmRSS")
     rec = exp.run()
@@ -368,10 +401,16 @@ def run(
     samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
     for _ in range(reps):
         for robot in ROBOTS:
+            if compiled.missing() is None:  # the compiled core's rows, where it loads
+                for method in METHODS:
+                    timed, exp, rec = time_method(robot, method, n_steps, "compiled")
+                    samples[robot, method + COMPILED].append(timed)
+                samples[robot, "drift_qp step"].append(time_compiled_step(exp, rec))
             for method in METHODS:
-                timed, exp, rec = time_method(robot, method, n_steps)
+                timed, exp, rec = time_method(robot, method, n_steps, "python")
                 samples[robot, method].append(timed)
-            samples[robot, "pink"].append(time_pink(exp, n_steps))  # exp, rec: drift_qp's
+            for solver in PINK_SOLVERS:  # exp, rec: drift_qp's
+                samples[robot, PINK_SOLVERS[solver]].append(time_pink(exp, n_steps, solver))
             for name, timed in time_floor(exp, rec).items():
                 samples[robot, name].append(timed)
     for (robot, name), row in _medians(samples).items():
@@ -393,13 +432,15 @@ def table(report: dict[str, Any]) -> str:
     for robot, row in report["robots"].items():
         for method, r in row.items():
             if r is None:
-                lines.append(f"{robot:<6} {method:<12} (pin-pink not installed: pip install "
-                             "-e '.[bench]')")
+                lines.append(f"{robot:<6} {method:<12} (pin-pink or daqp not installed: pip "
+                             "install -e '.[bench]')")
                 continue
             names = {"pink": "update / solve_ik / integrate",
+                     "pink/daqp": "update / solve_ik / integrate",
+                     "drift_qp step": "one compiled step called from Python",
                      "floor": "pin terms / proxsuite update+solve / pin.integrate",
                      "floor_no_box": "pin terms / LAPACK Cholesky solve / pin.integrate"}
-            phases = " / ".join(f"{v:.1f}" for v in r["phases_us"])
+            phases = " / ".join(f"{v:.1f}" for v in r.get("phases_us", []))
             note = (names[method] if method in names
                     else f"at or past a bound in {r['active_box_share']:.0%} of steps")
             lines.append(f"{robot:<6} {method:<12} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}"
@@ -416,6 +457,23 @@ def table(report: dict[str, Any]) -> str:
     ratio = step / prrr["floor"]["median_us"]
     lines.append(f"  <= {TARGET_FLOOR_RATIO:g}x the floor: {ratio:.1f}x "
                  f"({'met' if ratio <= TARGET_FLOOR_RATIO else 'missed'})")
+    lines += ["", "targets of the compiled core (drift_qp):"]
+    if "drift_qp" + COMPILED not in prrr:
+        lines.append(f"  (no compiled rows: {compiled.missing()})")
+    core = prrr.get("drift_qp" + COMPILED, {}).get("median_us", np.nan)
+    call = prrr.get("drift_qp step", {}).get("median_us", np.nan)
+    checks = [(f"PRRR step <= {TARGET_CORE_US:g} us", core, core <= TARGET_CORE_US, "us"),
+              (f"one step called from Python <= {TARGET_CALL_US:g} us", call,
+               call <= TARGET_CALL_US, "us")]
+    for robot, row in report["robots"].items() if np.isfinite(core) else ():
+        for peer, want in (("pink", TARGET_CORE_PINK if robot == "prrr" else TARGET_CORE_ARMS),
+                           ("pink/daqp", TARGET_CORE_DAQP if robot == "prrr" else None)):
+            if row[peer] is None or want is None:
+                continue
+            ratio = row[peer]["median_us"] / row["drift_qp" + COMPILED]["median_us"]
+            checks.append((f"{robot} >= {want:g}x faster than {peer}", ratio, ratio >= want, "x"))
+    for what, value, met, unit in checks:
+        lines.append(f"  {what}: {value:.1f} {unit} ({'met' if met else 'missed'})")
     lines += ["", "energy account after the run [us per step] (against the median step):"]
     for robot, row in report["robots"].items():
         lines.append(f"{robot:<6} " + ", ".join(

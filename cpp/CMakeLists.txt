@@ -1,5 +1,18 @@
 cmake_minimum_required(VERSION 3.18)
-project(prrr_pin_core LANGUAGES CXX)
+project(prrr_pin_core LANGUAGES NONE)
+# without a C++ compiler (or with -C cmake.define.PRRR_PIN_CORE=OFF) the package installs
+# without its core, and runs on the Python path (prrr_pin/compiled.py says so)
+option(PRRR_PIN_CORE "build prrr_pin's compiled core" ON)
+if(PRRR_PIN_CORE)
+  include(CheckLanguage)
+  check_language(CXX)
+endif()
+if(NOT PRRR_PIN_CORE OR NOT CMAKE_CXX_COMPILER)
+  message(WARNING "prrr_pin: the compiled core is not built (no C++ compiler, or "
+                  "PRRR_PIN_CORE=OFF): prrr_pin runs on its Python path")
+  return()
+endif()
+enable_language(CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
@@ -15,7 +28,12 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
 list(APPEND CMAKE_PREFIX_PATH "${CMEEL_PREFIX}")
 find_package(pinocchio CONFIG REQUIRED)
 find_package(proxsuite CONFIG REQUIRED COMPONENTS proxsuite)
-nanobind_add_module(_core NOMINSIZE src/core.cpp)
+# model.cpp holds Pinocchio's URDF parser, the one heavy translation unit: an edit elsewhere
+# recompiles only its own file
+nanobind_add_module(_core NOMINSIZE
+  src/model.cpp src/state.cpp src/tasks.cpp src/objective.cpp src/limits.cpp src/proxqp.cpp
+  src/methods/analytic.cpp src/methods/drift_qp.cpp src/methods/bounded_qp.cpp
+  src/methods/prioritized.cpp src/loop.cpp src/bindings.cpp)
 target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
 # beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

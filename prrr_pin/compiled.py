@@ -1,29 +1,51 @@
-"""The compiled core (``cpp/``, built with the package): the step loop of an experiment whose
-every part it has, in C++, with the Python path's operations in the Python path's order (the
-Python path stays the reference; the tests hold the two to the same statuses and q). Where the
-core is not built, or the experiment has a part it does not have, the Python path runs.
+"""The compiled core (``cpp/``, built with the package): the step loop in C++, each built-in
+part with a C++ counterpart doing the Python part's operations in its order (the Python path
+stays the reference; the tests hold the two to the same statuses and q). Where the core is
+not built, or a part has no counterpart (a task or term of your own), the Python path runs.
 
-Prototype: the core has the frame-position task, the kinetic (mass metric) and potential
-terms, the velocity and position limits and ``drift_qp``."""
+:func:`pipeline` builds the core's pipeline from the parts, for a whole run
+(:func:`simulate`) or for one step at a time in your own loop::
+
+    core = compiled.pipeline(robot, [task], objective, limits, method)
+    core.set_reference(0, x_des[None], xdot_des[None])  # task 0's desired sample(s)
+    result = core.step(q, qdot_previous, dt, 0)         # at sample 0: qdot, status, ...
+
+The exact routes a method takes where proxsuite stops short (scipy's, rare) are called back
+in Python, so FAILED keeps its meaning on both paths.
+"""
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from importlib.metadata import version
 from importlib.util import find_spec
 from pathlib import Path
-from types import ModuleType
-from typing import TYPE_CHECKING
+from types import ModuleType, SimpleNamespace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .limits import Limits
+from .limits.acceleration import AccelerationLimit
 from .limits.position import PositionLimit
+from .limits.torque import TorqueLimit
 from .limits.velocity import VelocityLimit
 from .loop import Recording
+from .methods import Method, MethodBase
+from .methods.analytic import Analytic
+from .methods.bounded_qp import BoundedQP, largest_scale
 from .methods.drift_qp import DriftQP, box_least_squares
+from .methods.prioritized import Prioritized, closest_in_box
+from .methods.proxsuite_qp import active_set_qp
+from .objective import Objective
 from .objective.kinetic import Kinetic
+from .objective.posture import Posture
 from .objective.potential import Potential
+from .problem import Status, StepProblem, StepResult
+from .robot import PositionLimits, Robot
+from .tasks import Task
+from .tasks.frame_orientation import FrameOrientation
 from .tasks.frame_position import FramePosition
 
 if TYPE_CHECKING:
@@ -66,30 +88,94 @@ def core() -> ModuleType | None:
     return _core
 
 
+def _limits(limits: PositionLimits) -> tuple[list[int], list[int], np.ndarray, np.ndarray]:
+    return (list(map(int, limits.q_index)), list(map(int, limits.v_index)),
+            np.asarray(limits.lower, float), np.asarray(limits.upper, float))
+
+
+#: the routes of :mod:`prrr_pin.methods` the core calls back where proxsuite stops short
+_EXACT = SimpleNamespace(box_least_squares=box_least_squares, active_set_qp=active_set_qp,
+                         largest_scale=largest_scale, closest_in_box=closest_in_box)
+
+#: each built-in task, objective term and limit's compiled counterpart: it adds the part to
+#: the core's Builder; a subclass is not the part it extends
+COUNTERPARTS: dict[type, Callable[[Any, Any], None]] = {
+    FramePosition: lambda b, task: b.frame_position(task.frame_id, list(task.axes), task.gain,
+                                                    task.weight),
+    FrameOrientation: lambda b, task: b.frame_orientation(task.frame_id, task.gain, task.weight),
+    Kinetic: lambda b, term: b.kinetic(term.wk, term.metric == "mass"),
+    Potential: lambda b, term: b.potential(term.wp),
+    Posture: lambda b, term: b.posture(term.q_ref, term.weight, term.gain),
+    VelocityLimit: lambda b, limit: b.velocity_limit(limit.qdot_min, limit.qdot_max),
+    PositionLimit: lambda b, limit: b.position_limit(*_limits(limit.limits), limit.gain),
+    AccelerationLimit: lambda b, limit: b.acceleration_limit(
+        limit.qddot_max, *_limits(limit.limits), limit.position_gain),
+    TorqueLimit: lambda b, limit: b.torque_limit(list(map(int, limit.joints)), limit.bound),
+}
+#: each built-in method's compiled counterpart, from the method (its sizes and options)
+METHODS: dict[type, Callable[[Any, Any], Any]] = {
+    Analytic: lambda core, me: core.analytic(me.nv, me.m, me.singular_tol),
+    DriftQP: lambda core, me: core.drift_qp(me.nv, me.m, me.n_in, _EXACT),
+    BoundedQP: lambda core, me: core.bounded_qp(me.nv, me.m, me.n_in, me.scaling == "smooth",
+                                                _EXACT),
+    Prioritized: lambda core, me: core.prioritized(me.nv, me.m, me.n_in, _EXACT),
+}
+
+
+def part_missing(
+    robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits, method: Method
+) -> str | None:
+    """The part the core does not have, as the end of "the compiled core runs an experiment
+    only where ..." (None: it has every part)."""
+    if robot.urdf is None:
+        return "its robot is read from a URDF file"
+    for part in (*tasks, *objective.terms, *limits.limits, method):
+        if type(part) not in COUNTERPARTS and type(part) not in METHODS:
+            return f"every part is a built-in one ({type(part).__name__} is not)"
+    return None
+
+
 def unsupported(exp: Experiment) -> str | None:
     """Why ``exp`` cannot run compiled (None: it can): a part the core does not have, or
     else (:func:`missing`) no core to run it."""
-    reason = part_missing(exp)
+    reason = part_missing(exp.robot, exp.tasks, exp.objective, exp.limits, exp.method)
     return reason if reason is not None else missing()
 
 
-def part_missing(exp: Experiment) -> str | None:
-    """The part of ``exp`` the core does not have, as the end of "the compiled core runs an
-    experiment only where ..." (None: it has every part)."""
-    if exp.robot.urdf is None or exp.robot.locked:
-        return "its robot is a URDF file's whole model (no locked joints)"
-    if len(exp.tasks) != 1 or not isinstance(exp.tasks[0], FramePosition):
-        return "it has one frame-position task only"
-    terms = exp.objective.terms
-    if not (terms and isinstance(terms[0], Kinetic) and terms[0].metric == "mass"
-            and all(isinstance(t, Potential) for t in terms[1:]) and len(terms) <= 2):
-        return "its objective is the kinetic term (mass metric) and the potential only"
-    kinds = [type(limit) for limit in exp.limits.limits]
-    if kinds not in ([VelocityLimit], [VelocityLimit, PositionLimit]):
-        return "its limits are the velocity and position limits only"
-    if not isinstance(exp.method, DriftQP):
-        return "its method is drift_qp only"
-    return None
+def pipeline(
+    robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits, method: Method
+) -> Any:
+    """The core's pipeline of these parts (check :func:`part_missing` and :func:`core`
+    first), on the model the core reads from the robot's URDF, checked against the robot's."""
+    builder = core().Builder(str(robot.urdf), *robot.locking)
+    if (builder.nq, builder.nv, builder.nframes) != (robot.nq, robot.nv, robot.model.nframes):
+        raise RuntimeError(f"{robot.source}: the compiled core read another model from "
+                           f"{robot.urdf} (nq {builder.nq}, nv {builder.nv})")
+    for part in (*tasks, *objective.terms, *limits.limits):
+        COUNTERPARTS[type(part)](builder, part)
+    return builder.build(METHODS[type(method)](core(), method))
+
+
+class CompiledMethod(MethodBase):
+    """A built-in method run by the core, one :class:`~prrr_pin.problem.StepProblem` at a
+    time: the :class:`~prrr_pin.methods.Method` protocol, with ``method``'s sizes and options
+    (check :func:`core` first)."""
+
+    def __init__(self, method: MethodBase):
+        super().__init__(method.nv, method.m, method.n_in)
+        self.name = method.name
+        self._solver = METHODS[type(method)](core(), method)
+
+    def solve(self, problem: StepProblem) -> StepResult:
+        self._check(problem)
+        answer = self._solver.solve(problem.W, problem.c, problem.J, problem.v, problem.lower,
+                                    problem.upper, problem.C, problem.l, problem.u,
+                                    problem.weights)
+        out = self.result
+        out.qdot, out.status = answer.qdot.copy(), Status(answer.status)
+        out.alpha, out.iterations = answer.alpha, answer.iterations
+        out.solver_time = answer.solver_time
+        return out
 
 
 def _nothing(k: int) -> None:
@@ -99,33 +185,23 @@ def _nothing(k: int) -> None:
 def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) -> Recording:
     """:func:`prrr_pin.loop.simulate` of ``exp`` in the compiled core (check
     :func:`unsupported` first)."""
-    timing, robot = exp.config.trajectory, exp.robot
-    task, n = exp.tasks[0], timing.n_steps
+    timing, tasks = exp.config.trajectory, exp.tasks
+    n = timing.n_steps
     t = np.arange(n + 1, dtype=float) * timing.dt
-    x_des, xd_des = task.reference(t)
-    kinetic, *rest = exp.objective.terms
-    wp = rest[0].wp if rest else 0.0
-    velocity = exp.limits.limits[0]
-    if len(exp.limits.limits) > 1:  # the position rule, on the joints with limits
-        gain, limits = exp.limits.limits[1].gain, robot.position_limits
-        q_index, v_index = list(map(int, limits.q_index)), list(map(int, limits.v_index))
-        lower, upper = np.asarray(limits.lower, float), np.asarray(limits.upper, float)
-    else:
-        gain, q_index, v_index, lower, upper = 1.0, [], [], np.zeros(0), np.zeros(0)
+    core_run = pipeline(exp.robot, tasks, exp.objective, exp.limits, exp.method)
 
-    run = core().drift_qp_run(
-        str(robot.urdf), task.frame, list(task.axes), exp.q0, np.ascontiguousarray(x_des),
-        np.ascontiguousarray(xd_des), timing.dt, kinetic.wk, wp, task.weight,
-        np.broadcast_to(np.asarray(task.gain, float), (task.n_rows,)).copy(),
-        velocity.qdot_min, velocity.qdot_max, q_index, v_index, lower, upper, gain,
-        box_least_squares,
-        on_progress or _nothing)
+    def references(k0: int, k1: int) -> list[list[np.ndarray]]:
+        """Each task's reference at samples [k0, k1), as tables with a row per sample."""
+        return [[np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
+                 for a in task.reference(t[k0:k1])] for task in tasks]
+
+    run = core_run.run(exp.q0, timing.dt, n, references, on_progress or _nothing)
     done = run.done
+    empty = np.zeros((done + 1, 0))
     return Recording(
-        t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1],
-        x=np.zeros((done + 1, 0)), x_des=np.zeros((done + 1, 0)),
-        xdot_des=np.zeros((done + 1, 0)), orientation_error=np.zeros((done + 1, 0)),
-        qdot=run.qdot[:done], qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
-        status=run.status[:done].astype(np.int8), alpha=np.ones(done),
+        t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1], x=empty,
+        x_des=empty, xdot_des=empty, orientation_error=empty, qdot=run.qdot[:done],
+        qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
+        status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],
         iterations=run.iterations[:done].astype(np.int32), step_time=run.step_time[:done],
         interrupted=done < n)

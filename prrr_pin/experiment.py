@@ -189,7 +189,8 @@ def _build(config: ExperimentConfig) -> Experiment:
     method = method_class.from_config(ik, nv, m, combined.n_rows)
     exp = Experiment(config, robot, q0, tasks, objective, combined, method)
     if ik.backend != "python":
-        part, absent = compiled.part_missing(exp), compiled.missing()
+        part = compiled.part_missing(robot, tasks, objective, combined, method)
+        absent = compiled.missing()
         if part is not None:
             if ik.backend == "compiled":
                 raise ConfigError("ik.backend: compiled, but the compiled core runs an "

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The wheel on its own, as a user gets it: build it, install it into fresh environments outside
 # the checkout, and use it there.
-#   core: the solver alone, with a user's own constraint pin<4.1 (the oldest pin supported):
-#         it imports and solves, the commands name the extra they miss, and it runs without;
+#   core: the solver alone, from a wheel built where no C++ compiler is found (no compiled
+#         core), with a user's own constraint pin<4.1 (the oldest pin supported): it imports
+#         and solves on the Python path and says so, the commands name the extra they miss,
+#         and it runs without;
 #   all:  every extra, with a user's own constraint numpy<2.4: --version, the shipped
 #         experiments, the README's Python examples, init and a run of the copied files.
 # Every other package at the lock file's version (PYTHON chooses the interpreter).
@@ -17,6 +19,13 @@ trap 'rm -rf "$work"' EXIT
 "$python" -m pip wheel --quiet --no-deps --wheel-dir "$work/dist" .
 wheel=$(ls "$work"/dist/prrr_pin-*.whl)
 echo "built $(basename "$wheel")"
+CXX=/nonexistent/c++ "$python" -m pip wheel --quiet --no-deps --wheel-dir "$work/plain" .
+plain=$(ls "$work"/plain/prrr_pin-*.whl)
+if "$python" -m zipfile -l "$plain" | grep -q "_core"; then
+    echo "a wheel built without a C++ compiler should hold no compiled core" >&2
+    exit 1
+fi
+echo "built $(basename "$plain") without a C++ compiler: no compiled core"
 cd "$work"  # from here on, no checkout in sight
 
 install() {  # install ENV CONSTRAINT FREED PACKAGE...: the lock but for the FREED packages
@@ -28,7 +37,7 @@ install() {  # install ENV CONSTRAINT FREED PACKAGE...: the lock but for the FRE
     "$env/bin/python" -m pip install --quiet -c "$env.constraints" "$@" "$constraint"
 }
 
-install core "pin<4.1" "pin|libpinocchio" "$wheel"
+install core "pin<4.1" "pin|libpinocchio" "$plain"
 core/bin/prrr-pin --version
 core/bin/python - <<'PY'
 import numpy as np
@@ -59,6 +68,8 @@ if core/bin/prrr-pin run prrr:drift_corrected --out run --quiet 2> err.txt; then
 fi
 grep -q "pip install 'prrr_pin\[viz\]'" err.txt && cat err.txt
 core/bin/prrr-pin run prrr:drift_corrected --out run --no-plots --no-replay
+core/bin/prrr-pin validate prrr:drift_corrected | tee out.txt
+grep -q "; python: the compiled core is not built)" out.txt
 core/bin/prrr-pin validate prrr:ur5_circle 2> err.txt && exit 1
 grep -q "prrr_pin\[robots\]" err.txt && cat err.txt
 core/bin/prrr-pin bench 2> err.txt && exit 1

@@ -1,17 +1,21 @@
-"""The compiled core against the Python path, its oracle: every shipped config the core can
-run gives the same statuses and iteration counts and q to 1e-9 at every step; what it cannot
-run falls to the Python path, or is refused in one line when asked for by name."""
+"""The compiled core against the Python path, its oracle: every shipped config runs compiled
+by default and gives the same statuses and q at every step; a part without a counterpart runs
+on the Python path, and without a core ``ik.backend: compiled`` is refused in one line."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 from conftest import ROOT
+from test_methods import closest_by_cvxopt, cvxopt_box_qp
 
 from prrr_pin import compiled
 from prrr_pin.cli import main
-from prrr_pin.config import ConfigError, load_config
+from prrr_pin.config import load_config
 from prrr_pin.experiment import build
+from prrr_pin.problem import Status, StepProblem
+from prrr_pin.state import KinematicState
+from prrr_pin.tasks.frame_position import FramePosition
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 needs_core = pytest.mark.skipif(compiled.core() is None, reason="the compiled core is not built")
@@ -21,39 +25,126 @@ def on(config, backend: str):
     return build(load_config(config, {"ik.backend": backend})[0])
 
 
+#: [rad/s or m/s] how far apart two proxsuite builds' stage-2 answers may lie on a LIMITED step
+ON_A_FACE = 2e-5
+
+
+def replayed(exp, rec) -> tuple[np.ndarray, np.ndarray]:
+    """The Python path's (qdot, status) at each step of ``rec``, solved at the recording's own
+    states (q_k, qd_k-1) in order: the same sequence of problems, not a second trajectory."""
+    state, (task,) = KinematicState(exp.robot), exp.tasks
+    problem = StepProblem(exp.robot.nv, task.n_rows, exp.limits.n_rows)
+    problem.set_weights(np.full(task.n_rows, task.weight))
+    reference = task.reference(rec.t)
+    qdot, status = np.empty_like(rec.qdot), np.empty_like(rec.status)
+    previous = np.zeros(exp.robot.nv)
+    for k in range(rec.n_steps):
+        state.update(rec.q[k])
+        e, J, ff = task.compute(state, reference, k)
+        problem.J[:], problem.v[:] = J, ff - task.gain * e
+        exp.objective.fill(state, problem.W, problem.c)
+        problem.lower, problem.upper = exp.limits.box(rec.q[k], previous, exp.config.trajectory.dt)
+        result = exp.method.solve(problem)
+        qdot[k], status[k] = result.qdot, result.status
+        previous = rec.qdot[k]
+    return qdot, status
+
+
 @needs_core
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
 def test_the_compiled_run_is_the_python_run(config) -> None:
+    """Same statuses and q to 1e-9 at every step. Where steps are LIMITED (prioritized, the
+    box short of the task) stage 2's optimum lies on a face of the box, where proxsuite's
+    wheel and its headers compiled into the core stop at different points within tolerance
+    (measured: either one up to 1.1e-5 from cvxopt's optimum), and the circle's chattering
+    grows that along a trajectory: the Python path itself ends 2e-3 apart in q depending on the
+    order its libraries load (docs/benchmarks.md). There the Python method is held to the
+    compiled one step by step, on the same problems, to ON_A_FACE."""
     exp = on(config, "auto")
-    if exp.backend != "compiled":
-        pytest.skip(f"the core cannot run it: {compiled.unsupported(exp)}")
-    fast, slow = exp.simulate(), on(config, "python").simulate()
+    assert exp.backend == "compiled", compiled.unsupported(exp)
+    fast, slow = exp.simulate(), on(config, "python")
+    if (fast.status == Status.LIMITED).any():
+        qdot, status = replayed(slow, fast)
+        assert (status == fast.status).all()
+        assert np.abs(qdot - fast.qdot).max() < ON_A_FACE
+        return
+    slow = slow.simulate()
     assert (fast.status == slow.status).all() and (fast.iterations == slow.iterations).all()
     assert np.abs(fast.q - slow.q).max() < 1e-9
-    for name in ("qdot", "qdot_min", "qdot_max", "task_error", "x", "x_des"):
+    for name in ("qdot", "qdot_min", "qdot_max", "alpha", "task_error", "x", "x_des"):
         assert np.abs(getattr(fast, name) - getattr(slow, name)).max() < 1e-8, name
 
 
 @needs_core
-def test_the_shipped_paper_runs_are_compiled() -> None:
-    backends = {p.stem: on(p, "auto").backend for p in CONFIGS}
-    assert backends["drift_corrected"] == backends["line_point_to_point"] == "compiled"
-    assert backends["bounded_qp"] == "python"  # qp is not in the core yet
+def test_limited_steps_of_the_compiled_run_are_the_two_stage_optimum() -> None:
+    """Sampled LIMITED steps of the compiled prioritized run, rebuilt in Python at its own q:
+    stage 1 (the box's least task residual) and stage 2 (the least energy at that task
+    velocity) by cvxopt."""
+    exp = on(ROOT / "configs" / "prioritized.yaml", "compiled")
+    rec = exp.simulate()
+    limited = np.flatnonzero(rec.status == Status.LIMITED)
+    assert limited.size > 1000
+    task, state = exp.tasks[0], KinematicState(exp.robot)
+    for k in limited[:: limited.size // 25]:
+        state.update(rec.q[k])
+        e, J, ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
+        W, c = np.zeros((4, 4)), np.zeros(4)
+        exp.objective.fill(state, W, c)
+        lower, upper = (a.copy() for a in exp.limits.box(rec.q[k], rec.qdot[k - 1], 0.001))
+        w = closest_by_cvxopt(J, ff - task.gain * e, lower, upper)
+        stage_2 = np.array(cvxopt_box_qp(W, c, lower, upper, J, w)["x"]).ravel()
+        assert np.abs(J @ rec.qdot[k] - w).max() < 1e-6
+        assert np.abs(rec.qdot[k] - stage_2).max() < ON_A_FACE, k
 
 
-def test_asking_for_the_core_where_it_cannot_run_is_one_line(capsys) -> None:
-    with pytest.raises(ConfigError, match=r"ik\.backend: compiled, but the compiled core runs"):
-        on(ROOT / "configs" / "bounded_qp.yaml", "compiled")
-    assert main(["validate", "prrr:bounded_qp", "--set", "ik.backend=compiled"]) == 2
-    assert capsys.readouterr().err.count("\n") == 1
+@needs_core
+def test_every_shipped_run_is_compiled_by_default() -> None:
+    assert {p.stem: on(p, "auto").backend for p in CONFIGS} == {
+        p.stem: "compiled" for p in CONFIGS}
 
 
-def test_without_the_core_auto_is_the_python_path(monkeypatch) -> None:
+class OwnTask(FramePosition):
+    """A task of the user's: no compiled counterpart, whatever it extends."""
+
+
+def test_a_part_without_a_counterpart_runs_on_the_python_path() -> None:
+    exp = on(ROOT / "configs" / "drift_corrected.yaml", "python")
+    task = exp.tasks[0]
+    own = OwnTask(task.frame, task.frame_id, task.axes, task.trajectory, task.gain, task.weight)
+    assert compiled.part_missing(exp.robot, [own], exp.objective, exp.limits, exp.method) == (
+        "every part is a built-in one (OwnTask is not)")
+    assert compiled.part_missing(exp.robot, exp.tasks, exp.objective, exp.limits,
+                                 exp.method) is None
+
+
+@needs_core
+def test_one_compiled_step_is_the_pipelines_step_in_a_run() -> None:
+    """The step a user's loop calls, fed the run's own q and references, gives the run's
+    joint velocity and status at every step."""
+    exp = on(ROOT / "configs" / "drift_corrected.yaml", "compiled")
+    rec = exp.simulate()
+    core = compiled.pipeline(exp.robot, exp.tasks, exp.objective, exp.limits, exp.method)
+    x_des, xdot_des = exp.tasks[0].reference(rec.t)
+    previous = np.zeros(4)
+    for k in range(rec.n_steps):
+        core.set_reference(0, x_des[k : k + 1], xdot_des[k : k + 1])
+        result = core.step(rec.q[k], previous, 0.001, 0)
+        assert result.status == rec.status[k]
+        assert np.abs(result.qdot - rec.qdot[k]).max() < 1e-12, k
+        previous = rec.qdot[k]
+
+
+def test_without_the_core_auto_is_the_python_path(monkeypatch, capsys) -> None:
     monkeypatch.setattr(compiled, "built_for", lambda: None)
     compiled.missing.cache_clear()
     try:
         exp = on(ROOT / "configs" / "drift_corrected.yaml", "auto")
         assert exp.backend == "python" and exp.backend_note == "the compiled core is not built"
+        # asked for by name, it is refused in one line
+        assert main(["validate", "prrr:bounded_qp", "--set", "ik.backend=compiled"]) == 2
+        assert capsys.readouterr().err == (
+            "prrr-pin: error: prrr:bounded_qp: ik.backend: compiled, but the compiled core is not "
+            "built\n")
     finally:
         compiled.missing.cache_clear()
 

@@ -72,9 +72,12 @@ def test_torques_match_lagranges_equations(stem: str) -> None:
         before = rec.qdot[k - 1] if k > 0 else np.zeros(robot.model.nv)
         v, a = 0.5 * (before + rec.qdot[k]), (rec.qdot[k] - before) / dt
         tau = inverse_dynamics(robot, rec.q[k], v, a)
-        scale = max(np.abs(tau).max(), 1.0)
-        np.testing.assert_allclose(record.torque[k], tau, rtol=0, atol=1e-6 * scale)
-        assert record.power[k] == pytest.approx(tau @ v, rel=1e-6, abs=1e-6 * scale)
+        # the oracle differentiates the kinematics twice (steps H = 1e-6, then 1e-4): its own
+        # rounding noise is about 1e-6 of the largest torque (two calls at one state differed
+        # by 1.5e-6 of it, yourdfpy's cached poses)
+        scale = 1e-5 * max(np.abs(tau).max(), 1.0)
+        np.testing.assert_allclose(record.torque[k], tau, rtol=0, atol=scale)
+        assert record.power[k] == pytest.approx(tau @ v, rel=1e-5, abs=scale)
 
 
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)

@@ -38,6 +38,8 @@ class AccelerationLimit(Limit):
         if not np.all(self.qddot_max > 0.0):
             raise ValueError(f"qddot_max must be positive, got {self.qddot_max}")
         nv = self.qddot_max.size
+        #: the position limits it brakes toward, and the gain they are enforced with
+        self.limits, self.position_gain = limits, position_gain
         self._v_index, self._q_index = limits.v_index, limits.q_index
         self._q_lower, self._q_upper = limits.lower, limits.upper
         self._a = self.qddot_max[limits.v_index]

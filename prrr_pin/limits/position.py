@@ -28,7 +28,7 @@ class PositionLimit(Limit):
         if not 0.0 < gain <= 1.0:
             raise ValueError(f"position-limit gain must be in (0, 1], got {gain}")
         self.gain = gain
-        self._limits = limits
+        self.limits = limits  #: the finite position limits it enforces
         # one entry per velocity row: the q entry it limits (any, where none), and its limits
         # (-inf, +inf where the row has none)
         self._q_of_row = np.zeros(nv, dtype=int)
@@ -38,7 +38,7 @@ class PositionLimit(Limit):
 
     def _scaled(self, dt: float) -> None:
         """gain/dt times the limits, for steps of ``dt``."""
-        lim, nv = self._limits, self.lo.size
+        lim, nv = self.limits, self.lo.size
         self._dt, self._scale = dt, self.gain / dt
         self._scaled_lower = np.full(nv, -np.inf)
         self._scaled_upper = np.full(nv, np.inf)

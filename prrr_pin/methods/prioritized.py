@@ -91,8 +91,7 @@ class Prioritized(MethodBase):
             return np.clip(self._closest.x, lower, upper)
         start = _clock()
         if rows is None:
-            result = optimize.lsq_linear(J, v, bounds=(lower, upper), method="bvls")
-            found = result.x if result.status >= 1 else None
+            found = closest_in_box(J, v, lower, upper)
         else:
             found = active_set_qp(H, g, lower, upper, self._closest.x, rows=rows)
         self._closest.solver_time += _clock() - start
@@ -100,3 +99,11 @@ class Prioritized(MethodBase):
             return None
         return np.clip(found, lower, upper)
 
+
+def closest_in_box(
+    J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> np.ndarray | None:
+    """``argmin |J qd - v|^2`` in the box by scipy's bounded least squares (BVLS, exact): stage 1's
+    route where proxsuite stops short. None where it does not converge."""
+    result = optimize.lsq_linear(J, v, bounds=(lower, upper), method="bvls")
+    return result.x if result.status >= 1 else None

@@ -1,0 +1,248 @@
+// The Python face of the core (prrr_pin._core): a Builder that takes the parts of an
+// experiment one by one, and the Pipeline it builds, which runs a whole experiment or one step.
+#include <nanobind/eigen/dense.h>
+#include <nanobind/nanobind.h>
+#include <nanobind/stl/function.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/unique_ptr.h>
+#include <nanobind/stl/vector.h>
+
+#include "core.hpp"
+
+namespace nb = nanobind;
+using namespace prrr;
+
+namespace {
+
+nb::object rows_of(const Rows* rows) {
+  if (!rows) return nb::none();
+  return nb::make_tuple(rows->C, rows->l, rows->u);
+}
+
+std::optional<VectorXd> vector_or_none(const nb::object& found) {
+  if (found.is_none()) return std::nullopt;
+  return nb::cast<VectorXd>(found);
+}
+
+// the exact routes, each a Python function of prrr_pin (scipy)
+Exact exact_routes(nb::object routes) {
+  Exact exact;
+  nb::object box = routes.attr("box_least_squares"), active = routes.attr("active_set_qp"),
+             largest = routes.attr("largest_scale"), closest = routes.attr("closest_in_box");
+  exact.box_least_squares = [box](const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
+                                  const VectorXd& v, const VectorXd& w, const VectorXd& lo,
+                                  const VectorXd& hi) {
+    return vector_or_none(box(W, c, J, v, w, lo, hi));
+  };
+  exact.active_set_qp = [active](const MatrixXd& H, const VectorXd& g, const VectorXd& lo,
+                                 const VectorXd& hi, const VectorXd& start, const MatrixXd* A,
+                                 const VectorXd* b, const Rows* rows) {
+    nb::object equality = nb::none();
+    if (A) equality = nb::make_tuple(*A, *b);
+    return vector_or_none(active(H, g, lo, hi, start, equality, rows_of(rows)));
+  };
+  exact.largest_scale = [largest](const MatrixXd& J, const VectorXd& v, const VectorXd& lo,
+                                  const VectorXd& hi, const Rows* rows)
+      -> std::optional<std::pair<VectorXd, double>> {
+    nb::object found = largest(J, v, lo, hi, rows_of(rows));
+    if (found.is_none()) return std::nullopt;
+    return std::make_pair(nb::cast<VectorXd>(found[0]), nb::cast<double>(found[1]));
+  };
+  exact.closest_in_box = [closest](const MatrixXd& J, const VectorXd& v, const VectorXd& lo,
+                                   const VectorXd& hi) {
+    return vector_or_none(closest(J, v, lo, hi));
+  };
+  return exact;
+}
+
+PositionLimits position_limits(std::vector<int> q_index, std::vector<int> v_index,
+                               VectorXd lower, VectorXd upper) {
+  return {std::move(q_index), std::move(v_index), std::move(lower), std::move(upper)};
+}
+
+// a method alone: the core's answer to one problem at a time (prrr_pin.compiled.method), or
+// the method a Builder moves into its pipeline
+struct Solver {
+  Solver(std::unique_ptr<Method> m, int nv, int n_rows, int n_in)
+      : method(std::move(m)), problem(nv, n_rows, n_in) {}
+  Solver(const Solver&) = delete;
+  const StepResult& solve(Eigen::Ref<const MatrixXd> W, Eigen::Ref<const VectorXd> c,
+                          Eigen::Ref<const MatrixXd> J, Eigen::Ref<const VectorXd> v,
+                          Eigen::Ref<const VectorXd> lower, Eigen::Ref<const VectorXd> upper,
+                          Eigen::Ref<const MatrixXd> C, Eigen::Ref<const VectorXd> l,
+                          Eigen::Ref<const VectorXd> u, Eigen::Ref<const VectorXd> weights) {
+    if (!method) throw std::runtime_error("this method was moved into a pipeline");
+    Problem& p = problem;
+    p.W = W; p.c = c; p.J = J; p.v = v; p.lower = lower; p.upper = upper;
+    p.C = C; p.l = l; p.u = u;
+    p.set_weights(weights);
+    return method->solve(p);
+  }
+  std::unique_ptr<Method> method;
+  Problem problem;
+};
+
+// the parts of one pipeline, gathered in order, then moved into it with its method
+struct Builder {
+  Builder(const std::string& urdf, const std::vector<int>& locked, const VectorXd& q_full)
+      : model(load_model(urdf, locked, q_full)) {}
+  Builder(const Builder&) = delete;
+
+  std::unique_ptr<Pipeline> build(Solver& solver) {
+    if (tasks.empty() || boxes.empty() || terms.empty() || !solver.method)
+      throw std::invalid_argument("a pipeline needs a task, an objective term, a box limit "
+                                  "and a method not yet in a pipeline");
+    if (solver.problem.W.rows() != model.nv || solver.problem.J.rows() != m() ||
+        solver.problem.C.rows() != n_in())
+      throw std::invalid_argument("the method was built for other sizes than the parts'");
+    return std::make_unique<Pipeline>(std::move(model), std::move(tasks),
+                                      Objective(std::move(terms)), std::move(boxes),
+                                      std::move(rows), std::move(solver.method));
+  }
+  int m() const {
+    int n = 0;
+    for (const auto& task : tasks) n += task->n_rows;
+    return n;
+  }
+  int n_in() const {
+    int n = 0;
+    for (const auto& limit : rows) n += limit->n_rows;
+    return n;
+  }
+
+  pinocchio::Model model;
+  std::vector<std::unique_ptr<Task>> tasks;
+  std::vector<std::unique_ptr<Term>> terms;
+  std::vector<std::unique_ptr<BoxLimit>> boxes;
+  std::vector<std::unique_ptr<RowLimit>> rows;
+};
+
+}  // namespace
+
+NB_MODULE(_core, m) {
+  m.doc() = "prrr_pin's compiled step loop";
+  nb::class_<Run>(m, "Run")
+      .def_ro("q", &Run::q)
+      .def_ro("qdot", &Run::qdot)
+      .def_ro("qdot_min", &Run::qdot_min)
+      .def_ro("qdot_max", &Run::qdot_max)
+      .def_ro("task_error", &Run::task_error)
+      .def_ro("step_time", &Run::step_time)
+      .def_ro("status", &Run::status)
+      .def_ro("iterations", &Run::iterations)
+      .def_ro("alpha", &Run::alpha)
+      .def_ro("done", &Run::done);
+  nb::class_<StepResult>(m, "StepResult")
+      .def_ro("qdot", &StepResult::qdot, "(nv,) [rad/s or m/s]; overwritten by the next step")
+      .def_prop_ro("status", [](const StepResult& r) { return static_cast<int>(r.status); })
+      .def_ro("alpha", &StepResult::alpha)
+      .def_ro("iterations", &StepResult::iterations)
+      .def_ro("solver_time", &StepResult::solver_time);
+
+  nb::class_<Pipeline>(m, "Pipeline")
+      .def_ro("nv", &Pipeline::nv)
+      .def_ro("m", &Pipeline::m)
+      .def_prop_ro("nq", [](const Pipeline& p) { return p.model.nq; })
+      .def_prop_ro("nframes", [](const Pipeline& p) { return static_cast<int>(p.model.nframes); })
+      .def_prop_ro("phases", [](const Pipeline& p) {
+        return std::vector<double>(p.phases, p.phases + 5);
+      })
+      .def_prop_ro("task_error", &Pipeline::task_error, nb::rv_policy::reference_internal)
+      .def("integrate", &Pipeline::integrate, nb::arg("q"), nb::arg("qdot"), nb::arg("dt"),
+           "q (+) qdot dt on the configuration manifold")
+      .def("set_reference",
+           [](Pipeline& p, int task, RowMatrix first, RowMatrix second) {
+             p.task(task).set_reference(std::move(first), std::move(second));
+           },
+           "a task's reference: two tables with a row per sample")
+      .def("step",
+           nb::overload_cast<Eigen::Ref<const VectorXd>, Eigen::Ref<const VectorXd>, double, int>(
+               &Pipeline::step),
+           nb::arg("q"), nb::arg("qdot_previous"), nb::arg("dt"), nb::arg("sample"),
+           nb::rv_policy::reference_internal,
+           "one step from q after qdot_previous, the tasks at row ``sample`` of their references")
+      .def("run",
+           [](Pipeline& p, const VectorXd& q0, double dt, int n, nb::callable refresh,
+              nb::object on_progress) {
+             auto set = [&](int k0, int k1) {
+               nb::object tables = refresh(k0, k1);  // one (first, second) per task
+               for (int t = 0; t < p.n_tasks(); ++t) {
+                 nb::object pair = tables[t];
+                 p.task(t).set_reference(nb::cast<RowMatrix>(pair[0]), nb::cast<RowMatrix>(pair[1]));
+               }
+             };
+             auto report = [&](int k) {
+               if (!on_progress.is_none()) on_progress(k);
+               if (PyErr_CheckSignals() != 0) {  // Ctrl-C: stop with the steps done
+                 PyErr_Clear();
+                 return true;
+               }
+               return false;
+             };
+             return p.run(q0, dt, n, set, report);
+           },
+           "n steps of dt from q0 (Pipeline.run in cpp/src/core.hpp)");
+
+  nb::class_<Builder>(m, "Builder")
+      .def(nb::init<const std::string&, const std::vector<int>&, const VectorXd&>(),
+           nb::arg("urdf"), nb::arg("locked"), nb::arg("q_full"))
+      .def_prop_ro("nq", [](const Builder& b) { return b.model.nq; })
+      .def_prop_ro("nv", [](const Builder& b) { return b.model.nv; })
+      .def_prop_ro("nframes", [](const Builder& b) { return static_cast<int>(b.model.nframes); })
+      .def("frame_position",
+           [](Builder& b, int frame, std::vector<int> axes, VectorXd gain, double weight) {
+             b.tasks.push_back(frame_position(frame, std::move(axes), std::move(gain), weight));
+           })
+      .def("frame_orientation",
+           [](Builder& b, int frame, VectorXd gain, double weight) {
+             b.tasks.push_back(frame_orientation(frame, std::move(gain), weight));
+           })
+      .def("kinetic", [](Builder& b, double wk, bool mass) {
+        b.terms.push_back(kinetic(wk, mass, b.model.nv));
+      })
+      .def("potential", [](Builder& b, double wp) { b.terms.push_back(potential(wp)); })
+      .def("posture", [](Builder& b, const VectorXd& q_ref, double weight, double gain) {
+        b.terms.push_back(posture(q_ref, weight, gain));
+      })
+      .def("velocity_limit", [](Builder& b, VectorXd low, VectorXd high) {
+        b.boxes.push_back(velocity_limit(std::move(low), std::move(high)));
+      })
+      .def("position_limit",
+           [](Builder& b, std::vector<int> q_index, std::vector<int> v_index, VectorXd lower,
+              VectorXd upper, double gain) {
+             b.boxes.push_back(position_limit(
+                 position_limits(std::move(q_index), std::move(v_index), std::move(lower),
+                                 std::move(upper)), b.model.nv, gain));
+           })
+      .def("acceleration_limit",
+           [](Builder& b, VectorXd qddot_max, std::vector<int> q_index, std::vector<int> v_index,
+              VectorXd lower, VectorXd upper, double position_gain) {
+             b.boxes.push_back(acceleration_limit(
+                 std::move(qddot_max), position_limits(std::move(q_index), std::move(v_index),
+                                                       std::move(lower), std::move(upper)),
+                 position_gain));
+           })
+      .def("torque_limit", [](Builder& b, std::vector<int> joints, VectorXd bound) {
+        b.rows.push_back(torque_limit(std::move(joints), std::move(bound)));
+      })
+      .def("build", &Builder::build, "the pipeline of the parts and the method");
+
+  nb::class_<Solver>(m, "Solver")
+      .def("solve", &Solver::solve, nb::rv_policy::reference_internal,
+           "the method's answer to one problem (W, c, J, v, lower, upper, C, l, u, weights)");
+  m.def("analytic", [](int nv, int m_, double singular_tol) {
+    return std::make_unique<Solver>(analytic(nv, m_, singular_tol), nv, m_, 0);
+  });
+  m.def("drift_qp", [](int nv, int m_, int n_in, nb::object exact) {
+    return std::make_unique<Solver>(drift_qp(nv, m_, n_in, exact_routes(exact)), nv, m_, n_in);
+  });
+  m.def("bounded_qp", [](int nv, int m_, int n_in, bool smooth, nb::object exact) {
+    return std::make_unique<Solver>(bounded_qp(nv, m_, n_in, smooth, exact_routes(exact)), nv,
+                                    m_, n_in);
+  });
+  m.def("prioritized", [](int nv, int m_, int n_in, nb::object exact) {
+    return std::make_unique<Solver>(prioritized(nv, m_, n_in, exact_routes(exact)), nv, m_,
+                                    n_in);
+  });
+}

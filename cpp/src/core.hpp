@@ -1,0 +1,229 @@
+// prrr_pin's compiled core: the parts of a step (tasks, objective terms, limits, methods) and
+// the step loop, each the C++ counterpart of a Python module of prrr_pin, doing that module's
+// operations in its order (the Python path is the reference the tests hold this to).
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <pinocchio/multibody/data.hpp>
+#include <pinocchio/multibody/model.hpp>
+
+namespace prrr {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Matrix6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// prrr_pin.problem.Status
+enum Status : int { SOLVED = 0, DAMPED = 1, SCALED = 2, FAILED = 3, LIMITED = 4 };
+
+// model.cpp: the URDF's model with the joints ``locked`` (ids of the full model) held at
+// their entries of ``q_full`` (prrr_pin.robot.Robot.from_urdf)
+pinocchio::Model load_model(const std::string& urdf, const std::vector<int>& locked,
+                            const VectorXd& q_full);
+
+// state.cpp: prrr_pin.state.KinematicState, one Pinocchio pass at q
+class State {
+ public:
+  explicit State(const pinocchio::Model& model);
+  void update(const VectorXd& q);  // joint placements and Jacobians, D(q), g(q)
+  // a frame's pose and its (6, nv) Jacobian (linear rows first, world-aligned axes at the
+  // frame's origin), computed once per update
+  const pinocchio::SE3& placement(int frame);
+  const Matrix6x& jacobian(int frame);
+
+  const pinocchio::Model& model;
+  pinocchio::Data data;
+  VectorXd q, g;  // g(q) = dU/dq [N or N m]
+  MatrixXd D;     // joint-space inertia, both triangles
+ private:
+  void place(int frame);
+  std::vector<long> placed_;  // the update a frame was last placed in
+  std::vector<Matrix6x> jacobians_;
+  long updates_ = 0;
+};
+
+// tasks.cpp: prrr_pin.tasks; rows J_e qd = ff - K e, e = actual - desired. A task reads sample
+// ``i`` of its reference, two tables with a row per sample
+class Task {
+ public:
+  Task(int n_rows, VectorXd gain, double weight);
+  virtual ~Task() = default;
+  virtual void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
+                       Eigen::Ref<VectorXd> ff) = 0;
+  void set_reference(RowMatrix first, RowMatrix second);
+  int samples() const { return static_cast<int>(first_.rows()); }
+
+  const int n_rows;
+  const VectorXd gain;  // (n_rows,) K [1/s]
+  const double weight;  // the soft methods' weight of its rows
+ protected:
+  RowMatrix first_, second_;
+};
+
+// x_d (samples, rows) [m] and xd_d [m/s] on world axes ``axes``
+std::unique_ptr<Task> frame_position(int frame, std::vector<int> axes, VectorXd gain,
+                                     double weight);
+// R_d (samples, 9) row-major and w_d (samples, 3) [rad/s] in R_d's axes
+std::unique_ptr<Task> frame_orientation(int frame, VectorXd gain, double weight);
+
+// objective.cpp: prrr_pin.objective; a term's part of W as s A and of c as r b
+class Term {
+ public:
+  virtual ~Term() = default;
+  virtual bool quadratic(State&, double& s, const MatrixXd*& A) { return false; }
+  virtual bool linear(State&, double& r, const VectorXd*& b) { return false; }
+};
+std::unique_ptr<Term> kinetic(double wk, bool mass_metric, int nv);
+std::unique_ptr<Term> potential(double wp);
+std::unique_ptr<Term> posture(const VectorXd& q_ref, double weight, double gain);
+
+class Objective {  // prrr_pin.objective.Objective.fill
+ public:
+  explicit Objective(std::vector<std::unique_ptr<Term>> terms);
+  void fill(State& state, MatrixXd& W, VectorXd& c);
+ private:
+  std::vector<std::unique_ptr<Term>> terms_;
+};
+
+// limits.cpp: prrr_pin.limits; box limits combine in order, row limits stack
+class BoxLimit {
+ public:
+  virtual ~BoxLimit() = default;
+  virtual void bounds(const VectorXd& q, const VectorXd& qdot_previous, double dt,
+                      VectorXd& lo, VectorXd& hi) = 0;
+};
+class RowLimit {
+ public:
+  explicit RowLimit(int n) : n_rows(n) {}
+  virtual ~RowLimit() = default;
+  virtual void rows(State& state, const VectorXd& qdot_previous, double dt,
+                    Eigen::Ref<MatrixXd> C, Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) = 0;
+  const int n_rows;
+};
+// the finite position limits: velocity row v_index[i] limits q entry q_index[i]
+struct PositionLimits {
+  std::vector<int> q_index, v_index;
+  VectorXd lower, upper;
+};
+std::unique_ptr<BoxLimit> velocity_limit(VectorXd qdot_min, VectorXd qdot_max);
+std::unique_ptr<BoxLimit> position_limit(const PositionLimits& limits, int nv, double gain);
+std::unique_ptr<BoxLimit> acceleration_limit(VectorXd qddot_max, PositionLimits limits,
+                                             double position_gain);
+std::unique_ptr<RowLimit> torque_limit(std::vector<int> joints, VectorXd bound);
+
+// the problem of one step (prrr_pin.problem.StepProblem) and a method's answer
+struct Rows {  // l <= C qd <= u
+  const MatrixXd& C;
+  const VectorXd& l;
+  const VectorXd& u;
+};
+struct Problem {
+  Problem(int nv, int m, int n_in);
+  const Rows* rows() const { return C.rows() ? &rows_ : nullptr; }
+  void set_weights(const VectorXd& w);
+  MatrixXd W, J, C;
+  VectorXd c, v, lower, upper, l, u, weights;
+  std::optional<double> weight;  // the one weight of every row, none where they differ
+ private:
+  Rows rows_{C, l, u};
+};
+struct StepResult {
+  VectorXd qdot;
+  Status status = SOLVED;
+  double alpha = 1.0;
+  int iterations = 0;
+  double solver_time = 0.0;  // [s]
+};
+
+// the exact routes a method takes where proxsuite stops short, called back in Python (scipy);
+// each returns nothing where it finds no solution
+struct Exact {
+  // prrr_pin.methods.drift_qp.box_least_squares(W, c, J, v, weights, lower, upper)
+  std::function<std::optional<VectorXd>(const MatrixXd&, const VectorXd&, const MatrixXd&,
+                                        const VectorXd&, const VectorXd&, const VectorXd&,
+                                        const VectorXd&)> box_least_squares;
+  // prrr_pin.methods.proxsuite_qp.active_set_qp(H, g, lower, upper, start, A qd = b, rows)
+  std::function<std::optional<VectorXd>(const MatrixXd&, const VectorXd&, const VectorXd&,
+                                        const VectorXd&, const VectorXd&, const MatrixXd*,
+                                        const VectorXd*, const Rows*)> active_set_qp;
+  // prrr_pin.methods.bounded_qp.largest_scale(J, v, lower, upper, rows): (qd, alpha)
+  std::function<std::optional<std::pair<VectorXd, double>>(
+      const MatrixXd&, const VectorXd&, const VectorXd&, const VectorXd&, const Rows*)>
+      largest_scale;
+  // prrr_pin.methods.prioritized.closest_in_box(J, v, lower, upper): BVLS
+  std::function<std::optional<VectorXd>(const MatrixXd&, const VectorXd&, const VectorXd&,
+                                        const VectorXd&)> closest_in_box;
+};
+
+class Method {
+ public:
+  explicit Method(int nv) { result.qdot = VectorXd::Zero(nv); }
+  virtual ~Method() = default;
+  virtual const StepResult& solve(const Problem& problem) = 0;
+ protected:
+  const StepResult& failed();  // zero velocity, FAILED
+  StepResult result;
+};
+// methods/*.cpp: prrr_pin.methods
+std::unique_ptr<Method> analytic(int nv, int m, double singular_tol);
+std::unique_ptr<Method> drift_qp(int nv, int m, int n_in, Exact exact);
+std::unique_ptr<Method> bounded_qp(int nv, int m, int n_in, bool smooth, Exact exact);
+std::unique_ptr<Method> prioritized(int nv, int m, int n_in, Exact exact);
+
+// loop.cpp: prrr_pin.loop.simulate
+struct Run {
+  RowMatrix q, qdot, qdot_min, qdot_max, task_error, step_time;
+  Eigen::VectorXi status, iterations;
+  VectorXd alpha;
+  int done = 0;  // steps run (fewer than asked where Ctrl-C stopped the run)
+};
+
+class Pipeline {
+ public:
+  Pipeline(pinocchio::Model model, std::vector<std::unique_ptr<Task>> tasks, Objective objective,
+           std::vector<std::unique_ptr<BoxLimit>> boxes,
+           std::vector<std::unique_ptr<RowLimit>> rows, std::unique_ptr<Method> method);
+  Pipeline(const Pipeline&) = delete;
+  // one step from q after qdot_previous, the tasks at sample i of their references
+  const StepResult& step(const VectorXd& q, const VectorXd& qdot_previous, double dt, int i);
+  // the same, from arrays that are not Eigen's own (copied into buffers allocated once)
+  const StepResult& step(Eigen::Ref<const VectorXd> q, Eigen::Ref<const VectorXd> qdot_previous,
+                         double dt, int i) {
+    q_in_ = q;
+    previous_in_ = qdot_previous;
+    return step(q_in_, previous_in_, dt, i);
+  }
+  const VectorXd& task_error() const { return error_; }  // the last step's, stacked
+  // n steps of dt from q0; ``refresh(k0, k1)`` sets the tasks' references to samples
+  // [k0, k1); ``report(k)`` about a hundred times, true to stop (Ctrl-C)
+  Run run(const VectorXd& q0, double dt, int n, const std::function<void(int, int)>& refresh,
+          const std::function<bool(int)>& report);
+  Task& task(int index) { return *tasks_.at(index); }
+  int n_tasks() const { return static_cast<int>(tasks_.size()); }
+  VectorXd integrate(const VectorXd& q, const VectorXd& qdot, double dt) const;
+
+  const pinocchio::Model model;
+  const int nv, m;
+  double phases[5] = {0, 0, 0, 0, 0};  // the last step's prrr_pin.loop.PHASES [s]
+ private:
+  State state_;
+  std::vector<std::unique_ptr<Task>> tasks_;
+  std::vector<int> offsets_;
+  Objective objective_;
+  std::vector<std::unique_ptr<BoxLimit>> boxes_;
+  std::vector<std::unique_ptr<RowLimit>> row_limits_;
+  std::unique_ptr<Method> method_;
+  Problem problem_;
+  VectorXd lo_, hi_, error_, ff_, q_in_, previous_in_;
+};
+
+}  // namespace prrr

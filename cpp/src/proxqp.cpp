@@ -1,0 +1,164 @@
+#include "proxqp.hpp"
+
+#include <cmath>
+
+#include <proxsuite/proxqp/dense/dense.hpp>
+
+namespace prrr {
+
+namespace pq = proxsuite::proxqp;
+using clock_type = std::chrono::steady_clock;
+
+bool within(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, double margin) {
+  if (x.size() == 0) return true;
+  // NaN compares false: a NaN entry never lies inside
+  return ((x - lower).array() >= margin).all() && ((upper - x).array() >= margin).all();
+}
+
+bool finite(const MatrixXd& a) { return std::isfinite(a.squaredNorm()); }
+bool finite(const VectorXd& a) { return std::isfinite(a.squaredNorm()); }
+
+double seconds_since(clock_type::time_point start) {
+  return std::chrono::duration<double>(clock_type::now() - start).count();
+}
+
+struct ProxQP::Impl {
+  Impl(int n, int n_eq, int n_in) : qp(n, n_eq, n_in, true) {}
+  pq::dense::QP<double> qp;
+};
+
+ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack)
+    : impl_(std::make_unique<Impl>(n, n_eq, n_in)), skips_when_slack_(skips_when_slack) {
+  // prrr_pin.methods.proxsuite_qp.dense_qp
+  auto& s = impl_->qp.settings;
+  default_primal_inf_ = s.eps_primal_inf;
+  s.max_iter = 100;
+  s.eps_abs = 1e-9;
+  s.eps_rel = 0.0;
+  s.check_duality_gap = true;
+  s.eps_duality_gap_abs = 1e-9;
+  s.eps_duality_gap_rel = 0.0;
+  s.verbose = false;
+}
+
+ProxQP::~ProxQP() = default;
+
+const VectorXd& ProxQP::x() const { return impl_->qp.results.x; }
+void ProxQP::set_primal_infeasibility(double eps) { impl_->qp.settings.eps_primal_inf = eps; }
+void ProxQP::set_duality_gap_check(bool on) { impl_->qp.settings.check_duality_gap = on; }
+void ProxQP::set_max_iter(int n) { impl_->qp.settings.max_iter = n; }
+
+void ProxQP::start_next(bool warm) {
+  if (warm == warm_) return;
+  warm_ = warm;
+  impl_->qp.settings.initial_guess = warm ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
+                                          : pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
+}
+
+bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, const VectorXd* b,
+                   const VectorXd& lower, const VectorXd& upper, const Rows* rows) {
+  inside_box = false;
+  // a NaN or an infinity would run proxsuite to its iteration limit
+  if (!finite(H) || !finite(g) || (A && (!finite(*A) || !finite(*b))) ||
+      (rows && !finite(rows->C))) {
+    try_unbounded = false;
+    return false;
+  }
+  auto& qp = impl_->qp;
+  using Mat = std::optional<Eigen::Ref<const MatrixXd>>;
+  using Vec = std::optional<Eigen::Ref<const VectorXd>>;
+  const Mat A_ = A ? Mat(*A) : std::nullopt, C_ = rows ? Mat(rows->C) : std::nullopt;
+  const Vec b_ = b ? Vec(*b) : std::nullopt, l_ = rows ? Vec(rows->l) : std::nullopt,
+            u_ = rows ? Vec(rows->u) : std::nullopt;
+  const auto start = clock_type::now();
+  if (ready_) {
+    qp.update(H, g, A_, b_, C_, l_, u_, lower, upper);
+  } else {
+    qp.init(H, g, A_, b_, C_, l_, u_, lower, upper);
+    ready_ = true;
+  }
+  qp.solve();
+  solver_time += seconds_since(start);
+  const auto& x = qp.results.x;
+  iterations += static_cast<int>(qp.results.info.iter);
+  const bool solved = qp.results.info.status == pq::QPSolverOutput::PROXQP_SOLVED &&
+                      std::isfinite(x.squaredNorm());
+  start_next(solved);
+  try_unbounded = solved && skips_when_slack_ && within(x, lower, upper, kMargin) &&
+                  (!rows || within(rows->C * x, rows->l, rows->u, kMargin));
+  return solved;
+}
+
+bool ProxQP::bypassed(bool found, const VectorXd& x, const VectorXd& lower,
+                      const VectorXd& upper, const Rows* rows) {
+  inside_box = found && within(x, lower, upper) && (!rows || within(rows->C * x, rows->l, rows->u));
+  if (inside_box) start_next(false);
+  return inside_box;
+}
+
+ClosedForm::ClosedForm(int nv, int m, double tol) : singular_tol(tol), rhs_(nv, m + 1), A_(m, m) {}
+
+std::optional<VectorXd> ClosedForm::solve(const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
+                                          const VectorXd& v, Status& status, double& spent) {
+  // qd = W^-1 J^T B (v + J W^-1 c) - W^-1 c,  B = (J W^-1 J^T)^-1, floored at singular_tol
+  const int m = static_cast<int>(J.rows());
+  rhs_.leftCols(m) = J.transpose();
+  rhs_.col(m) = c;
+  auto start = clock_type::now();
+  Eigen::LLT<MatrixXd> W_llt(W);
+  bool ok = W_llt.info() == Eigen::Success;
+  if (ok) W_llt.solveInPlace(rhs_);
+  spent += seconds_since(start);
+  status = FAILED;
+  if (!ok) return std::nullopt;  // W not positive definite: a URDF without proper inertias
+  A_.noalias() = J * rhs_.leftCols(m);
+  start = clock_type::now();
+  Eigen::SelfAdjointEigenSolver<MatrixXd> eig(A_, Eigen::EigenvaluesOnly);
+  spent += seconds_since(start);
+  const auto& lambda = eig.eigenvalues();
+  const double floor = std::max(singular_tol * lambda[m - 1], 1e-12);
+  status = SOLVED;
+  if (lambda[0] < floor) {
+    A_.diagonal().array() += floor - lambda[0];
+    status = DAMPED;
+  }
+  VectorXd b = v;
+  b.noalias() += J * rhs_.col(m);
+  start = clock_type::now();
+  Eigen::LLT<MatrixXd> A_llt(A_);
+  ok = A_llt.info() == Eigen::Success;
+  if (ok) A_llt.solveInPlace(b);
+  spent += seconds_since(start);
+  VectorXd qdot = rhs_.leftCols(m) * b - rhs_.col(m);
+  if (!ok || !std::isfinite(qdot.squaredNorm())) {  // NaN terms pass the factorisations
+    status = FAILED;
+    return std::nullopt;
+  }
+  return qdot;
+}
+
+std::optional<VectorXd> EqualityQP::solve(const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
+                                          const VectorXd& v, const VectorXd& lower,
+                                          const VectorXd& upper, const Rows* rows, bool feasible) {
+  if (qp.try_unbounded) {
+    Status status;
+    auto qdot = unbounded_.solve(W, c, J, v, status, qp.solver_time);
+    if (qp.bypassed(qdot && status == SOLVED, qdot ? *qdot : VectorXd(), lower, upper, rows))
+      return qdot;
+  }
+  // feasible: the caller knows a solution exists, proxsuite's infeasibility test is off
+  if (feasible) qp.set_primal_infeasibility(0.0);
+  const bool solved = qp.solve(W, c, &J, &v, lower, upper, rows);
+  qp.set_primal_infeasibility(qp.default_primal_infeasibility());
+  if (!solved) return std::nullopt;
+  return qp.x();
+}
+
+const StepResult& Method::failed() {
+  result.qdot.setZero();
+  result.status = FAILED;
+  result.alpha = 1.0;
+  return result;
+}
+
+}  // namespace prrr

@@ -1,0 +1,74 @@
+// prrr_pin.methods.proxsuite_qp.ProxsuiteQP: proxsuite's dense solver built once, updated and
+// warm-started each step, and the shortcut that skips it where no bound is active. proxsuite
+// itself is included by proxqp.cpp alone.
+#pragma once
+
+#include <chrono>
+
+#include "core.hpp"
+
+namespace prrr {
+
+constexpr double kMargin = 1e-6;  // prrr_pin.methods.proxsuite_qp.MARGIN
+
+// whether x lies in the box, at least ``margin`` from either side (NaN never does)
+bool within(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, double margin = 0.0);
+bool finite(const MatrixXd& a);
+bool finite(const VectorXd& a);
+double seconds_since(std::chrono::steady_clock::time_point start);
+
+class ProxQP {
+ public:
+  ProxQP(int n, int n_eq, int n_in, bool skips_when_slack = true);
+  ~ProxQP();
+  // one update and solve (A, b: none without equality rows); true when solved
+  bool solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, const VectorXd* b,
+             const VectorXd& lower, const VectorXd& upper, const Rows* rows);
+  // true, and proxsuite is skipped this step, where the optimum without the box was found and
+  // lies in the box and meets the rows
+  bool bypassed(bool found, const VectorXd& x, const VectorXd& lower, const VectorXd& upper,
+                const Rows* rows);
+  const VectorXd& x() const;  // the last solution
+  double default_primal_infeasibility() const { return default_primal_inf_; }
+  void set_primal_infeasibility(double eps);
+  void set_duality_gap_check(bool on);
+  void set_max_iter(int n);
+
+  bool try_unbounded = true, inside_box = false;
+  int iterations = 0;
+  double solver_time = 0.0;
+
+ private:
+  void start_next(bool warm);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  const bool skips_when_slack_;
+  bool ready_ = false, warm_ = false;
+  double default_primal_inf_;
+};
+
+// prrr_pin.methods.analytic.Analytic.closed_form
+struct ClosedForm {
+  ClosedForm(int nv, int m, double singular_tol = 1e-4);
+  // qd (nothing where W is not positive definite or a term not finite), its status
+  // (SOLVED or DAMPED); the seconds in the factorisations added to ``spent``
+  std::optional<VectorXd> solve(const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
+                                const VectorXd& v, Status& status, double& spent);
+  const double singular_tol;
+ private:
+  MatrixXd rhs_, A_;
+};
+
+// prrr_pin.methods.bounded_qp.EqualityQP: J qd = v in the box, the closed form first
+class EqualityQP {
+ public:
+  EqualityQP(int nv, int m, int n_in) : qp(nv, m, n_in), unbounded_(nv, m) {}
+  std::optional<VectorXd> solve(const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
+                                const VectorXd& v, const VectorXd& lower,
+                                const VectorXd& upper, const Rows* rows, bool feasible = false);
+  ProxQP qp;
+ private:
+  ClosedForm unbounded_;
+};
+
+}  // namespace prrr

@@ -1,0 +1,47 @@
+// prrr_pin.state.KinematicState: one Pinocchio pass at q, read by every part of the step.
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+
+#include "core.hpp"
+
+namespace prrr {
+
+State::State(const pinocchio::Model& m)
+    : model(m), data(m), q(VectorXd::Zero(m.nq)), g(VectorXd::Zero(m.nv)),
+      D(MatrixXd::Zero(m.nv, m.nv)), placed_(m.nframes, -1),
+      jacobians_(m.nframes, Matrix6x::Zero(6, m.nv)) {}
+
+void State::update(const VectorXd& qk) {
+  q = qk;
+  ++updates_;
+  pinocchio::computeJointJacobians(model, data, q);  // forward kinematics included
+  pinocchio::crba(model, data, q);
+  // crba fills the upper triangle; D is the whole symmetric matrix, as pin's Python returns it
+  data.M.triangularView<Eigen::StrictlyLower>() =
+      data.M.transpose().triangularView<Eigen::StrictlyLower>();
+  D = data.M;
+  g = pinocchio::computeGeneralizedGravity(model, data, q);
+}
+
+void State::place(int frame) {
+  if (placed_[frame] == updates_) return;
+  pinocchio::updateFramePlacement(model, data, frame);
+  Matrix6x& J = jacobians_[frame];
+  J.setZero();
+  pinocchio::getFrameJacobian(model, data, frame, pinocchio::LOCAL_WORLD_ALIGNED, J);
+  placed_[frame] = updates_;
+}
+
+const pinocchio::SE3& State::placement(int frame) {
+  place(frame);
+  return data.oMf[frame];
+}
+
+const Matrix6x& State::jacobian(int frame) {
+  place(frame);
+  return jacobians_[frame];
+}
+
+}  // namespace prrr
