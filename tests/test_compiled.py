@@ -75,6 +75,31 @@ def test_the_compiled_run_is_the_python_run(config) -> None:
         assert np.abs(getattr(fast, name) - getattr(slow, name)).max() < 1e-8, name
 
 
+#: the parts no shipped config uses, on both paths for 2 s: the torque limit's rows, the
+#: posture term, the acceleration limit with another method, the exact scaling
+PART_CASES = [
+    ("drift_corrected", {"ik.torque_limits": True}),
+    ("drift_corrected", {"ik.posture": {"weight": 0.5, "gain": 2.0}}),
+    ("drift_corrected", {"ik.qddot_max": 5.0, "ik.torque_limits": True,
+                         "ik.posture": {"weight": 0.5}}),
+    ("bounded_qp", {"ik.torque_limits": True}),
+    ("bounded_qp", {"ik.scaling": "exact"}),
+    ("panda_circle", {"ik.torque_limits": True, "ik.torque_limit_scale": 0.3}),
+    ("ur5_circle", {"ik.method": "prioritized", "ik.qddot_max": 2.0}),
+]
+
+
+@needs_core
+@pytest.mark.parametrize(("stem", "keys"), PART_CASES, ids=lambda c: str(c))
+def test_every_part_runs_compiled_as_it_runs_in_python(stem: str, keys: dict) -> None:
+    settings = {**keys, "trajectory.duration": 2.0}
+    fast, slow = (build(load_config(ROOT / "configs" / f"{stem}.yaml",
+                                    {**settings, "ik.backend": backend})[0]).simulate()
+                  for backend in ("compiled", "python"))
+    assert (fast.status == slow.status).all()
+    assert np.abs(fast.q - slow.q).max() < 1e-9
+
+
 @needs_core
 def test_limited_steps_of_the_compiled_run_are_the_two_stage_optimum() -> None:
     """Sampled LIMITED steps of the compiled prioritized run, rebuilt in Python at its own q:
