@@ -2,11 +2,12 @@
 controller running at a fixed rate, chasing a target whose position arrives each tick (here a
 point circling the PRRR arm's workspace, as a camera or a joystick would report it).
 
-    python examples/own_loop.py [--rate 200] [--duration 3]
+    python examples/own_loop.py [--rate 200] [--duration 3] [--compiled]
 
 Each tick reads the target, updates the kinematic state at q, fills the step problem (task,
 energy objective, velocity and position limits) and solves it; the joint velocity would go to
-the drives, and here it is integrated. Every part is built once, before the loop.
+the drives, and here it is integrated. Every part is built once, before the loop. With
+``--compiled`` the same parts run as one step of the compiled core (prrr_pin.compiled).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from prrr_pin import (
     Robot,
     StepProblem,
     VelocityLimit,
+    compiled,
     prrr_urdf,
 )
 
@@ -47,6 +49,7 @@ def main() -> None:
     args = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     args.add_argument("--rate", type=float, default=200.0, help="control rate [Hz]")
     args.add_argument("--duration", type=float, default=3.0, help="how long to run [s]")
+    args.add_argument("--compiled", action="store_true", help="step in the compiled core")
     options = args.parse_args()
     dt = 1.0 / options.rate
 
@@ -78,6 +81,18 @@ def main() -> None:
         if result.status.name == "FAILED":
             raise SystemExit(f"t = {t:.3f} s: no joint velocity within the limits")
         return result.qdot.copy(), float(np.linalg.norm(e))  # the result object is reused
+
+    if options.compiled:  # the same parts, one step of the core
+        if compiled.core() is None:
+            raise SystemExit(f"--compiled: {compiled.missing()}")
+        core = compiled.pipeline(arm, [task], objective, limits, method)
+
+        def step(q: np.ndarray, qdot: np.ndarray, t: float) -> tuple[np.ndarray, float]:
+            core.set_reference(0, target.point[None], target.velocity[None])
+            result = core.step(q, qdot, dt, 0)
+            if result.status == 3:  # FAILED
+                raise SystemExit(f"t = {t:.3f} s: no joint velocity within the limits")
+            return result.qdot.copy(), float(np.linalg.norm(core.task_error))
 
     qdot = np.zeros(arm.nv)  # at rest
     step(q, qdot, 0.0)  # once before the loop: the first step loads scipy's linear algebra

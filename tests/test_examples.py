@@ -9,8 +9,11 @@ import sys
 from pathlib import Path
 
 import nbformat
+import pytest
 from conftest import ROOT
 from nbclient import NotebookClient
+
+from prrr_pin import compiled
 
 EXAMPLES = ROOT / "examples"
 
@@ -27,8 +30,11 @@ def test_every_example_is_tested() -> None:
     assert sorted(tested) == sorted(p.name for p in EXAMPLES.glob("*.py"))
 
 
-def test_own_loop_keeps_its_rate_and_tracks_the_target(tmp_path) -> None:
-    out = run("own_loop.py", "--rate", "100", "--duration", "1", cwd=tmp_path)
+@pytest.mark.parametrize("backend", [[], ["--compiled"]], ids=["python", "compiled"])
+def test_own_loop_keeps_its_rate_and_tracks_the_target(tmp_path, backend: list[str]) -> None:
+    if backend and compiled.core() is None:
+        pytest.skip(f"no compiled core: {compiled.missing()}")
+    out = run("own_loop.py", "--rate", "100", "--duration", "1", *backend, cwd=tmp_path)
     ticks, late = re.search(r"(\d+) ticks at 100 Hz: (\d+) late", out).groups()
     assert int(ticks) == 100 and int(late) < 50  # a loaded CI machine may miss a few
     assert float(re.search(r"tracking error: max ([\d.e-]+) m", out).group(1)) < 0.01
