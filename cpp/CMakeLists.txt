@@ -31,7 +31,7 @@ find_package(proxsuite CONFIG REQUIRED COMPONENTS proxsuite)
 # model.cpp holds Pinocchio's URDF parser, the one heavy translation unit: an edit elsewhere
 # recompiles only its own file
 nanobind_add_module(_core NOMINSIZE
-  src/model.cpp src/state.cpp src/tasks.cpp src/objective.cpp src/limits.cpp src/proxqp.cpp
+  src/model.cpp src/dynamics.cpp src/state.cpp src/tasks.cpp src/objective.cpp src/limits.cpp src/proxqp.cpp
   src/methods/analytic.cpp src/methods/drift_qp.cpp src/methods/bounded_qp.cpp
   src/methods/prioritized.cpp src/loop.cpp src/bindings.cpp)
 target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)

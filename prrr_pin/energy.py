@@ -22,6 +22,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from . import compiled
 from .loop import CHUNK, Recording
 from .objective import Objective
 from .robot import Robot
@@ -69,13 +70,15 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> En
     """The energy account of ``rec``, run on ``robot`` with ``objective`` and steps of ``dt``
     seconds."""
     n, nv = rec.n_steps, robot.nv
+    # the core's loop over the steps where it loads, else Pinocchio's from Python
+    motion_dynamics = compiled.motion_dynamics(robot) or robot.motion_dynamics
     out = EnergyRecord(
         kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=np.empty(n + 1),
     )
     for steps, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
-        T, U, g, tau = robot.motion_dynamics(rec.q[steps], qdot, v, a)
+        T, U, g, tau = motion_dynamics(rec.q[steps], qdot, v, a)
         out.kinetic_energy[steps] = T
         out.potential_energy[steps] = U
         out.torque[steps] = tau

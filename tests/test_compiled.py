@@ -187,3 +187,19 @@ def test_a_core_built_for_another_pin_is_not_loaded(monkeypatch, capsys) -> None
             f"{compiled.version('pin')} is installed)")
     finally:
         compiled.missing.cache_clear()
+
+
+@needs_core
+@pytest.mark.parametrize("stem", ["drift_corrected", "panda_circle"])
+def test_the_compiled_motion_dynamics_is_pinocchios_from_python(stem: str) -> None:
+    """The energy account's loop over the steps, in the core, against the same Pinocchio
+    calls from Python (the Panda with its fingers locked)."""
+    exp = on(ROOT / "configs" / f"{stem}.yaml", "compiled")
+    rec = exp.simulate()
+    dt = exp.config.trajectory.dt
+    v = 0.5 * (np.vstack([np.zeros(exp.robot.nv), rec.qdot[:-1]]) + rec.qdot)
+    a = np.diff(np.vstack([np.zeros(exp.robot.nv), rec.qdot]), axis=0) / dt
+    fast = compiled.motion_dynamics(exp.robot)(rec.q[:-1], rec.qdot, v, a)
+    slow = exp.robot.motion_dynamics(rec.q[:-1], rec.qdot, v, a)
+    for got, want in zip(fast, slow, strict=True):
+        assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max())

@@ -184,6 +184,18 @@ NB_MODULE(_core, m) {
            },
            "n steps of dt from q0 (Pipeline.run in cpp/src/core.hpp)");
 
+  nb::class_<Dynamics>(m, "Dynamics")
+      .def("__init__",
+           [](Dynamics* d, const std::string& urdf, const std::vector<int>& locked,
+              const VectorXd& q_full) { new (d) Dynamics(load_model(urdf, locked, q_full)); },
+           nb::arg("urdf"), nb::arg("locked"), nb::arg("q_full"))
+      .def_prop_ro("nv", [](const Dynamics& d) { return d.model.nv; })
+      .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
+           nb::arg("acceleration"), nb::arg("T").noconvert(), nb::arg("U").noconvert(),
+           nb::arg("g").noconvert(), nb::arg("tau").noconvert(),
+           "T, U, g, tau along recorded steps, written into the given arrays")
+      .def("potential_energy", &Dynamics::potential_energy);
+
   nb::class_<Builder>(m, "Builder")
       .def(nb::init<const std::string&, const std::vector<int>&, const VectorXd&>(),
            nb::arg("urdf"), nb::arg("locked"), nb::arg("q_full"))

@@ -30,6 +30,21 @@ enum Status : int { SOLVED = 0, DAMPED = 1, SCALED = 2, FAILED = 3, LIMITED = 4 
 pinocchio::Model load_model(const std::string& urdf, const std::vector<int>& locked,
                             const VectorXd& q_full);
 
+// dynamics.cpp: prrr_pin.robot.Robot.motion_dynamics, row k of each array a recorded step:
+// T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
+class Dynamics {
+ public:
+  explicit Dynamics(pinocchio::Model model);
+  void along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<const RowMatrix>& qdot,
+             const Eigen::Ref<const RowMatrix>& velocity,
+             const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
+             Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau);
+  double potential_energy(const VectorXd& q);
+  const pinocchio::Model model;
+ private:
+  pinocchio::Data data_;
+};
+
 // state.cpp: prrr_pin.state.KinematicState, one Pinocchio pass at q
 class State {
  public:
