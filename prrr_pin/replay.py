@@ -11,6 +11,7 @@ from __future__ import annotations
 import base64
 import html
 import re
+from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,7 +21,6 @@ import meshcat.geometry as mg
 import numpy as np
 import umsgpack
 import zmq
-from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
 from .errors import PrrrPinError
@@ -184,22 +184,84 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     return _DrawnRun(viz, root, steps, np.vstack([actual, desired, *joints]))
 
 
+class _Poses:
+    """Stands in for meshcat's viewer while the animation is recorded: ``poses[path]`` gets
+    each (4, 4) transform set on the node at ``path``, one per frame in frame order."""
+
+    def __init__(self, path: str, poses: dict[str, list[np.ndarray]]):
+        self.path, self.poses = path, poses
+
+    def __getitem__(self, name: str) -> _Poses:
+        path = self.path
+        for element in name.split("/"):  # meshcat's own path rule: "" restarts at the root
+            path = f"{path}/{element}" if element else ""
+        return _Poses(path, self.poses)
+
+    def set_transform(self, matrix: np.ndarray) -> None:
+        self.poses[self.path].append(np.array(matrix, dtype=float))
+
+
+def quaternions(M: np.ndarray) -> np.ndarray:
+    """(F, 4) quaternions [x, y, z, w] of (F, 4, 4) transforms, as meshcat's
+    ``quaternion_from_matrix`` gives them one at a time: the eigenvector of its K matrix with
+    the largest eigenvalue, w >= 0 (so a scaled mesh's matrix is handled as meshcat handles it)."""
+    m00, m01, m02 = M[:, 0, 0], M[:, 0, 1], M[:, 0, 2]
+    m10, m11, m12 = M[:, 1, 0], M[:, 1, 1], M[:, 1, 2]
+    m20, m21, m22 = M[:, 2, 0], M[:, 2, 1], M[:, 2, 2]
+    K = np.zeros((len(M), 4, 4))
+    K[:, 0, 0], K[:, 1, 1], K[:, 2, 2] = m00 - m11 - m22, m11 - m00 - m22, m22 - m00 - m11
+    K[:, 3, 3] = m00 + m11 + m22
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = m01 + m10, m02 + m20, m12 + m21
+    K[:, 3, 0], K[:, 3, 1], K[:, 3, 2] = m21 - m12, m02 - m20, m10 - m01
+    w, V = np.linalg.eigh(K / 3.0)  # the lower triangle, as meshcat reads it
+    q = V[np.arange(len(M)), :, np.argmax(w, axis=1)][:, [3, 0, 1, 2]]  # (w, x, y, z)
+    q[q[:, 0] < 0.0] *= -1.0
+    return q[:, [1, 2, 3, 0]]
+
+
+def _track(name: str, kind: str, values: np.ndarray) -> dict[str, object]:
+    """A three.js keyframe track of one value per frame, as flat float32 arrays (what
+    three.js keeps anyway): one packed buffer each, where meshcat's Animation packs a
+    dictionary per key (0.5 ms a frame for the PRRR's seven nodes)."""
+    times = np.arange(len(values), dtype=np.float32)
+    return {"name": f".{name}", "type": kind, "times": umsgpack.Ext(0x17, times.tobytes()),
+            "values": umsgpack.Ext(0x17, values.astype(np.float32).tobytes())}
+
+
+class _Animation:
+    """The runs' animation as meshcat's set_animation command takes it: per node, a clip of
+    position and quaternion tracks, frame k at k / FPS seconds."""
+
+    def __init__(self, poses: dict[str, list[np.ndarray]]):
+        self.poses = poses
+
+    def lower(self) -> list[dict[str, object]]:
+        clips = []
+        for path, matrices in self.poses.items():
+            M = np.stack(matrices)
+            tracks = [_track("position", "vector3", M[:, :3, 3]),
+                      _track("quaternion", "quaternion", quaternions(M))]
+            clips.append({"path": path, "clip": {"fps": FPS, "name": "default",
+                                                 "tracks": tracks}})
+        return clips
+
+
 def _animation(
     vis: meshcat.Visualizer, runs: Sequence[ReplayRun], drawn: list[_DrawnRun]
-) -> Animation:
-    """meshcat's Animation of the runs, frame k at k / FPS seconds; a run that ends first
-    holds its last pose."""
-    anim = Animation(default_framerate=FPS)
+) -> _Animation:
+    """The runs' animation, frame k at k / FPS seconds; a run that ends first holds its last
+    pose."""
+    poses: dict[str, list[np.ndarray]] = defaultdict(list)
+    at = _Poses(vis.path.lower(), poses)
     for frame in range(max(len(d.steps) for d in drawn)):
-        with anim.at_frame(vis, frame) as at:
-            for run, d in zip(runs, drawn, strict=True):
-                q = run.recording.q[d.steps[min(frame, len(d.steps) - 1)]]
-                d.viz.viewer = at  # the frame stands in for the viewer: Pinocchio 4.1 cannot record
-                d.viz.display(q)
-                at[f"{d.root}/ee_frame"].set_transform(run.robot.frame_pose(q, run.frame_id))
+        for run, d in zip(runs, drawn, strict=True):
+            q = run.recording.q[d.steps[min(frame, len(d.steps) - 1)]]
+            d.viz.viewer = at  # the recorder stands in for the viewer
+            d.viz.display(q)
+            at[f"{d.root}/ee_frame"].set_transform(run.robot.frame_pose(q, run.frame_id))
     for d in drawn:
         d.viz.viewer = vis
-    return anim
+    return _Animation(poses)
 
 
 def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = False) -> None:

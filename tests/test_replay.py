@@ -20,6 +20,7 @@ from conftest import (
     paper_fk,
     screenshot,
 )
+from meshcat.transformations import quaternion_from_matrix
 from PIL import Image
 
 from prrr_pin.config import parse_config
@@ -33,6 +34,7 @@ from prrr_pin.replay import (
     frame_steps,
     load_scene,
     node_name,
+    quaternions,
     write_html,
 )
 
@@ -118,14 +120,40 @@ def test_animation_plays_the_run_at_real_time_speed(run: ReplayRun, page_file: P
     clips = {a["path"]: a["clip"] for a in anim["animations"]}
     assert {f"{ROOT_NODE}/robot/visuals/{n}" for n in VISUALS} <= set(clips)
     rec, steps = run.recording, frame_steps(run.recording.t)
-    ee = {track["name"]: track["keys"] for track in clips[f"{ROOT_NODE}/ee_frame"]["tracks"]}
+    ee = {track["name"]: track for track in clips[f"{ROOT_NODE}/ee_frame"]["tracks"]}
     assert clips[f"{ROOT_NODE}/ee_frame"]["fps"] == FPS
-    times = np.array([key["time"] for key in ee[".position"]])
+    times, positions, turns = (floats(ee[name][key]) for name, key in (
+        (".position", "times"), (".position", "values"), (".quaternion", "values")))
     np.testing.assert_array_equal(times, np.arange(len(steps)))
     assert times[-1] / FPS == pytest.approx(rec.t[-1], abs=1 / FPS)  # real time
+    positions, turns = positions.reshape(-1, 3), turns.reshape(-1, 4)
     for frame in (0, len(steps) // 2, len(steps) - 1):
-        position = np.array(ee[".position"][frame]["value"])
-        np.testing.assert_allclose(position[[0, 2]], paper_fk(rec.q[steps[frame]]), atol=1e-9)
+        # float32, as three.js keeps track values: 1e-7 of the arm's reach
+        np.testing.assert_allclose(positions[frame, [0, 2]], paper_fk(rec.q[steps[frame]]),
+                                   atol=1e-6)
+        # the quaternion of the marker's pose, as meshcat computes it for one matrix
+        pose = run.robot.frame_pose(rec.q[steps[frame]], run.frame_id)
+        w, x, y, z = quaternion_from_matrix(pose)
+        np.testing.assert_allclose(turns[frame], [x, y, z, w], atol=1e-6)
+
+
+def floats(packed: umsgpack.Ext) -> np.ndarray:
+    """A track's array as the page's msgpack decoder reads it: ext type 0x17, Float32Array."""
+    assert packed.type == 0x17
+    return np.frombuffer(packed.data, dtype=np.float32)
+
+
+def test_quaternions_are_meshcats_for_rotations_and_a_scaled_mesh() -> None:
+    rng = np.random.default_rng(3)
+    M = np.tile(np.eye(4), (40, 1, 1))
+    for k in range(40):
+        Q = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+        M[k, :3, :3] = Q * np.sign(np.linalg.det(Q))  # a rotation
+    M[::3, :3, :3] *= np.array([0.5, 2.0, 1.0])  # a mesh scale in the transform
+    got = quaternions(M)
+    for k in range(40):
+        w, x, y, z = quaternion_from_matrix(M[k])
+        np.testing.assert_allclose(got[k], [x, y, z, w], atol=1e-12)
 
 
 def test_loop_repeats_the_animation_without_end(run: ReplayRun) -> None:
