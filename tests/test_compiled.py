@@ -97,7 +97,9 @@ def test_every_part_runs_compiled_as_it_runs_in_python(stem: str, keys: dict) ->
                                     {**settings, "ik.backend": backend})[0]).simulate()
                   for backend in ("compiled", "python"))
     assert (fast.status == slow.status).all()
-    assert np.abs(fast.q - slow.q).max() < 1e-9
+    # LIMITED steps: stage 2's answers differ up to ON_A_FACE (see above), times dt in q
+    limited = (slow.status == Status.LIMITED).any()
+    assert np.abs(fast.q - slow.q).max() < (1e-6 if limited else 1e-9)
 
 
 @needs_core

@@ -19,6 +19,7 @@ from prrr_pin.methods.analytic import Analytic
 from prrr_pin.methods.bounded_qp import BoundedQP
 from prrr_pin.methods.drift_qp import DriftQP, box_least_squares
 from prrr_pin.methods.prioritized import Prioritized
+from prrr_pin.methods.proxsuite_qp import box_qp_on_face
 from prrr_pin.objective.kinetic import Kinetic
 from prrr_pin.problem import Status, StepProblem
 from prrr_pin.robot import Robot as RobotModel
@@ -391,6 +392,27 @@ def test_drift_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel) -> None:
         assert sol["status"] == "optimal"
         np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
     assert 5 < sum(skipped) < len(skipped) - 5
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_a_guessed_face_is_the_box_optimum_or_refused(seed: int) -> None:
+    """box_qp_on_face against cvxopt: with the active bounds of cvxopt's optimum it finds
+    that optimum; with any other guess it returns the optimum too, or nothing."""
+    rng = np.random.default_rng(seed)
+    R = rng.standard_normal((5, 5))
+    H, g = R @ R.T + 0.1 * np.eye(5), 3.0 * rng.standard_normal(5)
+    lower, upper = -rng.uniform(0.1, 1.0, 5), rng.uniform(0.1, 1.0, 5)
+    best = np.array(cvxopt_box_qp(H, g, lower, upper)["x"]).ravel()
+    at_lower, at_upper = best <= lower + 1e-7, best >= upper - 1e-7
+    found, _ = box_qp_on_face(H, g, lower, upper, at_lower, at_upper)
+    assert found is not None
+    np.testing.assert_allclose(found, best, atol=1e-6)
+    guess_lower = rng.random(5) < 0.3
+    guess_upper = ~guess_lower & (rng.random(5) < 0.3)
+    guessed, _ = box_qp_on_face(H, g, lower, upper, guess_lower, guess_upper)
+    if guessed is not None:
+        np.testing.assert_allclose(guessed, best, atol=1e-6)
 
 
 def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:

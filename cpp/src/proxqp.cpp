@@ -27,8 +27,11 @@ struct ProxQP::Impl {
   pq::dense::QP<double> qp;
 };
 
-ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack)
-    : impl_(std::make_unique<Impl>(n, n_eq, n_in)), skips_when_slack_(skips_when_slack) {
+ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack, bool guesses_active_set)
+    : at_lower(Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false)),
+      at_upper(Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false)),
+      impl_(std::make_unique<Impl>(n, n_eq, n_in)), skips_when_slack_(skips_when_slack),
+      guesses_(guesses_active_set) {
   // prrr_pin.methods.proxsuite_qp.dense_qp
   auto& s = impl_->qp.settings;
   default_primal_inf_ = s.eps_primal_inf;
@@ -84,6 +87,14 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
   const bool solved = qp.results.info.status == pq::QPSolverOutput::PROXQP_SOLVED &&
                       std::isfinite(x.squaredNorm());
   start_next(solved);
+  if (guesses_ && !rows) {  // the bounds this answer lies on, for the next step's guess
+    at_lower = x.array() <= (lower.array() + kMargin);
+    at_upper = (x.array() >= (upper.array() - kMargin)) && !at_lower;
+    try_unbounded = solved;
+    return solved;
+  }
+  at_lower.setConstant(false);
+  at_upper.setConstant(false);
   try_unbounded = solved && skips_when_slack_ && within(x, lower, upper, kMargin) &&
                   (!rows || within(rows->C * x, rows->l, rows->u, kMargin));
   return solved;
@@ -94,6 +105,51 @@ bool ProxQP::bypassed(bool found, const VectorXd& x, const VectorXd& lower,
   inside_box = found && within(x, lower, upper) && (!rows || within(rows->C * x, rows->l, rows->u));
   if (inside_box) start_next(false);
   return inside_box;
+}
+
+std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
+                                         const VectorXd& lower, const VectorXd& upper,
+                                         const Eigen::Array<bool, Eigen::Dynamic, 1>& at_lower,
+                                         const Eigen::Array<bool, Eigen::Dynamic, 1>& at_upper,
+                                         double& spent) {
+  const auto held = at_lower || at_upper;
+  if (!held.any()) {
+    const auto start = clock_type::now();
+    Eigen::LLT<MatrixXd> llt(H);
+    const bool ok = llt.info() == Eigen::Success;
+    VectorXd x;
+    if (ok) x = -llt.solve(g);
+    spent += seconds_since(start);
+    if (!ok || !within(x, lower, upper)) return std::nullopt;
+    return x;
+  }
+  const int n = static_cast<int>(H.rows());
+  for (int i = 0; i < n; ++i) x_held_[i] = at_lower[i] ? lower[i] : at_upper[i] ? upper[i] : 0.0;
+  A_ = H;
+  b_.noalias() = H * x_held_;
+  b_ += g;
+  for (int i = 0; i < n; ++i) {
+    if (!held[i]) continue;
+    A_.row(i).setZero();
+    A_.col(i).setZero();
+    A_(i, i) = 1.0;
+    b_[i] = -x_held_[i];
+  }
+  const auto start = clock_type::now();
+  Eigen::LLT<MatrixXd> llt(A_);
+  const bool ok = llt.info() == Eigen::Success;
+  VectorXd x;
+  if (ok) x = -llt.solve(b_);
+  spent += seconds_since(start);
+  if (!ok) return std::nullopt;
+  gradient_.noalias() = H * x;
+  gradient_ += g;
+  for (int i = 0; i < n; ++i) {
+    const bool fails = held[i] ? (at_lower[i] ? !(gradient_[i] >= 0.0) : !(gradient_[i] <= 0.0))
+                               : !(x[i] - lower[i] >= 0.0 && upper[i] - x[i] >= 0.0);
+    if (fails) return std::nullopt;
+  }
+  return x;
 }
 
 ClosedForm::ClosedForm(int nv, int m, double tol) : singular_tol(tol), rhs_(nv, m + 1), A_(m, m) {}

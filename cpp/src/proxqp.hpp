@@ -19,7 +19,10 @@ double seconds_since(std::chrono::steady_clock::time_point start);
 
 class ProxQP {
  public:
-  ProxQP(int n, int n_eq, int n_in, bool skips_when_slack = true);
+  // guesses_active_set (a QP in the box alone): after a solved step, the next one first tries
+  // that answer's active bounds (box_qp_on_face)
+  ProxQP(int n, int n_eq, int n_in, bool skips_when_slack = true,
+         bool guesses_active_set = false);
   ~ProxQP();
   // one update and solve (A, b: none without equality rows); true when solved
   bool solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, const VectorXd* b,
@@ -35,6 +38,8 @@ class ProxQP {
   void set_max_iter(int n);
 
   bool try_unbounded = true, inside_box = false;
+  // the bounds the next step's guess holds active (guesses_active_set)
+  Eigen::Array<bool, Eigen::Dynamic, 1> at_lower, at_upper;
   int iterations = 0;
   double solver_time = 0.0;
 
@@ -42,9 +47,25 @@ class ProxQP {
   void start_next(bool warm);
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  const bool skips_when_slack_;
+  const bool skips_when_slack_, guesses_;
   bool ready_ = false, warm_ = false;
   double default_primal_inf_;
+};
+
+// prrr_pin.methods.proxsuite_qp.box_qp_on_face: the box QP with the bounds at_lower and
+// at_upper held, the others from one Cholesky solve of H with the held rows and columns those
+// of the identity; nothing unless it meets the optimality conditions (with none held: -H^-1 g)
+class FaceGuess {
+ public:
+  explicit FaceGuess(int n) : A_(n, n), b_(n), x_held_(n), gradient_(n) {}
+  std::optional<VectorXd> solve(const MatrixXd& H, const VectorXd& g, const VectorXd& lower,
+                                const VectorXd& upper,
+                                const Eigen::Array<bool, Eigen::Dynamic, 1>& at_lower,
+                                const Eigen::Array<bool, Eigen::Dynamic, 1>& at_upper,
+                                double& spent);
+ private:
+  MatrixXd A_;
+  VectorXd b_, x_held_, gradient_;
 };
 
 // prrr_pin.methods.analytic.Analytic.closed_form

@@ -9,7 +9,14 @@ import numpy as np
 
 from ..problem import Status, StepProblem, StepResult
 from . import MethodBase, linalg, optimize
-from .proxsuite_qp import ProxsuiteQP, active_set_qp, dense_qp, finite, rows_of
+from .proxsuite_qp import (
+    ProxsuiteQP,
+    active_set_qp,
+    box_qp_on_face,
+    dense_qp,
+    finite,
+    rows_of,
+)
 
 _clock = time.perf_counter
 
@@ -23,10 +30,13 @@ class DriftQP(MethodBase, ProxsuiteQP):
     is pushed against the objective terms: too small and gravity wins (the arm sags off the
     path), too large and the problem is stiff near singular configurations (the joint
     velocities chatter) and costs solver iterations. README: measured trade-off on the paper's
-    circle. H is positive definite: the optimum without the box is -H^-1 g, the answer when it
-    lies inside the box. In the box alone the problem always has a solution: where proxsuite
-    stops short on it (a stiff H, wt of 1e12), :func:`box_least_squares` finds it; with general
-    inequality rows (torque limits), which may leave no solution, scipy's SLSQP
+    circle. H is positive definite: each step first tries the bounds active in the last
+    answer (:func:`~prrr_pin.methods.proxsuite_qp.box_qp_on_face`, -H^-1 g with none), which
+    is the optimum when it meets the optimality conditions; proxsuite solves the step only
+    when the active bounds change (on the paper's circle, 16 steps in 6283). In the box alone
+    the problem always has a solution: where proxsuite stops short on it (a stiff H, wt of
+    1e12), :func:`box_least_squares` finds it; with general inequality rows (torque limits),
+    which may leave no solution, scipy's SLSQP
     (:func:`~prrr_pin.methods.proxsuite_qp.active_set_qp`) is that route.
     """
 
@@ -34,7 +44,7 @@ class DriftQP(MethodBase, ProxsuiteQP):
 
     def __init__(self, nv: int, m: int, n_in: int = 0):
         MethodBase.__init__(self, nv, m, n_in)
-        ProxsuiteQP.__init__(self, dense_qp(nv, 0, n_in))
+        ProxsuiteQP.__init__(self, dense_qp(nv, 0, n_in), guesses_active_set=True)
         self._weighted_J = np.zeros((m, nv))
         self._weighted_v = np.zeros(m)
 
@@ -54,12 +64,10 @@ class DriftQP(MethodBase, ProxsuiteQP):
             g = blas.dgemv(-1.0, J, self._weighted_v, 1.0, problem.c, trans=True)
         self.solver_time = 0.0
         self.iterations = 0
-        if self.try_unbounded:
-            start = _clock()
-            _, qdot, info = linalg.lapack.dposv(H, g)  # H^-1 g
-            self.solver_time = _clock() - start
-            np.negative(qdot, out=qdot)
-            if self.bypassed(info == 0, qdot, lower, upper, rows):
+        if self.try_unbounded:  # the last answer's active bounds (none: -H^-1 g)
+            qdot, self.solver_time = box_qp_on_face(H, g, lower, upper, self.at_lower,
+                                                    self.at_upper)
+            if self.bypassed(qdot is not None, qdot, lower, upper, rows):
                 return self._answer(qdot)
         if self.qp_solve(H, g, None, None, lower, upper, rows):
             return self._answer(self.x.copy())

@@ -10,7 +10,7 @@ import numpy as np
 from proxsuite import proxqp
 
 from ..problem import StepProblem
-from . import optimize
+from . import linalg, optimize
 
 _clock = time.perf_counter
 #: general inequality rows l <= C qd <= u, as (C, l, u)
@@ -74,11 +74,21 @@ class ProxsuiteQP:
     guess decides only which solve comes first). A proxsuite solve after skipped steps starts
     from proxsuite's own guess, not from its stale last result. ``skips_when_slack=False``
     keeps a QP out of this (the scaling QP, which only runs when the box binds).
+
+    ``guesses_active_set`` (a QP in the box alone): after every solved step, the next step
+    first tries the bounds active in this one's answer (:func:`box_qp_on_face`), the optimum
+    without the box being the guess with none active; proxsuite runs only when that guess
+    fails the optimality conditions.
     """
 
-    def __init__(self, qp: proxqp.dense.QP, skips_when_slack: bool = True):
+    def __init__(self, qp: proxqp.dense.QP, skips_when_slack: bool = True,
+                 guesses_active_set: bool = False):
         self.qp = qp
         self._skips_when_slack = skips_when_slack
+        self._guesses = guesses_active_set
+        #: the bounds the next step's guess holds active: lower, upper (nv,) each
+        self.at_lower = np.zeros(qp.model.dim, dtype=bool)
+        self.at_upper = np.zeros(qp.model.dim, dtype=bool)
         self._ready = False
         self._warm = False
         self.iterations = 0  #: solver iterations of the last solve
@@ -114,6 +124,13 @@ class ProxsuiteQP:
         self.iterations += info.iter
         solved = info.status == _SOLVED and math.isfinite(self.x.dot(self.x))
         self._start_next(warm=solved)
+        if self._guesses and rows is None:  # the bounds this answer lies on, for the next
+            np.less_equal(self.x, lower + MARGIN, out=self.at_lower)
+            np.greater_equal(self.x, upper - MARGIN, out=self.at_upper)
+            self.at_upper &= ~self.at_lower
+            self.try_unbounded = solved
+            return solved
+        self.at_lower[:] = self.at_upper[:] = False
         self.try_unbounded = (
             solved and self._skips_when_slack and within(self.x, lower, upper, MARGIN)
             and (rows is None or within(rows[0] @ self.x, rows[1], rows[2], MARGIN))
@@ -137,6 +154,43 @@ class ProxsuiteQP:
         if self.inside_box:
             self._start_next(warm=False)
         return self.inside_box
+
+
+def box_qp_on_face(
+    H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray, at_lower: np.ndarray,
+    at_upper: np.ndarray,
+) -> tuple[np.ndarray | None, float]:
+    """min 1/2 x^T H x + g^T x in the box, guessing its active bounds: x on ``at_lower`` and
+    ``at_upper`` held there, the others from H_ff x_f = -(g_f + H_fa x_a), one Cholesky solve
+    of H with the held rows and columns made those of the identity. (x, the seconds in
+    LAPACK), x None unless it meets the optimality conditions: the free entries inside the
+    box, the gradient H x + g >= 0 on the lower bounds held and <= 0 on the upper ones (then x
+    is the optimum: H > 0). With none held, x = -H^-1 g."""
+    held = at_lower | at_upper
+    if not held.any():
+        start = _clock()
+        _, x, info = linalg.lapack.dposv(H, g)
+        spent = _clock() - start
+        np.negative(x, out=x)
+        return (x if info == 0 and within(x, lower, upper) else None), spent
+    x_held = np.where(at_lower, lower, np.where(at_upper, upper, 0.0))
+    A = H.copy()
+    A[held] = 0.0
+    A[:, held] = 0.0
+    A[held, held] = 1.0
+    b = g + H @ x_held
+    b[held] = -x_held[held]
+    start = _clock()
+    _, x, info = linalg.lapack.dposv(A, b)
+    spent = _clock() - start
+    if info != 0:
+        return None, spent
+    np.negative(x, out=x)
+    gradient = H @ x + g
+    free = ~held
+    optimal = (bool(((x - lower)[free] >= 0.0).all() and ((upper - x)[free] >= 0.0).all())
+               and bool((gradient[at_lower] >= 0.0).all() and (gradient[at_upper] <= 0.0).all()))
+    return (x if optimal else None), spent
 
 
 def rows_of(problem: StepProblem) -> Rows | None:

@@ -9,7 +9,8 @@ namespace {
 class DriftQP : public Method {
  public:
   DriftQP(int nv, int m, int n_in, Exact exact)
-      : Method(nv), qp_(nv, 0, n_in), exact_(std::move(exact)), H_(nv, nv), g_(nv) {}
+      : Method(nv), qp_(nv, 0, n_in, true, true), guess_(nv), exact_(std::move(exact)),
+        H_(nv, nv), g_(nv) {}
 
   const StepResult& solve(const Problem& p) override {
     const Rows* rows = p.rows();
@@ -26,13 +27,11 @@ class DriftQP : public Method {
     }
     qp_.solver_time = 0.0;
     qp_.iterations = 0;
-    if (qp_.try_unbounded) {
-      const auto start = std::chrono::steady_clock::now();
-      Eigen::LLT<MatrixXd> llt(H_);
-      const bool found = llt.info() == Eigen::Success;
-      if (found) result.qdot = -llt.solve(g_);
-      qp_.solver_time = seconds_since(start);
-      if (qp_.bypassed(found, result.qdot, p.lower, p.upper, rows)) return answer();
+    if (qp_.try_unbounded) {  // the last answer's active bounds (none: -H^-1 g)
+      auto found = guess_.solve(H_, g_, p.lower, p.upper, qp_.at_lower, qp_.at_upper,
+                                qp_.solver_time);
+      if (found) result.qdot = *found;
+      if (qp_.bypassed(found.has_value(), result.qdot, p.lower, p.upper, rows)) return answer();
     }
     if (qp_.solve(H_, g_, nullptr, nullptr, p.lower, p.upper, rows)) {
       result.qdot = qp_.x();
@@ -62,6 +61,7 @@ class DriftQP : public Method {
     return result;
   }
   ProxQP qp_;
+  FaceGuess guess_;
   Exact exact_;
   MatrixXd H_;
   VectorXd g_;
