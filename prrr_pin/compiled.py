@@ -205,22 +205,32 @@ def _nothing(k: int) -> None:
 def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) -> Recording:
     """:func:`prrr_pin.loop.simulate` of ``exp`` in the compiled core (check
     :func:`unsupported` first)."""
-    timing, tasks = exp.config.trajectory, exp.tasks
+    timing, tasks, path = exp.config.trajectory, exp.tasks, exp.path
     n = timing.n_steps
     t = np.arange(n + 1, dtype=float) * timing.dt
     core_run = pipeline(exp.robot, tasks, exp.objective, exp.limits, exp.method)
+    # the path's reference, kept for the recording as the core is given it
+    rows = 0 if path is None else path.n_rows
+    x_des, xdot_des = np.empty((n + 1, rows)), np.empty((n + 1, rows))
 
     def references(k0: int, k1: int) -> list[list[np.ndarray]]:
         """Each task's reference at samples [k0, k1), as tables with a row per sample."""
-        return [[np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
-                 for a in task.reference(t[k0:k1])] for task in tasks]
+        tables = []
+        for task in tasks:
+            reference = task.reference(t[k0:k1])
+            if task is path:
+                x_des[k0:k1], xdot_des[k0:k1] = reference
+            tables.append([np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
+                           for a in reference])
+        return tables
 
     run = core_run.run(exp.q0, timing.dt, n, references, on_progress or _nothing)
     done = run.done
     empty = np.zeros((done + 1, 0))
     return Recording(
         t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1], x=empty,
-        x_des=empty, xdot_des=empty, orientation_error=empty, qdot=run.qdot[:done],
+        x_des=x_des[: done + 1], xdot_des=xdot_des[: done + 1], orientation_error=empty,
+        qdot=run.qdot[:done],
         qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
         status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],
         iterations=run.iterations[:done].astype(np.int32), step_time=run.step_time[:done],

@@ -73,12 +73,13 @@ class Experiment:
                            self.q0, timing.dt, timing.n_steps, on_progress)
         rows = dict(zip(map(id, self.tasks), task_rows(self.tasks), strict=True))
         path = self.path
-        if path is not None:
+        if path is not None and rec.x_des.shape[1] != path.n_rows:  # (the core gives them)
             n = rec.t.size
             rec.x_des, rec.xdot_des = np.empty((n, path.n_rows)), np.empty((n, path.n_rows))
             for k in range(0, n, CHUNK):
                 rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = path.reference(
                     rec.t[k : k + CHUNK])
+        if path is not None:
             rec.x = rec.x_des + rec.task_error[:, rows[id(path)]]
         turn = self.orientation
         if turn is not None:
