@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 
 from .loop import Recording
 from .results import write_whole
+from .shown import BUCKETS, envelope, evenly
 
 Run = tuple[str, Recording]  # (label, recording)
 
@@ -41,11 +42,12 @@ def _per_joint(
     for j, ax in enumerate(axes[:, 0]):
         for i, (label, rec, values) in enumerate(series):
             t = rec.t if what == "q" else rec.t[:-1]
-            line, = ax.plot(t, values[:, j], label=label, lw=1.3)
+            line, = ax.plot(*envelope(t, values[:, j]), label=label, lw=1.3)
             if what == "qdot" and np.isfinite(rec.qdot_max[:, j]).any():
                 style = {"color": line.get_color(), "lw": 0.8, "ls": "--"}
-                ax.plot(t, rec.qdot_max[:, j], **style, label="bounds" if i == 0 else None)
-                ax.plot(t, rec.qdot_min[:, j], **style)
+                ax.plot(*envelope(t, rec.qdot_max[:, j]), **style,
+                        label="bounds" if i == 0 else None)
+                ax.plot(*envelope(t, rec.qdot_min[:, j]), **style)
         bound = limit[j] if limit is not None and np.isfinite(limit[j]) else 0.0
         if bound:
             for side in (bound, -bound):
@@ -107,9 +109,9 @@ def energy(runs: Sequence[Run]):
     axes = fig.subplots(3, 1, sharex=True)
     for label, rec in runs:
         U = rec.energy.potential_energy
-        axes[0].plot(rec.t[:-1], rec.energy.kinetic_energy, lw=1.3, label=label)
-        axes[1].plot(rec.t, U - U[0], lw=1.3, label=label)
-        axes[2].plot(rec.t[:-1], rec.energy.power, lw=1.3, label=label)
+        axes[0].plot(*envelope(rec.t[:-1], rec.energy.kinetic_energy), lw=1.3, label=label)
+        axes[1].plot(*envelope(rec.t, U - U[0]), lw=1.3, label=label)
+        axes[2].plot(*envelope(rec.t[:-1], rec.energy.power), lw=1.3, label=label)
     _clip_spikes(axes[2], [(label, rec.t[:-1], rec.energy.power) for label, rec in runs])
     for ax, ylabel in zip(axes, ("T [J]", "U - U(0) [J]", "P [W]"), strict=True):
         ax.set_ylabel(ylabel)
@@ -127,9 +129,11 @@ def path(runs: Sequence[Run], task_axes: Sequence[str]):
     ax = fig.subplots()
     first = runs[0][1]
     a, b = (0, 0) if len(task_axes) == 1 else sorted(np.argsort(-np.ptp(first.x_des, axis=0))[:2])
-    ax.plot(first.x_des[:, a], first.x_des[:, b], "k--", lw=1.0, label="desired")
+    drawn = evenly(len(first.t), 4 * BUCKETS)
+    ax.plot(first.x_des[drawn, a], first.x_des[drawn, b], "k--", lw=1.0, label="desired")
     for label, rec in runs:
-        ax.plot(rec.x[:, a], rec.x[:, b], lw=1.4, label=label)
+        drawn = evenly(len(rec.t), 4 * BUCKETS)
+        ax.plot(rec.x[drawn, a], rec.x[drawn, b], lw=1.4, label=label)
     ax.plot(first.x[0, a], first.x[0, b], "ko", ms=4, label="start")
     ax.set_xlabel(f"{task_axes[a]} [m]")
     ax.set_ylabel(f"{task_axes[b]} [m]")
@@ -147,10 +151,11 @@ def tracking_error(runs: Sequence[Run]):
     axes = fig.subplots(2 if pose else 1, 1, sharex=True, squeeze=False)
     for label, rec in runs:
         error = np.linalg.norm(rec.x - rec.x_des, axis=1)
-        axes[0, 0].semilogy(rec.t, np.maximum(error, 1e-12), lw=1.3, label=label)
+        axes[0, 0].semilogy(*envelope(rec.t, np.maximum(error, 1e-12)), lw=1.3, label=label)
         if pose and rec.orientation_error.shape[1]:
             angle = np.linalg.norm(rec.orientation_error, axis=1)
-            axes[1, 0].semilogy(rec.t, np.maximum(angle, 1e-12), lw=1.3, label=label)
+            axes[1, 0].semilogy(*envelope(rec.t, np.maximum(angle, 1e-12)), lw=1.3,
+                                label=label)
     axes[0, 0].set_ylabel("|x_d - x| [m]")
     if pose:
         axes[1, 0].set_ylabel("|log3(R_d^T R)| [rad]")

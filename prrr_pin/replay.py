@@ -27,6 +27,7 @@ from .errors import PrrrPinError
 from .loop import Recording
 from .results import write_whole
 from .robot import Robot
+from .shown import evenly
 
 FPS = 30  #: animation frames per second of motion
 MAX_PATH_POINTS = 2000  #: points of each drawn path line
@@ -101,15 +102,11 @@ class _ServerWindow:
         self._socket.close()
 
 
-def _sampled(n: int, limit: int = MAX_PATH_POINTS) -> np.ndarray:
-    return np.unique(np.linspace(0, n - 1, min(n, limit)).round().astype(int))
-
-
 def _paths(run: ReplayRun) -> tuple[np.ndarray, np.ndarray]:
     """(actual, desired) end-effector paths in 3-D [m]: forward kinematics of q; the desired
     positions on the task axes, the actual ones on the axes the task leaves free."""
     rec, robot = run.recording, run.robot
-    steps = _sampled(len(rec.t))
+    steps = evenly(len(rec.t), MAX_PATH_POINTS)
     actual = np.array([robot.frame_pose(rec.q[k], run.frame_id)[:3, 3] for k in steps])
     desired = actual.copy()
     desired[:, [("x", "y", "z").index(a) for a in run.task_axes]] = rec.x_des[steps]
