@@ -257,14 +257,15 @@ def _memory_mb(field: str) -> float:
 def length_child(n_steps: int) -> dict[str, Any]:
     """One drift_qp run of ``n_steps`` on the PRRR: per-step time and memory, in a child
     process whose peak-memory mark is reset just before the run (Linux clear_refs)."""
-    exp = build(configured("prrr", "drift_qp", n_steps, "compiled"))
+    exp = build(configured("prrr", "drift_qp", n_steps, "auto"))  # compiled where it loads
     Path("/proc/self/clear_refs").write_text("5")  # 5: reset the peak resident set size
     before = _memory_mb("VmRSS")
     rec = exp.run()
     peak = _memory_mb("VmHWM")
     arrays = sum(a.nbytes for a in vars(rec).values() if isinstance(a, np.ndarray))
     arrays += sum(a.nbytes for a in vars(rec.energy).values())
-    return {"steps": n_steps, **_summary(rec.step_time.sum(axis=1)), "rss_before_mb": before,
+    return {"steps": n_steps, "backend": exp.backend, **_summary(rec.step_time.sum(axis=1)),
+            "rss_before_mb": before,
             "peak_rss_mb": peak, "arrays_mb": arrays / 1e6}
 
 
@@ -484,11 +485,12 @@ def table(report: dict[str, Any]) -> str:
     for method, row in report["limits"].items():
         lines.append(f"{method:<12} " + " ".join(
             f"{row[name]['median_us']:>8.1f} / {row[name]['p95_us']:>7.1f}" for name in LIMIT_SETS))
-    lines += ["", f"{'steps':>9} {'median':>8} {'p95':>8} {'arrays MB':>10} {'RSS before':>11}"
-              f" {'peak RSS':>9} {'peak - before - arrays':>23}"]
+    lines += ["", f"{'steps':>9} {'backend':>9} {'median':>8} {'p95':>8} {'arrays MB':>10} "
+              f"{'RSS before':>11} {'peak RSS':>9} {'peak - before - arrays':>23}"]
     for r in report["lengths"]:
         extra = r["peak_rss_mb"] - r["rss_before_mb"] - r["arrays_mb"]
-        lines.append(f"{r['steps']:>9} {r['median_us']:>8.1f} {r['p95_us']:>8.1f} "
+        lines.append(f"{r['steps']:>9} {r['backend']:>9} {r['median_us']:>8.1f} "
+                     f"{r['p95_us']:>8.1f} "
                      f"{r['arrays_mb']:>10.1f} {r['rss_before_mb']:>11.1f} "
                      f"{r['peak_rss_mb']:>9.1f} {extra:>23.1f}")
     lines += ["", f"{'dof':>4} {'box':>6} {'active':>7} {'median':>8} {'p95':>8}   phases [us]"]
