@@ -406,11 +406,14 @@ def run(
                 for method in METHODS:
                     timed, exp, rec = time_method(robot, method, n_steps, "compiled")
                     samples[robot, method + COMPILED].append(timed)
-                samples[robot, "drift_qp step"].append(time_compiled_step(exp, rec))
+                    if method == "drift_qp":
+                        samples[robot, "drift_qp step"].append(time_compiled_step(exp, rec))
+            runs = {}
             for method in METHODS:
-                timed, exp, rec = time_method(robot, method, n_steps, "python")
+                timed, *runs[method] = time_method(robot, method, n_steps, "python")
                 samples[robot, method].append(timed)
-            for solver in PINK_SOLVERS:  # exp, rec: drift_qp's
+            exp, rec = runs["drift_qp"]  # the peers and the floor: drift_qp's problem
+            for solver in PINK_SOLVERS:
                 samples[robot, PINK_SOLVERS[solver]].append(time_pink(exp, n_steps, solver))
             for name, timed in time_floor(exp, rec).items():
                 samples[robot, name].append(timed)
