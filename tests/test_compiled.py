@@ -7,12 +7,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import ROOT
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from test_methods import closest_by_cvxopt, cvxopt_box_qp
 
 from prrr_pin import compiled
 from prrr_pin.cli import main
 from prrr_pin.config import load_config
 from prrr_pin.experiment import build
+from prrr_pin.methods.analytic import Analytic
+from prrr_pin.methods.bounded_qp import BoundedQP
+from prrr_pin.methods.drift_qp import DriftQP
+from prrr_pin.methods.prioritized import Prioritized
 from prrr_pin.problem import Status, StepProblem
 from prrr_pin.state import KinematicState
 from prrr_pin.tasks.frame_position import FramePosition
@@ -205,3 +211,33 @@ def test_the_compiled_motion_dynamics_is_pinocchios_from_python(stem: str) -> No
     slow = exp.robot.motion_dynamics(rec.q[:-1], rec.qdot, v, a)
     for got, want in zip(fast, slow, strict=True):
         assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max())
+
+
+@needs_core
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+@pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP, Prioritized],
+                         ids=lambda m: m.name)
+def test_each_compiled_method_answers_as_the_python_one(make, seed: int) -> None:
+    """A run of random problems (a box tight enough to bind, now and then too tight for the
+    task) to the compiled method (CompiledMethod, the Method protocol) and to the Python one:
+    the same statuses, and the same joint velocities (to 1e-9 where the problem was solved
+    as posed; where it was SCALED or LIMITED, to ON_A_FACE: the optimum lies on a face)."""
+    rng = np.random.default_rng(seed)
+    slow, fast = make(4, 2), compiled.CompiledMethod(make(4, 2))
+    R = rng.standard_normal((4, 4))
+    W, J = R @ R.T + 0.5 * np.eye(4), rng.standard_normal((2, 4))
+    for _ in range(6):
+        problem = StepProblem(4, 2)
+        problem.W[:] = W + 0.05 * np.diag(rng.random(4))
+        problem.c[:], problem.J[:] = rng.standard_normal(4), J + 0.05 * rng.standard_normal((2, 4))
+        problem.v[:] = rng.standard_normal(2) * rng.choice([0.3, 3.0])
+        width = rng.uniform(0.2, 2.0, 4)
+        problem.lower, problem.upper = -width, width
+        problem.set_weights(np.full(2, 300.0))
+        want = slow.solve(problem)
+        want_qdot, want_status = want.qdot.copy(), want.status
+        got = fast.solve(problem)
+        assert got.status == want_status
+        tolerance = 1e-9 if want_status in (Status.SOLVED, Status.DAMPED) else ON_A_FACE
+        assert np.abs(got.qdot - want_qdot).max() < tolerance * max(1.0, np.abs(want_qdot).max())
