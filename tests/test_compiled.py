@@ -165,6 +165,8 @@ def test_one_compiled_step_is_the_pipelines_step_in_a_run() -> None:
         assert result.status == rec.status[k]
         assert np.abs(result.qdot - rec.qdot[k]).max() < 1e-12, k
         previous = rec.qdot[k]
+    assert len(core.phases) == 5 and min(core.phases) >= 0.0  # the last step's, in seconds
+    assert core.nv == 4 and core.m == 2
 
 
 def test_without_the_core_auto_is_the_python_path(monkeypatch, capsys) -> None:

@@ -143,8 +143,6 @@ NB_MODULE(_core, m) {
   nb::class_<Pipeline>(m, "Pipeline")
       .def_ro("nv", &Pipeline::nv)
       .def_ro("m", &Pipeline::m)
-      .def_prop_ro("nq", [](const Pipeline& p) { return p.model.nq; })
-      .def_prop_ro("nframes", [](const Pipeline& p) { return static_cast<int>(p.model.nframes); })
       .def_prop_ro("phases", [](const Pipeline& p) {
         return std::vector<double>(p.phases, p.phases + 5);
       })
@@ -193,8 +191,7 @@ NB_MODULE(_core, m) {
       .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
            nb::arg("acceleration"), nb::arg("T").noconvert(), nb::arg("U").noconvert(),
            nb::arg("g").noconvert(), nb::arg("tau").noconvert(),
-           "T, U, g, tau along recorded steps, written into the given arrays")
-      .def("potential_energy", &Dynamics::potential_energy);
+           "T, U, g, tau along recorded steps, written into the given arrays");
 
   nb::class_<Builder>(m, "Builder")
       .def(nb::init<const std::string&, const std::vector<int>&, const VectorXd&>(),

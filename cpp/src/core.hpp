@@ -39,7 +39,6 @@ class Dynamics {
              const Eigen::Ref<const RowMatrix>& velocity,
              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
              Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau);
-  double potential_energy(const VectorXd& q);
   const pinocchio::Model model;
  private:
   pinocchio::Data data_;

@@ -23,8 +23,4 @@ void Dynamics::along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<cons
   }
 }
 
-double Dynamics::potential_energy(const VectorXd& q) {
-  return pinocchio::computePotentialEnergy(model, data_, q);
-}
-
 }  // namespace prrr
