@@ -40,7 +40,7 @@ def test_pink_solves_the_same_path() -> None:
         assert timed is not None and len(timed["phases_us"]) == 3 and timed["median_us"] > 0
 
 
-@pytest.mark.skipif(compiled.core() is None, reason="the compiled core is not built")
+@pytest.mark.skipif(compiled.core() is None, reason=f"no compiled core: {compiled.missing()}")
 @pytest.mark.parametrize("robot", ["prrr", "panda"])
 def test_the_compiled_step_called_from_python_retraces_the_run(robot: str) -> None:
     _, exp, rec = benchmark.time_method(robot, "drift_qp", 40, "compiled")

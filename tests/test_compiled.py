@@ -24,7 +24,8 @@ from prrr_pin.state import KinematicState
 from prrr_pin.tasks.frame_position import FramePosition
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
-needs_core = pytest.mark.skipif(compiled.core() is None, reason="the compiled core is not built")
+needs_core = pytest.mark.skipif(compiled.core() is None,
+                                reason=f"no compiled core: {compiled.missing()}")
 
 
 def on(config, backend: str):
