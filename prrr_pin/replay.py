@@ -18,6 +18,7 @@ from pathlib import Path
 
 import meshcat
 import meshcat.geometry as mg
+import meshcat.path
 import numpy as np
 import umsgpack
 import zmq
@@ -185,17 +186,14 @@ class _Poses:
     """Stands in for meshcat's viewer while the animation is recorded: ``poses[path]`` gets
     each (4, 4) transform set on the node at ``path``, one per frame in frame order."""
 
-    def __init__(self, path: str, poses: dict[str, list[np.ndarray]]):
+    def __init__(self, path: meshcat.path.Path, poses: dict[str, list[np.ndarray]]):
         self.path, self.poses = path, poses
 
     def __getitem__(self, name: str) -> _Poses:
-        path = self.path
-        for element in name.split("/"):  # meshcat's own path rule: "" restarts at the root
-            path = f"{path}/{element}" if element else ""
-        return _Poses(path, self.poses)
+        return _Poses(self.path.append(name), self.poses)
 
     def set_transform(self, matrix: np.ndarray) -> None:
-        self.poses[self.path].append(np.array(matrix, dtype=float))
+        self.poses[self.path.lower()].append(np.array(matrix, dtype=float))
 
 
 def quaternions(M: np.ndarray) -> np.ndarray:
@@ -249,7 +247,7 @@ def _animation(
     """The runs' animation, frame k at k / FPS seconds; a run that ends first holds its last
     pose."""
     poses: dict[str, list[np.ndarray]] = defaultdict(list)
-    at = _Poses(vis.path.lower(), poses)
+    at = _Poses(vis.path, poses)
     for frame in range(max(len(d.steps) for d in drawn)):
         for run, d in zip(runs, drawn, strict=True):
             q = run.recording.q[d.steps[min(frame, len(d.steps) - 1)]]
