@@ -107,6 +107,18 @@ bool ProxQP::bypassed(bool found, const VectorXd& x, const VectorXd& lower,
   return inside_box;
 }
 
+namespace {
+// -M^-1 rhs by Cholesky (nothing where M is not positive definite), its time added to spent
+std::optional<VectorXd> negated_solve(const MatrixXd& M, const VectorXd& rhs, double& spent) {
+  const auto start = clock_type::now();
+  Eigen::LLT<MatrixXd> llt(M);
+  std::optional<VectorXd> x;
+  if (llt.info() == Eigen::Success) x = -llt.solve(rhs);
+  spent += seconds_since(start);
+  return x;
+}
+}  // namespace
+
 std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
                                          const VectorXd& lower, const VectorXd& upper,
                                          const Eigen::Array<bool, Eigen::Dynamic, 1>& at_lower,
@@ -114,13 +126,8 @@ std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
                                          double& spent) {
   const auto held = at_lower || at_upper;
   if (!held.any()) {
-    const auto start = clock_type::now();
-    Eigen::LLT<MatrixXd> llt(H);
-    const bool ok = llt.info() == Eigen::Success;
-    VectorXd x;
-    if (ok) x = -llt.solve(g);
-    spent += seconds_since(start);
-    if (!ok || !within(x, lower, upper)) return std::nullopt;
+    auto x = negated_solve(H, g, spent);
+    if (!x || !within(*x, lower, upper)) return std::nullopt;
     return x;
   }
   const int n = static_cast<int>(H.rows());
@@ -135,13 +142,9 @@ std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
     A_(i, i) = 1.0;
     b_[i] = -x_held_[i];
   }
-  const auto start = clock_type::now();
-  Eigen::LLT<MatrixXd> llt(A_);
-  const bool ok = llt.info() == Eigen::Success;
-  VectorXd x;
-  if (ok) x = -llt.solve(b_);
-  spent += seconds_since(start);
-  if (!ok) return std::nullopt;
+  const auto found = negated_solve(A_, b_, spent);
+  if (!found) return std::nullopt;
+  const VectorXd& x = *found;
   gradient_.noalias() = H * x;
   gradient_ += g;
   for (int i = 0; i < n; ++i) {
