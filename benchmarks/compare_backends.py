@@ -29,17 +29,19 @@ def timed(path: Path, backend: str, runs: int = 3) -> tuple[Recording, float]:
 
 
 def main() -> None:
-    print("| config | steps | max abs q difference | statuses, iterations | Python [us/step] |"
+    print("| config | steps | max abs q difference | statuses | iterations | Python [us/step] |"
           " compiled [us/step] |")
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     for path in sorted(Path("configs").glob("*.yaml")):
         if build(load_config(path, {"ik.backend": "auto"})[0]).backend != "compiled":
             continue
         slow, slow_us = timed(path, "python")
         fast, fast_us = timed(path, "compiled")
-        same = (fast.status == slow.status).all() and (fast.iterations == slow.iterations).all()
+        statuses, iterations = (
+            "equal" if (getattr(fast, name) == getattr(slow, name)).all() else "differ"
+            for name in ("status", "iterations"))
         print(f"| {path.stem} | {fast.n_steps} | {np.abs(fast.q - slow.q).max():.2g} | "
-              f"{'equal' if same else 'DIFFER'} | {slow_us:.1f} | {fast_us:.2f} |")
+              f"{statuses} | {iterations} | {slow_us:.1f} | {fast_us:.2f} |")
     if compiled.missing():
         print(f"(no compiled run: {compiled.missing()})")
 

@@ -9,7 +9,7 @@ import pytest
 from conftest import ROOT
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_methods import closest_by_cvxopt, cvxopt_box_qp
+from test_methods import lexicographic_by_faces
 
 from prrr_pin import compiled
 from prrr_pin.cli import main
@@ -32,51 +32,19 @@ def on(config, backend: str):
     return build(load_config(config, {"ik.backend": backend})[0])
 
 
-#: [rad/s or m/s] how far apart two proxsuite builds' stage-2 answers may lie on a LIMITED step
-ON_A_FACE = 2e-5
-
-
-def replayed(exp, rec) -> tuple[np.ndarray, np.ndarray]:
-    """The Python path's (qdot, status) at each step of ``rec``, solved at the recording's own
-    states (q_k, qd_k-1) in order: the same sequence of problems, not a second trajectory."""
-    state, (task,) = KinematicState(exp.robot), exp.tasks
-    problem = StepProblem(exp.robot.nv, task.n_rows, exp.limits.n_rows)
-    problem.set_weights(np.full(task.n_rows, task.weight))
-    reference = task.reference(rec.t)
-    qdot, status = np.empty_like(rec.qdot), np.empty_like(rec.status)
-    previous = np.zeros(exp.robot.nv)
-    for k in range(rec.n_steps):
-        state.update(rec.q[k])
-        e, J, ff = task.compute(state, reference, k)
-        problem.J[:], problem.v[:] = J, ff - task.gain * e
-        exp.objective.fill(state, problem.W, problem.c)
-        problem.lower, problem.upper = exp.limits.box(rec.q[k], previous, exp.config.trajectory.dt)
-        result = exp.method.solve(problem)
-        qdot[k], status[k] = result.qdot, result.status
-        previous = rec.qdot[k]
-    return qdot, status
-
-
 @needs_core
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
 def test_the_compiled_run_is_the_python_run(config) -> None:
-    """Same statuses and q to 1e-9 at every step. Where steps are LIMITED (prioritized, the
-    box short of the task) stage 2's optimum lies on a face of the box, where proxsuite's
-    wheel and its headers compiled into the core stop at different points within tolerance
-    (measured: either one up to 1.1e-5 from cvxopt's optimum), and the circle's chattering
-    grows that along a trajectory: the Python path itself ends 2e-3 apart in q depending on the
-    order its libraries load (docs/benchmarks.md). There the Python method is held to the
-    compiled one step by step, on the same problems, to ON_A_FACE."""
+    """Same statuses and q to 1e-9 at every step. Iteration counts too, except where steps are
+    LIMITED (prioritized, the box short of the task): there proxsuite's wheel and its headers
+    compiled into the core take different paths to stage 2's optimum, which each side then
+    solves exactly on its face (docs/benchmarks.md)."""
     exp = on(config, "auto")
     assert exp.backend == "compiled", compiled.unsupported(exp)
-    fast, slow = exp.simulate(), on(config, "python")
-    if (fast.status == Status.LIMITED).any():
-        qdot, status = replayed(slow, fast)
-        assert (status == fast.status).all()
-        assert np.abs(qdot - fast.qdot).max() < ON_A_FACE
-        return
-    slow = slow.simulate()
-    assert (fast.status == slow.status).all() and (fast.iterations == slow.iterations).all()
+    fast, slow = exp.simulate(), on(config, "python").simulate()
+    assert (fast.status == slow.status).all()
+    if not (fast.status == Status.LIMITED).any():
+        assert (fast.iterations == slow.iterations).all()
     assert np.abs(fast.q - slow.q).max() < 1e-9
     for name in ("qdot", "qdot_min", "qdot_max", "alpha", "task_error", "x", "x_des"):
         assert np.abs(getattr(fast, name) - getattr(slow, name)).max() < 1e-8, name
@@ -104,31 +72,27 @@ def test_every_part_runs_compiled_as_it_runs_in_python(stem: str, keys: dict) ->
                                     {**settings, "ik.backend": backend})[0]).simulate()
                   for backend in ("compiled", "python"))
     assert (fast.status == slow.status).all()
-    # LIMITED steps: stage 2's answers differ up to ON_A_FACE (see above), times dt in q
-    limited = (slow.status == Status.LIMITED).any()
-    assert np.abs(fast.q - slow.q).max() < (1e-6 if limited else 1e-9)
+    assert np.abs(fast.q - slow.q).max() < 1e-9
 
 
 @needs_core
 def test_limited_steps_of_the_compiled_run_are_the_two_stage_optimum() -> None:
     """Sampled LIMITED steps of the compiled prioritized run, rebuilt in Python at its own q:
-    stage 1 (the box's least task residual) and stage 2 (the least energy at that task
-    velocity) by cvxopt."""
+    both stages solved on every face of the box (the least task residual the box allows, then
+    the least energy at that task velocity), to 1e-9."""
     exp = on(ROOT / "configs" / "prioritized.yaml", "compiled")
     rec = exp.simulate()
     limited = np.flatnonzero(rec.status == Status.LIMITED)
     assert limited.size > 1000
     task, state = exp.tasks[0], KinematicState(exp.robot)
-    for k in limited[:: limited.size // 25]:
+    for k in limited[:: limited.size // 100]:
         state.update(rec.q[k])
         e, J, ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
         W, c = np.zeros((4, 4)), np.zeros(4)
         exp.objective.fill(state, W, c)
         lower, upper = (a.copy() for a in exp.limits.box(rec.q[k], rec.qdot[k - 1], 0.001))
-        w = closest_by_cvxopt(J, ff - task.gain * e, lower, upper)
-        stage_2 = np.array(cvxopt_box_qp(W, c, lower, upper, J, w)["x"]).ravel()
-        assert np.abs(J @ rec.qdot[k] - w).max() < 1e-6
-        assert np.abs(rec.qdot[k] - stage_2).max() < ON_A_FACE, k
+        best = lexicographic_by_faces(W, c, J, ff - task.gain * e, lower, upper)
+        assert np.abs(rec.qdot[k] - best).max() < 1e-9, k
 
 
 @needs_core
@@ -224,8 +188,9 @@ def test_the_compiled_motion_dynamics_is_pinocchios_from_python(stem: str) -> No
 def test_each_compiled_method_answers_as_the_python_one(make, seed: int) -> None:
     """A run of random problems (a box tight enough to bind, now and then too tight for the
     task) to the compiled method (CompiledMethod, the Method protocol) and to the Python one:
-    the same statuses, and the same joint velocities (to 1e-9 where the problem was solved
-    as posed; where it was SCALED or LIMITED, to ON_A_FACE: the optimum lies on a face)."""
+    the same statuses, and the same joint velocities (to 1e-9, 2e-5 where a step was SCALED:
+    the smooth scaling's optimum lies on a face of the box, where proxsuite's wheel and its
+    compiled headers stop at different points within tolerance)."""
     rng = np.random.default_rng(seed)
     slow, fast = make(4, 2), compiled.CompiledMethod(make(4, 2))
     R = rng.standard_normal((4, 4))
@@ -242,5 +207,5 @@ def test_each_compiled_method_answers_as_the_python_one(make, seed: int) -> None
         want_qdot, want_status = want.qdot.copy(), want.status
         got = fast.solve(problem)
         assert got.status == want_status
-        tolerance = 1e-9 if want_status in (Status.SOLVED, Status.DAMPED) else ON_A_FACE
+        tolerance = 2e-5 if want_status == Status.SCALED else 1e-9
         assert np.abs(got.qdot - want_qdot).max() < tolerance * max(1.0, np.abs(want_qdot).max())

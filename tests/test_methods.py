@@ -3,6 +3,7 @@ cvxopt (the paper's solver), and scipy's linear programming for the scaling poli
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import cvxopt
@@ -463,6 +464,48 @@ def closest_by_cvxopt(J, v, lower, upper) -> np.ndarray:
     return J @ np.array(sol["x"]).ravel()
 
 
+def lexicographic_by_faces(W, c, J, v, lower, upper) -> np.ndarray:
+    """Both stages of the prioritized method by trying every face of the box (each joint free,
+    at its lower or at its upper bound; 3^n faces), sharing no code with it. Stage 1: on each
+    face the free joints' least squares (lstsq), kept where they lie in the box; w = J qd of
+    the least residual (unique: the residual is strictly convex in J qd). Every qd in the box
+    with J qd = w then lies on the bounds that the residual's gradient G = J^T (w - v) pushes
+    into (G > 0 at a lower bound, < 0 at an upper: leaving one raises the residual). Stage 2:
+    on each face that holds those, the KKT system [[W_ff, J_f^T], [J_f, 0]] of min energy
+    s.t. J qd = w (lstsq: J_f may lack rank), kept where its answer lies in the box and meets
+    J qd = w to 1e-12; the least energy of those. (Without holding them, a face that misses w
+    by 1e-12 can pass for feasible with an answer 1e-9 off: w lies on the boundary of what
+    the box can give.)"""
+    n, m = W.shape[0], J.shape[0]
+    faces = [np.array(sides) for sides in itertools.product((0, 1, 2), repeat=n)]
+    best = np.inf
+    for sides in faces:
+        free, qdot = sides == 0, np.where(sides == 1, lower, upper).astype(float)
+        if free.any():
+            qdot[free] = np.linalg.lstsq(J[:, free], v - J[:, ~free] @ qdot[~free],
+                                         rcond=None)[0]
+        if np.all(qdot >= lower) and np.all(qdot <= upper):
+            residual = np.linalg.norm(J @ qdot - v)
+            if residual < best:
+                best, w = residual, J @ qdot
+    G = J.T @ (w - v)
+    pushed = np.where(G > 1e-8, 1, np.where(G < -1e-8, 2, 0))
+    least, answer = np.inf, None
+    for sides in faces:
+        if np.any((pushed > 0) & (sides != pushed)):
+            continue
+        free, qdot = sides == 0, np.where(sides == 1, lower, upper).astype(float)
+        f = np.flatnonzero(free)
+        if f.size:
+            K = np.block([[W[np.ix_(f, f)], J[:, f].T], [J[:, f], np.zeros((m, m))]])
+            rhs = np.r_[-(c[f] + W[np.ix_(f, ~free)] @ qdot[~free]), w - J[:, ~free] @ qdot[~free]]
+            qdot[f] = np.linalg.lstsq(K, rhs, rcond=None)[0][: f.size]
+        if (np.abs(J @ qdot - w).max() <= 1e-12 and np.all(qdot >= lower)
+                and np.all(qdot <= upper) and energy(W, c, qdot) < least):
+            least, answer = energy(W, c, qdot), qdot
+    return answer
+
+
 def energy(W, c, qdot) -> float:
     return float(0.5 * qdot @ W @ qdot + c @ qdot)
 
@@ -500,12 +543,15 @@ def test_prioritized_tracks_as_closely_as_the_box_allows_then_saves_energy(seed,
         best = np.array(sol["x"]).ravel()
         assert np.linalg.norm(terms.J @ best - J_w) < 1e-7
         assert energy(W, c, qdot) <= energy(W, c, best) + 1e-6
+    # exact on its face: the two stages solved on every face of the box
+    np.testing.assert_allclose(qdot, lexicographic_by_faces(W, c, terms.J, v, lower, upper),
+                               atol=1e-9)
 
 
 def test_prioritized_on_the_shipped_config_matches_the_independent_lexicographic_pair() -> None:
     """configs/prioritized.yaml, first 2.5 s: at sampled steps where the box cannot give v,
     stage 1 by cvxopt and stage 2 by cvxopt give the recorded joint velocity."""
-    exp = shortened("prioritized", 2.5)
+    exp = shortened("prioritized", 2.5, backend="python")
     rec = exp.simulate()
     limited = np.flatnonzero(rec.status == Status.LIMITED)
     assert limited.size > 100 and np.all(rec.status != Status.FAILED)
@@ -523,6 +569,8 @@ def test_prioritized_on_the_shipped_config_matches_the_independent_lexicographic
         if sol["status"] == "optimal":
             np.testing.assert_allclose(rec.qdot[k], np.array(sol["x"]).ravel(), atol=1e-5)
             checked += 1
+        np.testing.assert_allclose(
+            rec.qdot[k], lexicographic_by_faces(W, c, J, v, lower, upper), atol=1e-9)
     assert checked >= 5
 
 

@@ -15,6 +15,12 @@ bool within(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, dou
   return ((x - lower).array() >= margin).all() && ((upper - x).array() >= margin).all();
 }
 
+void mark_held(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, Mask& at_lower,
+               Mask& at_upper) {
+  at_lower = x.array() <= (lower.array() + kMargin);
+  at_upper = (x.array() >= (upper.array() - kMargin)) && !at_lower;
+}
+
 bool finite(const MatrixXd& a) { return std::isfinite(a.squaredNorm()); }
 bool finite(const VectorXd& a) { return std::isfinite(a.squaredNorm()); }
 
@@ -28,8 +34,8 @@ struct ProxQP::Impl {
 };
 
 ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack, bool guesses_active_set)
-    : at_lower(Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false)),
-      at_upper(Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false)),
+    : at_lower(Mask::Constant(n, false)),
+      at_upper(Mask::Constant(n, false)),
       impl_(std::make_unique<Impl>(n, n_eq, n_in)), skips_when_slack_(skips_when_slack),
       guesses_(guesses_active_set) {
   // prrr_pin.methods.proxsuite_qp.dense_qp
@@ -88,8 +94,7 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
                       std::isfinite(x.squaredNorm());
   start_next(solved);
   if (guesses_ && !rows) {  // the bounds this answer lies on, for the next step's guess
-    at_lower = x.array() <= (lower.array() + kMargin);
-    at_upper = (x.array() >= (upper.array() - kMargin)) && !at_lower;
+    mark_held(x, lower, upper, at_lower, at_upper);
     try_unbounded = solved;
     return solved;
   }
@@ -121,8 +126,8 @@ std::optional<VectorXd> negated_solve(const MatrixXd& M, const VectorXd& rhs, do
 
 std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
                                          const VectorXd& lower, const VectorXd& upper,
-                                         const Eigen::Array<bool, Eigen::Dynamic, 1>& at_lower,
-                                         const Eigen::Array<bool, Eigen::Dynamic, 1>& at_upper,
+                                         const Mask& at_lower,
+                                         const Mask& at_upper,
                                          double& spent) {
   const auto held = at_lower || at_upper;
   if (!held.any()) {

@@ -10,6 +10,12 @@
 namespace prrr {
 
 constexpr double kMargin = 1e-6;  // prrr_pin.methods.proxsuite_qp.MARGIN
+using Mask = Eigen::Array<bool, Eigen::Dynamic, 1>;
+
+// prrr_pin.methods.proxsuite_qp.mark_held: the bounds x lies on, to kMargin (a point box
+// counts as its lower bound)
+void mark_held(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, Mask& at_lower,
+               Mask& at_upper);
 
 // whether x lies in the box, at least ``margin`` from either side (NaN never does)
 bool within(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, double margin = 0.0);
@@ -39,7 +45,7 @@ class ProxQP {
 
   bool try_unbounded = true, inside_box = false;
   // the bounds the next step's guess holds active (guesses_active_set)
-  Eigen::Array<bool, Eigen::Dynamic, 1> at_lower, at_upper;
+  Mask at_lower, at_upper;
   int iterations = 0;
   double solver_time = 0.0;
 
@@ -60,8 +66,8 @@ class FaceGuess {
   explicit FaceGuess(int n) : A_(n, n), b_(n), x_held_(n), gradient_(n) {}
   std::optional<VectorXd> solve(const MatrixXd& H, const VectorXd& g, const VectorXd& lower,
                                 const VectorXd& upper,
-                                const Eigen::Array<bool, Eigen::Dynamic, 1>& at_lower,
-                                const Eigen::Array<bool, Eigen::Dynamic, 1>& at_upper,
+                                const Mask& at_lower,
+                                const Mask& at_upper,
                                 double& spent);
  private:
   MatrixXd A_;

@@ -4,17 +4,29 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 
 from ..problem import Status, StepProblem, StepResult
 from . import MethodBase, linalg, optimize
 from .bounded_qp import EqualityQP
-from .proxsuite_qp import ProxsuiteQP, Rows, active_set_qp, dense_qp, finite, rows_of
+from .proxsuite_qp import (
+    ProxsuiteQP,
+    Rows,
+    active_set_qp,
+    dense_qp,
+    finite,
+    mark_held,
+    rows_of,
+)
 
 _clock = time.perf_counter
 #: [m/s or rad/s] a residual ``|J qd - v|`` below this counts as the task met
 RESIDUAL_TOL = 1e-9
+#: relative to the size of its terms: a task gradient entry or a multiplier this close to zero
+#: counts as zero, a residual of J qd = w this small as met, on a face of the box
+FACE_TOL = 1e-9
 
 
 class Prioritized(MethodBase):
@@ -31,8 +43,12 @@ class Prioritized(MethodBase):
     scipy's bounded least squares (BVLS, exact) where proxsuite stops short; stage 2 is a
     problem known to have a solution (qd1), solved by proxsuite and, where it stops short, by
     scipy's SLSQP from qd1 (:func:`~prrr_pin.methods.proxsuite_qp.active_set_qp`); qd1 itself
-    where both stop short. With general inequality rows (torque limits) both stages take them,
-    and stage 1's exact route is SLSQP too.
+    where both stop short. Each stage's answer is then made exact on the face of the box it
+    lies on (:func:`closest_on_face`, :func:`least_energy_on_face`): w lies on the boundary of
+    what the box can give, where stage 2's answer moves by up to 1e-6 for a residual of 1e-11
+    in J qd = w, so a solver's tolerance would decide it (docs/benchmarks.md). With general
+    inequality rows (torque limits) both stages take them, stage 1's exact route is SLSQP
+    too, and the solvers' answers stand.
     """
 
     name = "prioritized"
@@ -61,13 +77,20 @@ class Prioritized(MethodBase):
         if qdot is None and finite(W, c):  # a NaN objective has no least energy
             found = self._closest_velocity(J, v, lower, upper, rows)
             if found is not None:
+                face = None if rows is not None else closest_on_face(J, v, lower, upper, found)
+                if face is not None:
+                    found = face[0]
                 w = J @ found
                 met = math.sqrt(float((w - v) @ (w - v))) <= RESIDUAL_TOL
                 least = second.solve(W, c, J, w, lower, upper, rows, feasible=True)
+                start = _clock()
                 if least is None:
-                    start = _clock()
                     least = active_set_qp(W, c, lower, upper, found, (J, w), rows)
-                    second.solver_time += _clock() - start
+                if face is not None:
+                    exact = least_energy_on_face(W, c, J, w, lower, upper,
+                                                 found if least is None else least, *face[1:])
+                    least = least if exact is None else exact
+                second.solver_time += _clock() - start
                 qdot = found if least is None else least
                 status = Status.SOLVED if met else Status.LIMITED
         out.solver_time = energy.solver_time + closest.solver_time + second.solver_time
@@ -107,3 +130,127 @@ def closest_in_box(
     route where proxsuite stops short. None where it does not converge."""
     result = optimize.lsq_linear(J, v, bounds=(lower, upper), method="bvls")
     return result.x if result.status >= 1 else None
+
+
+def closest_on_face(
+    J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray, qdot: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Stage 1's answer ``qdot`` made exact on its face (:func:`settled`): the free joints F
+    moved the least that makes J qd the projection of v onto what they reach, qd_F +=
+    J_F^+ (v - J qd); the multipliers of the held bounds are the task gradient G =
+    J^T (J qd - v). G is the same at every stage-1 optimum (it depends on w = J qd alone).
+    Returns (qd, forced_lower, forced_upper): forced, the held bounds with G nonzero, pushing
+    into them (every qd in the box with J qd = w lies on them); None where it does not settle."""
+    size = FACE_TOL * (1.0 + np.abs(J).max() * (np.abs(J).max() * np.abs(qdot).max()
+                                                + np.abs(v).max()))
+    cut = negligible(J)
+
+    def on_face(qdot: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if free.any():
+            U, s, V, _ = range_and_null(J[:, free], cut)
+            qdot[free] += V @ ((U.T @ (v - J @ qdot)) / s)
+        return qdot, J.T @ (J @ qdot - v)
+
+    none = np.zeros(qdot.size, bool)
+    qdot = settled(qdot, lower, upper, none, none, on_face, size)
+    if qdot is None:
+        return None
+    gradient = J.T @ (J @ qdot - v)
+    return qdot, (qdot <= lower) & (gradient > size), (qdot >= upper) & (gradient < -size)
+
+
+def least_energy_on_face(
+    W: np.ndarray, c: np.ndarray, J: np.ndarray, w: np.ndarray, lower: np.ndarray,
+    upper: np.ndarray, qdot: np.ndarray, forced_lower: np.ndarray, forced_upper: np.ndarray,
+) -> np.ndarray | None:
+    """Stage 2, min 1/2 qd^T W qd + c^T qd s.t. J qd = w in the box, solved exactly on a face
+    (:func:`settled`, from ``qdot``, the ``forced`` bounds held throughout): the free joints F
+    from J_F qd_F = w - J_h qd_h, whose rank is below the task's where w is short of v
+    (J_F^T (w - v) = 0), as qd_F = J_F^+ r + N z, N a basis of J_F's null space and z the
+    least energy along it (one Cholesky solve of N^T W_FF N); the multipliers of the held
+    bounds W qd + c + J^T lam, lam the least-norm multipliers of J qd = w. None where J qd = w
+    has no solution on a face tried, or it does not settle."""
+    size = FACE_TOL * (1.0 + np.abs(W).max() * np.abs(qdot).max() + np.abs(c).max())
+    met = FACE_TOL * (1.0 + np.abs(J).max() * np.abs(qdot).max() + np.abs(w).max())
+    cut = negligible(J)
+
+    def on_face(qdot: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        if free.any():
+            U, s, V, N = range_and_null(J[:, free], cut)
+            qdot[free] = V @ ((U.T @ (w - J[:, ~free] @ qdot[~free])) / s)
+            if N.shape[1]:
+                z = linalg.solve(N.T @ W[np.ix_(free, free)] @ N, -N.T @ (W @ qdot + c)[free],
+                                 assume_a="pos")
+                qdot[free] += N @ z
+        if np.abs(J @ qdot - w).max() > met:
+            return None
+        gradient = W @ qdot + c
+        if free.any():
+            gradient += J.T @ (-U @ ((V.T @ gradient[free]) / s))
+        return qdot, gradient
+
+    return settled(qdot, lower, upper, forced_lower, forced_upper, on_face, size)
+
+
+def settled(
+    qdot: np.ndarray, lower: np.ndarray, upper: np.ndarray, kept_lower: np.ndarray,
+    kept_upper: np.ndarray,
+    on_face: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray] | None],
+    size: float,
+) -> np.ndarray | None:
+    """A box QP's answer made exact by guessing its face: the bounds ``qdot`` lies on (to
+    ``MARGIN``) and the ``kept`` ones held, ``on_face(qdot, free)`` the answer with the held
+    joints at their bounds and the multipliers of every bound (>= 0 on a lower bound held, <= 0
+    on an upper), or None where the face has none. Then a free joint out of the box is held at
+    the bound it crossed (the worst first), else a held bound whose multiplier has the wrong
+    sign by more than ``size`` is freed (the worst first), and where the face has no answer
+    the held joint that started farthest from its bound is freed; never a kept one, nor a
+    joint whose box is a point. The face is solved again, up to 2 nv + 1 times; the answer,
+    or None where it does not settle."""
+    at_lower, at_upper = np.empty(qdot.size, bool), np.empty(qdot.size, bool)
+    mark_held(qdot, lower, upper, at_lower, at_upper)
+    at_lower |= kept_lower
+    at_upper |= kept_upper
+    at_upper &= ~at_lower
+    freeable = ~(kept_lower | kept_upper) & (upper > lower)
+    gap = np.minimum(qdot - lower, upper - qdot)  # how far each joint started from its bounds
+    for _ in range(2 * qdot.size + 1):
+        free = ~(at_lower | at_upper)
+        solved = on_face(np.where(at_lower, lower, np.where(at_upper, upper, qdot)), free)
+        if solved is None:
+            if not (freeable & ~free).any():
+                return None
+            k = int(np.argmax(np.where(freeable & ~free, gap, -np.inf)))
+            at_lower[k] = at_upper[k] = False
+            continue
+        qdot, multiplier = solved
+        below, above = np.where(free, lower - qdot, 0.0), np.where(free, qdot - upper, 0.0)
+        if max(below.max(), above.max()) > 0.0:
+            k = int(np.argmax(np.maximum(below, above)))
+            (at_lower if below[k] >= above[k] else at_upper)[k] = True
+            continue
+        wrong = np.where(freeable, np.maximum(np.where(at_lower, -multiplier, 0.0),
+                                              np.where(at_upper, multiplier, 0.0)), 0.0)
+        if wrong.max() <= size:
+            return qdot
+        k = int(np.argmax(wrong))
+        at_lower[k] = at_upper[k] = False
+    return None
+
+
+def negligible(J: np.ndarray) -> float:
+    """A singular value of some of J's columns below this counts as zero: max(J.shape) eps
+    times J's largest entry in size, numpy's rank test on the scale of the whole J (a joint
+    that does not move the task, its column 1e-16 from roundoff, has no rank on its own)."""
+    return max(J.shape) * np.finfo(float).eps * float(np.abs(J).max())
+
+
+def range_and_null(
+    A: np.ndarray, cut: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A's singular value decomposition cut to its rank r, the singular values above ``cut``:
+    (U_r, s_r, V_r, N) with A = U_r diag(s_r) V_r^T, so A^+ = V_r diag(1/s_r) U_r^T, and N an
+    orthonormal basis of A's null space."""
+    U, s, Vt = np.linalg.svd(A)
+    rank = int((s > cut).sum())
+    return U[:, :rank], s[:rank], Vt[:rank].T, Vt[rank:].T

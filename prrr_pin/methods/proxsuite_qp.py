@@ -125,9 +125,7 @@ class ProxsuiteQP:
         solved = info.status == _SOLVED and math.isfinite(self.x.dot(self.x))
         self._start_next(warm=solved)
         if self._guesses and rows is None:  # the bounds this answer lies on, for the next
-            np.less_equal(self.x, lower + MARGIN, out=self.at_lower)
-            np.greater_equal(self.x, upper - MARGIN, out=self.at_upper)
-            self.at_upper &= ~self.at_lower
+            mark_held(self.x, lower, upper, self.at_lower, self.at_upper)
             self.try_unbounded = solved
             return solved
         self.at_lower[:] = self.at_upper[:] = False
@@ -154,6 +152,17 @@ class ProxsuiteQP:
         if self.inside_box:
             self._start_next(warm=False)
         return self.inside_box
+
+
+def mark_held(
+    x: np.ndarray, lower: np.ndarray, upper: np.ndarray, at_lower: np.ndarray,
+    at_upper: np.ndarray,
+) -> None:
+    """Marks in ``at_lower`` and ``at_upper`` (nv,) the bounds x lies on, to ``MARGIN``: a
+    point box of a joint counts as its lower bound."""
+    np.less_equal(x, lower + MARGIN, out=at_lower)
+    np.greater_equal(x, upper - MARGIN, out=at_upper)
+    at_upper &= ~at_lower
 
 
 def box_qp_on_face(

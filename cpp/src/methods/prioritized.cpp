@@ -1,5 +1,8 @@
 // prrr_pin.methods.prioritized: the task as closely as the box allows, then the least energy.
+#include <algorithm>
 #include <cmath>
+
+#include <Eigen/SVD>
 
 #include "../proxqp.hpp"
 
@@ -8,6 +11,152 @@ namespace prrr {
 namespace {
 
 constexpr double kResidualTol = 1e-9;  // prrr_pin.methods.prioritized.RESIDUAL_TOL
+constexpr double kFaceTol = 1e-9;      // prrr_pin.methods.prioritized.FACE_TOL
+using Indices = Eigen::Array<Eigen::Index, Eigen::Dynamic, 1>;
+
+Indices where(const Mask& mask) {
+  Indices out(mask.count());
+  for (Eigen::Index i = 0, k = 0; i < mask.size(); ++i)
+    if (mask(i)) out(k++) = i;
+  return out;
+}
+
+// prrr_pin.methods.prioritized.negligible: a singular value of some of J's columns below this
+// counts as zero
+double negligible(const MatrixXd& J) {
+  return static_cast<double>(std::max(J.rows(), J.cols())) *
+         std::numeric_limits<double>::epsilon() * J.cwiseAbs().maxCoeff();
+}
+
+// prrr_pin.methods.prioritized.range_and_null: A = U diag(s) V^T cut to the singular values
+// above ``cut``, N a basis of A's null space
+struct RangeAndNull {
+  RangeAndNull(const MatrixXd& A, double cut) {
+    Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const VectorXd& all = svd.singularValues();
+    const Eigen::Index rank = (all.array() > cut).count();
+    U = svd.matrixU().leftCols(rank);
+    s = all.head(rank);
+    V = svd.matrixV().leftCols(rank);
+    N = svd.matrixV().rightCols(A.cols() - rank);
+  }
+  VectorXd pseudo_solve(const VectorXd& r) const {  // A^+ r
+    return V * (U.transpose() * r).cwiseQuotient(s);
+  }
+  MatrixXd U, V, N;
+  VectorXd s;
+};
+
+// prrr_pin.methods.prioritized.settled: on_face(qdot, free, multiplier) solves the face (the
+// held joints at their bounds) in place and gives every bound's multiplier, false where the
+// face has no answer
+template <class OnFace>
+std::optional<VectorXd> settled(VectorXd qdot, const VectorXd& lower, const VectorXd& upper,
+                                const Mask& kept_lower, const Mask& kept_upper,
+                                const OnFace& on_face, double size) {
+  const Eigen::Index n = qdot.size();
+  Mask at_lower(n), at_upper(n);
+  mark_held(qdot, lower, upper, at_lower, at_upper);
+  at_lower = at_lower || kept_lower;
+  at_upper = (at_upper || kept_upper) && !at_lower;
+  const Mask freeable = !(kept_lower || kept_upper) && (upper.array() > lower.array());
+  const VectorXd gap = (qdot - lower).cwiseMin(upper - qdot);
+  VectorXd multiplier(n);
+  for (Eigen::Index round = 0; round < 2 * n + 1; ++round) {
+    const Mask free = !(at_lower || at_upper);
+    VectorXd x = at_lower.select(lower, at_upper.select(upper, qdot));
+    if (!on_face(x, free, multiplier)) {
+      const Mask loose = freeable && !free;
+      if (!loose.any()) return std::nullopt;
+      Eigen::Index k = 0;
+      loose.select(gap, -kInf).maxCoeff(&k);
+      at_lower(k) = at_upper(k) = false;
+      continue;
+    }
+    qdot = x;
+    const VectorXd zero = VectorXd::Zero(n);
+    const VectorXd below = free.select(lower - qdot, zero), above = free.select(qdot - upper, zero);
+    if (std::max(below.maxCoeff(), above.maxCoeff()) > 0.0) {
+      Eigen::Index k = 0;
+      below.cwiseMax(above).maxCoeff(&k);
+      (below(k) >= above(k) ? at_lower : at_upper)(k) = true;
+      continue;
+    }
+    const VectorXd wrong = freeable.select(
+        at_lower.select(-multiplier, zero).cwiseMax(at_upper.select(multiplier, zero)), zero);
+    Eigen::Index k = 0;
+    if (wrong.maxCoeff(&k) <= size) return qdot;
+    at_lower(k) = at_upper(k) = false;
+  }
+  return std::nullopt;
+}
+
+struct Face {
+  VectorXd qdot;
+  Mask forced_lower, forced_upper;
+};
+
+// prrr_pin.methods.prioritized.closest_on_face: stage 1's answer exact on its face
+std::optional<Face> closest_on_face(const MatrixXd& J, const VectorXd& v, const VectorXd& lower,
+                                    const VectorXd& upper, const VectorXd& start) {
+  const double scale = J.cwiseAbs().maxCoeff();
+  const double size =
+      kFaceTol * (1.0 + scale * (scale * start.cwiseAbs().maxCoeff() + v.cwiseAbs().maxCoeff()));
+  const double cut = negligible(J);
+  auto on_face = [&](VectorXd& qdot, const Mask& free, VectorXd& multiplier) {
+    if (free.any()) {
+      const Indices f = where(free);
+      const VectorXd step = RangeAndNull(J(Eigen::all, f), cut).pseudo_solve(v - J * qdot);
+      qdot(f) += step;
+    }
+    multiplier.noalias() = J.transpose() * (J * qdot - v);
+    return true;
+  };
+  const Mask none = Mask::Constant(start.size(), false);
+  auto qdot = settled(start, lower, upper, none, none, on_face, size);
+  if (!qdot) return std::nullopt;
+  const VectorXd gradient = J.transpose() * (J * *qdot - v);
+  return Face{*qdot, (qdot->array() <= lower.array()) && (gradient.array() > size),
+              (qdot->array() >= upper.array()) && (gradient.array() < -size)};
+}
+
+// prrr_pin.methods.prioritized.least_energy_on_face: stage 2 exact on a face
+std::optional<VectorXd> least_energy_on_face(const MatrixXd& W, const VectorXd& c,
+                                             const MatrixXd& J, const VectorXd& w,
+                                             const VectorXd& lower, const VectorXd& upper,
+                                             const VectorXd& start, const Face& face) {
+  const double reach = start.cwiseAbs().maxCoeff();
+  const double size = kFaceTol * (1.0 + W.cwiseAbs().maxCoeff() * reach + c.cwiseAbs().maxCoeff());
+  const double met = kFaceTol * (1.0 + J.cwiseAbs().maxCoeff() * reach + w.cwiseAbs().maxCoeff());
+  const double cut = negligible(J);
+  auto on_face = [&](VectorXd& qdot, const Mask& free, VectorXd& multiplier) {
+    std::optional<RangeAndNull> parts;
+    Indices f;
+    if (free.any()) {
+      f = where(free);
+      const Indices h = where(!free);
+      parts.emplace(J(Eigen::all, f), cut);
+      const VectorXd particular = parts->pseudo_solve(w - J(Eigen::all, h) * qdot(h));
+      qdot(f) = particular;
+      const MatrixXd& N = parts->N;
+      if (N.cols() > 0) {
+        const VectorXd gradient = W * qdot + c;
+        const MatrixXd reduced = N.transpose() * W(f, f) * N;
+        const VectorXd z = reduced.llt().solve(-(N.transpose() * gradient(f)));
+        qdot(f) += N * z;
+      }
+    }
+    if ((J * qdot - w).cwiseAbs().maxCoeff() > met) return false;
+    multiplier.noalias() = W * qdot + c;
+    if (parts) {
+      const VectorXd lam = -(parts->U * (parts->V.transpose() * multiplier(f))
+                                            .cwiseQuotient(parts->s));
+      multiplier.noalias() += J.transpose() * lam;
+    }
+    return true;
+  };
+  return settled(start, lower, upper, face.forced_lower, face.forced_upper, on_face, size);
+}
 
 class Prioritized : public Method {
  public:
@@ -30,14 +179,21 @@ class Prioritized : public Method {
     if (!qdot && finite(p.W) && finite(p.c)) {  // a NaN objective has no least energy
       auto found = closest_velocity(p, rows);
       if (found) {
+        std::optional<Face> face;
+        if (!rows) face = closest_on_face(p.J, p.v, p.lower, p.upper, *found);
+        if (face) found = face->qdot;
         const VectorXd w = p.J * *found;
         const bool met = (w - p.v).norm() <= kResidualTol;
         auto least = second_.solve(p.W, p.c, p.J, w, p.lower, p.upper, rows, true);
-        if (!least) {
-          const auto start = std::chrono::steady_clock::now();
+        const auto start = std::chrono::steady_clock::now();
+        if (!least)
           least = exact_.active_set_qp(p.W, p.c, p.lower, p.upper, *found, &p.J, &w, rows);
-          second_.qp.solver_time += seconds_since(start);
+        if (face) {
+          auto exact = least_energy_on_face(p.W, p.c, p.J, w, p.lower, p.upper,
+                                            least ? *least : *found, *face);
+          if (exact) least = std::move(exact);
         }
+        second_.qp.solver_time += seconds_since(start);
         qdot = least ? std::move(least) : std::move(found);
         status = met ? SOLVED : LIMITED;
       }
