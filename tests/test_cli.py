@@ -655,12 +655,18 @@ def children(pid: int) -> list[int]:
 @contextmanager
 def replaying(tmp_path: Path, stem: str, duration: float) -> Iterator[tuple[Popen, str, int]]:
     """``prrr-pin replay`` of a short run of a shipped config: (the command's process, the
-    URL it printed, the server's pid); the command is killed at the end whatever happened."""
+    URL it printed, the server's pid); the command is killed at the end whatever happened.
+    It serves on a port the system picked, not the first free one from 7000: another replay
+    on this machine (a user's, or a second test run's) could take that one as soon as this
+    server lets it go, and a test of the port closing would see it open."""
     config = short_copy(ROOT / "configs" / f"{stem}.yaml", tmp_path, duration=duration)
     out = tmp_path / stem.split("_")[0]
     assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 0
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "prrr_pin.cli", "replay", str(out)],
+        [sys.executable, "-m", "prrr_pin.cli", "replay", str(out), "--port", str(port)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     try:
