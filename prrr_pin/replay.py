@@ -11,15 +11,14 @@ from __future__ import annotations
 import base64
 import html
 import re
-from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import meshcat
 import meshcat.geometry as mg
-import meshcat.path
 import numpy as np
+import pinocchio as pin
 import umsgpack
 import zmq
 from pinocchio.visualize import MeshcatVisualizer
@@ -152,9 +151,9 @@ def _set_camera(vis: meshcat.Visualizer, points: np.ndarray, task_axes: set[str]
 
 @dataclass
 class _DrawnRun:
-    viz: MeshcatVisualizer  #: Pinocchio's visualizer of this run's robot
     root: str  #: the run's node under /meshcat
-    steps: np.ndarray  #: the recorded samples shown, one per animation frame
+    #: (frames, 4, 4) world pose of each animated node, by its path, one frame per shown sample
+    poses: dict[str, np.ndarray]
     points: np.ndarray  #: (n, 3) what the camera must frame: paths and joint origins [m]
 
 
@@ -177,23 +176,33 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     vis[f"{root}/actual"].set_object(_line(actual, trace_color))
     vis[f"{root}/ee_frame"].set_object(mg.triad(0.15))
     vis[f"{root}/ee_frame"].set_transform(run.robot.frame_pose(rec.q[0], run.frame_id))
-    steps = frame_steps(rec.t)
-    joints = [run.robot.joint_origins(rec.q[k]) for k in steps]
-    return _DrawnRun(viz, root, steps, np.vstack([actual, desired, *joints]))
+    names = [vis.path.append(viz.getViewerNodeName(g, pin.GeometryType.VISUAL)).lower()
+             for g in visual.geometryObjects]
+    visuals, marker, joints = _poses(run, visual, frame_steps(rec.t))
+    poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
+    poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
+    return _DrawnRun(root, poses, np.vstack([actual, desired, joints]))
 
 
-class _Poses:
-    """Stands in for meshcat's viewer while the animation is recorded: ``poses[path]`` gets
-    each (4, 4) transform set on the node at ``path``, one per frame in frame order."""
-
-    def __init__(self, path: meshcat.path.Path, poses: dict[str, list[np.ndarray]]):
-        self.path, self.poses = path, poses
-
-    def __getitem__(self, name: str) -> _Poses:
-        return _Poses(self.path.append(name), self.poses)
-
-    def set_transform(self, matrix: np.ndarray) -> None:
-        self.poses[self.path.lower()].append(np.array(matrix, dtype=float))
+def _poses(
+    run: ReplayRun, visual: pin.GeometryModel, steps: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World poses at the recorded samples ``steps`` (F of them), one forward kinematics each:
+    (F, G, 4, 4) of the G visuals, each its joint's pose times its own placement (the rotation
+    and position Pinocchio's MeshcatVisualizer.display sets: the tracks carry no scale, the
+    mesh scale set with the first pose stays); (F, 4, 4) of the task frame; (F * joints, 3)
+    joint origins [m]."""
+    robot, q = run.robot, run.recording.q
+    geometry = visual.geometryObjects
+    placements = np.stack([g.placement.homogeneous for g in geometry])
+    joints = np.empty((len(steps), robot.model.njoints, 4, 4))
+    marker = np.empty((len(steps), 4, 4))
+    for i, k in enumerate(steps):
+        pin.forwardKinematics(robot.model, robot.data, q[k])
+        joints[i] = [placement.homogeneous for placement in robot.data.oMi]
+        marker[i] = pin.updateFramePlacement(robot.model, robot.data, run.frame_id).homogeneous
+    visuals = joints[:, [g.parentJoint for g in geometry]] @ placements
+    return visuals, marker, joints[:, :, :3, 3].reshape(-1, 3)
 
 
 def quaternions(M: np.ndarray) -> np.ndarray:
@@ -227,13 +236,12 @@ class _Animation:
     """The runs' animation as meshcat's set_animation command takes it: per node, a clip of
     position and quaternion tracks, frame k at k / FPS seconds."""
 
-    def __init__(self, poses: dict[str, list[np.ndarray]]):
-        self.poses = poses
+    def __init__(self, poses: dict[str, np.ndarray]):
+        self.poses = poses  #: (frames, 4, 4) per node path
 
     def lower(self) -> list[dict[str, object]]:
         clips = []
-        for path, matrices in self.poses.items():
-            M = np.stack(matrices)
+        for path, M in self.poses.items():
             tracks = [_track("position", "vector3", M[:, :3, 3]),
                       _track("quaternion", "quaternion", quaternions(M))]
             clips.append({"path": path, "clip": {"fps": FPS, "name": "default",
@@ -241,22 +249,12 @@ class _Animation:
         return clips
 
 
-def _animation(
-    vis: meshcat.Visualizer, runs: Sequence[ReplayRun], drawn: list[_DrawnRun]
-) -> _Animation:
+def _animation(drawn: list[_DrawnRun]) -> _Animation:
     """The runs' animation, frame k at k / FPS seconds; a run that ends first holds its last
     pose."""
-    poses: dict[str, list[np.ndarray]] = defaultdict(list)
-    at = _Poses(vis.path, poses)
-    for frame in range(max(len(d.steps) for d in drawn)):
-        for run, d in zip(runs, drawn, strict=True):
-            q = run.recording.q[d.steps[min(frame, len(d.steps) - 1)]]
-            d.viz.viewer = at  # the recorder stands in for the viewer
-            d.viz.display(q)
-            at[f"{d.root}/ee_frame"].set_transform(run.robot.frame_pose(q, run.frame_id))
-    for d in drawn:
-        d.viz.viewer = vis
-    return _Animation(poses)
+    frames = max(len(M) for d in drawn for M in d.poses.values())
+    return _Animation({path: np.concatenate([M, np.repeat(M[-1:], frames - len(M), axis=0)])
+                       for d in drawn for path, M in d.poses.items()})
 
 
 def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = False) -> None:
@@ -269,7 +267,7 @@ def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = 
     drawn = [_draw_run(vis, i, run) for i, run in enumerate(runs)]
     task_axes = {axis for run in runs for axis in run.task_axes}
     _set_camera(vis, np.vstack([d.points for d in drawn]), task_axes)
-    vis.set_animation(_animation(vis, runs, drawn), play=True, repetitions=np.inf if loop else 1)
+    vis.set_animation(_animation(drawn), play=True, repetitions=np.inf if loop else 1)
 
 
 def show(zmq_url: str, runs: Sequence[ReplayRun], loop: bool, timeout_s: float = 10.0) -> None:

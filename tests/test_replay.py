@@ -9,6 +9,7 @@ import re
 from pathlib import Path
 
 import meshcat
+import meshcat.path
 import numpy as np
 import pytest
 import umsgpack
@@ -22,6 +23,7 @@ from conftest import (
 )
 from meshcat.transformations import quaternion_from_matrix
 from PIL import Image
+from pinocchio.visualize import MeshcatVisualizer
 
 from prrr_pin.config import parse_config
 from prrr_pin.experiment import build
@@ -135,6 +137,49 @@ def test_animation_plays_the_run_at_real_time_speed(run: ReplayRun, page_file: P
         pose = run.robot.frame_pose(rec.q[steps[frame]], run.frame_id)
         w, x, y, z = quaternion_from_matrix(pose)
         np.testing.assert_allclose(turns[frame], [x, y, z, w], atol=1e-6)
+
+
+class Recorder:
+    """Stands in for meshcat's viewer under Pinocchio's MeshcatVisualizer: ``poses[path]`` is
+    the transform last set on the node at ``path``."""
+
+    def __init__(self, path: meshcat.path.Path, poses: dict[str, np.ndarray]):
+        self.path, self.poses = path, poses
+
+    def __getitem__(self, name: str) -> Recorder:
+        return Recorder(self.path.append(name), self.poses)
+
+    def set_transform(self, matrix: np.ndarray) -> None:
+        self.poses[self.path.lower()] = np.array(matrix, dtype=float)
+
+
+def test_the_arm_moves_as_pinocchios_visualizer_places_it() -> None:
+    """Every visual's track, at sampled frames, is the pose Pinocchio's MeshcatVisualizer
+    sets for that sample's q (one visual given a mesh scale, which that pose carries and the
+    tracks leave to the first pose: a scaled matrix gives meshcat the same quaternion)."""
+    run = short_run()
+    visual = run.robot.visual_model()
+    visual.geometryObjects[2].meshScale = np.array([2.0, 1.0, 0.5])
+    log = CommandLog()
+    load_scene(meshcat.Visualizer(window=log), [run])
+    (anim,) = [c for c in map(umsgpack.unpackb, log.commands) if c["type"] == "set_animation"]
+    tracks = {a["path"]: {t["name"]: floats(t["values"]) for t in a["clip"]["tracks"]}
+              for a in anim["animations"]}
+    vis = meshcat.Visualizer(window=CommandLog())
+    viz = MeshcatVisualizer(run.robot.model, None, visual)
+    viz.initViewer(viewer=vis)
+    viz.loadViewerModel(rootNodeName="short_run/robot")
+    poses: dict[str, np.ndarray] = {}
+    viz.viewer = Recorder(vis.path, poses)
+    steps = frame_steps(run.recording.t)
+    for frame in (0, len(steps) // 3, len(steps) - 1):
+        viz.display(run.recording.q[steps[frame]])
+        assert {f"{ROOT_NODE}/robot/visuals/{name}" for name in VISUALS} == set(poses)
+        for path, pose in poses.items():
+            x, y, z, w = tracks[path][".quaternion"].reshape(-1, 4)[frame]
+            np.testing.assert_allclose(tracks[path][".position"].reshape(-1, 3)[frame],
+                                       pose[:3, 3], atol=1e-6)
+            np.testing.assert_allclose([w, x, y, z], quaternion_from_matrix(pose), atol=1e-6)
 
 
 def floats(packed: umsgpack.Ext) -> np.ndarray:
