@@ -105,7 +105,8 @@ def energy_metrics(
     positive = 0.0
     for steps, v, _ in step_velocities(rec.qdot, dt):
         positive += float(np.maximum(record.torque[steps] * v, 0.0).sum()) * dt
-    peak = np.abs(record.torque).max(axis=0) if n else np.zeros(len(joint_names))
+    peak = (np.maximum(record.torque.max(axis=0), -record.torque.min(axis=0)) if n
+            else np.zeros(len(joint_names)))
     limited = np.isfinite(effort_limit)
     T, U = record.kinetic_energy, record.potential_energy
     return {

@@ -37,23 +37,25 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
     """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, the
     smallest share of the command applied (alpha) and the most QP iterations of a step, step
     times [us] of a run (whole steps, and the median of each phase)."""
+    # one temporary of the run's length at a time: a long run's arrays are most of its memory
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
-    over = np.maximum(rec.qdot - rec.qdot_max, rec.qdot_min - rec.qdot)
-    step_us = rec.step_time * 1e6
-    total_us = step_us.sum(axis=1)
+    over = max((rec.qdot - rec.qdot_max).max(initial=0.0),
+               (rec.qdot_min - rec.qdot).max(initial=0.0))
+    total_us = rec.step_time.sum(axis=1) * 1e6
     summary = {
         "steps": rec.n_steps,
         "tracking_error_max": float(error.max()),
-        "tracking_error_rms": float(np.sqrt(np.mean(error**2))),
+        "tracking_error_rms": float(np.sqrt(error.dot(error) / error.size)),
         "tracking_error_final": float(error[-1]),
-        "bound_violation_max": float(max(over.max(), 0.0)) if over.size else 0.0,
-        "status_counts": {s.name: int(np.sum(rec.status == s)) for s in Status},
+        "bound_violation_max": float(over),
+        "status_counts": dict(zip([s.name for s in Status], np.bincount(
+            rec.status, minlength=len(Status)).tolist(), strict=True)),
         "alpha_min": float(rec.alpha.min()) if rec.n_steps else 1.0,
         "iterations_max": int(rec.iterations.max()) if rec.n_steps else 0,
         "step_time_median_us": float(np.median(total_us)) if total_us.size else 0.0,
         "step_time_p95_us": float(np.percentile(total_us, 95)) if total_us.size else 0.0,
         "phase_median_us": {
-            phase: float(np.median(step_us[:, i])) if total_us.size else 0.0
+            phase: float(np.median(rec.step_time[:, i]) * 1e6) if total_us.size else 0.0
             for i, phase in enumerate(PHASES)
         },
         "wall_time_s": wall_time,

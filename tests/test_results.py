@@ -1,0 +1,49 @@
+"""A run's metrics (summary.json) against the same figures computed sample by sample in plain
+Python, on a prioritized run with LIMITED steps and bounds that bind."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from conftest import ROOT
+
+from prrr_pin.config import load_config
+from prrr_pin.experiment import build
+from prrr_pin.loop import PHASES
+from prrr_pin.problem import Status
+from prrr_pin.results import metrics
+
+
+def median(values: list[float]) -> float:
+    ordered, n = sorted(values), len(values)
+    return ordered[n // 2] if n % 2 else 0.5 * (ordered[n // 2 - 1] + ordered[n // 2])
+
+
+def test_metrics_are_the_samples_figures() -> None:
+    exp = build(load_config(ROOT / "configs" / "prioritized.yaml",
+                            {"trajectory.duration": 1.5})[0])
+    rec = exp.simulate()
+    got = metrics(rec, wall_time=2.5)
+    errors = [math.dist(x, x_des) for x, x_des in zip(rec.x.tolist(), rec.x_des.tolist(),
+                                                       strict=True)]
+    over = max(max(qd - hi, lo - qd) for row in zip(rec.qdot.tolist(), rec.qdot_min.tolist(),
+                                                     rec.qdot_max.tolist(), strict=True)
+               for qd, lo, hi in zip(*row, strict=True))
+    totals = [sum(row) * 1e6 for row in rec.step_time.tolist()]
+    statuses = rec.status.tolist()
+    assert statuses.count(Status.LIMITED) >= 100  # the box binds: bounds and counts are tested
+    assert got["steps"] == rec.n_steps
+    assert got["tracking_error_max"] == pytest.approx(max(errors), rel=1e-12)
+    assert got["tracking_error_final"] == pytest.approx(errors[-1], rel=1e-12)
+    assert got["tracking_error_rms"] == pytest.approx(
+        math.sqrt(sum(e * e for e in errors) / len(errors)), rel=1e-12)
+    assert got["bound_violation_max"] == max(over, 0.0)
+    assert got["status_counts"] == {s.name: statuses.count(s) for s in Status}
+    assert got["alpha_min"] == min(rec.alpha.tolist())
+    assert got["iterations_max"] == max(rec.iterations.tolist())
+    assert got["step_time_median_us"] == pytest.approx(median(totals), rel=1e-12)
+    for i, phase in enumerate(PHASES):
+        column = [row[i] * 1e6 for row in rec.step_time.tolist()]
+        assert got["phase_median_us"][phase] == pytest.approx(median(column), rel=1e-12)
+    assert got["wall_time_s"] == 2.5
