@@ -90,8 +90,8 @@ def test_drift_qp_keeps_every_step_inside_the_box(prrr: Robot) -> None:
     rec = run(prrr, DriftQP(4, 2), 1500, K=10.0, limit=limit)
     assert np.all(rec.qdot >= rec.qdot_min - 1e-9) and np.all(rec.qdot <= rec.qdot_max + 1e-9)
     assert np.all(np.abs(rec.qdot) <= limit + 1e-9)
-    assert np.isclose(np.abs(rec.qdot).max(axis=0), limit, atol=1e-6).any()  # bounds do bite
-    assert rec.iterations.max() > 0
+    on_a_bound = np.isclose(np.abs(rec.qdot), limit, atol=1e-9).any(axis=1)
+    assert on_a_bound.sum() > 100  # bounds do bite, on many steps
 
 
 class Witness(Limit):

@@ -383,37 +383,46 @@ def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
 
 
 def test_drift_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel) -> None:
-    method, wt = DriftQP(4, 2), 300.0
-    skipped = []
+    """Each step of a run with a tight box, by the face guess and by proxsuite (the guess
+    turned off), against cvxopt; the guess settles on every one of these steps, its face
+    changing from step to step."""
+    guessing, solving, wt = DriftQP(4, 2), DriftQP(4, 2), 300.0
+    faces = []
     for terms, v, lower, upper in run_of_steps(prrr, 5):
-        qdot, status, _ = solve(method, terms, v, lower, upper, MASS, wt)
-        assert status == Status.SOLVED
-        skipped.append(method.inside_box)
         sol = cvxopt_box_qp(*drift_problem(terms, v, wt), lower, upper)
         assert sol["status"] == "optimal"
-        np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
-    assert 5 < sum(skipped) < len(skipped) - 5
+        solving.try_unbounded = False
+        for method in (guessing, solving):
+            qdot, status, result = solve(method, terms, v, lower, upper, MASS, wt)
+            assert status == Status.SOLVED
+            np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+        assert guessing.inside_box and result.iterations > 0
+        faces.append((*guessing.at_lower, *guessing.at_upper))
+    assert sum(a != b for a, b in itertools.pairwise(faces)) > 10
 
 
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_a_guessed_face_is_the_box_optimum_or_refused(seed: int) -> None:
-    """box_qp_on_face against cvxopt: with the active bounds of cvxopt's optimum it finds
-    that optimum; with any other guess it returns the optimum too, or nothing."""
+    """box_qp_on_face against cvxopt: from the active bounds of cvxopt's optimum it finds that
+    optimum at once; from any other guess it moves face by face to the optimum, and leaves the
+    guess on the optimum's face, or returns nothing (2 random guesses in 2000 did not settle
+    within its 2 nv + 1 faces)."""
     rng = np.random.default_rng(seed)
     R = rng.standard_normal((5, 5))
     H, g = R @ R.T + 0.1 * np.eye(5), 3.0 * rng.standard_normal(5)
     lower, upper = -rng.uniform(0.1, 1.0, 5), rng.uniform(0.1, 1.0, 5)
     best = np.array(cvxopt_box_qp(H, g, lower, upper)["x"]).ravel()
     at_lower, at_upper = best <= lower + 1e-7, best >= upper - 1e-7
-    found, _ = box_qp_on_face(H, g, lower, upper, at_lower, at_upper)
+    found = box_qp_on_face(H, g, lower, upper, at_lower.copy(), at_upper.copy())
     assert found is not None
     np.testing.assert_allclose(found, best, atol=1e-6)
     guess_lower = rng.random(5) < 0.3
     guess_upper = ~guess_lower & (rng.random(5) < 0.3)
-    guessed, _ = box_qp_on_face(H, g, lower, upper, guess_lower, guess_upper)
+    guessed = box_qp_on_face(H, g, lower, upper, guess_lower, guess_upper)
     if guessed is not None:
         np.testing.assert_allclose(guessed, best, atol=1e-6)
+        assert (guess_lower == at_lower).all() and (guess_upper == at_upper).all()
 
 
 def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:

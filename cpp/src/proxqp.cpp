@@ -112,52 +112,45 @@ bool ProxQP::bypassed(bool found, const VectorXd& x, const VectorXd& lower,
   return inside_box;
 }
 
-namespace {
-// -M^-1 rhs by Cholesky (nothing where M is not positive definite), its time added to spent
-std::optional<VectorXd> negated_solve(const MatrixXd& M, const VectorXd& rhs, double& spent) {
-  const auto start = clock_type::now();
-  Eigen::LLT<MatrixXd> llt(M);
-  std::optional<VectorXd> x;
-  if (llt.info() == Eigen::Success) x = -llt.solve(rhs);
-  spent += seconds_since(start);
-  return x;
-}
-}  // namespace
-
 std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
                                          const VectorXd& lower, const VectorXd& upper,
-                                         const Mask& at_lower,
-                                         const Mask& at_upper,
-                                         double& spent) {
-  const auto held = at_lower || at_upper;
-  if (!held.any()) {
-    auto x = negated_solve(H, g, spent);
-    if (!x || !within(*x, lower, upper)) return std::nullopt;
-    return x;
+                                         Mask& at_lower, Mask& at_upper) {
+  // -M^-1 rhs into x by Cholesky; false where M is not positive definite
+  auto negated_solve = [&](const MatrixXd& M, const VectorXd& rhs, VectorXd& x) {
+    llt_.compute(M);
+    if (llt_.info() != Eigen::Success) return false;
+    x = rhs;
+    llt_.solveInPlace(x);
+    x = -x;
+    return true;
+  };
+  const Eigen::Index n = g.size();
+  if (!(at_lower.any() || at_upper.any())) {  // the common step: the box changes nothing
+    if (negated_solve(H, g, work_.x) && within(work_.x, lower, upper)) return work_.x;
   }
-  const int n = static_cast<int>(H.rows());
-  for (int i = 0; i < n; ++i) x_held_[i] = at_lower[i] ? lower[i] : at_upper[i] ? upper[i] : 0.0;
-  A_ = H;
-  b_.noalias() = H * x_held_;
-  b_ += g;
-  for (int i = 0; i < n; ++i) {
-    if (!held[i]) continue;
-    A_.row(i).setZero();
-    A_.col(i).setZero();
-    A_(i, i) = 1.0;
-    b_[i] = -x_held_[i];
-  }
-  const auto found = negated_solve(A_, b_, spent);
-  if (!found) return std::nullopt;
-  const VectorXd& x = *found;
-  gradient_.noalias() = H * x;
-  gradient_ += g;
-  for (int i = 0; i < n; ++i) {
-    const bool fails = held[i] ? (at_lower[i] ? !(gradient_[i] >= 0.0) : !(gradient_[i] <= 0.0))
-                               : !(x[i] - lower[i] >= 0.0 && upper[i] - x[i] >= 0.0);
-    if (fails) return std::nullopt;
-  }
-  return x;
+  auto on_face = [&](VectorXd& x, const Mask& free, VectorXd& multiplier) {
+    if (free.all()) {
+      if (!negated_solve(H, g, x)) return false;
+    } else {
+      x = free.select(0.0, x);
+      A_ = H;
+      b_.noalias() = H * x;
+      b_ += g;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (free(i)) continue;
+        A_.row(i).setZero();
+        A_.col(i).setZero();
+        A_(i, i) = 1.0;
+        b_(i) = -x(i);
+      }
+      if (!negated_solve(A_, b_, x)) return false;
+    }
+    multiplier.noalias() = H * x;
+    multiplier += g;
+    return true;
+  };
+  return settled(VectorXd::Zero(n), lower, upper, at_lower, at_upper, Mask::Constant(n, false),
+                 on_face, 0.0, work_);
 }
 
 ClosedForm::ClosedForm(int nv, int m, double tol) : singular_tol(tol), rhs_(nv, m + 1), A_(m, m) {}

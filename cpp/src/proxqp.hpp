@@ -3,7 +3,9 @@
 // itself is included by proxqp.cpp alone.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
+#include <optional>
 
 #include "core.hpp"
 
@@ -58,20 +60,62 @@ class ProxQP {
   double default_primal_inf_;
 };
 
-// prrr_pin.methods.proxsuite_qp.box_qp_on_face: the box QP with the bounds at_lower and
-// at_upper held, the others from one Cholesky solve of H with the held rows and columns those
-// of the identity; nothing unless it meets the optimality conditions (with none held: -H^-1 g)
+// the buffers of settled, sized once: a step on the guess's path allocates nothing in it
+struct FaceWork {
+  explicit FaceWork(Eigen::Index n)
+      : free(n), held_off(n), gap(n), x(n), multiplier(n), outside(n), wrong(n) {}
+  Mask free, held_off;
+  VectorXd gap, x, multiplier, outside, wrong;
+};
+
+// prrr_pin.methods.proxsuite_qp.settled: a box QP's answer by guessing its face, at_lower and
+// at_upper held (updated in place to the answer's); on_face(qdot, free, multiplier) solves the
+// face (the held joints at their bounds) in place and gives every bound's multiplier, false
+// where the face has no answer
+template <class OnFace>
+std::optional<VectorXd> settled(VectorXd qdot, const VectorXd& lower, const VectorXd& upper,
+                                Mask& at_lower, Mask& at_upper, const Mask& kept,
+                                const OnFace& on_face, double size, FaceWork& w) {
+  const Eigen::Index n = qdot.size();
+  w.held_off = kept || (upper.array() <= lower.array());  // never freed
+  w.gap = (qdot - lower).cwiseMin(upper - qdot);  // how far each joint started from its bounds
+  for (Eigen::Index round = 0; round < 2 * n + 1; ++round) {
+    w.free = !(at_lower || at_upper);
+    w.x = at_lower.select(lower, at_upper.select(upper, qdot));
+    Eigen::Index k = 0;
+    if (!on_face(w.x, w.free, w.multiplier)) {
+      w.outside = (w.free || w.held_off).select(-kInf, w.gap);  // the held ones that may go
+      if (w.outside.maxCoeff(&k) == -kInf) return std::nullopt;
+      at_lower(k) = at_upper(k) = false;
+      continue;
+    }
+    qdot = w.x;
+    w.outside = w.free.select((lower - qdot).cwiseMax(qdot - upper), 0.0);
+    if (w.outside.maxCoeff(&k) > 0.0) {
+      (qdot(k) < lower(k) ? at_lower : at_upper)(k) = true;
+      continue;
+    }
+    w.wrong = at_lower.select(-w.multiplier, at_upper.select(w.multiplier, 0.0));
+    w.wrong = w.held_off.select(0.0, w.wrong);
+    if (w.wrong.maxCoeff(&k) <= size) return qdot;
+    at_lower(k) = at_upper(k) = false;
+  }
+  return std::nullopt;
+}
+
+// prrr_pin.methods.proxsuite_qp.box_qp_on_face: the box QP (H > 0) from a guess of its active
+// bounds (settled; at_lower and at_upper updated in place), each face one Cholesky solve of H
+// with the held rows and columns those of the identity
 class FaceGuess {
  public:
-  explicit FaceGuess(int n) : A_(n, n), b_(n), x_held_(n), gradient_(n) {}
+  explicit FaceGuess(int n) : A_(n, n), b_(n), llt_(n), work_(n) {}
   std::optional<VectorXd> solve(const MatrixXd& H, const VectorXd& g, const VectorXd& lower,
-                                const VectorXd& upper,
-                                const Mask& at_lower,
-                                const Mask& at_upper,
-                                double& spent);
+                                const VectorXd& upper, Mask& at_lower, Mask& at_upper);
  private:
   MatrixXd A_;
-  VectorXd b_, x_held_, gradient_;
+  VectorXd b_;
+  Eigen::LLT<MatrixXd> llt_;
+  FaceWork work_;
 };
 
 // prrr_pin.methods.analytic.Analytic.closed_form

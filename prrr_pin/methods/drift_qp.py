@@ -30,10 +30,11 @@ class DriftQP(MethodBase, ProxsuiteQP):
     is pushed against the objective terms: too small and gravity wins (the arm sags off the
     path), too large and the problem is stiff near singular configurations (the joint
     velocities chatter) and costs solver iterations. README: measured trade-off on the paper's
-    circle. H is positive definite: each step first tries the bounds active in the last
-    answer (:func:`~prrr_pin.methods.proxsuite_qp.box_qp_on_face`, -H^-1 g with none), which
-    is the optimum when it meets the optimality conditions; proxsuite solves the step only
-    when the active bounds change (on the paper's circle, 16 steps in 6283). In the box alone
+    circle. H is positive definite: each step starts from the bounds active in the last
+    answer and moves face by face to the optimum's, one Cholesky solve a face
+    (:func:`~prrr_pin.methods.proxsuite_qp.box_qp_on_face`, -H^-1 g with none held);
+    proxsuite solves the step only where that does not settle (on the paper's circle, no
+    step in 6283). In the box alone
     the problem always has a solution: where proxsuite stops short on it (a stiff H, wt of
     1e12), :func:`box_least_squares` finds it; with general inequality rows (torque limits),
     which may leave no solution, scipy's SLSQP
@@ -64,9 +65,10 @@ class DriftQP(MethodBase, ProxsuiteQP):
             g = blas.dgemv(-1.0, J, self._weighted_v, 1.0, problem.c, trans=True)
         self.solver_time = 0.0
         self.iterations = 0
-        if self.try_unbounded:  # the last answer's active bounds (none: -H^-1 g)
-            qdot, self.solver_time = box_qp_on_face(H, g, lower, upper, self.at_lower,
-                                                    self.at_upper)
+        if self.try_unbounded:  # from the last answer's active bounds (none: -H^-1 g)
+            start = _clock()
+            qdot = box_qp_on_face(H, g, lower, upper, self.at_lower, self.at_upper)
+            self.solver_time = _clock() - start
             if self.bypassed(qdot is not None, qdot, lower, upper, rows):
                 return self._answer(qdot)
         if self.qp_solve(H, g, None, None, lower, upper, rows):

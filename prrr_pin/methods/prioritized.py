@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 
 import numpy as np
 
@@ -19,6 +18,7 @@ from .proxsuite_qp import (
     finite,
     mark_held,
     rows_of,
+    settled,
 )
 
 _clock = time.perf_counter
@@ -135,7 +135,8 @@ def closest_in_box(
 def closest_on_face(
     J: np.ndarray, v: np.ndarray, lower: np.ndarray, upper: np.ndarray, qdot: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    """Stage 1's answer ``qdot`` made exact on its face (:func:`settled`): the free joints F
+    """Stage 1's answer ``qdot`` made exact on its face (the bounds it lies on to ``MARGIN``
+    held first, :func:`~prrr_pin.methods.proxsuite_qp.settled`): the free joints F
     moved the least that makes J qd the projection of v onto what they reach, qd_F +=
     J_F^+ (v - J qd); the multipliers of the held bounds are the task gradient G =
     J^T (J qd - v). G is the same at every stage-1 optimum (it depends on w = J qd alone).
@@ -151,8 +152,10 @@ def closest_on_face(
             qdot[free] += V @ ((U.T @ (v - J @ qdot)) / s)
         return qdot, J.T @ (J @ qdot - v)
 
-    none = np.zeros(qdot.size, bool)
-    qdot = settled(qdot, lower, upper, none, none, on_face, size)
+    at_lower, at_upper = np.empty(qdot.size, bool), np.empty(qdot.size, bool)
+    mark_held(qdot, lower, upper, at_lower, at_upper)
+    qdot = settled(qdot, lower, upper, at_lower, at_upper, np.zeros(qdot.size, bool), on_face,
+                   size)
     if qdot is None:
         return None
     gradient = J.T @ (J @ qdot - v)
@@ -164,7 +167,8 @@ def least_energy_on_face(
     upper: np.ndarray, qdot: np.ndarray, forced_lower: np.ndarray, forced_upper: np.ndarray,
 ) -> np.ndarray | None:
     """Stage 2, min 1/2 qd^T W qd + c^T qd s.t. J qd = w in the box, solved exactly on a face
-    (:func:`settled`, from ``qdot``, the ``forced`` bounds held throughout): the free joints F
+    (:func:`~prrr_pin.methods.proxsuite_qp.settled`, from the bounds ``qdot`` lies on to
+    ``MARGIN``, the ``forced`` ones held throughout): the free joints F
     from J_F qd_F = w - J_h qd_h, whose rank is below the task's where w is short of v
     (J_F^T (w - v) = 0), as qd_F = J_F^+ r + N z, N a basis of J_F's null space and z the
     least energy along it (one Cholesky solve of N^T W_FF N); the multipliers of the held
@@ -189,53 +193,13 @@ def least_energy_on_face(
             gradient += J.T @ (-U @ ((V.T @ gradient[free]) / s))
         return qdot, gradient
 
-    return settled(qdot, lower, upper, forced_lower, forced_upper, on_face, size)
-
-
-def settled(
-    qdot: np.ndarray, lower: np.ndarray, upper: np.ndarray, kept_lower: np.ndarray,
-    kept_upper: np.ndarray,
-    on_face: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray] | None],
-    size: float,
-) -> np.ndarray | None:
-    """A box QP's answer made exact by guessing its face: the bounds ``qdot`` lies on (to
-    ``MARGIN``) and the ``kept`` ones held, ``on_face(qdot, free)`` the answer with the held
-    joints at their bounds and the multipliers of every bound (>= 0 on a lower bound held, <= 0
-    on an upper), or None where the face has none. Then a free joint out of the box is held at
-    the bound it crossed (the worst first), else a held bound whose multiplier has the wrong
-    sign by more than ``size`` is freed (the worst first), and where the face has no answer
-    the held joint that started farthest from its bound is freed; never a kept one, nor a
-    joint whose box is a point. The face is solved again, up to 2 nv + 1 times; the answer,
-    or None where it does not settle."""
     at_lower, at_upper = np.empty(qdot.size, bool), np.empty(qdot.size, bool)
     mark_held(qdot, lower, upper, at_lower, at_upper)
-    at_lower |= kept_lower
-    at_upper |= kept_upper
+    at_lower |= forced_lower
+    at_upper |= forced_upper
     at_upper &= ~at_lower
-    freeable = ~(kept_lower | kept_upper) & (upper > lower)
-    gap = np.minimum(qdot - lower, upper - qdot)  # how far each joint started from its bounds
-    for _ in range(2 * qdot.size + 1):
-        free = ~(at_lower | at_upper)
-        solved = on_face(np.where(at_lower, lower, np.where(at_upper, upper, qdot)), free)
-        if solved is None:
-            if not (freeable & ~free).any():
-                return None
-            k = int(np.argmax(np.where(freeable & ~free, gap, -np.inf)))
-            at_lower[k] = at_upper[k] = False
-            continue
-        qdot, multiplier = solved
-        below, above = np.where(free, lower - qdot, 0.0), np.where(free, qdot - upper, 0.0)
-        if max(below.max(), above.max()) > 0.0:
-            k = int(np.argmax(np.maximum(below, above)))
-            (at_lower if below[k] >= above[k] else at_upper)[k] = True
-            continue
-        wrong = np.where(freeable, np.maximum(np.where(at_lower, -multiplier, 0.0),
-                                              np.where(at_upper, multiplier, 0.0)), 0.0)
-        if wrong.max() <= size:
-            return qdot
-        k = int(np.argmax(wrong))
-        at_lower[k] = at_upper[k] = False
-    return None
+    return settled(qdot, lower, upper, at_lower, at_upper, forced_lower | forced_upper, on_face,
+                   size)
 
 
 def negligible(J: np.ndarray) -> float:

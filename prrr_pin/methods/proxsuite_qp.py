@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import numpy as np
 from proxsuite import proxqp
@@ -76,9 +77,9 @@ class ProxsuiteQP:
     keeps a QP out of this (the scaling QP, which only runs when the box binds).
 
     ``guesses_active_set`` (a QP in the box alone): after every solved step, the next step
-    first tries the bounds active in this one's answer (:func:`box_qp_on_face`), the optimum
-    without the box being the guess with none active; proxsuite runs only when that guess
-    fails the optimality conditions.
+    starts from the bounds active in this one's answer and moves face by face to the
+    optimum's (:func:`box_qp_on_face`), the optimum without the box being the guess with none
+    active; proxsuite runs only when that does not settle.
     """
 
     def __init__(self, qp: proxqp.dense.QP, skips_when_slack: bool = True,
@@ -168,38 +169,83 @@ def mark_held(
 def box_qp_on_face(
     H: np.ndarray, g: np.ndarray, lower: np.ndarray, upper: np.ndarray, at_lower: np.ndarray,
     at_upper: np.ndarray,
-) -> tuple[np.ndarray | None, float]:
-    """min 1/2 x^T H x + g^T x in the box, guessing its active bounds: x on ``at_lower`` and
-    ``at_upper`` held there, the others from H_ff x_f = -(g_f + H_fa x_a), one Cholesky solve
-    of H with the held rows and columns made those of the identity. (x, the seconds in
-    LAPACK), x None unless it meets the optimality conditions: the free entries inside the
-    box, the gradient H x + g >= 0 on the lower bounds held and <= 0 on the upper ones (then x
-    is the optimum: H > 0). With none held, x = -H^-1 g."""
-    held = at_lower | at_upper
-    if not held.any():
-        start = _clock()
-        _, x, info = linalg.lapack.dposv(H, g)
-        spent = _clock() - start
+) -> np.ndarray | None:
+    """min 1/2 x^T H x + g^T x in the box (H > 0), from a guess of its active bounds
+    (:func:`settled`, ``at_lower`` and ``at_upper`` updated in place to the answer's): on a
+    face, the held x at their bounds and the others from H_ff x_f = -(g_f + H_fh x_h), one
+    Cholesky solve of H with the held rows and columns those of the identity; the multipliers
+    of the held bounds the gradient H x + g, signs checked exactly. The optimum, or None where
+    the guess does not settle (then a solver decides). With none held, x = -H^-1 g."""
+    n = g.size
+
+    def on_face(x: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        held = ~free
+        if held.any():
+            A = H.copy()
+            A[held] = 0.0
+            A[:, held] = 0.0
+            A[held, held] = 1.0
+            x[free] = 0.0
+            b = g + H @ x
+            b[held] = -x[held]
+        else:
+            A, b = H, g
+        _, x, info = linalg.lapack.dposv(A, b)
+        if info != 0:
+            return None
         np.negative(x, out=x)
-        return (x if info == 0 and within(x, lower, upper) else None), spent
-    x_held = np.where(at_lower, lower, np.where(at_upper, upper, 0.0))
-    A = H.copy()
-    A[held] = 0.0
-    A[:, held] = 0.0
-    A[held, held] = 1.0
-    b = g + H @ x_held
-    b[held] = -x_held[held]
-    start = _clock()
-    _, x, info = linalg.lapack.dposv(A, b)
-    spent = _clock() - start
-    if info != 0:
-        return None, spent
-    np.negative(x, out=x)
-    gradient = H @ x + g
-    free = ~held
-    optimal = (bool(((x - lower)[free] >= 0.0).all() and ((upper - x)[free] >= 0.0).all())
-               and bool((gradient[at_lower] >= 0.0).all() and (gradient[at_upper] <= 0.0).all()))
-    return (x if optimal else None), spent
+        return x, H @ x + g
+
+    if not (at_lower.any() or at_upper.any()):  # the common step: the box changes nothing
+        _, x, info = linalg.lapack.dposv(H, g)
+        np.negative(x, out=x)
+        if info == 0 and within(x, lower, upper):
+            return x
+    return settled(np.zeros(n), lower, upper, at_lower, at_upper, np.zeros(n, bool), on_face,
+                   0.0)
+
+
+def settled(
+    qdot: np.ndarray, lower: np.ndarray, upper: np.ndarray, at_lower: np.ndarray,
+    at_upper: np.ndarray, kept: np.ndarray,
+    on_face: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray] | None],
+    size: float,
+) -> np.ndarray | None:
+    """A box QP's answer found exactly by guessing its face: the bounds ``at_lower`` and
+    ``at_upper`` held (updated in place to the answer's face), ``on_face(qdot, free)`` the
+    answer with the held joints at their bounds and the multipliers of every bound (>= 0 on a
+    lower bound held, <= 0 on an upper), or None where the face has none. Then a free joint out
+    of the box is held at the bound it crossed (the worst first), else a held bound whose
+    multiplier has the wrong sign by more than ``size`` is freed (the worst first), and where
+    the face has no answer the held joint that started farthest from its bound (``qdot``) is
+    freed; never a ``kept`` one, nor a joint whose box is a point. The face is solved again, up
+    to 2 nv + 1 times; the answer, or None where it does not settle."""
+    held_off = kept | (upper <= lower)  # never freed
+    gap = np.minimum(qdot - lower, upper - qdot)  # how far each joint started from its bounds
+    for _ in range(2 * qdot.size + 1):
+        held = at_lower | at_upper
+        solved = on_face(np.where(at_lower, lower, np.where(at_upper, upper, qdot)), ~held)
+        if solved is None:
+            loose = np.where(held & ~held_off, gap, -np.inf)
+            k = int(loose.argmax())
+            if loose[k] == -np.inf:
+                return None
+            at_lower[k] = at_upper[k] = False
+            continue
+        qdot, multiplier = solved
+        outside = np.maximum(lower - qdot, qdot - upper)
+        outside[held] = 0.0
+        k = int(outside.argmax())
+        if outside[k] > 0.0:
+            (at_lower if qdot[k] < lower[k] else at_upper)[k] = True
+            continue
+        wrong = np.where(at_lower, -multiplier, np.where(at_upper, multiplier, 0.0))
+        wrong[held_off] = 0.0
+        k = int(wrong.argmax())
+        if wrong[k] <= size:
+            return qdot
+        at_lower[k] = at_upper[k] = False
+    return None
 
 
 def rows_of(problem: StepProblem) -> Rows | None:

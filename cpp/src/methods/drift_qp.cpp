@@ -27,9 +27,10 @@ class DriftQP : public Method {
     }
     qp_.solver_time = 0.0;
     qp_.iterations = 0;
-    if (qp_.try_unbounded) {  // the last answer's active bounds (none: -H^-1 g)
-      auto found = guess_.solve(H_, g_, p.lower, p.upper, qp_.at_lower, qp_.at_upper,
-                                qp_.solver_time);
+    if (qp_.try_unbounded) {  // from the last answer's active bounds (none: -H^-1 g)
+      const auto start = std::chrono::steady_clock::now();
+      auto found = guess_.solve(H_, g_, p.lower, p.upper, qp_.at_lower, qp_.at_upper);
+      qp_.solver_time = seconds_since(start);
       if (found) result.qdot = *found;
       if (qp_.bypassed(found.has_value(), result.qdot, p.lower, p.upper, rows)) return answer();
     }

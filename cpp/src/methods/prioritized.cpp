@@ -47,50 +47,6 @@ struct RangeAndNull {
   VectorXd s;
 };
 
-// prrr_pin.methods.prioritized.settled: on_face(qdot, free, multiplier) solves the face (the
-// held joints at their bounds) in place and gives every bound's multiplier, false where the
-// face has no answer
-template <class OnFace>
-std::optional<VectorXd> settled(VectorXd qdot, const VectorXd& lower, const VectorXd& upper,
-                                const Mask& kept_lower, const Mask& kept_upper,
-                                const OnFace& on_face, double size) {
-  const Eigen::Index n = qdot.size();
-  Mask at_lower(n), at_upper(n);
-  mark_held(qdot, lower, upper, at_lower, at_upper);
-  at_lower = at_lower || kept_lower;
-  at_upper = (at_upper || kept_upper) && !at_lower;
-  const Mask freeable = !(kept_lower || kept_upper) && (upper.array() > lower.array());
-  const VectorXd gap = (qdot - lower).cwiseMin(upper - qdot);
-  VectorXd multiplier(n);
-  for (Eigen::Index round = 0; round < 2 * n + 1; ++round) {
-    const Mask free = !(at_lower || at_upper);
-    VectorXd x = at_lower.select(lower, at_upper.select(upper, qdot));
-    if (!on_face(x, free, multiplier)) {
-      const Mask loose = freeable && !free;
-      if (!loose.any()) return std::nullopt;
-      Eigen::Index k = 0;
-      loose.select(gap, -kInf).maxCoeff(&k);
-      at_lower(k) = at_upper(k) = false;
-      continue;
-    }
-    qdot = x;
-    const VectorXd zero = VectorXd::Zero(n);
-    const VectorXd below = free.select(lower - qdot, zero), above = free.select(qdot - upper, zero);
-    if (std::max(below.maxCoeff(), above.maxCoeff()) > 0.0) {
-      Eigen::Index k = 0;
-      below.cwiseMax(above).maxCoeff(&k);
-      (below(k) >= above(k) ? at_lower : at_upper)(k) = true;
-      continue;
-    }
-    const VectorXd wrong = freeable.select(
-        at_lower.select(-multiplier, zero).cwiseMax(at_upper.select(multiplier, zero)), zero);
-    Eigen::Index k = 0;
-    if (wrong.maxCoeff(&k) <= size) return qdot;
-    at_lower(k) = at_upper(k) = false;
-  }
-  return std::nullopt;
-}
-
 struct Face {
   VectorXd qdot;
   Mask forced_lower, forced_upper;
@@ -112,8 +68,11 @@ std::optional<Face> closest_on_face(const MatrixXd& J, const VectorXd& v, const 
     multiplier.noalias() = J.transpose() * (J * qdot - v);
     return true;
   };
-  const Mask none = Mask::Constant(start.size(), false);
-  auto qdot = settled(start, lower, upper, none, none, on_face, size);
+  Mask at_lower(start.size()), at_upper(start.size());
+  mark_held(start, lower, upper, at_lower, at_upper);
+  FaceWork work(start.size());
+  auto qdot = settled(start, lower, upper, at_lower, at_upper,
+                      Mask::Constant(start.size(), false), on_face, size, work);
   if (!qdot) return std::nullopt;
   const VectorXd gradient = J.transpose() * (J * *qdot - v);
   return Face{*qdot, (qdot->array() <= lower.array()) && (gradient.array() > size),
@@ -155,7 +114,13 @@ std::optional<VectorXd> least_energy_on_face(const MatrixXd& W, const VectorXd& 
     }
     return true;
   };
-  return settled(start, lower, upper, face.forced_lower, face.forced_upper, on_face, size);
+  Mask at_lower(start.size()), at_upper(start.size());
+  mark_held(start, lower, upper, at_lower, at_upper);
+  at_lower = at_lower || face.forced_lower;
+  at_upper = (at_upper || face.forced_upper) && !at_lower;
+  FaceWork work(start.size());
+  return settled(start, lower, upper, at_lower, at_upper, face.forced_lower || face.forced_upper,
+                 on_face, size, work);
 }
 
 class Prioritized : public Method {
