@@ -160,11 +160,9 @@ def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]] | Non
     """:meth:`~prrr_pin.robot.Robot.motion_dynamics` with its loop over the steps in the core
     (the same Pinocchio calls: 1.5 us a step against 4.0 us from Python on the PRRR); None
     where the core cannot load or the robot is not read from a URDF file."""
-    if core() is None or robot.urdf is None:
+    dynamics = _dynamics(robot)
+    if dynamics is None:
         return None
-    dynamics = core().Dynamics(str(robot.urdf), *robot.locking)
-    if dynamics.nv != robot.nv:
-        raise RuntimeError(f"{robot.source}: the compiled core read another model")
 
     def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
               ) -> tuple[np.ndarray, ...]:
@@ -174,6 +172,33 @@ def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]] | Non
         return T, U, g, tau
 
     return along
+
+
+def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, ...]] | None:
+    """:meth:`~prrr_pin.robot.Robot.poses_along` with its loop over the configurations in the
+    core (the same Pinocchio calls); None where the core cannot load or the robot is not read
+    from a URDF file."""
+    dynamics = _dynamics(robot)
+    if dynamics is None:
+        return None
+
+    def along(q: np.ndarray, frame_id: int) -> tuple[np.ndarray, ...]:
+        joints, frame = np.empty((len(q), 16 * dynamics.njoints)), np.empty((len(q), 16))
+        dynamics.poses_along(q, frame_id, joints, frame)
+        return joints.reshape(len(q), -1, 4, 4), frame.reshape(len(q), 4, 4)
+
+    return along
+
+
+def _dynamics(robot: Robot) -> Any:
+    """The core's model of ``robot`` for the loops after the step loop; None where the core
+    cannot load or the robot is not read from a URDF file."""
+    if core() is None or robot.urdf is None:
+        return None
+    dynamics = core().Dynamics(str(robot.urdf), *robot.locking)
+    if dynamics.nv != robot.nv:
+        raise RuntimeError(f"{robot.source}: the compiled core read another model")
+    return dynamics
 
 
 class CompiledMethod(MethodBase):

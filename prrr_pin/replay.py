@@ -23,6 +23,7 @@ import umsgpack
 import zmq
 from pinocchio.visualize import MeshcatVisualizer
 
+from . import compiled
 from .errors import PrrrPinError
 from .loop import Recording
 from .results import write_whole
@@ -187,20 +188,16 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
 def _poses(
     run: ReplayRun, visual: pin.GeometryModel, steps: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """World poses at the recorded samples ``steps`` (F of them), one forward kinematics each:
+    """World poses at the recorded samples ``steps`` (F of them), one forward kinematics each
+    (:meth:`~prrr_pin.robot.Robot.poses_along`):
     (F, G, 4, 4) of the G visuals, each its joint's pose times its own placement (the rotation
     and position Pinocchio's MeshcatVisualizer.display sets: the tracks carry no scale, the
     mesh scale set with the first pose stays); (F, 4, 4) of the task frame; (F * joints, 3)
     joint origins [m]."""
-    robot, q = run.robot, run.recording.q
-    geometry = visual.geometryObjects
+    robot, geometry = run.robot, visual.geometryObjects
+    along = compiled.poses_along(robot) or robot.poses_along  # the core's loop where it loads
+    joints, marker = along(run.recording.q[steps], run.frame_id)
     placements = np.stack([g.placement.homogeneous for g in geometry])
-    joints = np.empty((len(steps), robot.model.njoints, 4, 4))
-    marker = np.empty((len(steps), 4, 4))
-    for i, k in enumerate(steps):
-        pin.forwardKinematics(robot.model, robot.data, q[k])
-        joints[i] = [placement.homogeneous for placement in robot.data.oMi]
-        marker[i] = pin.updateFramePlacement(robot.model, robot.data, run.frame_id).homogeneous
     visuals = joints[:, [g.parentJoint for g in geometry]] @ placements
     return visuals, marker, joints[:, :, :3, 3].reshape(-1, 3)
 

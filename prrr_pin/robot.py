@@ -266,6 +266,19 @@ class Robot:
             tau[k] = rnea(model, data, q_k, v_k, a_k)
         return T, U, g, tau
 
+    def poses_along(self, q: np.ndarray, frame_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """Along configurations (one per row of ``q``), by forward kinematics: (F, njoints, 4,
+        4) world poses of the joint frames (the universe first) and (F, 4, 4) of frame
+        ``frame_id``, homogeneous [m], new arrays."""
+        model, data = self.model, self.data
+        joints = np.empty((len(q), model.njoints, 4, 4))
+        frame = np.empty((len(q), 4, 4))
+        for k, q_k in enumerate(q):
+            pin.forwardKinematics(model, data, q_k)
+            joints[k] = [placement.homogeneous for placement in data.oMi]
+            frame[k] = pin.updateFramePlacement(model, data, frame_id).homogeneous
+        return joints, frame
+
     def potential_energy(self, q: np.ndarray) -> float:
         """U(q) [J], the gravity potential of the moving links (zero at height zero)."""
         return float(pin.computePotentialEnergy(self.model, self.data, q))

@@ -181,6 +181,19 @@ def test_the_compiled_motion_dynamics_is_pinocchios_from_python(stem: str) -> No
 
 
 @needs_core
+@pytest.mark.parametrize("stem", ["drift_corrected", "panda_circle"])
+def test_the_compiled_poses_are_pinocchios_from_python(stem: str) -> None:
+    """The replay's forward kinematics along a run, in the core, against the same Pinocchio
+    calls from Python (the Panda with its fingers locked)."""
+    exp = on(ROOT / "configs" / f"{stem}.yaml", "compiled")
+    q = exp.simulate().q[::7]
+    fast = compiled.poses_along(exp.robot)(q, exp.marker_frame)
+    slow = exp.robot.poses_along(q, exp.marker_frame)
+    for got, want in zip(fast, slow, strict=True):
+        assert got.shape == want.shape and np.abs(got - want).max() <= 1e-12
+
+
+@needs_core
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 @pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP, Prioritized],

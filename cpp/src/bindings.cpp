@@ -191,7 +191,12 @@ NB_MODULE(_core, m) {
       .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
            nb::arg("acceleration"), nb::arg("T").noconvert(), nb::arg("U").noconvert(),
            nb::arg("g").noconvert(), nb::arg("tau").noconvert(),
-           "T, U, g, tau along recorded steps, written into the given arrays");
+           "T, U, g, tau along recorded steps, written into the given arrays")
+      .def_prop_ro("njoints", [](const Dynamics& d) { return d.model.njoints; })
+      .def("poses_along", &Dynamics::poses_along, nb::arg("q"), nb::arg("frame_id"),
+           nb::arg("joints").noconvert(), nb::arg("frame").noconvert(),
+           "the joints' and a frame's world poses along configurations, written into the "
+           "given arrays (F, 16 njoints) and (F, 16)");
 
   nb::class_<Builder>(m, "Builder")
       .def(nb::init<const std::string&, const std::vector<int>&, const VectorXd&>(),

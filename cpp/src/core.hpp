@@ -39,6 +39,9 @@ class Dynamics {
              const Eigen::Ref<const RowMatrix>& velocity,
              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
              Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau);
+  // prrr_pin.robot.Robot.poses_along: row k of joints (njoints 4x4 matrices) and frame (one)
+  void poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
+                   Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame);
   const pinocchio::Model model;
  private:
   pinocchio::Data data_;

@@ -1,6 +1,9 @@
 // prrr_pin.robot.Robot.motion_dynamics: along recorded steps, the kinetic and potential
-// energy, the generalized gravity and the inverse dynamics, Pinocchio's calls in the same order.
+// energy, the generalized gravity and the inverse dynamics, Pinocchio's calls in the same order;
+// prrr_pin.robot.Robot.poses_along: the joints' and a frame's world poses.
 #include <pinocchio/algorithm/energy.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
 #include "core.hpp"
@@ -20,6 +23,21 @@ void Dynamics::along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<cons
     g.row(k) = pinocchio::computeGeneralizedGravity(model, data_, q_k).transpose();
     tau.row(k) = pinocchio::rnea(model, data_, q_k, velocity.row(k).transpose(),
                                  acceleration.row(k).transpose()).transpose();
+  }
+}
+
+void Dynamics::poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
+                           Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame) {
+  // row k: the 4x4 homogeneous matrices one after the other, each row by row
+  auto put = [](const pinocchio::SE3& pose, auto&& out) {
+    const Eigen::Matrix4d M = pose.toHomogeneousMatrix();
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) out(4 * r + c) = M(r, c);
+  };
+  for (Eigen::Index k = 0; k < q.rows(); ++k) {
+    pinocchio::forwardKinematics(model, data_, q.row(k).transpose());
+    for (int j = 0; j < model.njoints; ++j) put(data_.oMi[j], joints.row(k).segment(16 * j, 16));
+    put(pinocchio::updateFramePlacement(model, data_, frame_id), frame.row(k));
   }
 }
 
