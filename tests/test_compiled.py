@@ -201,9 +201,8 @@ def test_the_compiled_poses_are_pinocchios_from_python(stem: str) -> None:
 def test_each_compiled_method_answers_as_the_python_one(make, seed: int) -> None:
     """A run of random problems (a box tight enough to bind, now and then too tight for the
     task) to the compiled method (CompiledMethod, the Method protocol) and to the Python one:
-    the same statuses, and the same joint velocities (to 1e-9, 2e-5 where a step was SCALED:
-    the smooth scaling's optimum lies on a face of the box, where proxsuite's wheel and its
-    compiled headers stop at different points within tolerance)."""
+    the same statuses, and the same joint velocities to 1e-9 (SCALED and LIMITED steps
+    included: their optima lie on a face of the box, where each path solves them exactly)."""
     rng = np.random.default_rng(seed)
     slow, fast = make(4, 2), compiled.CompiledMethod(make(4, 2))
     R = rng.standard_normal((4, 4))
@@ -220,5 +219,4 @@ def test_each_compiled_method_answers_as_the_python_one(make, seed: int) -> None
         want_qdot, want_status = want.qdot.copy(), want.status
         got = fast.solve(problem)
         assert got.status == want_status
-        tolerance = 2e-5 if want_status == Status.SCALED else 1e-9
-        assert np.abs(got.qdot - want_qdot).max() < tolerance * max(1.0, np.abs(want_qdot).max())
+        assert np.abs(got.qdot - want_qdot).max() < 1e-9 * max(1.0, np.abs(want_qdot).max())

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <Eigen/SVD>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
 namespace prrr {
@@ -151,6 +152,77 @@ std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
   };
   return settled(VectorXd::Zero(n), lower, upper, at_lower, at_upper, Mask::Constant(n, false),
                  on_face, 0.0, work_);
+}
+
+Indices where(const Mask& mask) {
+  Indices out(mask.count());
+  for (Eigen::Index i = 0, k = 0; i < mask.size(); ++i)
+    if (mask(i)) out(k++) = i;
+  return out;
+}
+
+double negligible(const MatrixXd& J) {
+  return static_cast<double>(std::max(J.rows(), J.cols())) *
+         std::numeric_limits<double>::epsilon() * J.cwiseAbs().maxCoeff();
+}
+
+RangeAndNull::RangeAndNull(const MatrixXd& A, double cut) {
+  Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const VectorXd& all = svd.singularValues();
+  const Eigen::Index rank = (all.array() > cut).count();
+  U = svd.matrixU().leftCols(rank);
+  s = all.head(rank);
+  V = svd.matrixV().leftCols(rank);
+  N = svd.matrixV().rightCols(A.cols() - rank);
+}
+
+VectorXd RangeAndNull::pseudo_solve(const VectorXd& r) const {
+  return V * (U.transpose() * r).cwiseQuotient(s);
+}
+
+std::optional<VectorXd> least_energy_on_face(const MatrixXd& W, const VectorXd& c,
+                                             const MatrixXd& J, const VectorXd& w,
+                                             const VectorXd& lower, const VectorXd& upper,
+                                             const VectorXd& start, const Mask& forced_lower,
+                                             const Mask& forced_upper) {
+  const double reach = start.cwiseAbs().maxCoeff();
+  const double size = kFaceTol * (1.0 + W.cwiseAbs().maxCoeff() * reach + c.cwiseAbs().maxCoeff());
+  const double met = kFaceTol * (1.0 + J.cwiseAbs().maxCoeff() * reach + w.cwiseAbs().maxCoeff());
+  const double cut = negligible(J);
+  auto on_face = [&](VectorXd& qdot, const Mask& free, VectorXd& multiplier) {
+    std::optional<RangeAndNull> parts;
+    Indices f;
+    if (free.any()) {
+      f = where(free);
+      const Indices h = where(!free);
+      parts.emplace(J(Eigen::all, f), cut);
+      const VectorXd particular = parts->pseudo_solve(w - J(Eigen::all, h) * qdot(h));
+      qdot(f) = particular;
+      const MatrixXd& N = parts->N;
+      if (N.cols() > 0) {
+        const VectorXd gradient = W * qdot + c;
+        const Eigen::LLT<MatrixXd> reduced(N.transpose() * W(f, f) * N);
+        // not positive definite along J_F's null space: no unique least energy on this face
+        if (reduced.info() != Eigen::Success) return false;
+        qdot(f) += N * reduced.solve(-(N.transpose() * gradient(f)));
+      }
+    }
+    if ((J * qdot - w).cwiseAbs().maxCoeff() > met) return false;
+    multiplier.noalias() = W * qdot + c;
+    if (parts) {
+      const VectorXd lam = -(parts->U * (parts->V.transpose() * multiplier(f))
+                                            .cwiseQuotient(parts->s));
+      multiplier.noalias() += J.transpose() * lam;
+    }
+    return true;
+  };
+  Mask at_lower(start.size()), at_upper(start.size());
+  mark_held(start, lower, upper, at_lower, at_upper);
+  at_lower = at_lower || forced_lower;
+  at_upper = (at_upper || forced_upper) && !at_lower;
+  FaceWork work(start.size());
+  return settled(start, lower, upper, at_lower, at_upper, forced_lower || forced_upper, on_face,
+                 size, work);
 }
 
 ClosedForm::ClosedForm(int nv, int m, double tol) : singular_tol(tol), rhs_(nv, m + 1), A_(m, m) {}

@@ -11,7 +11,8 @@
 
 namespace prrr {
 
-constexpr double kMargin = 1e-6;  // prrr_pin.methods.proxsuite_qp.MARGIN
+constexpr double kMargin = 1e-6;   // prrr_pin.methods.proxsuite_qp.MARGIN
+constexpr double kFaceTol = 1e-9;  // prrr_pin.methods.proxsuite_qp.FACE_TOL
 using Mask = Eigen::Array<bool, Eigen::Dynamic, 1>;
 
 // prrr_pin.methods.proxsuite_qp.mark_held: the bounds x lies on, to kMargin (a point box
@@ -117,6 +118,30 @@ class FaceGuess {
   Eigen::LLT<MatrixXd> llt_;
   FaceWork work_;
 };
+
+using Indices = Eigen::Array<Eigen::Index, Eigen::Dynamic, 1>;
+Indices where(const Mask& mask);  // the indices where mask holds
+
+// prrr_pin.methods.proxsuite_qp.negligible: a singular value of some of J's columns below this
+// counts as zero
+double negligible(const MatrixXd& J);
+
+// prrr_pin.methods.proxsuite_qp.range_and_null: A = U diag(s) V^T cut to the singular values
+// above ``cut``, N a basis of A's null space
+struct RangeAndNull {
+  RangeAndNull(const MatrixXd& A, double cut);
+  VectorXd pseudo_solve(const VectorXd& r) const;  // A^+ r
+  MatrixXd U, V, N;
+  VectorXd s;
+};
+
+// prrr_pin.methods.proxsuite_qp.least_energy_on_face: min 1/2 x^T W x + c^T x s.t. J x = w in
+// the box, exact on a face (settled, from the bounds start lies on and the forced ones)
+std::optional<VectorXd> least_energy_on_face(const MatrixXd& W, const VectorXd& c,
+                                             const MatrixXd& J, const VectorXd& w,
+                                             const VectorXd& lower, const VectorXd& upper,
+                                             const VectorXd& start, const Mask& forced_lower,
+                                             const Mask& forced_upper);
 
 // prrr_pin.methods.analytic.Analytic.closed_form
 struct ClosedForm {

@@ -12,7 +12,16 @@ from ..problem import Status, StepProblem, StepResult
 from ..schema import Section
 from . import MethodBase, optimize
 from .analytic import Analytic
-from .proxsuite_qp import ProxsuiteQP, Rows, dense_qp, finite, one_sided, rows_of, within
+from .proxsuite_qp import (
+    ProxsuiteQP,
+    Rows,
+    dense_qp,
+    finite,
+    least_energy_on_face,
+    one_sided,
+    rows_of,
+    within,
+)
 
 _clock = time.perf_counter
 _PRIMAL_INFEASIBLE = dense_qp(1, 0).settings.eps_primal_inf  # proxsuite's default test
@@ -180,7 +189,10 @@ class _LargestScale(ProxsuiteQP):
     too small: at eps = 1e-6 the solver hopped between equally good box corners from one step
     to the next (joint-velocity total variation 1995 on the paper's bounded circle), at 1e-3 it
     did not (21) and tracking changed by 1e-4 m. qd = 0, alpha = 0 is feasible whenever the box
-    holds zero, so this problem always has a solution then.
+    holds zero, so this problem always has a solution then. proxsuite's answer is made exact on
+    its face of the box (:func:`~prrr_pin.methods.proxsuite_qp.least_energy_on_face`, W and c
+    those of z, J qd = w the rows [J, -v] z = 0; with general inequality rows the solver's
+    answer stands).
     """
 
     def __init__(self, nv: int, m: int, n_in: int = 0, eps: float = 1e-3):
@@ -222,4 +234,10 @@ class _LargestScale(ProxsuiteQP):
                              scaled_rows):
             return None
         z = self.x
+        if rows is None:  # exact on the face proxsuite's answer lies on
+            start, none = _clock(), np.zeros(z.size, bool)
+            exact = least_energy_on_face(self._H, self._g, self._A, self._b, self._lower,
+                                         self._upper, z, none, none)
+            self.solver_time += _clock() - start
+            z = z if exact is None else exact
         return z[:-1].copy(), float(z[-1])

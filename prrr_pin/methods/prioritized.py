@@ -11,12 +11,16 @@ from ..problem import Status, StepProblem, StepResult
 from . import MethodBase, linalg, optimize
 from .bounded_qp import EqualityQP
 from .proxsuite_qp import (
+    FACE_TOL,
     ProxsuiteQP,
     Rows,
     active_set_qp,
     dense_qp,
     finite,
+    least_energy_on_face,
     mark_held,
+    negligible,
+    range_and_null,
     rows_of,
     settled,
 )
@@ -24,9 +28,6 @@ from .proxsuite_qp import (
 _clock = time.perf_counter
 #: [m/s or rad/s] a residual ``|J qd - v|`` below this counts as the task met
 RESIDUAL_TOL = 1e-9
-#: relative to the size of its terms: a task gradient entry or a multiplier this close to zero
-#: counts as zero, a residual of J qd = w this small as met, on a face of the box
-FACE_TOL = 1e-9
 
 
 class Prioritized(MethodBase):
@@ -44,7 +45,8 @@ class Prioritized(MethodBase):
     problem known to have a solution (qd1), solved by proxsuite and, where it stops short, by
     scipy's SLSQP from qd1 (:func:`~prrr_pin.methods.proxsuite_qp.active_set_qp`); qd1 itself
     where both stop short. Each stage's answer is then made exact on the face of the box it
-    lies on (:func:`closest_on_face`, :func:`least_energy_on_face`): w lies on the boundary of
+    lies on (:func:`closest_on_face`,
+    :func:`~prrr_pin.methods.proxsuite_qp.least_energy_on_face`): w lies on the boundary of
     what the box can give, where stage 2's answer moves by up to 1e-6 for a residual of 1e-11
     in J qd = w, so a solver's tolerance would decide it (docs/benchmarks.md). With general
     inequality rows (torque limits) both stages take them, stage 1's exact route is SLSQP
@@ -160,61 +162,3 @@ def closest_on_face(
         return None
     gradient = J.T @ (J @ qdot - v)
     return qdot, (qdot <= lower) & (gradient > size), (qdot >= upper) & (gradient < -size)
-
-
-def least_energy_on_face(
-    W: np.ndarray, c: np.ndarray, J: np.ndarray, w: np.ndarray, lower: np.ndarray,
-    upper: np.ndarray, qdot: np.ndarray, forced_lower: np.ndarray, forced_upper: np.ndarray,
-) -> np.ndarray | None:
-    """Stage 2, min 1/2 qd^T W qd + c^T qd s.t. J qd = w in the box, solved exactly on a face
-    (:func:`~prrr_pin.methods.proxsuite_qp.settled`, from the bounds ``qdot`` lies on to
-    ``MARGIN``, the ``forced`` ones held throughout): the free joints F
-    from J_F qd_F = w - J_h qd_h, whose rank is below the task's where w is short of v
-    (J_F^T (w - v) = 0), as qd_F = J_F^+ r + N z, N a basis of J_F's null space and z the
-    least energy along it (one Cholesky solve of N^T W_FF N); the multipliers of the held
-    bounds W qd + c + J^T lam, lam the least-norm multipliers of J qd = w. None where J qd = w
-    has no solution on a face tried, or it does not settle."""
-    size = FACE_TOL * (1.0 + np.abs(W).max() * np.abs(qdot).max() + np.abs(c).max())
-    met = FACE_TOL * (1.0 + np.abs(J).max() * np.abs(qdot).max() + np.abs(w).max())
-    cut = negligible(J)
-
-    def on_face(qdot: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        if free.any():
-            U, s, V, N = range_and_null(J[:, free], cut)
-            qdot[free] = V @ ((U.T @ (w - J[:, ~free] @ qdot[~free])) / s)
-            if N.shape[1]:
-                z = linalg.solve(N.T @ W[np.ix_(free, free)] @ N, -N.T @ (W @ qdot + c)[free],
-                                 assume_a="pos")
-                qdot[free] += N @ z
-        if np.abs(J @ qdot - w).max() > met:
-            return None
-        gradient = W @ qdot + c
-        if free.any():
-            gradient += J.T @ (-U @ ((V.T @ gradient[free]) / s))
-        return qdot, gradient
-
-    at_lower, at_upper = np.empty(qdot.size, bool), np.empty(qdot.size, bool)
-    mark_held(qdot, lower, upper, at_lower, at_upper)
-    at_lower |= forced_lower
-    at_upper |= forced_upper
-    at_upper &= ~at_lower
-    return settled(qdot, lower, upper, at_lower, at_upper, forced_lower | forced_upper, on_face,
-                   size)
-
-
-def negligible(J: np.ndarray) -> float:
-    """A singular value of some of J's columns below this counts as zero: max(J.shape) eps
-    times J's largest entry in size, numpy's rank test on the scale of the whole J (a joint
-    that does not move the task, its column 1e-16 from roundoff, has no rank on its own)."""
-    return max(J.shape) * np.finfo(float).eps * float(np.abs(J).max())
-
-
-def range_and_null(
-    A: np.ndarray, cut: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """A's singular value decomposition cut to its rank r, the singular values above ``cut``:
-    (U_r, s_r, V_r, N) with A = U_r diag(s_r) V_r^T, so A^+ = V_r diag(1/s_r) U_r^T, and N an
-    orthonormal basis of A's null space."""
-    U, s, Vt = np.linalg.svd(A)
-    rank = int((s > cut).sum())
-    return U[:, :rank], s[:rank], Vt[:rank].T, Vt[rank:].T

@@ -17,6 +17,9 @@ _clock = time.perf_counter
 #: general inequality rows l <= C qd <= u, as (C, l, u)
 Rows = tuple[np.ndarray, np.ndarray, np.ndarray]
 MARGIN = 1e-6  # [m/s or rad/s] a bound closer than this to a QP's answer counts as active
+#: relative to the size of its terms: a gradient entry or a multiplier this close to zero
+#: counts as zero, a residual of an equality this small as met, on a face of the box
+FACE_TOL = 1e-9
 _SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
 _WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
 _COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
@@ -299,3 +302,64 @@ def one_sided(rows: Rows) -> tuple[np.ndarray, np.ndarray]:
     C, low, high = rows
     below, above = np.isfinite(low), np.isfinite(high)
     return np.vstack([-C[below], C[above]]), np.concatenate([-low[below], high[above]])
+
+
+def least_energy_on_face(
+    W: np.ndarray, c: np.ndarray, J: np.ndarray, w: np.ndarray, lower: np.ndarray,
+    upper: np.ndarray, qdot: np.ndarray, forced_lower: np.ndarray, forced_upper: np.ndarray,
+) -> np.ndarray | None:
+    """min 1/2 qd^T W qd + c^T qd s.t. J qd = w in the box, solved exactly on a face
+    (:func:`settled`, from the bounds ``qdot`` lies on to ``MARGIN``, the ``forced`` ones held
+    throughout): the free joints F from J_F qd_F = w - J_h qd_h, whose rank may be below J's
+    (prioritized's stage 2, where w is short of v: J_F^T (w - v) = 0), as qd_F = J_F^+ r + N z,
+    N a basis of J_F's null space and z the least energy along it (one Cholesky solve of
+    N^T W_FF N); the multipliers of the held bounds W qd + c + J^T lam, lam the least-norm
+    multipliers of J qd = w. None where J qd = w has no solution on a face tried, the energy
+    along it has no unique least, or it does not settle."""
+    size = FACE_TOL * (1.0 + np.abs(W).max() * np.abs(qdot).max() + np.abs(c).max())
+    met = FACE_TOL * (1.0 + np.abs(J).max() * np.abs(qdot).max() + np.abs(w).max())
+    cut = negligible(J)
+
+    def on_face(qdot: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        if free.any():
+            U, s, V, N = range_and_null(J[:, free], cut)
+            qdot[free] = V @ ((U.T @ (w - J[:, ~free] @ qdot[~free])) / s)
+            if N.shape[1]:
+                try:
+                    z = linalg.solve(N.T @ W[np.ix_(free, free)] @ N,
+                                     -N.T @ (W @ qdot + c)[free], assume_a="pos")
+                except np.linalg.LinAlgError:  # not positive definite along J_F's null space
+                    return None
+                qdot[free] += N @ z
+        if np.abs(J @ qdot - w).max() > met:
+            return None
+        gradient = W @ qdot + c
+        if free.any():
+            gradient += J.T @ (-U @ ((V.T @ gradient[free]) / s))
+        return qdot, gradient
+
+    at_lower, at_upper = np.empty(qdot.size, bool), np.empty(qdot.size, bool)
+    mark_held(qdot, lower, upper, at_lower, at_upper)
+    at_lower |= forced_lower
+    at_upper |= forced_upper
+    at_upper &= ~at_lower
+    return settled(qdot, lower, upper, at_lower, at_upper, forced_lower | forced_upper, on_face,
+                   size)
+
+
+def negligible(J: np.ndarray) -> float:
+    """A singular value of some of J's columns below this counts as zero: max(J.shape) eps
+    times J's largest entry in size, numpy's rank test on the scale of the whole J (a joint
+    that does not move the task, its column 1e-16 from roundoff, has no rank on its own)."""
+    return max(J.shape) * np.finfo(float).eps * float(np.abs(J).max())
+
+
+def range_and_null(
+    A: np.ndarray, cut: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A's singular value decomposition cut to its rank r, the singular values above ``cut``:
+    (U_r, s_r, V_r, N) with A = U_r diag(s_r) V_r^T, so A^+ = V_r diag(1/s_r) U_r^T, and N an
+    orthonormal basis of A's null space."""
+    U, s, Vt = np.linalg.svd(A)
+    rank = int((s > cut).sum())
+    return U[:, :rank], s[:rank], Vt[:rank].T, Vt[rank:].T

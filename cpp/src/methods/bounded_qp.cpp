@@ -41,7 +41,14 @@ class LargestScale {
     qp.set_primal_infeasibility(holds_zero ? 0.0 : 1e-12);
     if (!qp.solve(H_, g_, &A_, &b_, lower_, upper_, scaled ? &*scaled : nullptr))
       return std::nullopt;
-    const VectorXd& z = qp.x();
+    VectorXd z = qp.x();
+    if (!rows) {  // exact on the face proxsuite's answer lies on
+      const auto start = std::chrono::steady_clock::now();
+      const Mask none = Mask::Constant(nv + 1, false);
+      auto exact = least_energy_on_face(H_, g_, A_, b_, lower_, upper_, z, none, none);
+      qp.solver_time += seconds_since(start);
+      if (exact) z = *exact;
+    }
     return std::make_pair(VectorXd(z.head(nv)), z[nv]);
   }
   ProxQP qp;

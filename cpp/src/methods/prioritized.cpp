@@ -1,8 +1,5 @@
 // prrr_pin.methods.prioritized: the task as closely as the box allows, then the least energy.
-#include <algorithm>
 #include <cmath>
-
-#include <Eigen/SVD>
 
 #include "../proxqp.hpp"
 
@@ -11,41 +8,6 @@ namespace prrr {
 namespace {
 
 constexpr double kResidualTol = 1e-9;  // prrr_pin.methods.prioritized.RESIDUAL_TOL
-constexpr double kFaceTol = 1e-9;      // prrr_pin.methods.prioritized.FACE_TOL
-using Indices = Eigen::Array<Eigen::Index, Eigen::Dynamic, 1>;
-
-Indices where(const Mask& mask) {
-  Indices out(mask.count());
-  for (Eigen::Index i = 0, k = 0; i < mask.size(); ++i)
-    if (mask(i)) out(k++) = i;
-  return out;
-}
-
-// prrr_pin.methods.prioritized.negligible: a singular value of some of J's columns below this
-// counts as zero
-double negligible(const MatrixXd& J) {
-  return static_cast<double>(std::max(J.rows(), J.cols())) *
-         std::numeric_limits<double>::epsilon() * J.cwiseAbs().maxCoeff();
-}
-
-// prrr_pin.methods.prioritized.range_and_null: A = U diag(s) V^T cut to the singular values
-// above ``cut``, N a basis of A's null space
-struct RangeAndNull {
-  RangeAndNull(const MatrixXd& A, double cut) {
-    Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const VectorXd& all = svd.singularValues();
-    const Eigen::Index rank = (all.array() > cut).count();
-    U = svd.matrixU().leftCols(rank);
-    s = all.head(rank);
-    V = svd.matrixV().leftCols(rank);
-    N = svd.matrixV().rightCols(A.cols() - rank);
-  }
-  VectorXd pseudo_solve(const VectorXd& r) const {  // A^+ r
-    return V * (U.transpose() * r).cwiseQuotient(s);
-  }
-  MatrixXd U, V, N;
-  VectorXd s;
-};
 
 struct Face {
   VectorXd qdot;
@@ -77,50 +39,6 @@ std::optional<Face> closest_on_face(const MatrixXd& J, const VectorXd& v, const 
   const VectorXd gradient = J.transpose() * (J * *qdot - v);
   return Face{*qdot, (qdot->array() <= lower.array()) && (gradient.array() > size),
               (qdot->array() >= upper.array()) && (gradient.array() < -size)};
-}
-
-// prrr_pin.methods.prioritized.least_energy_on_face: stage 2 exact on a face
-std::optional<VectorXd> least_energy_on_face(const MatrixXd& W, const VectorXd& c,
-                                             const MatrixXd& J, const VectorXd& w,
-                                             const VectorXd& lower, const VectorXd& upper,
-                                             const VectorXd& start, const Face& face) {
-  const double reach = start.cwiseAbs().maxCoeff();
-  const double size = kFaceTol * (1.0 + W.cwiseAbs().maxCoeff() * reach + c.cwiseAbs().maxCoeff());
-  const double met = kFaceTol * (1.0 + J.cwiseAbs().maxCoeff() * reach + w.cwiseAbs().maxCoeff());
-  const double cut = negligible(J);
-  auto on_face = [&](VectorXd& qdot, const Mask& free, VectorXd& multiplier) {
-    std::optional<RangeAndNull> parts;
-    Indices f;
-    if (free.any()) {
-      f = where(free);
-      const Indices h = where(!free);
-      parts.emplace(J(Eigen::all, f), cut);
-      const VectorXd particular = parts->pseudo_solve(w - J(Eigen::all, h) * qdot(h));
-      qdot(f) = particular;
-      const MatrixXd& N = parts->N;
-      if (N.cols() > 0) {
-        const VectorXd gradient = W * qdot + c;
-        const MatrixXd reduced = N.transpose() * W(f, f) * N;
-        const VectorXd z = reduced.llt().solve(-(N.transpose() * gradient(f)));
-        qdot(f) += N * z;
-      }
-    }
-    if ((J * qdot - w).cwiseAbs().maxCoeff() > met) return false;
-    multiplier.noalias() = W * qdot + c;
-    if (parts) {
-      const VectorXd lam = -(parts->U * (parts->V.transpose() * multiplier(f))
-                                            .cwiseQuotient(parts->s));
-      multiplier.noalias() += J.transpose() * lam;
-    }
-    return true;
-  };
-  Mask at_lower(start.size()), at_upper(start.size());
-  mark_held(start, lower, upper, at_lower, at_upper);
-  at_lower = at_lower || face.forced_lower;
-  at_upper = (at_upper || face.forced_upper) && !at_lower;
-  FaceWork work(start.size());
-  return settled(start, lower, upper, at_lower, at_upper, face.forced_lower || face.forced_upper,
-                 on_face, size, work);
 }
 
 class Prioritized : public Method {
@@ -155,7 +73,8 @@ class Prioritized : public Method {
           least = exact_.active_set_qp(p.W, p.c, p.lower, p.upper, *found, &p.J, &w, rows);
         if (face) {
           auto exact = least_energy_on_face(p.W, p.c, p.J, w, p.lower, p.upper,
-                                            least ? *least : *found, *face);
+                                            least ? *least : *found, face->forced_lower,
+                                            face->forced_upper);
           if (exact) least = std::move(exact);
         }
         second_.qp.solver_time += seconds_since(start);
