@@ -11,7 +11,7 @@ from __future__ import annotations
 import base64
 import html
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -103,12 +103,15 @@ class _ServerWindow:
         self._socket.close()
 
 
-def _paths(run: ReplayRun) -> tuple[np.ndarray, np.ndarray]:
+#: :meth:`~prrr_pin.robot.Robot.poses_along` or the core's counterpart: (q, frame) -> poses
+PosesAlong = Callable[[np.ndarray, int], tuple[np.ndarray, ...]]
+
+
+def _paths(run: ReplayRun, along: PosesAlong) -> tuple[np.ndarray, np.ndarray]:
     """(actual, desired) end-effector paths in 3-D [m]: forward kinematics of q; the desired
     positions on the task axes, the actual ones on the axes the task leaves free."""
-    rec, robot = run.recording, run.robot
-    steps = evenly(len(rec.t), MAX_PATH_POINTS)
-    actual = np.array([robot.frame_pose(rec.q[k], run.frame_id)[:3, 3] for k in steps])
+    rec, steps = run.recording, evenly(len(run.recording.t), MAX_PATH_POINTS)
+    actual = along(rec.q[steps], run.frame_id)[1][:, :3, 3]
     desired = actual.copy()
     desired[:, [("x", "y", "z").index(a) for a in run.task_axes]] = rec.x_des[steps]
     return actual, desired
@@ -172,30 +175,30 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     ghost = None if i == 0 else [*_rgb(trace_color), GHOST_OPACITY]
     viz.loadViewerModel(rootNodeName=f"{root}/robot", visual_color=ghost)
     viz.display(rec.q[0])
-    actual, desired = _paths(run)
+    along = compiled.poses_along(run.robot) or run.robot.poses_along  # the core's where it loads
+    actual, desired = _paths(run, along)
     vis[f"{root}/desired"].set_object(_line(desired, DESIRED_COLOR))
     vis[f"{root}/actual"].set_object(_line(actual, trace_color))
     vis[f"{root}/ee_frame"].set_object(mg.triad(0.15))
     vis[f"{root}/ee_frame"].set_transform(run.robot.frame_pose(rec.q[0], run.frame_id))
     names = [vis.path.append(viz.getViewerNodeName(g, pin.GeometryType.VISUAL)).lower()
              for g in visual.geometryObjects]
-    visuals, marker, joints = _poses(run, visual, frame_steps(rec.t))
+    visuals, marker, joints = _poses(run, visual, frame_steps(rec.t), along)
     poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
     return _DrawnRun(root, poses, np.vstack([actual, desired, joints]))
 
 
 def _poses(
-    run: ReplayRun, visual: pin.GeometryModel, steps: np.ndarray
+    run: ReplayRun, visual: pin.GeometryModel, steps: np.ndarray, along: PosesAlong
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """World poses at the recorded samples ``steps`` (F of them), one forward kinematics each
-    (:meth:`~prrr_pin.robot.Robot.poses_along`):
+    (``along``):
     (F, G, 4, 4) of the G visuals, each its joint's pose times its own placement (the rotation
     and position Pinocchio's MeshcatVisualizer.display sets: the tracks carry no scale, the
     mesh scale set with the first pose stays); (F, 4, 4) of the task frame; (F * joints, 3)
     joint origins [m]."""
-    robot, geometry = run.robot, visual.geometryObjects
-    along = compiled.poses_along(robot) or robot.poses_along  # the core's loop where it loads
+    geometry = visual.geometryObjects
     joints, marker = along(run.recording.q[steps], run.frame_id)
     placements = np.stack([g.placement.homogeneous for g in geometry])
     visuals = joints[:, [g.parentJoint for g in geometry]] @ placements

@@ -288,11 +288,6 @@ class Robot:
         pin.forwardKinematics(self.model, self.data, q)
         return pin.updateFramePlacement(self.model, self.data, frame_id).homogeneous
 
-    def joint_origins(self, q: np.ndarray) -> np.ndarray:
-        """(n_joints, 3) world positions of the joint frames [m], the base first."""
-        pin.forwardKinematics(self.model, self.data, q)
-        return np.array([placement.translation for placement in self.data.oMi])
-
     def visual_model(self) -> pin.GeometryModel:
         """The URDF's visual geometry, ``package://`` meshes resolved from its folder up
         (read once)."""
