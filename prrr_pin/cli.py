@@ -10,8 +10,8 @@ import sys
 from pathlib import Path
 from typing import NoReturn
 
-from . import __version__
-from .errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, PrrrPinError
+from . import __version__, interrupts
+from .errors import EXIT_BAD_INPUT, PrrrPinError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -30,6 +30,16 @@ def _count(text: str) -> int:
     if not (text.isdigit() and int(text) >= 1):
         raise argparse.ArgumentTypeError(f"{text!r} is not a count (1, 2, ...)")
     return int(text)
+
+
+def _seconds(text: str) -> float:
+    try:
+        seconds = float(text)
+    except ValueError:
+        seconds = 0.0
+    if not 0.0 < seconds < 1e6:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a time in seconds (> 0)")
+    return seconds
 
 
 def _port(text: str) -> int:
@@ -106,6 +116,8 @@ def parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="a running Dask scheduler (tcp://host:8786) instead of a local "
                        "cluster; its workers must see the same files")
+    sweep.add_argument("--timeout", type=_seconds, default=10.0, metavar="SECONDS",
+                       help="how long to wait for --scheduler to answer (default: 10)")
     sweep.add_argument("--replay", action="store_true", help="write each point's replay.html")
     sweep.add_argument("--no-plots", action="store_true", help="no figures in the points' folders")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar, no report")
@@ -138,22 +150,23 @@ def _bench(argv: list[str]) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """The command line; the commands' modules are imported inside, so that Ctrl-C at any
-    moment (imports included) ends without a traceback."""
+    """The command line; the commands' modules are imported inside, so that Ctrl-C (or
+    SIGTERM, SIGHUP) at any moment, imports included, ends without a traceback."""
     argv = sys.argv[1:] if argv is None else argv
     try:
-        if argv[:1] == ["bench"]:
-            return _bench(argv[1:])
-        args = parser().parse_args(argv)
-        from . import commands
+        with interrupts.stopping():
+            if argv[:1] == ["bench"]:
+                return _bench(argv[1:])
+            args = parser().parse_args(argv)
+            from . import commands
 
-        return getattr(commands, f"cmd_{args.command}")(args)
+            return getattr(commands, f"cmd_{args.command}")(args)
     except PrrrPinError as exc:
         print(f"prrr-pin: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("prrr-pin: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupts.exit_code()
 
 
 if __name__ == "__main__":

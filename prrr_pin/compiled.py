@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import interrupts
 from .limits import Limits
 from .limits.acceleration import AccelerationLimit
 from .limits.position import PositionLimit
@@ -249,7 +250,17 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
                            for a in reference])
         return tables
 
-    run = core_run.run(exp.q0, timing.dt, n, references, on_progress or _nothing)
+    progress = on_progress or _nothing
+    with interrupts.deferred() as stop:  # Ctrl-C: the core stops at its next report
+
+        def report(k: int) -> bool:
+            try:
+                progress(k)
+            except KeyboardInterrupt:  # raised by the callback itself
+                stop.requested = True
+            return stop.requested
+
+        run = core_run.run(exp.q0, timing.dt, n, references, report)
     done = run.done
     empty = np.zeros((done + 1, 0))
     return Recording(

@@ -4,6 +4,9 @@ on the Python path, and without a core ``ik.backend: compiled`` is refused in on
 
 from __future__ import annotations
 
+import os
+import signal
+
 import numpy as np
 import pytest
 from conftest import ROOT
@@ -220,3 +223,31 @@ def test_each_compiled_method_answers_as_the_python_one(make, seed: int) -> None
         got = fast.solve(problem)
         assert got.status == want_status
         assert np.abs(got.qdot - want_qdot).max() < 1e-9 * max(1.0, np.abs(want_qdot).max())
+
+
+@needs_core
+@pytest.mark.parametrize("stop", ["signal", "callback"])
+def test_ctrl_c_in_the_compiled_loop_keeps_the_steps_done(stop: str) -> None:
+    """SIGINT delivered while the core runs (or a KeyboardInterrupt from the progress
+    callback): the run ends at the core's next report with the steps done, as on the Python
+    path, and the finished steps are the uninterrupted run's."""
+    exp = build(load_config(ROOT / "configs" / "drift_corrected.yaml",
+                            {"trajectory.duration": 20.0})[0])
+    assert exp.backend == "compiled"
+
+    def at_a_quarter(k: int) -> None:
+        if k >= 5000:
+            if stop == "signal":
+                os.kill(os.getpid(), signal.SIGINT)
+            else:
+                raise KeyboardInterrupt
+
+    rec = exp.simulate(at_a_quarter)
+    n = rec.n_steps
+    assert rec.interrupted and 5000 <= n < 20_000
+    assert rec.q.shape == (n + 1, 4) and rec.status.shape == (n,) and rec.x.shape == (n + 1, 2)
+    whole = exp.simulate()
+    assert not whole.interrupted
+    np.testing.assert_array_equal(rec.q, whole.q[: n + 1])
+    np.testing.assert_array_equal(rec.task_error, whole.task_error[: n + 1])
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back

@@ -162,7 +162,7 @@ NB_MODULE(_core, m) {
            "one step from q after qdot_previous, the tasks at row ``sample`` of their references")
       .def("run",
            [](Pipeline& p, const VectorXd& q0, double dt, int n, nb::callable refresh,
-              nb::object on_progress) {
+              nb::callable on_progress) {
              auto set = [&](int k0, int k1) {
                nb::object tables = refresh(k0, k1);  // one (first, second) per task
                for (int t = 0; t < p.n_tasks(); ++t) {
@@ -171,16 +171,17 @@ NB_MODULE(_core, m) {
                }
              };
              auto report = [&](int k) {
-               if (!on_progress.is_none()) on_progress(k);
-               if (PyErr_CheckSignals() != 0) {  // Ctrl-C: stop with the steps done
+               if (PyErr_CheckSignals() != 0) {  // a handler raised (Ctrl-C): stop
                  PyErr_Clear();
                  return true;
                }
-               return false;
+               return nb::cast<bool>(on_progress(k));  // true: stop with the steps done
              };
              return p.run(q0, dt, n, set, report);
            },
-           "n steps of dt from q0 (Pipeline.run in cpp/src/core.hpp)");
+           nb::arg("q0"), nb::arg("dt"), nb::arg("n"), nb::arg("refresh"), nb::arg("report"),
+           "n steps of dt from q0 (Pipeline.run in cpp/src/core.hpp); ``report(k)`` about a "
+           "hundred times, true to stop");
 
   nb::class_<Dynamics>(m, "Dynamics")
       .def("__init__",
