@@ -7,17 +7,18 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
-from . import shipped
+from . import interrupts, shipped
 from .config import ConfigError, ExperimentConfig, parse_setting
-from .errors import EXIT_FAILED_STEPS, EXIT_INTERRUPTED
+from .errors import EXIT_FAILED_STEPS, ModelError
 from .experiment import Experiment
 from .extras import require
 from .loop import Recording
@@ -52,8 +53,9 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
         f" kinetic integral {e['kinetic_integral']:.3g} J s,"
         f" positive work {e['positive_work']:.3g} J;"
     )
+    stopped = f" of {summary['steps_planned']}, interrupted" if summary["interrupted"] else ""
     return (
-        f"{out_dir}: {m['steps']} steps ({counts}); tracking error"
+        f"{out_dir}: {m['steps']} steps{stopped} ({counts}); tracking error"
         f" max {m['tracking_error_max']:.3g} m, final {m['tracking_error_final']:.3g} m;"
         f"{energy} step median {m['step_time_median_us']:.1f} us"
         f" ({summary['backend']}, solver {m['phase_median_us']['solver']:.1f} us);"
@@ -73,7 +75,7 @@ def _failed(out_dir: Path, summary: dict[str, Any]) -> int:
 
 def _exit_code(interrupted: bool, failed: int) -> int:
     if interrupted:
-        return EXIT_INTERRUPTED
+        return interrupts.exit_code()
     return EXIT_FAILED_STEPS if failed else 0
 
 
@@ -86,18 +88,49 @@ def _settings(args: argparse.Namespace) -> dict[str, Any]:
     return dict(parse_setting(text) for text in args.set or [])
 
 
+def _checked(output: OutputFolder, quiet: bool) -> OutputFolder:
+    """``output``, checked before the run, its way of writing said where it is not the swap
+    of a whole folder."""
+    output.check()
+    if output.in_place and not quiet:
+        print(f"prrr-pin: {output.target} cannot be swapped whole (a mount point, or its "
+              "parent read-only): the results replace its files one by one", file=sys.stderr)
+    return output
+
+
+@contextmanager
+def _kept(output: OutputFolder) -> Iterator[Path]:
+    """:func:`staged` ``output``, saying where an interrupted run went: kept apart from the
+    complete one the folder holds, or wherever Ctrl-C while writing left it."""
+    try:
+        with staged(output) as folder:
+            yield folder
+    except KeyboardInterrupt:
+        if output.committed is not None and output.committed != output.apart:
+            print(f"prrr-pin: the finished steps are kept in {output.committed}, marked "
+                  "interrupted", file=sys.stderr)
+        raise
+    finally:
+        if output.committed == output.apart:
+            print(f"prrr-pin: {output.target} holds a complete run, kept; the interrupted one "
+                  f"is in {output.apart}", file=sys.stderr)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     settings = _settings(args)
     exp, text, label = prepare(args.config, _products(args), settings)
-    output = OutputFolder(Path(args.out) if args.out else Path("results") / label)
-    output.check()
+    if not args.quiet:
+        _notes(exp)
+    output = _checked(OutputFolder(Path(args.out) if args.out else Path("results") / label),
+                      args.quiet)
     rec, wall = _execute(exp, label, args.quiet)
     summary = summarize(exp, rec, wall, settings)
-    with staged(output) as folder:
+    with _kept(output) as folder:
         size = write_results(folder, exp, rec, summary, text, label, _products(args))
+    where = output.committed or output.target
     if not args.quiet:
-        print(_report(output.target, summary) + _replay_note(size))
-    return _exit_code(rec.interrupted, _failed(output.target, summary))
+        print(_report(where, summary) + _replay_note(size))
+    return _exit_code(rec.interrupted, _failed(where, summary))
 
 
 def _replay_note(size: int) -> str:
@@ -124,10 +157,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     joints = {tuple(exp.robot.joint_names) for exp, _ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
-    output = OutputFolder(Path(args.out))
-    output.check()
+    output = _checked(OutputFolder(Path(args.out)), args.quiet)
     runs, summaries, interrupted, failed = [], [], False, 0
-    with staged(output) as folder:
+    with _kept(output) as folder:
         for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
             rec, wall = _execute(exp, label, args.quiet)
             summary = summarize(exp, rec, wall, settings)
@@ -155,20 +187,13 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return _exit_code(interrupted, failed)
 
 
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
-
-
 def cmd_replay(args: argparse.Namespace) -> int:
     require("viz", [("replay", "meshcat", "")])
     from .replay import show
     from .server import MeshcatServer, ServerError
 
     runs = [recorded(run_dir) for run_dir in args.run_dirs]
-    # SIGTERM and SIGHUP (a closed terminal; POSIX only) stop the server as Ctrl-C does
-    for stop in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
-        if stop is not None:
-            signal.signal(stop, _interrupt)
+    # SIGTERM and SIGHUP stop the server as Ctrl-C does (prrr_pin.interrupts)
     with MeshcatServer(args.port) as server:
         show(server.zmq_url, runs, args.loop)
         print(f"replay at {server.web_url} (Ctrl-C stops the server)", flush=True)
@@ -181,6 +206,11 @@ def cmd_replay(args: argparse.Namespace) -> int:
     raise ServerError("the meshcat server stopped on its own")
 
 
+def _notes(exp: Experiment) -> None:
+    for note in exp.notes:
+        print(f"prrr-pin: note: {note}", file=sys.stderr)
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
     exp = prepare(args.config, Products(plots=False, replay=False), _settings(args))[0]
     c = exp.config
@@ -188,6 +218,11 @@ def cmd_validate(args: argparse.Namespace) -> int:
     backend = exp.backend + (f": {exp.backend_note}" if exp.backend_note else "")
     print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
           f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps; {backend})")
+    _notes(exp)
+    try:  # what run would need for its replay, read without the [viz] extra
+        exp.robot.visual_model()
+    except ModelError as exc:
+        print(f"prrr-pin: note: replay: {exc}: run with --no-replay", file=sys.stderr)
     return 0
 
 
@@ -226,7 +261,7 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import load_sweep, run_sweep
-    from .sweep_table import write_pareto, write_table
+    from .sweep_table import with_failed_steps, write_pareto, write_table
 
     points = load_sweep(Path(args.sweep))
     settings = list(dict.fromkeys(key for point in points for key in point.settings))
@@ -243,18 +278,19 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             if text.startswith("point ") or not args.quiet:  # an invalid point, always
                 bar.write(text, file=sys.stderr)
 
-        result = run_sweep(points, out, products, args.workers, args.scheduler, say, on_done)
+        result = run_sweep(points, out, products, args.workers, args.scheduler, say, on_done,
+                           args.timeout)
     frame = write_table(out, result.rows, settings)
     write_pareto(out, frame, settings)
     done = int((frame["status"] == "done").sum())
     failed = int((frame["status"] == "failed").sum())
-    if not args.quiet or failed or result.interrupted:
+    stepped = int(with_failed_steps(frame).sum())
+    if not args.quiet or failed or stepped or result.interrupted:
         skipped = f", {result.skipped} of them from an earlier run" if result.skipped else ""
+        marked = f" ({stepped} with FAILED steps, on no front)" if stepped else ""
         left = len(points) - done - failed
         stop = f"; interrupted, {left} not run (run the same sweep again)" if left else ""
-        print(f"{out}: {len(points)} points, {done} done{skipped}, {failed} failed{stop}; "
-              "sweep.parquet, sweep.csv, pareto.png, sweep.md", file=sys.stderr if failed
-              or result.interrupted else sys.stdout)
-    if result.interrupted:
-        return EXIT_INTERRUPTED
-    return EXIT_FAILED_STEPS if failed else 0
+        print(f"{out}: {len(points)} points, {done} done{skipped}{marked}, {failed} failed"
+              f"{stop}; sweep.parquet, sweep.csv, pareto.png, sweep.md",
+              file=sys.stderr if failed or stepped or result.interrupted else sys.stdout)
+    return _exit_code(result.interrupted, failed + stepped)

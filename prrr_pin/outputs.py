@@ -14,9 +14,10 @@ from typing import TYPE_CHECKING, Any
 
 import yaml
 
-from . import __version__, shipped
+from . import __version__, interrupts, shipped
 from .config import ExperimentConfig, load_config, parse_config, with_settings
 from .energy import energy_metrics
+from .errors import ModelError
 from .experiment import Experiment, build
 from .extras import require
 from .loop import Recording
@@ -50,7 +51,10 @@ class Products:
         require("viz", [("figures", "matplotlib", "--no-plots")] * self.plots
                 + [("replay", "meshcat", "--no-replay")] * self.replay)
         if self.replay:
-            exp.robot.visual_model()
+            try:
+                exp.robot.visual_model()
+            except ModelError as exc:
+                raise ModelError(f"replay: {exc} (without the replay: --no-replay)") from None
 
 
 #: the figures and the replay, as ``prrr-pin run`` writes them by default
@@ -91,12 +95,14 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float,
               settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """summary.json: the resolved config and the ``settings`` it was made with, the joints
     and task axes, and the metrics (energy among them) of a run that took ``wall_time``
-    seconds."""
-    figures = metrics(rec, wall_time)
+    seconds. A stop signal meanwhile is held off until they are computed, and marks the
+    summary interrupted (:func:`write_results` then writes the run without its figures)."""
     names, dt = exp.robot.joint_names, exp.config.trajectory.dt
-    figures["energy"] = (
-        None if rec.energy is None else energy_metrics(rec, dt, names, exp.robot.effort_limit)
-    )
+    with interrupts.deferred() as stop:
+        figures = metrics(rec, wall_time)
+        figures["energy"] = (
+            None if rec.energy is None else energy_metrics(rec, dt, names, exp.robot.effort_limit)
+        )
     return {
         "name": exp.config.name,
         "config": exp.config.model_dump(mode="json"),
@@ -104,7 +110,8 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float,
         "backend": exp.backend,
         "joint_names": names,
         "task_axes": exp.task_axes,
-        "interrupted": rec.interrupted,
+        "interrupted": rec.interrupted or stop.requested,
+        "steps_planned": exp.config.trajectory.n_steps,
         "versions": versions(),
         "metrics": figures,
     }
@@ -115,10 +122,15 @@ def write_results(
     label: str, products: Products = EVERYTHING,
 ) -> int:
     """A run's files into ``folder``: arrays, summary, the robot's URDF, and the ``products``
-    (the replay's size [bytes] returned; 0 without). Ctrl-C after the summary marks the run
-    interrupted (figures or replay missing)."""
-    write_run(folder, rec, summary, config_text, exp.robot.urdf)
+    (the replay's size [bytes] returned; 0 without). A stop signal while the arrays and
+    summary are written is held off until they are whole; then, or while the products are
+    made, it marks the run interrupted (figures or replay missing) and raises
+    KeyboardInterrupt, as does a summary marked interrupted after the loop."""
+    with interrupts.deferred() as stop:
+        write_run(folder, rec, summary, config_text, exp.robot.urdf)
     try:
+        if stop.requested or (summary["interrupted"] and not rec.interrupted):
+            raise KeyboardInterrupt  # the stop came after the loop: no figures, no replay
         if products.plots:
             save_plots(folder / "plots", exp, [(label, rec)])
         if not products.replay:

@@ -22,6 +22,7 @@ import numpy as np
 
 from .energy import EnergyRecord
 from .errors import PrrrPinError
+from .interrupts import STOPS
 from .loop import PHASES, Recording
 from .problem import Status
 
@@ -47,7 +48,7 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
         "tracking_error_max": float(error.max()),
         "tracking_error_rms": float(np.sqrt(error.dot(error) / error.size)),
         "tracking_error_final": float(error[-1]),
-        "bound_violation_max": float(over),
+        "bound_violation_max": float(over) + 0.0,  # -0.0 (a bound met exactly) as 0.0
         "status_counts": dict(zip([s.name for s in Status], np.bincount(
             rec.status, minlength=len(Status)).tolist(), strict=True)),
         "alpha_min": float(rec.alpha.min()) if rec.n_steps else 1.0,
@@ -117,9 +118,15 @@ def write_summary(out_dir: Path, summary: dict[str, Any]) -> None:
 
 class OutputFolder:
     """The folder a run or a comparison is written to, as one unit: :meth:`check` before the
-    run; then every file goes into a fresh staging folder beside ``target`` (:attr:`staging`),
-    which :meth:`commit` swaps in for the old content, so a folder never mixes two runs;
+    run; then every file goes into a fresh staging folder (:attr:`staging`), which
+    :meth:`commit` swaps in for the old content, so a folder never mixes two runs;
     :meth:`discard` removes it and leaves the old content as it was.
+
+    The staging folder lies beside ``target``, and the swap is two renames. Where ``target``
+    cannot be renamed (a mount point: a volume, a tmpfs) or its parent is not writable, the
+    staging folder lies inside it and the commit replaces the old files one by one
+    (:attr:`in_place`, said by the commands). An interrupted run never replaces a complete
+    one: it is committed to :attr:`apart` (``NAME-interrupted`` beside it) instead.
 
     Only a folder that is new, empty or holds nothing but what prrr_pin writes (a run's files,
     or a comparison's and its runs' folders) may be replaced: a run never deletes anything
@@ -127,25 +134,40 @@ class OutputFolder:
 
     def __init__(self, target: Path):
         self.target = target
-        self.staging = target.parent / f".{target.name}.partial-{os.getpid()}"
+        self.in_place = False  #: decided by :meth:`check`
+        #: where an interrupted run goes when ``target`` holds a complete one
+        self.apart = target.with_name(f"{target.name}-interrupted")
+        self.committed: Path | None = None  #: where :meth:`commit` put the results
+
+    @property
+    def staging(self) -> Path:
+        name = f".partial-{os.getpid()}"
+        return self.target / name if self.in_place else self.target.with_name(
+            f".{self.target.name}{name}")
 
     def check(self) -> None:
-        """Refuse a target that is a file or holds other files; create the parent folder and
-        write a probe into the staging folder. Raises ResultsError."""
+        """Refuse a target that is a file or holds other files (and, where it holds a complete
+        run, an :attr:`apart` folder that could not take an interrupted one); create the
+        parent folder and write a probe into the staging folder. Raises ResultsError."""
         target = self.target
-        if target.exists() and not target.is_dir():
-            raise ResultsError(f"{target}: is a file, not a folder for results")
-        foreign = _foreign(target) if target.is_dir() else []
-        if foreign:
-            raise ResultsError(f"{target}: holds {foreign[0]}, which prrr_pin did not write "
-                               "(pick a new or empty folder)")
+        _check_replaceable(target)
+        self.in_place = target.is_dir() and (_is_mount_point(target) or not _writable(
+            target.parent))
+        self._probe(self.staging, target, "results")
+        if complete(target):
+            _check_replaceable(self.apart)
+            self._probe(self.apart.with_name(f".{self.apart.name}.probe-{os.getpid()}"),
+                        self.apart, "an interrupted run, beside the complete one")
+
+    def _probe(self, folder: Path, shown: Path, what: str) -> None:
         try:
-            (self.open() / ".probe").write_bytes(b"prrr_pin")
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / ".probe").write_bytes(b"prrr_pin")
         except OSError as exc:
-            raise ResultsError(f"{target}: cannot write results here ({exc.strerror or exc})"
+            raise ResultsError(f"{shown}: cannot write {what} here ({exc.strerror or exc})"
                                ) from None
         finally:
-            self.discard()
+            shutil.rmtree(folder, ignore_errors=True)
 
     def open(self) -> Path:
         """Create the (empty) staging folder, and the target's parents, and return it."""
@@ -153,39 +175,106 @@ class OutputFolder:
         self.staging.mkdir(parents=True)
         return self.staging
 
-    def commit(self) -> None:
-        """Swap the staging folder in (Ctrl-C held off while the two renames run)."""
-        old = self.target.parent / f".{self.target.name}.old-{os.getpid()}"
+    def commit(self) -> Path:
+        """Swap the staging folder in (Ctrl-C held off meanwhile); an interrupted run goes to
+        :attr:`apart` where the target holds a complete one. Returns where it went
+        (:attr:`committed`)."""
+        where = self.target
+        if complete(self.target) and not complete(self.staging):
+            where = self.apart
         hold = getattr(signal, "pthread_sigmask", None)  # POSIX only
         if hold is not None:
-            hold(signal.SIG_BLOCK, {signal.SIGINT})
+            hold(signal.SIG_BLOCK, set(STOPS))
         try:
-            if self.target.exists():
-                os.replace(self.target, old)
-            os.replace(self.staging, self.target)
+            if self.in_place and where == self.target:
+                for old in self.target.iterdir():
+                    if old != self.staging:
+                        _remove(old)
+                for new in self.staging.iterdir():
+                    os.replace(new, self.target / new.name)
+                self.staging.rmdir()
+            else:
+                old = where.with_name(f".{where.name}.old-{os.getpid()}")
+                if where.exists():
+                    os.replace(where, old)
+                shutil.move(self.staging, where)  # a rename, or a copy off a mount point
+                shutil.rmtree(old, ignore_errors=True)
         finally:
             if hold is not None:
-                hold(signal.SIG_UNBLOCK, {signal.SIGINT})
-        shutil.rmtree(old, ignore_errors=True)
+                hold(signal.SIG_UNBLOCK, set(STOPS))
+        self.committed = where
+        return where
 
     def discard(self) -> None:
         shutil.rmtree(self.staging, ignore_errors=True)
 
-    def salvage(self) -> None:
+    def salvage(self) -> Path | None:
         """After an interruption while writing: commit the runs whose arrays and summary were
-        written (``summary.json`` comes last), drop the rest; discard if none was."""
+        written (``summary.json`` comes last), drop the rest; discard if none was. Returns
+        where they went (None: nowhere)."""
         runs = [self.staging, *(d for d in self.staging.iterdir() if d.is_dir())]
         for run in runs[1:]:
             if not (run / "summary.json").is_file() and run.name != "plots":
                 shutil.rmtree(run, ignore_errors=True)
         if _is_output(self.staging):
-            self.commit()
-        else:
-            self.discard()
+            return self.commit()
+        self.discard()
+        return None
 
     def shown(self, message: str) -> str:
         """A message about files in the staging folder, naming them where they will be."""
         return message.replace(str(self.staging), str(self.target))
+
+
+def _check_replaceable(target: Path) -> None:
+    if target.exists() and not target.is_dir():
+        raise ResultsError(f"{target}: is a file, not a folder for results")
+    foreign = _foreign(target) if target.is_dir() else []
+    if foreign:
+        raise ResultsError(f"{target}: holds {foreign[0]}, which prrr_pin did not write "
+                           "(pick a new or empty folder)")
+
+
+def _is_mount_point(folder: Path) -> bool:
+    """Whether ``folder`` is a mount point (a bind mount of the same file system included,
+    which :func:`os.path.ismount` misses): it cannot be renamed."""
+    if os.path.ismount(folder):
+        return True
+    try:
+        table = Path("/proc/self/mountinfo").read_text()
+    except OSError:
+        return False  # not Linux
+    where = str(folder.resolve())
+    # the fifth field, with space, tab, newline and backslash escaped as octal
+    return any(line.split()[4].encode().decode("unicode_escape") == where
+               for line in table.splitlines() if len(line.split()) > 4)
+
+
+def _writable(folder: Path) -> bool:
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink()
+
+
+def complete(folder: Path) -> bool:
+    """Whether ``folder`` holds a complete run, or a comparison all of whose runs are
+    complete: their summaries written, none interrupted."""
+    if not folder.is_dir():
+        return False
+    summaries = [folder / "summary.json"]
+    if not summaries[0].is_file():
+        summaries = [run / "summary.json" for run in folder.iterdir()
+                     if (run / "summary.json").is_file()]
+    try:
+        return bool(summaries) and not any(
+            json.loads(path.read_text()).get("interrupted", True) for path in summaries)
+    except (OSError, ValueError):
+        return False
 
 
 #: what a run's or a comparison's folder holds; plus, for a comparison, its runs' folders
@@ -206,7 +295,9 @@ def _foreign(folder: Path, depth: int = 0) -> list[Path]:
     run's folder inside a comparison, or a file left half-written (``.name.tmp``)."""
     found = []
     for entry in folder.iterdir():
-        ours = entry.name in WRITTEN or (entry.name.startswith(".") and entry.name.endswith(".tmp"))
+        # besides a run's files: a file left half-written, a staging folder left by a kill
+        ours = entry.name in WRITTEN or entry.name.startswith(".partial-") or (
+            entry.name.startswith(".") and entry.name.endswith(".tmp"))
         if not ours and depth == 0 and entry.is_dir() and (entry / "summary.json").is_file():
             found += _foreign(entry, depth + 1)  # a comparison's run
         elif not ours:

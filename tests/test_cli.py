@@ -200,11 +200,17 @@ def test_ctrl_c_during_the_energy_account_keeps_the_run(tmp_path: Path, monkeypa
 
     monkeypatch.setattr("prrr_pin.experiment.account", interrupted)
     assert main(["run", str(config), "--out", str(out), "--quiet", "--no-replay"]) == 130
-    rec, summary = read_run(out)
+    # the complete run stays; the interrupted one is kept beside it
+    assert not read_run(out)[0].interrupted and (out / "plots" / "energy.png").is_file()
+    rec, summary = read_run(tmp_path / "out-interrupted")
     assert rec.interrupted and summary["interrupted"] and rec.energy is None
     assert summary["metrics"]["energy"] is None and rec.n_steps == summary["metrics"]["steps"]
-    assert not (out / "plots" / "energy.png").exists()  # the older run's figure is gone
-    assert (out / "plots" / "path.png").is_file()
+    assert not (tmp_path / "out-interrupted" / "plots" / "energy.png").exists()
+    assert (tmp_path / "out-interrupted" / "plots" / "path.png").is_file()
+    # into a folder that holds no complete run, the interrupted run goes where it was asked
+    again = tmp_path / "again"
+    assert main(["run", str(config), "--out", str(again), "--quiet", "--no-replay"]) == 130
+    assert read_run(again)[0].interrupted and not (tmp_path / "again-interrupted").exists()
 
 
 def test_no_replay_flag_writes_none_and_removes_a_stale_one(tmp_path: Path) -> None:
@@ -318,7 +324,7 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         ),
         "every joint locked": (
             variant(["robot", "locked_joints"], {"q0": 0.0, "q1": 0.5, "q2": -1.0, "q3": 0.8}),
-            "no joint left to move",
+            "no joint to move (every joint is locked)",
         ),
         "unknown task type": (
             variant(["tasks"], [{"type": "centre_of_mass"}]),
@@ -385,6 +391,74 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         ),
         "posture without a weight": (
             variant(["ik", "posture"], {"gain": 1.0}), "ik.posture.weight: Field required"
+        ),
+        "repeated default task axes": (
+            variant(["robot", "task_axes"], ["x", "x"]),
+            "robot.task_axes: ['x', 'x']: pick distinct axes",
+        ),
+        "a task weight past any meaning": (
+            variant(["ik", "wt"], 1e300),
+            "ik.wt: Input should be less than or equal to 1000000000000 (got 1e+300)",
+        ),
+        "a task's own weight past any meaning": (
+            variant(["tasks"], [{"type": "frame_position", "weight": 1e16}]),
+            "tasks[0].weight: Input should be less than or equal to 1000000000000",
+        ),
+        "a gain the step cannot follow": (
+            variant(["ik", "K"], 5000.0),
+            "ik.K: 5000 with trajectory.dt 0.001: K dt = 5, and the error grows each step",
+        ),
+        "a task's gain the step cannot follow": (
+            variant(["tasks"], [{"type": "frame_position", "K": 2000.0}]), "tasks[0].K: 2000"
+        ),
+        "a step longer than the run": (
+            variant(["trajectory", "dt"], 10.0), "trajectory.dt: 10 s is longer than the run"
+        ),
+        "a second task with one axis on a circle": (
+            variant(["tasks"], [{"type": "frame_position"},
+                                {"type": "frame_position", "frame": "link2", "axes": ["z"]}]),
+            "tasks[1]: on axes z: trajectory.plane: a circle needs two distinct task axes (or "
+            "give the task reference: start",
+        ),
+        "a mass that is not a number": (
+            variant(["robot", "urdf"], str(edited_prrr(
+                tmp, "nan_mass", ('<mass value="1.5"/>', '<mass value="nan"/>')))),
+            "link 'link2': <mass value>: 'nan' is not a finite number",
+        ),
+        "a negative mass": (
+            variant(["robot", "urdf"], str(edited_prrr(
+                tmp, "negative_mass", ('<mass value="1.5"/>', '<mass value="-1.5"/>')))),
+            "link 'link2': <mass value>: '-1.5' is negative",
+        ),
+        "an inertia no body has": (
+            variant(["robot", "urdf"], str(edited_prrr(
+                tmp, "negative_inertia", ('ixx="0.000625"', 'ixx="-0.5"')))),
+            "the body moved by joint 'q2' has a negative principal moment of inertia",
+        ),
+        "limits the wrong way round": (
+            variant(["robot", "urdf"], str(edited_prrr(
+                tmp, "reversed", (Q3_LIMIT, Q3_LIMIT.replace('lower="-2.6" upper="2.6"',
+                                                             'lower="2.6" upper="-2.6"'))))),
+            "joint 'q3': <limit> lower 2.6 above upper -2.6",
+        ),
+        "a joint without an axis": (
+            variant(["robot", "urdf"], str(edited_prrr(
+                tmp, "no_axis", ('<joint name="q3" type="revolute">',
+                                 '<joint name="q3" type="revolute"><axis xyz="0 0 0"/>')))),
+            "joint 'q3': <axis xyz>: '0 0 0' has length zero",
+        ),
+        "a speed that is infinite": (
+            variant(["robot", "urdf"], str(edited_prrr(
+                tmp, "inf_speed", (Q3_LIMIT, Q3_LIMIT.replace('velocity="1.0"',
+                                                             'velocity="inf"'))))),
+            "joint 'q3': <limit velocity>: 'inf' is not a finite number",
+        ),
+        "only fixed joints": (
+            variant(["robot", "urdf"], str(edited_prrr(tmp, "all_fixed", *(
+                (f'<joint name="{j}" type="{kind}">', f'<joint name="{j}" type="fixed">')
+                for j, kind in (("q0", "prismatic"), ("q1", "revolute"), ("q2", "revolute"),
+                                ("q3", "revolute")))))),
+            "no joint to move (its joints are all fixed)",
         ),
     }
 
@@ -503,7 +577,7 @@ def test_a_failed_write_keeps_the_previous_run_whole(tmp_path, capsys, monkeypat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bounded_qp.yaml", "out"]
 
 
-def test_ctrl_c_while_writing_leaves_the_new_run_marked_not_a_mix(tmp_path, monkeypatch) -> None:
+def test_ctrl_c_while_writing_keeps_the_complete_run_apart(tmp_path, monkeypatch) -> None:
     first = short_copy(ROOT / "configs" / "case1_pseudoinverse.yaml", tmp_path)
     second = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path)
     out = tmp_path / "out"
@@ -520,15 +594,20 @@ def test_ctrl_c_while_writing_leaves_the_new_run_marked_not_a_mix(tmp_path, monk
 
     monkeypatch.setattr("matplotlib.figure.Figure.savefig", interrupted_at_the_third)
     assert main(["run", str(second), "--out", str(out), "--quiet"]) == 130
-    rec, summary = read_run(out)
+    first_rec, first_summary = read_run(out)  # the complete first run, whole
+    assert not first_rec.interrupted and first_summary["config"]["ik"]["method"] == "analytic"
+    assert (out / "replay.html").is_file() and (out / "config.yaml").read_text() == (
+        first.read_text())
+    kept = tmp_path / "out-interrupted"
+    rec, summary = read_run(kept)
     assert rec.interrupted and summary["config"]["ik"]["method"] == "drift_qp"
-    assert (out / "config.yaml").read_text() == second.read_text()
-    assert sorted(p.name for p in (out / "plots").iterdir()) == [
+    assert (kept / "config.yaml").read_text() == second.read_text()
+    assert sorted(p.name for p in (kept / "plots").iterdir()) == [
         "joint_angles.png", "joint_velocities.png"
     ]
-    assert not (out / "replay.html").exists()  # the first run's replay went with it
+    assert not (kept / "replay.html").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "case1_pseudoinverse.yaml", "drift_corrected.yaml", "out"
+        "case1_pseudoinverse.yaml", "drift_corrected.yaml", "out", "out-interrupted"
     ]
 
 
@@ -622,6 +701,40 @@ def test_sigint_leaves_readable_partial_results(tmp_path: Path) -> None:
     assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,)
     assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
     assert os.path.getsize(out / "plots" / "path.png") > 1000
+
+
+def resident_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return 0.0
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=lambda s: s.name)
+def test_a_stop_in_the_compiled_loop_keeps_the_finished_steps(tmp_path: Path, stop) -> None:
+    """A 3 x 10^6-step compiled run stopped in its loop: its arrays, about 700 MB, fill as it
+    goes, so a resident size past 600 MB is a run under way. The finished steps are written,
+    marked interrupted; the exit code is 128 + the signal's number."""
+    config = short_copy(ROOT / "configs" / "case2_energy.yaml", tmp_path, duration=300.0)
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "prrr_pin.cli", "run", str(config), "--out", str(out),
+         "--set", "trajectory.dt=1e-4", "--no-plots", "--no-replay"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    deadline = time.monotonic() + 120.0
+    while resident_mb(proc.pid) < 600.0:
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    proc.send_signal(stop)
+    report, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + stop, err
+    assert "Traceback" not in err
+    rec, summary = read_run(out)
+    assert summary["interrupted"] is True and rec.interrupted and summary["backend"] == "compiled"
+    n = rec.n_steps
+    assert 0 < n < 3_000_000 and summary["metrics"]["steps"] == n
+    assert f"{n} steps of 3000000, interrupted" in report
 
 
 def read_line(stream, timeout_s: float) -> str:

@@ -4,7 +4,11 @@ Python."""
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
+from collections.abc import Iterator
+from contextlib import contextmanager
 from importlib.metadata import version
 from pathlib import Path
 
@@ -14,6 +18,7 @@ import yaml
 
 import prrr_pin
 from prrr_pin import shipped
+from prrr_pin.cli import main
 from prrr_pin.config import parse_config
 from prrr_pin.errors import ModelError
 from prrr_pin.outputs import recorded
@@ -102,3 +107,56 @@ def test_meshes_left_behind_are_reported_in_one_line(tmp_path: Path) -> None:
         run.robot.visual_model()
     message = str(error.value)
     assert "\n" not in message and message.startswith(str(tmp_path / "run" / "robot.urdf"))
+
+
+@contextmanager
+def mounted(folder: Path, *options: str) -> Iterator[Path]:
+    """``folder`` as the mount point of a fresh tmpfs (root only; skipped elsewhere)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    mount = shutil.which("mount")
+    done = mount and os.geteuid() == 0 and subprocess.run(
+        [mount, "-t", "tmpfs", "-o", ",".join(("size=64m", *options)), "tmpfs", str(folder)],
+        capture_output=True).returncode == 0
+    if not done:
+        pytest.skip("mounting a tmpfs needs root and mount(8)")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], check=True)
+
+
+def test_a_mount_point_takes_the_results_in_place(tmp_path: Path, capsys, monkeypatch) -> None:
+    """A mount point (an empty volume) cannot be renamed: the run is written into it, file
+    by file, and says so; a rerun replaces its files, and an interrupted rerun leaves the
+    complete run and goes beside it."""
+    config = short_config(tmp_path / "mine")
+    with mounted(tmp_path / "volume") as volume:
+        assert main(["run", str(config), "--out", str(volume), "--no-replay"]) == 0
+        err = capsys.readouterr().err
+        assert "cannot be swapped whole (a mount point" in err
+        first = read_run(volume)[0]
+        assert not first.interrupted and (volume / "plots" / "path.png").is_file()
+        assert sorted(p.name for p in volume.iterdir()) == [
+            "config.yaml", "plots", "robot.urdf", "summary.json", "trajectory.npz"]
+        assert main(["run", str(config), "--out", str(volume), "--quiet", "--no-plots",
+                     "--no-replay"]) == 0
+        assert not (volume / "plots").exists()  # the rerun's own files, nothing of the first
+
+        def interrupted(*_args: object) -> None:
+            raise KeyboardInterrupt
+
+        monkeypatch.setattr("prrr_pin.experiment.account", interrupted)
+        assert main(["run", str(config), "--out", str(volume), "--quiet", "--no-replay"]) == 130
+        assert "holds a complete run, kept" in capsys.readouterr().err
+        assert not read_run(volume)[0].interrupted
+        assert read_run(tmp_path / "volume-interrupted")[0].interrupted
+
+
+def test_a_read_only_mount_point_is_refused_before_the_run(tmp_path: Path, capsys) -> None:
+    config = short_config(tmp_path / "mine")
+    with mounted(tmp_path / "volume", "ro") as volume:
+        assert main(["run", str(config), "--out", str(volume), "--quiet"]) == 2
+        err = capsys.readouterr().err
+        assert err == (f"prrr-pin: error: {volume}: cannot write results here (Read-only file "
+                       "system)\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "volume"]
