@@ -13,7 +13,12 @@ from __future__ import annotations
 
 from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 from typing import Any
+
+# an editable install also lists the checkout's root, the parent of the folders it maps into
+# the package (configs/, urdf/): the package's path holds the package alone
+__path__[:] = [p for p in __path__ if Path(p).resolve() != Path(__file__).resolve().parents[1]]
 
 try:
     __version__ = version("prrr_pin")

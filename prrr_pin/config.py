@@ -28,7 +28,7 @@ from .registry import (
     TASKS,
     TRAJECTORIES,
 )
-from .schema import Axis, FiniteFloat, Flag, Gain, PositiveFloat, Section, Text
+from .schema import FiniteFloat, Flag, Gain, Section, TaskAxes, TaskWeight, Text
 from .tasks import TaskOptions
 from .tasks.frame_orientation import FrameOrientationOptions
 from .tasks.frame_position import FramePositionOptions
@@ -44,7 +44,7 @@ class _RobotKeys(Section):
 
     frame: Text = "ee"
     """The end-effector frame."""
-    task_axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
+    task_axes: TaskAxes = Field(default=["x", "z"])
     """The world axes of the default task's position rows, distinct."""
     orientation: Flag = False
     """A pose task: the frame's orientation too."""
@@ -80,7 +80,7 @@ class _IKKeys(Section):
     """How each step's joint velocity is chosen (README: "Which method")."""
     K: Gain = 0.0
     """Feedback gain [1/s] of every task without its own, or one per task row."""
-    wt: PositiveFloat = 300.0
+    wt: TaskWeight = 300.0
     """The soft methods' task weight, for tasks without their own."""
     backend: Literal["auto", "compiled", "python"] = "auto"
     """Where the step loop runs: the compiled core, the Python path, or auto (compiled where

@@ -17,6 +17,11 @@ class ModelError(PrrrPinError, ValueError):
     """A robot description that cannot be used: missing file, unknown frame or joint."""
 
 
+class InputError(PrrrPinError, ValueError):
+    """An argument of the Python API that cannot be used (a size, a sign, a name)."""
+
+
 EXIT_BAD_INPUT = 2  #: input that cannot be used; nothing written, nothing lost
 EXIT_FAILED_STEPS = 3  #: the run is written, but some step had no solution (FAILED)
-EXIT_INTERRUPTED = 130  #: Ctrl-C; what was done is written, marked interrupted
+#: Ctrl-C, SIGTERM or SIGHUP exit 128 + the signal's number (130, 143, 129); what was done
+#: is written, marked interrupted (:mod:`prrr_pin.interrupts`)

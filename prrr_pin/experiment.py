@@ -40,6 +40,9 @@ class Experiment:
     backend: str = "python"  #: where the step loop runs: "compiled" or "python"
     #: why an experiment the compiled core has every part of runs on the Python path
     backend_note: str = ""
+    #: what the run will do that the config did not say, a line each (``validate`` and
+    #: ``run`` print them)
+    notes: tuple[str, ...] = ()
 
     @property
     def path(self) -> FramePosition | None:
@@ -154,6 +157,9 @@ def _build(config: ExperimentConfig) -> Experiment:
     m = sum(options.n_rows for _, options in task_options)
     path = next((o for _, o in task_options if o.type == "frame_position"), None)
     turn = any(o.type == "frame_orientation" for _, o in task_options)
+    if traj.dt > traj.duration:
+        raise ConfigError(f"trajectory.dt: {traj.dt:g} s is longer than the run "
+                          f"(trajectory.duration {traj.duration:g} s)")
     shapes = Recording.row_shapes(nq, nv, m, 0 if path is None else path.n_rows, 3 * turn)
     _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
                                                        EnergyRecord.row_bytes(nv)))
@@ -169,6 +175,7 @@ def _build(config: ExperimentConfig) -> Experiment:
         if options.K is not None:
             gain = (_vector(options.K, options.n_rows, f"{key}.K", "one per task row")
                     if isinstance(options.K, list) else np.full(options.n_rows, options.K))
+        _check_gain(gain, traj.dt, f"{key}.K" if options.K is not None else "ik.K")
         weight = ik.wt if options.weight is None else options.weight
         tasks.append(options.build(context, key, gain, weight))
         row += options.n_rows
@@ -188,7 +195,9 @@ def _build(config: ExperimentConfig) -> Experiment:
             limits.append(limit)
     combined = Limits(limits, nv)
     method = method_class.from_config(ik, nv, m, combined.n_rows)
-    exp = Experiment(config, robot, q0, tasks, objective, combined, method)
+    exp = Experiment(config, robot, q0, tasks, objective, combined, method,
+                     notes=_unbounded(robot, ik.method, method_class.honours_limits
+                                      and ik.qdot_max is None))
     if ik.backend != "python":
         part = compiled.part_missing(robot, tasks, objective, combined, method)
         absent = compiled.missing()
@@ -203,6 +212,25 @@ def _build(config: ExperimentConfig) -> Experiment:
         else:
             exp.backend = "compiled"
     return exp
+
+
+def _unbounded(robot: Robot, method: str, from_urdf: bool) -> tuple[str, ...]:
+    """The note on joints whose speed the URDF leaves unlimited, where the method takes its
+    box from the URDF (``from_urdf``)."""
+    free = [name for name, limit in zip(robot.joint_names, robot.velocity_limit, strict=True)
+            if not np.isfinite(limit)]
+    if not (from_urdf and free):
+        return ()
+    return (f"ik: {method} leaves {', '.join(free)} unbounded in speed (the URDF gives no "
+            "velocity limit, or 0): give ik.qdot_min and ik.qdot_max to bound them",)
+
+
+def _check_gain(gain: np.ndarray, dt: float, key: str) -> None:
+    """The discrete feedback e_k+1 = (1 - K dt) e_k grows unless K dt < 2."""
+    if gain.max(initial=0.0) * dt >= 2.0:
+        raise ConfigError(f"{key}: {gain.max():g} with trajectory.dt {dt:g}: K dt = "
+                          f"{gain.max() * dt:g}, and the error grows each step unless K dt < 2 "
+                          f"(e_k+1 = (1 - K dt) e_k): keep K below {2.0 / dt:g}")
 
 
 def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> None:

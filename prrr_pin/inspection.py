@@ -123,7 +123,8 @@ def _missing(model: Robot, joints: list[JointInfo], urdf: yourdfpy.URDF) -> list
     for info in joints:
         if info.velocity <= 0:
             found.append(
-                f"joint {info.name}: no velocity limit (qp and drift_qp need ik.qdot_min/max)"
+                f"joint {info.name}: no velocity limit (the bounded methods leave it unbounded "
+                "unless ik.qdot_min and ik.qdot_max bound it)"
             )
     try:
         model.visual_model()

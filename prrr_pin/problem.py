@@ -17,6 +17,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from .errors import InputError
+
 
 class Status(IntEnum):
     """What happened in one step; recorded for every step."""
@@ -63,7 +65,7 @@ class StepProblem:
         """The task rows' weights (m,), each > 0."""
         self.weights[:] = weights
         if not np.all(self.weights > 0.0):
-            raise ValueError(f"task weights must be positive, got {self.weights}")
+            raise InputError(f"task weights must be positive, got {self.weights}")
         same = self.weights.min() == self.weights.max() if self.m else True
         self.weight = float(self.weights[0]) if same and self.m else None
 
@@ -75,13 +77,13 @@ class StepProblem:
         try:
             got = {key: a.shape for key, a in arrays.items()}
         except AttributeError:
-            raise ValueError(f"{name}: W, c, J, v, lower, upper, C, l and u must be numpy "
+            raise InputError(f"{name}: W, c, J, v, lower, upper, C, l and u must be numpy "
                              "arrays") from None
         want = {"W": (nv, nv), "c": (nv,), "J": (m, nv), "v": (m,), "lower": (nv,),
                 "upper": (nv,), "C": (n_in, nv), "l": (n_in,), "u": (n_in,)}
         if got != want:
             given = ", ".join(f"{key} {shape}" for key, shape in got.items())
-            raise ValueError(
+            raise InputError(
                 f"{name} was built for {nv} joints, {m} task rows and {n_in} inequality rows: "
                 f"W ({nv}, {nv}), J ({m}, {nv}), C ({n_in}, {nv}), c, lower and upper ({nv},), "
                 f"v ({m},), l and u ({n_in},); given {given}")

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import ModelError
+from .errors import InputError, ModelError
 
 
 @dataclass(frozen=True)
@@ -67,8 +67,10 @@ class Robot:
         reduction: _Reduction | None = None,
     ):
         refuse_floating_base(model, source)
+        refuse_unphysical_bodies(model, source)
         if model.nv == 0:
-            raise ModelError(f"{source}: no joint left to move (every joint is locked)")
+            why = "every joint is locked" if reduction is not None else "its joints are all fixed"
+            raise ModelError(f"{source}: no joint to move ({why})")
         self.model = model
         self.data = model.createData()  #: for the post-run kinematics here, not the step's
         self.source = source
@@ -97,6 +99,7 @@ class Robot:
         path = Path(path)
         if not path.is_file():
             raise ModelError(f"{path}: no such URDF file")
+        check_urdf_values(path)
         try:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as exc:
@@ -218,7 +221,10 @@ class Robot:
     # -- joint positions as users write them ----------------------------------------------------
     def configuration(self, positions: Sequence[float]) -> np.ndarray:
         """Pinocchio's configuration q (nq) from one position per joint (nv) [rad or m]: a
-        continuous joint's angle becomes its (cos, sin) pair."""
+        continuous joint's angle becomes its (cos, sin) pair. Raises InputError."""
+        if len(positions) != self.nv:
+            raise InputError(f"{self.source}: {len(positions)} positions, the robot has "
+                             f"{self.nv} joints ({', '.join(self.joint_names)})")
         q = np.empty(self.nq)
         for joint, value in zip(self.model.joints[1:], positions, strict=True):
             if joint.nq == 2:  # continuous: (cos, sin)
@@ -229,7 +235,12 @@ class Robot:
 
     def positions(self, q: np.ndarray) -> np.ndarray:
         """One position per joint [rad or m] from configurations q (..., nq): a continuous
-        joint's angle is atan2(sin, cos), unwrapped along a sequence of them (..., nv)."""
+        joint's angle is atan2(sin, cos), unwrapped along a sequence of them (..., nv). Raises
+        InputError."""
+        q = np.asarray(q, dtype=float)
+        if q.ndim == 0 or q.shape[-1] != self.nq:
+            raise InputError(f"{self.source}: configurations of shape {q.shape}, the robot's "
+                             f"have nq = {self.nq}")
         out = np.empty((*q.shape[:-1], self.nv))
         for joint in self.model.joints[1:]:
             if joint.nq == 2:
@@ -342,7 +353,8 @@ def _lock(
 
 
 def mimic_joints(path: Path | None) -> dict[str, str]:
-    """The URDF's mimic joints: name -> the joint it follows (the file read as XML)."""
+    """The URDF's mimic joints: name -> the joint it follows (the file read as XML). A fixed
+    joint that carries a ``<mimic>`` tag has nothing to follow with, and is none."""
     if path is None:
         return {}
     try:
@@ -352,8 +364,75 @@ def mimic_joints(path: Path | None) -> dict[str, str]:
     return {
         joint.get("name", ""): mimic.get("joint", "")
         for joint in root.iter("joint")
-        if (mimic := joint.find("mimic")) is not None
+        if (mimic := joint.find("mimic")) is not None and joint.get("type") != "fixed"
     }
+
+
+#: the numbers of a URDF, by element and attribute: (what may be given, what must hold)
+_NUMBERS: dict[tuple[str, str], str] = {
+    ("mass", "value"): "nonnegative",
+    **{("inertia", key): "finite" for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")},
+    ("origin", "xyz"): "finite", ("origin", "rpy"): "finite", ("axis", "xyz"): "nonzero",
+    ("limit", "lower"): "finite", ("limit", "upper"): "finite",
+    ("limit", "velocity"): "nonnegative", ("limit", "effort"): "nonnegative",
+}
+
+
+def check_urdf_values(path: Path) -> None:
+    """Refuse a URDF whose numbers are not physical: a mass, inertia, origin or limit that is
+    not a finite number (Pinocchio would drop or keep it silently), a negative mass, speed or
+    effort, a joint axis of length zero, or a lower limit above the upper one. Raises
+    ModelError naming the link or joint."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ModelError(f"{path}: not a usable URDF (XML: {exc})") from None
+    for owner in (*root.iter("link"), *root.iter("joint")):
+        where = f"{path}: {owner.tag} '{owner.get('name', '')}'"
+        moving = owner.tag == "joint" and owner.get("type") != "fixed"
+        for element in owner.iter():
+            if owner.tag == "joint" and element.tag in ("axis", "limit") and not moving:
+                continue  # a fixed joint's axis and limits mean nothing
+            for attribute, text in element.attrib.items():
+                rule = _NUMBERS.get((element.tag, attribute))
+                if rule is not None:
+                    _check_numbers(text, rule, f"{where}: <{element.tag} {attribute}>")
+        limit = owner.find("limit")
+        if moving and limit is not None and owner.get("type") != "continuous":
+            lower, upper = (float(limit.get(k, "0")) for k in ("lower", "upper"))
+            if lower > upper:
+                raise ModelError(f"{where}: <limit> lower {lower:g} above upper {upper:g}")
+
+
+def _check_numbers(text: str, rule: str, where: str) -> None:
+    try:
+        values = [float(word) for word in text.split()]
+    except ValueError:
+        raise ModelError(f"{where}: {text!r} is not a number") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise ModelError(f"{where}: {text!r} is not a finite number")
+    if rule == "nonnegative" and values[0] < 0:
+        raise ModelError(f"{where}: {text!r} is negative")
+    if rule == "nonzero" and not any(values):
+        raise ModelError(f"{where}: {text!r} has length zero (a joint needs an axis)")
+
+
+def refuse_unphysical_bodies(model: pin.Model, source: str) -> None:
+    """Each moving body (a joint's links merged, as Pinocchio holds them) must have a finite,
+    nonnegative mass and a rotational inertia about its centre of mass with no negative
+    principal moment: no body has one (a URDF's own rounding, absorbed by the merge, is
+    allowed for). Raises ModelError naming the joint."""
+    for j in range(1, model.njoints):
+        body = model.inertias[j]
+        values = np.concatenate([[body.mass], body.lever, body.inertia.ravel()])
+        where = f"{source}: the body moved by joint '{model.names[j]}'"
+        if not np.isfinite(values).all() or body.mass < 0.0:
+            raise ModelError(f"{where} has mass {body.mass:g} kg and inertia entries that "
+                             "are not all finite numbers")
+        smallest = np.linalg.eigvalsh(body.inertia)[0]
+        if smallest < -1e-9 * max(1.0, float(np.trace(body.inertia))):
+            raise ModelError(f"{where} has a negative principal moment of inertia "
+                             f"({smallest:.3g} kg m^2): no body has that inertia")
 
 
 def refuse_floating_base(model: pin.Model, source: str) -> None:

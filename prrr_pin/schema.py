@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from itertools import pairwise
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict
 
 if TYPE_CHECKING:
     import numpy as np
@@ -29,10 +29,23 @@ if TYPE_CHECKING:
 
 Axis = Literal["x", "y", "z"]
 AXES: tuple[Axis, ...] = ("x", "y", "z")
+
+
+def _distinct(axes: list[Axis]) -> list[Axis]:
+    if len(set(axes)) != len(axes):
+        raise ValueError(f"{axes}: pick distinct axes among x, y, z")
+    return axes
+
+
+#: the world axes of a position task's rows: one to three, each once
+TaskAxes = Annotated[list[Axis], Field(min_length=1, max_length=3), AfterValidator(_distinct)]
 # numbers are numbers: a string or a boolean is refused, an integer is taken as a float
 FiniteFloat = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 PositiveFloat = Annotated[float, Strict(), Field(gt=0.0, allow_inf_nan=False)]
 NonNegativeFloat = Annotated[float, Strict(), Field(ge=0.0, allow_inf_nan=False)]
+#: a task's weight against the objective: past 1e12 the tracking term W + wt J^T J holds no
+#: more than 4 of a double's 16 digits of W, and the step is the rounding's
+TaskWeight = Annotated[float, Strict(), Field(gt=0.0, le=1e12, allow_inf_nan=False)]
 Flag = Annotated[bool, Strict()]
 Text = Annotated[str, Strict()]
 

@@ -9,6 +9,7 @@ same folder runs only the points not done, and Ctrl-C keeps every point done."""
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
@@ -183,6 +184,7 @@ def check_folder(out: Path) -> None:
     if foreign:
         raise ResultsError(f"{out}: holds {foreign[0]}, which a sweep did not write "
                            "(pick a new folder, or the folder of the same sweep to resume)")
+    new = [folder for folder in (out / "runs", out, *out.parents) if not folder.exists()]
     try:
         (out / "runs").mkdir(parents=True, exist_ok=True)
         probe = out / "runs" / ".probe"
@@ -191,18 +193,36 @@ def check_folder(out: Path) -> None:
     except OSError as exc:
         raise ResultsError(f"{out}: cannot write a sweep here ({exc.strerror or exc})"
                            ) from None
+    finally:  # the folders the probe made go: the runs make them again
+        for folder in new:
+            with contextlib.suppress(OSError):
+                folder.rmdir()
     for stale in (out / "runs").glob(".*.partial-*"):  # a run cut off by an earlier stop
         shutil.rmtree(stale, ignore_errors=True)
 
 
+#: how long a sweep waits for a scheduler given by its address [s], by default
+CONNECT_TIMEOUT = 10.0
+
+
 @contextmanager
-def cluster(workers: int | None, scheduler: str | None) -> Iterator[Any]:
-    """A Dask client: on the scheduler at ``scheduler``, or on a LocalCluster of ``workers``
-    processes (default: one per core), one thread each (a step is single-threaded)."""
+def cluster(workers: int | None, scheduler: str | None,
+            timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
+    """A Dask client: on the scheduler at ``scheduler`` (reached within ``timeout`` seconds),
+    or on a LocalCluster of ``workers`` processes (default: one per core), one thread each (a
+    step is single-threaded). Raises PrrrPinError where the scheduler cannot be reached."""
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        with Client(scheduler) as client:
+        try:
+            client = Client(scheduler, timeout=timeout)
+        except (ValueError, TypeError) as exc:
+            raise PrrrPinError(f"--scheduler {scheduler}: not a scheduler's address, such as "
+                               f"tcp://host:8786 ({_first_line(exc)})") from None
+        except OSError as exc:  # refused, timed out
+            raise PrrrPinError(f"--scheduler {scheduler}: no Dask scheduler reached within "
+                               f"{timeout:g} s ({_first_line(exc)})") from None
+        with client:
             yield client
         return
     n = workers or os.cpu_count() or 1
@@ -210,6 +230,10 @@ def cluster(workers: int | None, scheduler: str | None) -> Iterator[Any]:
                       dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
                       preload=[__name__]) as local, Client(local) as client:
         yield client
+
+
+def _first_line(exc: BaseException) -> str:
+    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
 
 
 def dask_setup(worker: Any) -> None:
@@ -232,12 +256,13 @@ class SweepRun:
 def run_sweep(
     points: list[Point], out: Path, products: Products, workers: int | None = None,
     scheduler: str | None = None, say: Callable[[str], None] = print,
-    on_done: Callable[[int, int], None] | None = None,
+    on_done: Callable[[int, int], None] | None = None, timeout: float = CONNECT_TIMEOUT,
 ) -> SweepRun:
     """Check every point, then run those not done on a Dask cluster; ``say`` reports the
     invalid points and the dashboard, ``on_done(finished, total)`` counts the points as they
-    end. Raises PrrrPinError before anything runs (a folder that cannot take the sweep, a
-    missing extra)."""
+    end; ``timeout`` [s] bounds the wait for ``scheduler``. Raises PrrrPinError before
+    anything runs (a folder that cannot take the sweep, a missing extra, a scheduler not
+    reached)."""
     require("sweep", [("sweep", module, "") for module in EXTRAS["sweep"]])
     check_folder(out)
     rows, pending, skipped = [], [], 0
@@ -259,7 +284,7 @@ def run_sweep(
     from distributed import as_completed
 
     interrupted = False
-    with cluster(workers, scheduler) as client:
+    with cluster(workers, scheduler, timeout) as client:
         say(f"dask: {len(client.scheduler_info()['workers'])} workers, dashboard at "
             f"{client.dashboard_link}")
         futures = {client.submit(run_point, point, str(out / "runs" / point.id), products,
@@ -272,8 +297,7 @@ def run_sweep(
                 try:
                     rows.append(future.result())
                 except Exception as exc:  # a bug in a run: a failed point, not a stop
-                    first = (str(exc).strip().splitlines() or [""])[0]
-                    rows.append(row_of(point, None, f"{type(exc).__name__}: {first}"))
+                    rows.append(row_of(point, None, f"{type(exc).__name__}: {_first_line(exc)}"))
                 future.release()
                 done += 1
                 if on_done is not None:

@@ -50,7 +50,8 @@ def labels(frame: Any, settings: Sequence[str]) -> list[str]:
     several = frame["base"].nunique() > 1
     out = []
     for _, row in frame.iterrows():
-        parts = [f"{name}={_number(row[key])}" for name, key in zip(names, settings, strict=True)]
+        parts = [f"{name}={_number(row[key])}" for name, key in zip(names, settings, strict=True)
+                 if _number(row[key]) != "-"]
         if several:
             parts.insert(0, Path(str(row["base"])).stem)
         out.append(", ".join(parts) or str(row["point"]))
@@ -65,7 +66,18 @@ def _scale(values: np.ndarray) -> str:
 
 
 def _number(value: Any) -> str:
-    return f"{value:.3g}" if isinstance(value, float) else str(value)
+    """A cell: a float to 3 digits; a setting the point does not give (NaN in its column) as
+    ``-``, the base's value."""
+    if isinstance(value, float):
+        return "-" if math.isnan(value) else f"{value:.3g}"
+    return str(value)
+
+
+def with_failed_steps(frame: Any) -> Any:
+    """The points done whose run had FAILED steps (no solution on some step): they are
+    marked in the table and kept off the Pareto front."""
+    failed = frame.get("status_counts.FAILED")
+    return (frame["status"] == "done") & (failed.fillna(0) > 0 if failed is not None else False)
 
 
 def write_table(out: Path, rows: Sequence[dict[str, Any]], settings: Sequence[str]) -> Any:
@@ -74,6 +86,7 @@ def write_table(out: Path, rows: Sequence[dict[str, Any]], settings: Sequence[st
 
     frame = pd.DataFrame(list(rows), columns=columns(rows, settings))
     frame = frame.sort_values("point", kind="stable").reset_index(drop=True)
+    out.mkdir(parents=True, exist_ok=True)
     write_whole(out / "sweep.parquet", lambda f: frame.to_parquet(f, index=False))
     text = frame.to_csv(index=False, lineterminator="\n")
     write_whole(out / "sweep.csv", lambda f: f.write(text.encode()))
@@ -84,9 +97,13 @@ def write_pareto(out: Path, frame: Any, settings: Sequence[str]) -> int:
     """``pareto.png`` and ``sweep.md`` from the done points; returns how many there are."""
     from matplotlib.figure import Figure
 
-    done = frame[frame["status"] == "done"].reset_index(drop=True)
+    marked = with_failed_steps(frame)
+    done = frame[(frame["status"] == "done") & ~marked].reset_index(drop=True)
     fig = Figure(figsize=(12, 5), layout="constrained")
-    lines = [f"# Sweep: {len(done)} of {len(frame)} points done", ""]
+    lines = [f"# Sweep: {len(done) + int(marked.sum())} of {len(frame)} points done", ""]
+    if marked.any():
+        lines += [f"{int(marked.sum())} of them had FAILED steps (no solution within the "
+                  "bounds) and are on no front: " + ", ".join(frame["point"][marked]), ""]
     for ax, (column, label) in zip(fig.subplots(1, len(ENERGIES)), ENERGIES, strict=True):
         ax.set_xlabel(TRACKING[1])
         ax.set_ylabel(label)
@@ -104,10 +121,11 @@ def write_pareto(out: Path, frame: Any, settings: Sequence[str]) -> int:
         for k, (text, xi, yi) in enumerate(zip(labels(front, settings), x[best][order],
                                                y[best][order], strict=True)):
             # alternately above and below the front, so that neighbours do not overlap
+            # outside the layout: a long label must not squeeze the axes
             ax.annotate(text, (xi, yi), textcoords="offset points", fontsize=7,
-                        xytext=(5, 6 if k % 2 == 0 else -11))
+                        xytext=(5, 6 if k % 2 == 0 else -11)).set_in_layout(False)
         ax.legend(fontsize=8)
-        ax.set_title(f"{label.split(' [')[0]} against tracking: {best.sum()} Pareto-optimal")
+        ax.set_title(f"{best.sum()} Pareto-optimal of {len(done)}", fontsize=10)
         lines += _markdown(front, settings, column, label)
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)

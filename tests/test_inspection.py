@@ -45,9 +45,54 @@ def test_a_moving_link_without_inertia_is_flagged(tmp_path: Path) -> None:
     assert any("D(q) is singular" in w for w in warnings)  # q3 then moves no mass
 
 
-def test_a_missing_velocity_limit_is_flagged(tmp_path: Path) -> None:
+def test_a_missing_velocity_limit_is_flagged_and_said_by_validate_and_run(
+    tmp_path: Path, capsys
+) -> None:
     urdf = prrr_variant(tmp_path, 'velocity="0.5"', 'velocity="0"')
     assert any("joint q0: no velocity limit" in w for w in inspect(str(urdf)).warnings)
+    config = tmp_path / "run.yaml"
+    config.write_text(
+        f"robot: {{urdf: {urdf}, q0: [0.0, 0.5, -1.0, 0.8]}}\n"
+        "ik: {method: drift_qp, K: 10.0}\ntrajectory: {type: paper_circle, duration: 0.1}\n")
+    said = ("prrr-pin: note: ik: drift_qp leaves q0 unbounded in speed (the URDF gives no "
+            "velocity limit, or 0): give ik.qdot_min and ik.qdot_max to bound them\n")
+    assert main(["validate", str(config)]) == 0 and capsys.readouterr().err == said
+    assert main(["run", str(config), "--out", str(tmp_path / "out"), "--no-plots",
+                 "--no-replay"]) == 0
+    assert capsys.readouterr().err == said
+    config.write_text(config.read_text().replace(
+        "K: 10.0", "K: 10.0, qdot_min: [-1, -1, -1, -1], qdot_max: [1, 1, 1, 1]"))
+    assert main(["validate", str(config)]) == 0 and capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("command", ["inspect", "validate"])
+def test_a_robot_that_cannot_be_read_here_is_one_line(tmp_path: Path, capsys,
+                                                      command: str) -> None:
+    """cassie is an SDF model, which this Pinocchio build cannot read."""
+    config = tmp_path / "cassie.yaml"
+    config.write_text("robot: {example_robot_data: cassie}\nik: {method: analytic}\n"
+                      "trajectory: {type: paper_circle}\n")
+    assert main([command, "cassie" if command == "inspect" else str(config)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "example_robot_data 'cassie': an SDF model" in err
+
+
+def test_a_fixed_joint_with_a_mimic_tag_is_no_mimic_joint(tmp_path: Path, capsys) -> None:
+    """talos_arm's gripper base is fixed and carries a <mimic> tag, which means nothing."""
+    config = tmp_path / "talos.yaml"
+    config.write_text("robot: {example_robot_data: talos_arm, frame: wrist_left_ft_tool_link}"
+                      "\nik: {method: drift_qp, K: 10.0}\n"
+                      "trajectory: {type: line, goal: [0.1, 0.1], move_time: 0.1, duration: 0.1}\n")
+    assert main(["validate", str(config)]) == 0, capsys.readouterr().err
+    assert main(["inspect", "talos_arm"]) == 0
+
+
+def test_a_folder_named_like_a_robot_is_not_a_urdf(tmp_path: Path, monkeypatch,
+                                                   capsys) -> None:
+    (tmp_path / "ur5").mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert main(["inspect", "ur5"]) == 0
+    assert "example_robot_data 'ur5'" in capsys.readouterr().out
 
 
 def test_a_missing_mesh_is_flagged_and_a_run_that_would_replay_it_refused(
@@ -63,10 +108,13 @@ def test_a_missing_mesh_is_flagged_and_a_run_that_would_replay_it_refused(
         f"robot: {{urdf: {urdf}, q0: [0.0, 0.5, -1.0, 0.8]}}\n"
         "ik: {method: analytic}\ntrajectory: {type: paper_circle, duration: 0.1}\n"
     )
+    assert main(["validate", str(config)]) == 0  # ok, and it says what run will need
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "note: replay: " in err and "run with --no-replay" in err
     out = tmp_path / "out"
     assert main(["run", str(config), "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "visuals not loadable" in err
+    assert err.count("\n") == 1 and "visuals not loadable" in err and "--no-replay" in err
     assert not out.exists()  # refused before anything was written
     assert main(["run", str(config), "--out", str(out), "--no-replay", "--quiet"]) == 0
 

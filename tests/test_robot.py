@@ -8,7 +8,7 @@ import pytest
 from conftest import PRRR_URDF, Q_START
 from oracles import PANDA_LOCKED, Robot, load_robot
 
-from prrr_pin.errors import ModelError
+from prrr_pin.errors import ModelError, PrrrPinError
 from prrr_pin.robot import Robot as Model
 from prrr_pin.sources.example_robot_data import ExampleRobotData
 
@@ -79,3 +79,10 @@ def test_a_model_given_from_python_needs_no_file() -> None:
     with pytest.raises(ModelError, match="my script: no URDF file"):
         robot.visual_model()
     assert pin.neutral(built).shape == (4,)
+
+
+def test_bad_arguments_raise_prrr_pins_errors(prrr: Model) -> None:
+    with pytest.raises(PrrrPinError, match="2 positions, the robot has 4 joints"):
+        prrr.configuration([0.0, 1.0])
+    with pytest.raises(PrrrPinError, match=r"configurations of shape \(3,\)"):
+        prrr.positions(np.zeros(3))

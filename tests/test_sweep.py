@@ -78,7 +78,10 @@ def test_the_table_is_what_the_points_give_one_by_one(tmp_path, capsys) -> None:
     assert "Pareto-optimal: positive work against tracking" in (out / "sweep.md").read_text()
 
 
-def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path) -> None:
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=lambda s: s.name)
+def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path, stop) -> None:
+    """Ctrl-C, or SIGTERM from a process manager, on the whole process group: the points
+    done are tabulated, the cluster stopped, exit 128 + the signal's number."""
     short_base(tmp_path, duration=2.0, backend="python")  # slow enough to be interrupted
     sweep = sweep_file(tmp_path, grid={"ik.wt": [30.0, 100.0, 300.0, 1000.0, 3000.0],
                                        "ik.wp": [0.0, 0.5]})
@@ -91,10 +94,10 @@ def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path) -> None:
     deadline = time.monotonic() + 120
     while not list((out / "runs").glob("*/summary.json")) and time.monotonic() < deadline:
         time.sleep(0.05)
-    os.killpg(process.pid, signal.SIGINT)
+    os.killpg(process.pid, stop)
     _, err = process.communicate(timeout=120)
-    assert process.returncode == 130, err
-    assert "Traceback" not in err and "interrupted" in err
+    assert process.returncode == 128 + stop, err
+    assert "Traceback" not in err and "interrupted" in err and "leaked" not in err
     first = pd.read_parquet(out / "sweep.parquet")
     assert 1 <= len(first) < 10 and set(first.status) == {"done"}
     stamps = {p: (out / "runs" / p / "summary.json").stat().st_mtime_ns for p in first.point}
@@ -154,3 +157,44 @@ def test_the_pareto_front_is_the_non_dominated_points() -> None:
         beaten = np.any((x <= x[i]) & (y <= y[i]) & ((x < x[i]) | (y < y[i])))
         assert best[i] == (not beaten)
     assert json.dumps(best.tolist())  # a plain mask
+
+
+@pytest.mark.parametrize(("address", "said"), [
+    ("tcp://127.0.0.1:1", "no Dask scheduler reached within 1 s"),
+    ("notanaddress", "not a scheduler's address, such as tcp://host:8786"),
+])
+def test_a_scheduler_not_reached_is_one_line_and_writes_nothing(tmp_path, capsys, address,
+                                                                  said) -> None:
+    short_base(tmp_path)
+    sweep = sweep_file(tmp_path, grid=GRID)
+    out = tmp_path / "new" / "out"
+    assert main(["sweep", str(sweep), "--out", str(out), "--scheduler", address,
+                 "--timeout", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"prrr-pin: error: --scheduler {address}: {said}")
+    assert err.count("\n") == 1 and not (tmp_path / "new").exists()
+
+
+def test_a_point_with_failed_steps_is_marked_and_on_no_front(tmp_path, capsys) -> None:
+    """Torque limits at 1 % of the efforts cannot hold the arm up: every step of that point
+    FAILED. It is done, but marked, said, and kept off the Pareto fronts; the sweep exits 3
+    as a run with FAILED steps does. A setting a point does not give shows as ``-``."""
+    short_base(tmp_path)
+    sweep = sweep_file(tmp_path, points=[
+        {"ik.method": "qp", "ik.torque_limits": True, "ik.torque_limit_scale": 0.01},
+        {"ik.wt": 100.0}, {"ik.wt": 1000.0}])
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--no-plots",
+                 "--quiet"]) == 3
+    assert "3 done (1 with FAILED steps, on no front)" in capsys.readouterr().err
+    table = pd.read_parquet(out / "sweep.parquet")
+    assert set(table.status) == {"done"}
+    stuck = table[table["status_counts.FAILED"] > 0]
+    assert len(stuck) == 1 and stuck.iloc[0]["status_counts.FAILED"] == stuck.iloc[0]["steps"]
+    text = (out / "sweep.md").read_text()
+    point = stuck.iloc[0]["point"]
+    assert f"1 of them had FAILED steps (no solution within the bounds) and are on no front: " \
+        f"{point}" in text
+    fronts = text.split("## ")[1:]
+    assert fronts and all(point not in front for front in fronts)
+    assert "nan" not in text and "| - |" in text  # ik.wt unset on a point: the base's value

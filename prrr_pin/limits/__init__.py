@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..errors import InputError
 from ..problem import StepProblem
 from ..state import KinematicState
 
@@ -55,7 +56,7 @@ class Limits:
         self.limits = tuple(limits)
         boxes = [limit for limit in self.limits if isinstance(limit, Limit)]
         if not boxes:
-            raise ValueError("give at least one box limit (the velocity limits)")
+            raise InputError("give at least one box limit (the velocity limits)")
         self._first, self._rest = boxes[0], boxes[1:]
         self._inequalities = [limit for limit in self.limits if isinstance(limit, Inequality)]
         self.n_rows = sum(limit.n_rows for limit in self._inequalities)

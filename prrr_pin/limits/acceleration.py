@@ -22,7 +22,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, InputError
 from ..robot import PositionLimits
 from ..schema import BuildContext, PositivePerJoint, Section
 from . import Limit
@@ -36,7 +36,7 @@ class AccelerationLimit(Limit):
                  position_gain: float = 0.5):
         self.qddot_max = np.array(qddot_max, dtype=float)
         if not np.all(self.qddot_max > 0.0):
-            raise ValueError(f"qddot_max must be positive, got {self.qddot_max}")
+            raise InputError(f"qddot_max must be positive, got {self.qddot_max}")
         nv = self.qddot_max.size
         #: the position limits it brakes toward, and the gain they are enforced with
         self.limits, self.position_gain = limits, position_gain

@@ -16,6 +16,7 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field, Strict
 
+from ..errors import InputError
 from ..robot import PositionLimits
 from ..schema import BuildContext, Flag, Section
 from . import Limit
@@ -26,7 +27,7 @@ class PositionLimit(Limit):
 
     def __init__(self, limits: PositionLimits, nv: int, gain: float = 0.5):
         if not 0.0 < gain <= 1.0:
-            raise ValueError(f"position-limit gain must be in (0, 1], got {gain}")
+            raise InputError(f"position-limit gain must be in (0, 1], got {gain}")
         self.gain = gain
         self.limits = limits  #: the finite position limits it enforces
         # one entry per velocity row: the q entry it limits (any, where none), and its limits

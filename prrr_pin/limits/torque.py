@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 from pydantic import Field, Strict
 
-from ..errors import ConfigError
+from ..errors import ConfigError, InputError
 from ..schema import BuildContext, Flag, Section
 from ..state import KinematicState
 from . import Inequality
@@ -33,7 +33,7 @@ class TorqueLimit(Inequality):
 
     def __init__(self, effort: np.ndarray, scale: float = 1.0):
         if not 0.0 < scale <= 1.0:
-            raise ValueError(f"torque limit scale must be in (0, 1], got {scale}")
+            raise InputError(f"torque limit scale must be in (0, 1], got {scale}")
         effort = np.asarray(effort, dtype=float)
         self.joints = np.flatnonzero(np.isfinite(effort))  #: the rows' joints
         self.n_rows = self.joints.size

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import model_validator
 
-from ..errors import ConfigError
+from ..errors import ConfigError, InputError
 from ..schema import BuildContext, FiniteFloat, Section
 from . import Limit
 
@@ -17,7 +17,7 @@ class VelocityLimit(Limit):
         self.qdot_min = np.array(qdot_min, dtype=float)
         self.qdot_max = np.array(qdot_max, dtype=float)
         if np.any(self.qdot_min > self.qdot_max):
-            raise ValueError("qdot_min must not exceed qdot_max")
+            raise InputError("qdot_min must not exceed qdot_max")
 
     def bounds(
         self, q: np.ndarray, qdot_previous: np.ndarray, dt: float

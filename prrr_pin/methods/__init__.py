@@ -23,6 +23,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from ..deferred import deferred
+from ..errors import InputError
 from ..problem import Status, StepProblem, StepResult
 
 # scipy's BLAS and LAPACK wrappers (a step calls them directly: numpy.linalg costs about 12 us
@@ -45,7 +46,7 @@ class MethodBase:
 
     def __init__(self, nv: int, m: int, n_in: int = 0):
         if n_in and not self.honours_limits:
-            raise ValueError(f"{self.name} knows no limits: no inequality rows")
+            raise InputError(f"{self.name} knows no limits: no inequality rows")
         #: the joints, task rows and general inequality rows it was built for
         self.nv, self.m, self.n_in = nv, m, n_in
         self.result = StepResult()

@@ -8,6 +8,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ..errors import InputError
 from ..problem import Status, StepProblem, StepResult
 from ..schema import Section
 from . import MethodBase, optimize
@@ -85,7 +86,7 @@ class BoundedQP(MethodBase):
 
     def __init__(self, nv: int, m: int, n_in: int = 0, scaling: str = "smooth"):
         if scaling not in ("smooth", "exact"):
-            raise ValueError(f"scaling must be 'smooth' or 'exact', got {scaling!r}")
+            raise InputError(f"scaling must be 'smooth' or 'exact', got {scaling!r}")
         super().__init__(nv, m, n_in)
         self.scaling = scaling
         self._qp = EqualityQP(nv, m, n_in)

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..errors import InputError
 from ..state import KinematicState
 
 
@@ -48,7 +49,7 @@ class Objective:
         quadratic = [t.quadratic for t in self.terms if _defines(t, "quadratic")]
         linear = [t.linear for t in self.terms if _defines(t, "linear")]
         if not quadratic:
-            raise ValueError("an objective needs a term with a quadratic part (W > 0)")
+            raise InputError("an objective needs a term with a quadratic part (W > 0)")
         self._first_quadratic, self._more_quadratic = quadratic[0], quadratic[1:]
         self._first_linear = linear[0] if linear else None
         self._more_linear = linear[1:]

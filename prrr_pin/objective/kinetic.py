@@ -7,6 +7,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..errors import InputError
 from ..schema import BuildContext, PositiveFloat, Section
 from ..state import KinematicState
 from . import ObjectiveTerm
@@ -19,9 +20,9 @@ class Kinetic(ObjectiveTerm):
 
     def __init__(self, wk: float = 1.0, metric: Metric = "mass"):
         if not wk > 0.0:
-            raise ValueError(f"wk must be positive (it weights the metric), got {wk}")
+            raise InputError(f"wk must be positive (it weights the metric), got {wk}")
         if metric not in ("identity", "mass"):
-            raise ValueError(f"metric must be 'identity' or 'mass', got {metric!r}")
+            raise InputError(f"metric must be 'identity' or 'mass', got {metric!r}")
         self.wk, self.metric = wk, metric
         self._identity: np.ndarray | None = None  # I (nv, nv), made for the first state
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ConfigError
+from ..errors import ConfigError, InputError
 from ..robot import Robot
 from ..schema import BuildContext, FiniteFloat, NonNegativeFloat, PositiveFloat, Section
 from ..state import KinematicState
@@ -23,7 +23,7 @@ class Posture(ObjectiveTerm):
 
     def __init__(self, robot: Robot, q_ref: np.ndarray, weight: float, gain: float = 1.0):
         if not weight > 0.0 or not gain >= 0.0:
-            raise ValueError(f"posture: weight > 0 and gain >= 0, got {weight} and {gain}")
+            raise InputError(f"posture: weight > 0 and gain >= 0, got {weight} and {gain}")
         self.model, self.q_ref = robot.model, np.array(q_ref, dtype=float)
         self.weight, self.gain = weight, gain
         self._identity = np.eye(robot.nv)

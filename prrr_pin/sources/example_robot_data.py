@@ -23,10 +23,16 @@ def _shipped(name: str) -> tuple[pin.Model, np.ndarray, str]:
     point's robot. Raises ModelError."""
     import example_robot_data  # the loaders package; slow to import, so only when asked
 
+    if getattr(example_robot_data.ROBOTS.get(name), "sdf_filename", ""):
+        raise ModelError(f"example_robot_data '{name}': an SDF model, and pin {pin.__version__} "
+                         "reads URDF only (built without SDFormat)")
     try:
         loaded, q_reference, urdf, _ = example_robot_data.load_full(name)
-    except ValueError as exc:
+    except ValueError as exc:  # an unknown name: the message lists the known ones
         raise ModelError(f"example_robot_data: {exc}") from None
+    except Exception as exc:  # the loaders raise what their files and parsers raise
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise ModelError(f"example_robot_data '{name}': its loader failed ({first})") from None
     q_reference.flags.writeable = False  # shared by every caller
     return loaded.model, q_reference, urdf
 

@@ -21,7 +21,7 @@ class URDFFile:
         return robot, robot.neutral()
 
     def claims(self, target: str) -> bool:
-        return Path(target).suffix == ".urdf" or Path(target).exists()
+        return Path(target).suffix == ".urdf" or Path(target).is_file()  # a folder is a name
 
     def resolved(self, value: Path, folder: Path) -> Path:
         """Absolute: a run's recorded config replays from anywhere."""

@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from ..schema import BuildContext, Gain, PositiveFloat, Section
+from ..errors import InputError
+from ..schema import BuildContext, Gain, Section, TaskWeight
 from ..state import KinematicState
 
 
@@ -35,7 +36,7 @@ class Task(ABC):
         self.gain = np.broadcast_to(np.asarray(gain, dtype=float), (self.n_rows,)).copy()
         self.weight = float(weight)  #: the soft methods' weight on ``|J_e qd - v|^2`` of its rows
         if not self.weight > 0.0:
-            raise ValueError(f"a task's weight must be positive, got {weight}")
+            raise InputError(f"a task's weight must be positive, got {weight}")
 
     @property
     def what(self) -> str:
@@ -61,7 +62,7 @@ class TaskOptions(Section):
     K: Gain | None = None
     """Feedback gain [1/s] of the task's error, one for all its rows or one per row; default:
     ik.K."""
-    weight: PositiveFloat | None = None
+    weight: TaskWeight | None = None
     """The task's weight in the soft methods (drift_qp); default: ik.wt."""
 
     @property

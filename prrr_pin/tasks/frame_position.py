@@ -10,12 +10,13 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field
 
 from ..errors import ConfigError, ModelError
-from ..schema import AXES, Axis, BuildContext, Text
+from ..schema import AXES, BuildContext, TaskAxes, Text
 from ..state import KinematicState
 from ..trajectories import Trajectory
+from ..trajectories.line import Line
 from . import Task, TaskOptions
 
 
@@ -61,15 +62,12 @@ class FramePositionOptions(TaskOptions):
     """The position of a frame's origin on some of the world's axes (a row per axis)."""
     frame: Text = "ee"
     """The frame, by its URDF name."""
-    axes: list[Axis] = Field(default=["x", "z"], min_length=1, max_length=3)
+    axes: TaskAxes = Field(default=["x", "z"])
     """The world axes the task controls, distinct."""
 
-    @field_validator("axes")
-    @classmethod
-    def _distinct(cls, axes: list[Axis]) -> list[Axis]:
-        if len(set(axes)) != len(axes):
-            raise ValueError(f"{axes}: pick distinct axes among x, y, z")
-        return axes
+    reference: Literal["trajectory", "start"] = "trajectory"
+    """What the position follows: the run's trajectory from the frame's start position, or
+    that start position, held (a second point kept where it is)."""
 
     @property
     def n_rows(self) -> int:
@@ -82,7 +80,15 @@ class FramePositionOptions(TaskOptions):
             raise ConfigError(f"{key}.frame: {exc}") from None
         rows = [AXES.index(a) for a in self.axes]
         start = context.start.frame(frame_id)[0].translation[rows].copy()
-        trajectory = context.trajectory.build(start, list(self.axes))
+        if self.reference == "start":
+            held = Line(start, start, context.trajectory.duration)
+            return FramePosition(self.frame, frame_id, rows, held, gain, weight)
+        try:
+            trajectory = context.trajectory.build(start, list(self.axes))
+        except ConfigError as exc:
+            hint = "" if key == "robot" else (" (or give the task reference: start, to hold "
+                                              "its start position)")
+            raise ConfigError(f"{key}: on axes {', '.join(self.axes)}: {exc}{hint}") from None
         return FramePosition(self.frame, frame_id, rows, trajectory, gain, weight)
 
 
