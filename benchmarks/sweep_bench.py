@@ -1,8 +1,8 @@
 """The sweep benchmark of docs/benchmarks.md, ``python benchmarks/sweep_bench.py``: how many
 points a second a sweep runs with 1 and 2 Dask workers against the same points run one after
 another in one process (``run_experiment``, what ``prrr-pin run`` does, without its start-up),
-the engine's cost per point, and the client's resident memory through a long sweep of short
-runs.
+the engine's cost per point, and the client's and each worker's resident memory through a
+long sweep of short runs with their figures.
 
 Every point is the paper's drift-corrected circle (``configs/drift_corrected.yaml``) cut to
 ``--steps`` steps, with its own task weight, written without figures or replay (the figures
@@ -55,20 +55,23 @@ def plain(points: list[Point], out: Path) -> float:
 
 
 def swept(points: list[Point], out: Path, workers: int,
-          samples: list[tuple[int, float]] | None = None) -> float:
+          samples: list[tuple[int, float]] | None = None,
+          products: Products = PRODUCTS) -> list[dict]:
     def on_done(done: int, total: int) -> None:
         if samples is not None and (done % max(1, total // 10) == 0 or done == total):
             samples.append((done, rss_mb()))
 
     start = time.perf_counter()
-    result = run_sweep(points, out, PRODUCTS, workers=workers, say=lambda text: None,
+    result = run_sweep(points, out, products, workers=workers, say=lambda text: None,
                        on_done=on_done)
     assert all(row["status"] == "done" for row in result.rows), "a point failed"
     on_workers.append(sum(row["point_time_s"] for row in result.rows) / len(result.rows))
-    return time.perf_counter() - start
+    walls.append(time.perf_counter() - start)
+    return result.rows
 
 
 on_workers: list[float] = []  #: each sweep's mean time of a point on its worker [s]
+walls: list[float] = []  #: each sweep's wall time [s]
 
 
 def main() -> None:
@@ -84,8 +87,8 @@ def main() -> None:
         run_experiment(points[0].base, folder / "warm", plots=False, replay=False)
         times = {"plain, one process": plain(points, folder / "plain")}
         for workers in (1, 2):
-            times[f"sweep, {workers} worker{'s' * (workers > 1)}"] = swept(
-                points, folder / f"sweep{workers}", workers)
+            swept(points, folder / f"sweep{workers}", workers)
+            times[f"sweep, {workers} worker{'s' * (workers > 1)}"] = walls[-1]
         n = len(points)
         print(f"{n} points of {options.steps} steps (drift_qp on the PRRR), no figures\n")
         print("| run | wall [s] | points/s | per point [ms] | a point on its worker [ms] |")
@@ -109,13 +112,25 @@ def main() -> None:
             many = sweep_points(folder / "many", options.memory_points, 100)
             samples: list[tuple[int, float]] = []
             before = rss_mb()
-            wall = swept(many, folder / "many" / "out", 2, samples)
-            print(f"\n{len(many)} points of 100 steps, 2 workers: {wall:.1f} s, "
-                  f"{len(many) / wall:.1f} points/s; client resident memory [MB]:\n")
+            rows = swept(many, folder / "many" / "out", 2, samples,
+                         Products(plots=True, replay=False))
+            wall = walls[-1]
+            print(f"\n{len(many)} points of 100 steps with their figures, 2 workers: {wall:.1f} "
+                  f"s, {len(many) / wall:.1f} points/s; client resident memory [MB]:\n")
             print("| points done | " + " | ".join(str(d) for d, _ in samples) + " |")
             print("|---|" + "---|" * len(samples))
             print(f"| before: {before:.0f} | " + " | ".join(f"{m:.0f}" for _, m in samples)
                   + " |")
+            print("\neach worker's peak resident memory [MB] (it only grows: sorted, its n-th "
+                  "value is the peak after its n-th point):\n")
+            print("| worker | points | after 10 | after 100 | after the last | growth from the "
+                  "100th |")
+            print("|---|---|---|---|---|---|")
+            for worker in sorted({row["worker"] for row in rows}):
+                peaks = sorted(row["worker_peak_mb"] for row in rows if row["worker"] == worker)
+                at = peaks[min(99, len(peaks) - 1)]
+                print(f"| {worker} | {len(peaks)} | {peaks[min(9, len(peaks) - 1)]:.0f} | "
+                      f"{at:.0f} | {peaks[-1]:.0f} | {peaks[-1] - at:.1f} |")
 
 
 if __name__ == "__main__":

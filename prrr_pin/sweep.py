@@ -16,8 +16,10 @@ import json
 import logging
 import math
 import os
+import resource
 import shutil
 import signal
+import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -126,7 +128,8 @@ def row_of(point: Point, summary: dict[str, Any] | None, error: str = "",
     """The table's row of a point: id, base, its settings (a column per dotted key),
     ``status`` (done, or failed with the one-line ``error``), ``worker`` and every metric of
     its summary (:func:`prrr_pin.results.flat_metrics`); :func:`run_point` adds
-    ``point_time_s``, the point's whole time on its worker [s] (check, run, files)."""
+    ``point_time_s``, the point's whole time on its worker [s] (check, run, files), and
+    ``worker_peak_mb``, the worker's peak resident memory after it [MB]."""
     row: dict[str, Any] = {"point": point.id, "base": point.base}
     row |= {key: _cell(value) for key, value in point.settings.items()}
     row |= {"status": "failed" if summary is None else "done", "error": error,
@@ -160,7 +163,15 @@ def run_point(point: Point, run_dir: str, products: Products) -> dict[str, Any]:
             settings=point.settings, extra={"sweep": {"point": point.id, "worker": worker}})
     except PrrrPinError as exc:
         return row_of(point, None, str(exc), worker)
-    return row_of(point, summary, worker=worker) | {"point_time_s": time.perf_counter() - start}
+    return row_of(point, summary, worker=worker) | {"point_time_s": time.perf_counter() - start,
+                                                    "worker_peak_mb": _peak_mb()}
+
+
+def _peak_mb() -> float:
+    """The largest resident memory of this process so far [MB] (a worker's growth, point by
+    point)."""
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 1e6 if sys.platform == "darwin" else peak / 1e3  # bytes there, KiB else
 
 
 def finished(run_dir: Path) -> dict[str, Any] | None:
@@ -225,10 +236,16 @@ def cluster(workers: int | None, scheduler: str | None,
         with client:
             yield client
         return
+    import dask
+
     n = workers or os.cpu_count() or 1
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-                      preload=[__name__]) as local, Client(local) as client:
+    # no statistical profiler in the workers (the dashboard's Profile page): it samples every
+    # thread's stack each 10 ms and keeps the samples, which here grew a worker by 1.3 MB a
+    # point and made a point with figures three times slower (docs/benchmarks.md)
+    with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(
+        n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
+        silence_logs=logging.ERROR, preload=[__name__],
+    ) as local, Client(local) as client:
         yield client
 
 

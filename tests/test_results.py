@@ -4,6 +4,7 @@ Python, on a prioritized run with LIMITED steps and bounds that bind."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import pytest
 from conftest import ROOT
@@ -11,6 +12,7 @@ from conftest import ROOT
 from prrr_pin.config import load_config
 from prrr_pin.experiment import build
 from prrr_pin.loop import PHASES
+from prrr_pin.outputs import run_experiment
 from prrr_pin.problem import Status
 from prrr_pin.results import metrics
 
@@ -47,3 +49,12 @@ def test_metrics_are_the_samples_figures() -> None:
         column = [row[i] * 1e6 for row in rec.step_time.tolist()]
         assert got["phase_median_us"][phase] == pytest.approx(median(column), rel=1e-12)
     assert got["wall_time_s"] == 2.5
+
+
+def test_a_bound_met_exactly_is_no_violation_of_minus_zero(tmp_path: Path) -> None:
+    """qdot at a lower bound of -0.0: the violation qdot_min - qdot is -0.0, reported as 0."""
+    rec, _ = run_experiment("prrr:drift_corrected", settings={"trajectory.duration": 0.01})
+    rec.qdot[:] = 0.0
+    rec.qdot_min[:], rec.qdot_max[:] = -0.0, 1.0
+    violation = metrics(rec, 0.0)["bound_violation_max"]
+    assert violation == 0.0 and math.copysign(1.0, violation) == 1.0

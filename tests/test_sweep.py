@@ -198,3 +198,15 @@ def test_a_point_with_failed_steps_is_marked_and_on_no_front(tmp_path, capsys) -
     fronts = text.split("## ")[1:]
     assert fronts and all(point not in front for front in fronts)
     assert "nan" not in text and "| - |" in text  # ik.wt unset on a point: the base's value
+
+
+def test_a_worker_s_memory_stays_flat_from_point_to_point(tmp_path) -> None:
+    """60 points with their figures on one worker: its peak resident memory grows by less
+    than 20 MB from the 20th point to the last (Dask's profiler, on, grew it 1.3 MB a point:
+    50 MB here; benchmarks/sweep_bench.py measures 1000 points)."""
+    short_base(tmp_path, duration=0.2)
+    sweep = sweep_file(tmp_path, points=[{"ik.wt": 100.0 + i} for i in range(60)])
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    peaks = np.sort(pd.read_parquet(out / "sweep.parquet")["worker_peak_mb"].to_numpy())
+    assert len(peaks) == 60 and peaks[-1] - peaks[19] < 20.0, peaks[[0, 19, -1]]
