@@ -95,6 +95,18 @@ def write_table(out: Path, rows: Sequence[dict[str, Any]], settings: Sequence[st
 
 def write_pareto(out: Path, frame: Any, settings: Sequence[str]) -> int:
     """``pareto.png`` and ``sweep.md`` from the done points; returns how many there are."""
+    fig, lines, done = pareto(frame, settings)
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    write_whole(out / "pareto.png", lambda f: f.write(buffer.getvalue()))
+    text = "\n".join(lines) + "\n"
+    write_whole(out / "sweep.md", lambda f: f.write(text.encode()))
+    return done
+
+
+def pareto(frame: Any, settings: Sequence[str]) -> tuple[Any, list[str], int]:
+    """(the figure, the lines of ``sweep.md``, how many points are done) of a sweep's table:
+    the fronts of the points done without FAILED steps."""
     from matplotlib.figure import Figure
 
     marked = with_failed_steps(frame)
@@ -118,21 +130,22 @@ def write_pareto(out: Path, frame: Any, settings: Sequence[str]) -> int:
         order = np.argsort(x[best])
         ax.plot(x[best][order], y[best][order], "o-", color="C3", ms=5, label="Pareto-optimal")
         front = done[best].iloc[order]
-        for k, (text, xi, yi) in enumerate(zip(labels(front, settings), x[best][order],
-                                               y[best][order], strict=True)):
-            # alternately above and below the front, so that neighbours do not overlap
-            # outside the layout: a long label must not squeeze the axes
+        ax.margins(0.08)
+        texts = labels(front, settings)
+        for k, (text, xi, yi) in enumerate(zip(texts, x[best][order], y[best][order],
+                                               strict=True)):
+            # alternately above and below the front, so that neighbours do not overlap; on
+            # the side of the axes' middle, so that the label stays inside; outside the
+            # layout, so that a long label does not squeeze the axes
+            right = k >= len(texts) / 2
             ax.annotate(text, (xi, yi), textcoords="offset points", fontsize=7,
-                        xytext=(5, 6 if k % 2 == 0 else -11)).set_in_layout(False)
+                        ha="right" if right else "left",
+                        xytext=(-5 if right else 5, 6 if k % 2 == 0 else -11)
+                        ).set_in_layout(False)
         ax.legend(fontsize=8)
         ax.set_title(f"{best.sum()} Pareto-optimal of {len(done)}", fontsize=10)
         lines += _markdown(front, settings, column, label)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    write_whole(out / "pareto.png", lambda f: f.write(buffer.getvalue()))
-    text = "\n".join(lines) + "\n"
-    write_whole(out / "sweep.md", lambda f: f.write(text.encode()))
-    return len(done)
+    return fig, lines, len(done)
 
 
 def _markdown(front: Any, settings: Sequence[str], column: str, label: str) -> list[str]:

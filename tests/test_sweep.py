@@ -210,3 +210,33 @@ def test_a_worker_s_memory_stays_flat_from_point_to_point(tmp_path) -> None:
     assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]) == 0
     peaks = np.sort(pd.read_parquet(out / "sweep.parquet")["worker_peak_mb"].to_numpy())
     assert len(peaks) == 60 and peaks[-1] - peaks[19] < 20.0, peaks[[0, 19, -1]]
+
+
+def test_a_small_sweep_s_figure_keeps_its_labels_inside(tmp_path) -> None:
+    """Two points with long labels: the layout applies (matplotlib warns where it cannot),
+    and each label lies inside the figure (the right one used to run off its edge)."""
+    import warnings
+
+    from prrr_pin.sweep_table import pareto
+
+    settings = ["ik.wt", "ik.wp", "ik.K", "trajectory.dt"]
+    frame = pd.DataFrame({
+        "point": ["a", "b"], "base": ["base.yaml"] * 2, "ik.wt": [100.0, 1000.0],
+        "ik.wp": [0.25, 0.5], "ik.K": [5.0, np.nan], "trajectory.dt": [0.002, np.nan],
+        "status": ["done"] * 2, "tracking_error_rms": [0.011, 0.0014],
+        "tracking_error_final": [0.016, 0.0017], "energy.positive_work": [3.65, 4.57],
+        "energy.kinetic_integral": [0.42, 0.45]})
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig, _, done = pareto(frame, settings)
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()  # the layout, applied
+    assert done == 2
+    renderer, box = canvas.get_renderer(), fig.bbox
+    texts = [t for ax in fig.axes for t in ax.texts]
+    assert len(texts) == 4 and "wt=100, wp=0.25, K=5, dt=0.002" in {t.get_text() for t in texts}
+    for text in texts:
+        extent = text.get_window_extent(renderer)
+        assert box.x0 <= extent.x0 and extent.x1 <= box.x1, text.get_text()
