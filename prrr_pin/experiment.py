@@ -195,9 +195,9 @@ def _build(config: ExperimentConfig) -> Experiment:
             limits.append(limit)
     combined = Limits(limits, nv)
     method = method_class.from_config(ik, nv, m, combined.n_rows)
+    notes = _unbounded(robot, ik.method, method_class.honours_limits and ik.qdot_max is None)
     exp = Experiment(config, robot, q0, tasks, objective, combined, method,
-                     notes=_unbounded(robot, ik.method, method_class.honours_limits
-                                      and ik.qdot_max is None))
+                     notes=(*traj.notes(), *notes))
     if ik.backend != "python":
         part = compiled.part_missing(robot, tasks, objective, combined, method)
         absent = compiled.missing()

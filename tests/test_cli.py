@@ -915,3 +915,17 @@ def test_a_bad_set_is_one_line_and_exit_2(tmp_path, capsys, setting, message) ->
         err = capsys.readouterr().err
         assert err.endswith(f"{message}\n") and err.count("\n") == 1, err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_goal_the_run_ends_before_is_said(capsys) -> None:
+    """Each key valid, not together: a move or a turn longer than the run."""
+    line = str(ROOT / "configs" / "line_point_to_point.yaml")
+    assert main(["validate", line, "--set", "trajectory.duration=0.5"]) == 0
+    assert capsys.readouterr().err == ("prrr-pin: note: trajectory.move_time: 4 s, longer than "
+                                       "the run (0.5 s): it ends before the goal\n")
+    turn = ["--set", "trajectory.goal_rpy=[0, 0, 0.5]", "--set", "trajectory.rotate_time=2",
+            "--set", "trajectory.duration=1", "--set", "robot.orientation=true"]
+    assert main(["validate", str(ROOT / "configs" / "ur5_circle.yaml"), *turn]) == 0
+    assert "note: trajectory.rotate_time: 2 s, longer than the run (1 s)" in (
+        capsys.readouterr().err)
+    assert main(["validate", line]) == 0 and capsys.readouterr().err == ""

@@ -44,6 +44,13 @@ class TrajectoryOptions(Section):
     def n_steps(self) -> int:
         return max(1, round(self.duration / self.dt))
 
+    def notes(self) -> list[str]:
+        """What the run will do that the keys may not mean: a goal it ends before reaching."""
+        if self.goal_rpy is not None and self.rotate_time > self.duration:
+            return [f"trajectory.rotate_time: {self.rotate_time:g} s, longer than the run "
+                    f"({self.duration:g} s): it ends before the goal orientation"]
+        return []
+
     def build(self, start: np.ndarray, axes: list[str]) -> Trajectory:
         """The trajectory from ``start`` (m,) on the task axes ``axes``. Raises ConfigError
         naming the key."""

@@ -35,6 +35,13 @@ class LineOptions(TrajectoryOptions):
     move_time: PositiveFloat
     """Time to reach the goal [s]; the run may hold it after."""
 
+    def notes(self) -> list[str]:
+        notes = super().notes()
+        if self.move_time > self.duration:
+            notes.append(f"trajectory.move_time: {self.move_time:g} s, longer than the run "
+                         f"({self.duration:g} s): it ends before the goal")
+        return notes
+
     def build(self, start: np.ndarray, axes: list[str]) -> Line:
         if len(self.goal) != len(axes):
             raise ConfigError(f"trajectory.goal: {len(self.goal)} values, the robot needs "
