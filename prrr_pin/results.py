@@ -175,11 +175,11 @@ class OutputFolder:
         self.staging.mkdir(parents=True)
         return self.staging
 
-    def commit(self) -> Path:
+    def commit(self) -> None:
         """Swap the staging folder in (Ctrl-C held off meanwhile); an interrupted run goes to
-        :attr:`apart` where the target holds a complete one. Returns where it went
-        (:attr:`committed`)."""
-        where = self.target
+        :attr:`apart` where the target holds a complete one (where it went:
+        :attr:`committed`)."""
+        where, old = self.target, None
         if complete(self.target) and not complete(self.staging):
             where = self.apart
         hold = getattr(signal, "pthread_sigmask", None)  # POSIX only
@@ -194,32 +194,31 @@ class OutputFolder:
                     os.replace(new, self.target / new.name)
                 self.staging.rmdir()
             else:
-                old = where.with_name(f".{where.name}.old-{os.getpid()}")
                 if where.exists():
+                    old = where.with_name(f".{where.name}.old-{os.getpid()}")
                     os.replace(where, old)
                 shutil.move(self.staging, where)  # a rename, or a copy off a mount point
-                shutil.rmtree(old, ignore_errors=True)
         finally:
             if hold is not None:
                 hold(signal.SIG_UNBLOCK, set(STOPS))
         self.committed = where
-        return where
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
 
     def discard(self) -> None:
         shutil.rmtree(self.staging, ignore_errors=True)
 
-    def salvage(self) -> Path | None:
+    def salvage(self) -> None:
         """After an interruption while writing: commit the runs whose arrays and summary were
-        written (``summary.json`` comes last), drop the rest; discard if none was. Returns
-        where they went (None: nowhere)."""
+        written (``summary.json`` comes last), drop the rest; discard if none was."""
         runs = [self.staging, *(d for d in self.staging.iterdir() if d.is_dir())]
         for run in runs[1:]:
             if not (run / "summary.json").is_file() and run.name != "plots":
                 shutil.rmtree(run, ignore_errors=True)
         if _is_output(self.staging):
-            return self.commit()
-        self.discard()
-        return None
+            self.commit()
+        else:
+            self.discard()
 
     def shown(self, message: str) -> str:
         """A message about files in the staging folder, naming them where they will be."""
