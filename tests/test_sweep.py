@@ -229,7 +229,7 @@ def test_a_small_sweep_s_figure_keeps_its_labels_inside(tmp_path) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     with warnings.catch_warnings():
-        warnings.simplefilter("error")
+        warnings.filterwarnings("error", message=".*layout")  # "constrained_layout not applied"
         fig, _, done = pareto(frame, settings)
         canvas = FigureCanvasAgg(fig)
         canvas.draw()  # the layout, applied
