@@ -263,6 +263,10 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             node[path[-1]] = value
         return data
 
+    def urdf(name: str, *edits: tuple[str, str]) -> dict:
+        """The base on the PRRR's URDF with text replaced."""
+        return variant(["robot", "urdf"], str(edited_prrr(tmp, name, *edits)))
+
     return {
         "misspelled key": (variant(["ik", "methd"], "qp"), "ik.methd"),
         "unknown method": (variant(["ik", "method"], "newton"), "ik.method"),
@@ -319,8 +323,7 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             "the robot needs 4 (one per joint: q0, q1, q2, q3)",
         ),
         "a mimic joint that moves": (
-            variant(["robot", "urdf"], str(edited_prrr(
-                tmp, "mimic", (Q3_LIMIT, Q3_LIMIT + '<mimic joint="q2"/>')))),
+            urdf("mimic", (Q3_LIMIT, Q3_LIMIT + '<mimic joint="q2"/>')),
             "joint 'q3' mimics 'q2', a coupling prrr_pin cannot keep: lock both",
         ),
         "every joint locked": (
@@ -422,43 +425,36 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             "give the task reference: start",
         ),
         "a mass that is not a number": (
-            variant(["robot", "urdf"], str(edited_prrr(
-                tmp, "nan_mass", ('<mass value="1.5"/>', '<mass value="nan"/>')))),
+            urdf("nan_mass", ('<mass value="1.5"/>', '<mass value="nan"/>')),
             "link 'link2': <mass value>: 'nan' is not a finite number",
         ),
         "a negative mass": (
-            variant(["robot", "urdf"], str(edited_prrr(
-                tmp, "negative_mass", ('<mass value="1.5"/>', '<mass value="-1.5"/>')))),
+            urdf("negative_mass", ('<mass value="1.5"/>', '<mass value="-1.5"/>')),
             "link 'link2': <mass value>: '-1.5' is negative",
         ),
         "an inertia no body has": (
-            variant(["robot", "urdf"], str(edited_prrr(
-                tmp, "negative_inertia", ('ixx="0.000625"', 'ixx="-0.5"')))),
+            urdf("negative_inertia", ('ixx="0.000625"', 'ixx="-0.5"')),
             "the body moved by joint 'q2' has a negative principal moment of inertia",
         ),
         "limits the wrong way round": (
-            variant(["robot", "urdf"], str(edited_prrr(
-                tmp, "reversed", (Q3_LIMIT, Q3_LIMIT.replace('lower="-2.6" upper="2.6"',
-                                                             'lower="2.6" upper="-2.6"'))))),
+            urdf("reversed", (Q3_LIMIT, Q3_LIMIT.replace('lower="-2.6" upper="2.6"',
+                                                         'lower="2.6" upper="-2.6"'))),
             "joint 'q3': <limit> lower 2.6 above upper -2.6",
         ),
         "a joint without an axis": (
-            variant(["robot", "urdf"], str(edited_prrr(
-                tmp, "no_axis", ('<joint name="q3" type="revolute">',
-                                 '<joint name="q3" type="revolute"><axis xyz="0 0 0"/>')))),
+            urdf("no_axis", ('<joint name="q3" type="revolute">',
+                             '<joint name="q3" type="revolute"><axis xyz="0 0 0"/>')),
             "joint 'q3': <axis xyz>: '0 0 0' has length zero",
         ),
         "a speed that is infinite": (
-            variant(["robot", "urdf"], str(edited_prrr(
-                tmp, "inf_speed", (Q3_LIMIT, Q3_LIMIT.replace('velocity="1.0"',
-                                                             'velocity="inf"'))))),
+            urdf("inf_speed", (Q3_LIMIT, Q3_LIMIT.replace('velocity="1.0"', 'velocity="inf"'))),
             "joint 'q3': <limit velocity>: 'inf' is not a finite number",
         ),
         "only fixed joints": (
-            variant(["robot", "urdf"], str(edited_prrr(tmp, "all_fixed", *(
+            urdf("all_fixed", *(
                 (f'<joint name="{j}" type="{kind}">', f'<joint name="{j}" type="fixed">')
                 for j, kind in (("q0", "prismatic"), ("q1", "revolute"), ("q2", "revolute"),
-                                ("q3", "revolute")))))),
+                                ("q3", "revolute")))),
             "no joint to move (its joints are all fixed)",
         ),
     }
