@@ -116,8 +116,9 @@ def parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="a running Dask scheduler (tcp://host:8786) instead of a local "
                        "cluster; its workers must see the same files")
-    sweep.add_argument("--timeout", type=_seconds, default=10.0, metavar="SECONDS",
-                       help="how long to wait for --scheduler to answer (default: 10)")
+    sweep.add_argument("--timeout", type=_seconds, metavar="SECONDS",
+                       help="how long to wait for --scheduler to answer (default: "
+                       "prrr_pin.sweep.CONNECT_TIMEOUT, 10 s)")
     sweep.add_argument("--replay", action="store_true", help="write each point's replay.html")
     sweep.add_argument("--no-plots", action="store_true", help="no figures in the points' folders")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar, no report")

@@ -21,6 +21,12 @@ class InputError(PrrrPinError, ValueError):
     """An argument of the Python API that cannot be used (a size, a sign, a name)."""
 
 
+def first_line(exc: BaseException, default: str = "") -> str:
+    """The first line of an exception's message (``default``, else its type's name, where it
+    has none): what a one-line error quotes of a library's."""
+    return (str(exc).strip().splitlines() or [default or type(exc).__name__])[0]
+
+
 EXIT_BAD_INPUT = 2  #: input that cannot be used; nothing written, nothing lost
 EXIT_FAILED_STEPS = 3  #: the run is written, but some step had no solution (FAILED)
 #: Ctrl-C, SIGTERM or SIGHUP exit 128 + the signal's number (130, 143, 129); what was done

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import InputError, ModelError
+from .errors import InputError, ModelError, first_line
 
 
 @dataclass(frozen=True)
@@ -103,8 +103,8 @@ class Robot:
         try:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as exc:
-            first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else "parse error"
-            raise ModelError(f"{path}: not a usable URDF ({first_line})") from None
+            raise ModelError(f"{path}: not a usable URDF ({first_line(exc, 'parse error')})"
+                             ) from None
         source = source or str(path)
         reduction = None
         if locked_joints:
@@ -316,8 +316,8 @@ class Robot:
                 full, str(self.urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
             )
         except (RuntimeError, ValueError) as exc:
-            first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else "load error"
-            raise ModelError(f"{self.urdf}: visuals not loadable ({first_line})") from None
+            raise ModelError(f"{self.urdf}: visuals not loadable "
+                             f"({first_line(exc, 'load error')})") from None
         if self._reduction is not None:
             r = self._reduction
             _, geometry = pin.buildReducedModel(r.full, geometry, r.joint_ids, r.q_full)

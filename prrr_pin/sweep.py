@@ -32,7 +32,7 @@ from pydantic import Field, Strict
 
 from . import shipped
 from .config import read_yaml, validated
-from .errors import ConfigError, PrrrPinError
+from .errors import ConfigError, PrrrPinError, first_line
 from .extras import EXTRAS, require
 from .outputs import Products, prepare, run_experiment
 from .results import ResultsError, flat_metrics
@@ -218,21 +218,23 @@ CONNECT_TIMEOUT = 10.0
 
 @contextmanager
 def cluster(workers: int | None, scheduler: str | None,
-            timeout: float = CONNECT_TIMEOUT) -> Iterator[Any]:
-    """A Dask client: on the scheduler at ``scheduler`` (reached within ``timeout`` seconds),
+            timeout: float | None = None) -> Iterator[Any]:
+    """A Dask client: on the scheduler at ``scheduler`` (reached within ``timeout`` seconds,
+    default :data:`CONNECT_TIMEOUT`),
     or on a LocalCluster of ``workers`` processes (default: one per core), one thread each (a
     step is single-threaded). Raises PrrrPinError where the scheduler cannot be reached."""
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
+        timeout = CONNECT_TIMEOUT if timeout is None else timeout
         try:
             client = Client(scheduler, timeout=timeout)
         except (ValueError, TypeError) as exc:
             raise PrrrPinError(f"--scheduler {scheduler}: not a scheduler's address, such as "
-                               f"tcp://host:8786 ({_first_line(exc)})") from None
+                               f"tcp://host:8786 ({first_line(exc)})") from None
         except OSError as exc:  # refused, timed out
             raise PrrrPinError(f"--scheduler {scheduler}: no Dask scheduler reached within "
-                               f"{timeout:g} s ({_first_line(exc)})") from None
+                               f"{timeout:g} s ({first_line(exc)})") from None
         with client:
             yield client
         return
@@ -240,17 +242,13 @@ def cluster(workers: int | None, scheduler: str | None,
 
     n = workers or os.cpu_count() or 1
     # no statistical profiler in the workers (the dashboard's Profile page): it samples every
-    # thread's stack each 10 ms and keeps the samples, which here grew a worker by 1.3 MB a
-    # point and made a point with figures three times slower (docs/benchmarks.md)
+    # thread's stack each 10 ms and keeps the samples, 1.3 MB a point of a sweep with figures
+    # (docs/benchmarks.md)
     with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(
         n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
         silence_logs=logging.ERROR, preload=[__name__],
     ) as local, Client(local) as client:
         yield client
-
-
-def _first_line(exc: BaseException) -> str:
-    return (str(exc).strip().splitlines() or [type(exc).__name__])[0]
 
 
 def dask_setup(worker: Any) -> None:
@@ -273,7 +271,7 @@ class SweepRun:
 def run_sweep(
     points: list[Point], out: Path, products: Products, workers: int | None = None,
     scheduler: str | None = None, say: Callable[[str], None] = print,
-    on_done: Callable[[int, int], None] | None = None, timeout: float = CONNECT_TIMEOUT,
+    on_done: Callable[[int, int], None] | None = None, timeout: float | None = None,
 ) -> SweepRun:
     """Check every point, then run those not done on a Dask cluster; ``say`` reports the
     invalid points and the dashboard, ``on_done(finished, total)`` counts the points as they
@@ -314,7 +312,7 @@ def run_sweep(
                 try:
                     rows.append(future.result())
                 except Exception as exc:  # a bug in a run: a failed point, not a stop
-                    rows.append(row_of(point, None, f"{type(exc).__name__}: {_first_line(exc)}"))
+                    rows.append(row_of(point, None, f"{type(exc).__name__}: {first_line(exc)}"))
                 future.release()
                 done += 1
                 if on_done is not None:

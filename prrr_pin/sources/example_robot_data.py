@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ModelError
+from ..errors import ModelError, first_line
 from ..extras import require
 from ..robot import Robot, refuse_floating_base
 from ..schema import Text
@@ -31,8 +31,8 @@ def _shipped(name: str) -> tuple[pin.Model, np.ndarray, str]:
     except ValueError as exc:  # an unknown name: the message lists the known ones
         raise ModelError(f"example_robot_data: {exc}") from None
     except Exception as exc:  # the loaders raise what their files and parsers raise
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-        raise ModelError(f"example_robot_data '{name}': its loader failed ({first})") from None
+        raise ModelError(f"example_robot_data '{name}': its loader failed "
+                         f"({first_line(exc)})") from None
     q_reference.flags.writeable = False  # shared by every caller
     return loaded.model, q_reference, urdf
 
