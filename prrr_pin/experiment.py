@@ -20,7 +20,7 @@ from .limits import Limits
 from .loop import CHUNK, Recording, simulate, task_rows
 from .methods import Method
 from .objective import Objective
-from .robot import Robot, mimic_joints
+from .robot import Robot
 from .schema import AXES, BuildContext
 from .state import KinematicState
 from .tasks import Task
@@ -127,7 +127,7 @@ def load_robot(robot: RobotConfig) -> tuple[Robot, np.ndarray]:
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
     # Pinocchio would move a mimic joint on its own, breaking the coupling the URDF declares
-    for name, leader in mimic_joints(loaded.urdf).items():
+    for name, leader in loaded.mimics.items():
         if name not in robot.locked_joints or leader not in robot.locked_joints:
             raise ConfigError(f"robot.locked_joints: joint '{name}' mimics '{leader}', a coupling "
                               "prrr_pin cannot keep: lock both")

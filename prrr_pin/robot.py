@@ -65,6 +65,7 @@ class Robot:
         source: str,
         urdf: Path | None = None,
         reduction: _Reduction | None = None,
+        mimics: Mapping[str, str] | None = None,
     ):
         refuse_floating_base(model, source)
         refuse_unphysical_bodies(model, source)
@@ -76,6 +77,8 @@ class Robot:
         self.source = source
         self.urdf = urdf  #: the URDF file the model was read from, for its visuals
         self._reduction = reduction
+        #: the URDF's mimic joints: name -> the joint it follows (:func:`mimic_joints`)
+        self.mimics = dict(mimics or {})
         self._visuals: pin.GeometryModel | None = None
         #: (nv,) joint speed limits from the URDF [m/s or rad/s]; inf where none is given
         self.velocity_limit = _declared(model.velocityLimit)
@@ -99,7 +102,7 @@ class Robot:
         path = Path(path)
         if not path.is_file():
             raise ModelError(f"{path}: no such URDF file")
-        check_urdf_values(path)
+        root = check_urdf_values(path)
         try:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as exc:
@@ -110,7 +113,7 @@ class Robot:
         if locked_joints:
             reduction = _lock(model, locked_joints, q_reference, str(path))
             model = pin.buildReducedModel(model, reduction.joint_ids, reduction.q_full)
-        return cls(model, source, path, reduction)
+        return cls(model, source, path, reduction, mimic_joints(root))
 
     def frame_id(self, frame: str) -> int:
         """The index of the frame named ``frame``. Raises ModelError listing the frames."""
@@ -352,15 +355,9 @@ def _lock(
     return _Reduction(model, sorted(ids), q_full)
 
 
-def mimic_joints(path: Path | None) -> dict[str, str]:
-    """The URDF's mimic joints: name -> the joint it follows (the file read as XML). A fixed
-    joint that carries a ``<mimic>`` tag has nothing to follow with, and is none."""
-    if path is None:
-        return {}
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError:
-        return {}  # Pinocchio read it; what it does not parse has no mimic tags to honour
+def mimic_joints(root: ET.Element) -> dict[str, str]:
+    """A URDF's mimic joints: name -> the joint it follows. A fixed joint that carries a
+    ``<mimic>`` tag has nothing to follow with, and is none."""
     return {
         joint.get("name", ""): mimic.get("joint", "")
         for joint in root.iter("joint")
@@ -378,11 +375,11 @@ _NUMBERS: dict[tuple[str, str], str] = {
 }
 
 
-def check_urdf_values(path: Path) -> None:
+def check_urdf_values(path: Path) -> ET.Element:
     """Refuse a URDF whose numbers are not physical: a mass, inertia, origin or limit that is
     not a finite number (Pinocchio would drop or keep it silently), a negative mass, speed or
-    effort, a joint axis of length zero, or a lower limit above the upper one. Raises
-    ModelError naming the link or joint."""
+    effort, a joint axis of length zero, or a lower limit above the upper one. Returns the
+    file's XML root; raises ModelError naming the link or joint."""
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -402,6 +399,7 @@ def check_urdf_values(path: Path) -> None:
             lower, upper = (float(limit.get(k, "0")) for k in ("lower", "upper"))
             if lower > upper:
                 raise ModelError(f"{where}: <limit> lower {lower:g} above upper {upper:g}")
+    return root
 
 
 def _check_numbers(text: str, rule: str, where: str) -> None:

@@ -50,8 +50,8 @@ def labels(frame: Any, settings: Sequence[str]) -> list[str]:
     several = frame["base"].nunique() > 1
     out = []
     for _, row in frame.iterrows():
-        parts = [f"{name}={_number(row[key])}" for name, key in zip(names, settings, strict=True)
-                 if _number(row[key]) != "-"]
+        cells = [(name, _number(row[key])) for name, key in zip(names, settings, strict=True)]
+        parts = [f"{name}={cell}" for name, cell in cells if cell != "-"]
         if several:
             parts.insert(0, Path(str(row["base"])).stem)
         out.append(", ".join(parts) or str(row["point"]))
@@ -76,8 +76,10 @@ def _number(value: Any) -> str:
 def with_failed_steps(frame: Any) -> Any:
     """The points done whose run had FAILED steps (no solution on some step): they are
     marked in the table and kept off the Pareto front."""
-    failed = frame.get("status_counts.FAILED")
-    return (frame["status"] == "done") & (failed.fillna(0) > 0 if failed is not None else False)
+    done = frame["status"] == "done"
+    if "status_counts.FAILED" not in frame:  # rows without the metrics: none counted
+        return done & False
+    return done & (frame["status_counts.FAILED"].fillna(0) > 0)
 
 
 def write_table(out: Path, rows: Sequence[dict[str, Any]], settings: Sequence[str]) -> Any:
