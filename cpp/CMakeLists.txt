@@ -28,7 +28,7 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
 list(APPEND CMAKE_PREFIX_PATH "${CMEEL_PREFIX}")
 find_package(pinocchio CONFIG REQUIRED)
 find_package(proxsuite CONFIG REQUIRED COMPONENTS proxsuite)
-# model.cpp holds Pinocchio's URDF parser, the one heavy translation unit: an edit elsewhere
+# model.cpp holds Pinocchio's serialization, the one heavy translation unit: an edit elsewhere
 # recompiles only its own file
 nanobind_add_module(_core NOMINSIZE
   src/model.cpp src/dynamics.cpp src/state.cpp src/tasks.cpp src/objective.cpp src/limits.cpp src/proxqp.cpp

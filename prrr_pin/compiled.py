@@ -128,8 +128,6 @@ def part_missing(
 ) -> str | None:
     """The part the core does not have, as the end of "the compiled core runs an experiment
     only where ..." (None: it has every part)."""
-    if robot.urdf is None:
-        return "its robot is read from a URDF file"
     for part in (*tasks, *objective.terms, *limits.limits, method):
         if type(part) not in COUNTERPARTS and type(part) not in METHODS:
             return f"every part is a built-in one ({type(part).__name__} is not)"
@@ -147,11 +145,9 @@ def pipeline(
     robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits, method: Method
 ) -> Any:
     """The core's pipeline of these parts (check :func:`part_missing` and :func:`core`
-    first), on the model the core reads from the robot's URDF, checked against the robot's."""
-    builder = core().Builder(str(robot.urdf), *robot.locking)
-    if (builder.nq, builder.nv, builder.nframes) != (robot.nq, robot.nv, robot.model.nframes):
-        raise RuntimeError(f"{robot.source}: the compiled core read another model from "
-                           f"{robot.urdf} (nq {builder.nq}, nv {builder.nv})")
+    first), on the robot's own model (Pinocchio's archive of it: any model crosses, once per
+    pipeline)."""
+    builder = core().Builder(robot.model.saveToString())
     for part in (*tasks, *objective.terms, *limits.limits):
         COUNTERPARTS[type(part)](builder, part)
     return builder.build(METHODS[type(method)](core(), method))
@@ -160,7 +156,7 @@ def pipeline(
 def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]] | None:
     """:meth:`~prrr_pin.robot.Robot.motion_dynamics` with its loop over the steps in the core
     (the same Pinocchio calls: 1.5 us a step against 4.0 us from Python on the PRRR); None
-    where the core cannot load or the robot is not read from a URDF file."""
+    where the core cannot load."""
     dynamics = _dynamics(robot)
     if dynamics is None:
         return None
@@ -177,8 +173,7 @@ def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]] | Non
 
 def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, ...]] | None:
     """:meth:`~prrr_pin.robot.Robot.poses_along` with its loop over the configurations in the
-    core (the same Pinocchio calls); None where the core cannot load or the robot is not read
-    from a URDF file."""
+    core (the same Pinocchio calls); None where the core cannot load."""
     dynamics = _dynamics(robot)
     if dynamics is None:
         return None
@@ -193,13 +188,8 @@ def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, .
 
 def _dynamics(robot: Robot) -> Any:
     """The core's model of ``robot`` for the loops after the step loop; None where the core
-    cannot load or the robot is not read from a URDF file."""
-    if core() is None or robot.urdf is None:
-        return None
-    dynamics = core().Dynamics(str(robot.urdf), *robot.locking)
-    if dynamics.nv != robot.nv:
-        raise RuntimeError(f"{robot.source}: the compiled core read another model")
-    return dynamics
+    cannot load."""
+    return None if core() is None else core().Dynamics(robot.model.saveToString())
 
 
 class CompiledMethod(MethodBase):

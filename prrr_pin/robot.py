@@ -127,14 +127,6 @@ class Robot:
         """Whether joints of the URDF are locked out of this model."""
         return self._reduction is not None
 
-    @property
-    def locking(self) -> tuple[list[int], np.ndarray]:
-        """The locked joints' ids in the URDF's whole model and the whole configuration that
-        holds their values (no ids without locked joints), as ``pin.buildReducedModel`` takes
-        them."""
-        r = self._reduction
-        return ([], np.zeros(self.nq)) if r is None else (list(r.joint_ids), r.q_full)
-
     def reduce(self, q_full: np.ndarray) -> np.ndarray:
         """The configuration of this (possibly reduced) model from a full one."""
         if self._reduction is None:

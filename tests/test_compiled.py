@@ -8,6 +8,7 @@ import os
 import signal
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import ROOT
 from hypothesis import given, settings
@@ -18,13 +19,22 @@ from prrr_pin import compiled
 from prrr_pin.cli import main
 from prrr_pin.config import load_config
 from prrr_pin.experiment import build
+from prrr_pin.limits import Limits
+from prrr_pin.limits.position import PositionLimit
+from prrr_pin.limits.velocity import VelocityLimit
+from prrr_pin.loop import simulate
 from prrr_pin.methods.analytic import Analytic
 from prrr_pin.methods.bounded_qp import BoundedQP
 from prrr_pin.methods.drift_qp import DriftQP
 from prrr_pin.methods.prioritized import Prioritized
+from prrr_pin.objective import Objective
+from prrr_pin.objective.kinetic import Kinetic
+from prrr_pin.objective.potential import Potential
 from prrr_pin.problem import Status, StepProblem
+from prrr_pin.robot import Robot
 from prrr_pin.state import KinematicState
 from prrr_pin.tasks.frame_position import FramePosition
+from prrr_pin.trajectories.line import Line
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 needs_core = pytest.mark.skipif(compiled.core() is None,
@@ -135,6 +145,35 @@ def test_one_compiled_step_is_the_pipelines_step_in_a_run() -> None:
         previous = rec.qdot[k]
     assert len(core.phases) == 5 and min(core.phases) >= 0.0  # the last step's, in seconds
     assert core.nv == 4 and core.m == 2
+
+
+@needs_core
+def test_a_model_built_in_a_script_runs_compiled_as_in_python() -> None:
+    """A pin.Model with no file behind it (Pinocchio's sample manipulator, 6 joints) crosses
+    to the core as Pinocchio's archive: its run equals the Python path's at every step."""
+    robot = Robot(pin.buildSampleModelManipulator(), "a script's model")
+    q0 = np.array([0.1, -0.6, 1.0, 0.3, 0.5, -0.2])
+    ee = robot.frame_id("effector_body")
+    start = KinematicState(robot).update(q0).frame(ee)[0].translation.copy()
+    goal = start + np.array([0.05, -0.04, 0.08])
+    task = FramePosition("effector_body", ee, [0, 1, 2], Line(start, goal, 0.3), gain=5.0,
+                         weight=300.0)
+    objective = Objective([Kinetic(1.0, "mass"), Potential(0.1)])
+    limits = Limits([VelocityLimit(-robot.velocity_limit, robot.velocity_limit),
+                     PositionLimit(robot.position_limits, robot.nv)], robot.nv)
+    dt, n = 0.002, 200
+    slow = simulate(robot, [task], objective, limits, DriftQP(6, 3, 0), q0, dt, n)
+    core = compiled.pipeline(robot, [task], objective, limits, DriftQP(6, 3, 0))
+    x_des, xdot_des = task.reference(slow.t)
+    core.set_reference(0, x_des, xdot_des)
+    q, previous = q0, np.zeros(6)
+    for k in range(n):
+        result = core.step(q, previous, dt, k)
+        assert result.status == slow.status[k]
+        previous = result.qdot.copy()
+        q = core.integrate(q, previous, dt)
+        assert np.abs(q - slow.q[k + 1]).max() < 1e-12, k
+    assert np.abs(slow.q[-1] - q0).max() > 0.05  # the arm moved
 
 
 def test_without_the_core_auto_is_the_python_path(monkeypatch, capsys) -> None:

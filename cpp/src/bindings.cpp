@@ -85,8 +85,7 @@ struct Solver {
 
 // the parts of one pipeline, gathered in order, then moved into it with its method
 struct Builder {
-  Builder(const std::string& urdf, const std::vector<int>& locked, const VectorXd& q_full)
-      : model(load_model(urdf, locked, q_full)) {}
+  explicit Builder(const std::string& archive) : model(load_model(archive)) {}
   Builder(const Builder&) = delete;
 
   std::unique_ptr<Pipeline> build(Solver& solver) {
@@ -185,9 +184,8 @@ NB_MODULE(_core, m) {
 
   nb::class_<Dynamics>(m, "Dynamics")
       .def("__init__",
-           [](Dynamics* d, const std::string& urdf, const std::vector<int>& locked,
-              const VectorXd& q_full) { new (d) Dynamics(load_model(urdf, locked, q_full)); },
-           nb::arg("urdf"), nb::arg("locked"), nb::arg("q_full"))
+           [](Dynamics* d, const std::string& archive) { new (d) Dynamics(load_model(archive)); },
+           nb::arg("model"), "the model of pin.Model.saveToString()")
       .def_prop_ro("nv", [](const Dynamics& d) { return d.model.nv; })
       .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
            nb::arg("acceleration"), nb::arg("T").noconvert(), nb::arg("U").noconvert(),
@@ -200,8 +198,8 @@ NB_MODULE(_core, m) {
            "given arrays (F, 16 njoints) and (F, 16)");
 
   nb::class_<Builder>(m, "Builder")
-      .def(nb::init<const std::string&, const std::vector<int>&, const VectorXd&>(),
-           nb::arg("urdf"), nb::arg("locked"), nb::arg("q_full"))
+      .def(nb::init<const std::string&>(), nb::arg("model"),
+           "the parts on the model of pin.Model.saveToString()")
       .def_prop_ro("nq", [](const Builder& b) { return b.model.nq; })
       .def_prop_ro("nv", [](const Builder& b) { return b.model.nv; })
       .def_prop_ro("nframes", [](const Builder& b) { return static_cast<int>(b.model.nframes); })

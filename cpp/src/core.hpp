@@ -25,10 +25,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // prrr_pin.problem.Status
 enum Status : int { SOLVED = 0, DAMPED = 1, SCALED = 2, FAILED = 3, LIMITED = 4 };
 
-// model.cpp: the URDF's model with the joints ``locked`` (ids of the full model) held at
-// their entries of ``q_full`` (prrr_pin.robot.Robot.from_urdf)
-pinocchio::Model load_model(const std::string& urdf, const std::vector<int>& locked,
-                            const VectorXd& q_full);
+// model.cpp: the model of Pinocchio's text archive ``archive`` (pin.Model.saveToString)
+pinocchio::Model load_model(const std::string& archive);
 
 // dynamics.cpp: prrr_pin.robot.Robot.motion_dynamics, row k of each array a recorded step:
 // T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
