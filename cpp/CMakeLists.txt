@@ -1,16 +1,10 @@
 cmake_minimum_required(VERSION 3.18)
 project(prrr_pin_core LANGUAGES NONE)
-# without a C++ compiler (or with -C cmake.define.PRRR_PIN_CORE=OFF) the package installs
-# without its core, and runs on the Python path (prrr_pin/compiled.py says so)
-option(PRRR_PIN_CORE "build prrr_pin's compiled core" ON)
-if(PRRR_PIN_CORE)
-  include(CheckLanguage)
-  check_language(CXX)
-endif()
-if(NOT PRRR_PIN_CORE OR NOT CMAKE_CXX_COMPILER)
-  message(WARNING "prrr_pin: the compiled core is not built (no C++ compiler, or "
-                  "PRRR_PIN_CORE=OFF): prrr_pin runs on its Python path")
-  return()
+include(CheckLanguage)
+check_language(CXX)
+if(NOT CMAKE_CXX_COMPILER)
+  message(FATAL_ERROR "prrr_pin: no C++17 compiler found to build its core: install one "
+                      "(Debian, Ubuntu: apt-get install g++) or name it in CXX")
 endif()
 enable_language(CXX)
 set(CMAKE_CXX_STANDARD 17)

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# The wheel on its own, as a user gets it: build it, install it into fresh environments outside
-# the checkout, and use it there.
-#   core: the solver alone, from a wheel built where no C++ compiler is found (no compiled
-#         core), with a user's own constraint pin<4.1 (the oldest pin supported): it imports
-#         and solves on the Python path and says so, the commands name the extra they miss,
-#         and it runs without;
+# The wheel on its own, as a user gets it: build it against the lock file's pin and proxsuite
+# (it then requires exactly those), install it into fresh environments outside the checkout,
+# and use it there.
+#   core: the solver alone: it imports and runs compiled, the commands name the extra they
+#         miss, and it runs without;
 #   all:  every extra, with a user's own constraint numpy<2.4: --version, the shipped
 #         experiments, the README's Python examples, init and a run of the copied files.
-# Every other package at the lock file's version (PYTHON chooses the interpreter).
+# A build where no C++ compiler is found stops, saying what to install. Every other package at
+# the lock file's version (PYTHON chooses the interpreter).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -16,28 +16,37 @@ lock="$root/requirements/py$("$python" -c 'import sys; print("%d%d" % sys.versio
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-"$python" -m pip wheel --quiet --no-deps --wheel-dir "$work/dist" .
+"$python" -m venv "$work/build"
+"$work/build/bin/python" -m pip install --quiet -c "$lock" -r requirements/build.txt
+"$work/build/bin/python" -m pip wheel --quiet --no-deps --no-build-isolation \
+    --wheel-dir "$work/dist" .
 wheel=$(ls "$work"/dist/prrr_pin-*.whl)
 echo "built $(basename "$wheel")"
-CXX=/nonexistent/c++ "$python" -m pip wheel --quiet --no-deps --wheel-dir "$work/plain" .
-plain=$(ls "$work"/plain/prrr_pin-*.whl)
-if "$python" -m zipfile -l "$plain" | grep -q "_core"; then
-    echo "a wheel built without a C++ compiler should hold no compiled core" >&2
+for linked in pin proxsuite; do
+    want="Requires-Dist: $linked==$(grep -i "^$linked==" "$lock" | cut -d= -f3)"
+    if ! unzip -p "$wheel" '*.dist-info/METADATA' | grep -qx "$want"; then
+        echo "the wheel should declare the release its core is built against: $want" >&2
+        exit 1
+    fi
+done
+echo "it requires the pin and proxsuite it is built against"
+if CXX=/nonexistent/c++ "$work/build/bin/python" -m pip wheel --no-deps --no-build-isolation \
+    --wheel-dir "$work/plain" . > "$work/plain.log" 2>&1; then
+    echo "a build without a C++ compiler should stop" >&2
     exit 1
 fi
-echo "built $(basename "$plain") without a C++ compiler: no compiled core"
+grep -o "prrr_pin: no C++17 compiler found.*" "$work/plain.log" | head -n 1
 cd "$work"  # from here on, no checkout in sight
 
-install() {  # install ENV CONSTRAINT FREED PACKAGE...: the lock but for the FREED packages
-    local env=$1 constraint=$2 freed=$3
-    shift 3
-    "$python" -m venv "$env"
-    grep -v -i -E "^($freed)==" "$lock" > "$env.constraints"
+install() {  # install ENV PACKAGE [CONSTRAINT FREED]: at the lock's versions, but for the
+    local env=$1 package=$2 constraint=${3:-} freed=${4:-}  # FREED packages' (a user's own
+    "$python" -m venv "$env"                                 # CONSTRAINT on them)
+    grep -v -i -E "^(${freed:-\$})==" "$lock" > "$env.constraints"
     "$env/bin/python" -m pip install --quiet --upgrade pip
-    "$env/bin/python" -m pip install --quiet -c "$env.constraints" "$@" "$constraint"
+    "$env/bin/python" -m pip install --quiet -c "$env.constraints" "$package" $constraint
 }
 
-install core "pin<4.1" "pin|libpinocchio" "$plain"
+install core "$wheel"
 core/bin/prrr-pin --version
 core/bin/python - <<'PY'
 import numpy as np
@@ -57,10 +66,12 @@ for method in (Analytic(4, 2), DriftQP(4, 2)):
     result = method.solve(problem)
     assert result.status.name == "SOLVED", result.status
 import pinocchio, sys
-assert pinocchio.__version__.startswith("4.0"), pinocchio.__version__
+from prrr_pin import compiled
+assert compiled.missing() is None, compiled.missing()
 heavy = {"matplotlib", "meshcat", "yourdfpy", "trimesh", "example_robot_data"} & set(sys.modules)
 assert not heavy, heavy
-print(f"core: one step solved on pin {pinocchio.__version__}, no extra imported")
+print(f"core: one step solved, the compiled core loads on pin {pinocchio.__version__}, no "
+      "extra imported")
 PY
 if core/bin/prrr-pin run prrr:drift_corrected --out run --quiet 2> err.txt; then
     echo "core: a run with figures should have named the [viz] extra" >&2
@@ -69,14 +80,14 @@ fi
 grep -q "pip install 'prrr_pin\[viz\]'" err.txt && cat err.txt
 core/bin/prrr-pin run prrr:drift_corrected --out run --no-plots --no-replay
 core/bin/prrr-pin validate prrr:drift_corrected | tee out.txt
-grep -q "; python: the compiled core is not built)" out.txt
+grep -q "; compiled)" out.txt
 core/bin/prrr-pin validate prrr:ur5_circle 2> err.txt && exit 1
 grep -q "prrr_pin\[robots\]" err.txt && cat err.txt
 core/bin/prrr-pin bench 2> err.txt && exit 1
 grep -q "bench runs from a prrr_pin checkout" err.txt && cat err.txt
 echo "core environment: $(du -sm core | cut -f1) MB"
 
-install all "numpy<2.4" "numpy" "$wheel[all]"
+install all "$wheel[all]" "numpy<2.4" "numpy"
 all/bin/prrr-pin --version
 all/bin/python -c "import numpy; assert numpy.__version__ < '2.4', numpy.__version__"
 all/bin/prrr-pin examples

@@ -5,9 +5,12 @@ the compiled core)."""
 from __future__ import annotations
 
 import sys
+from importlib.metadata import version
 from pathlib import Path
 
 from conftest import ROOT
+from packaging.requirements import Requirement
+from packaging.utils import canonicalize_name
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -15,6 +18,7 @@ else:  # the oldest Python declared
     import tomli as tomllib
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
+LINKED = ("pin", "proxsuite")  # the core's headers and libraries
 
 
 def test_the_package_and_its_data_are_mapped() -> None:
@@ -27,9 +31,39 @@ def test_the_package_and_its_data_are_mapped() -> None:
     assert (ROOT / "LICENSE").read_text().startswith("BSD 3-Clause License")
 
 
-def test_the_core_is_built_against_the_pinned_pin_and_proxsuite() -> None:
-    requires = PYPROJECT["build-system"]["requires"]
-    assert "pin==4.1.0" in requires and "proxsuite==0.8.0" in requires
+def test_every_build_requirement_is_pinned_within_its_range() -> None:
+    """requirements/build.txt pins what [build-system] requires, but pin and proxsuite: those
+    come from the Python's lock file, the releases the core is built against."""
+    pinned = {}
+    for line in (ROOT / "requirements" / "build.txt").read_text().splitlines():
+        if line and not line.startswith("#"):
+            requirement = Requirement(line)
+            pinned[canonicalize_name(requirement.name)] = requirement.specifier
+    for text in PYPROJECT["build-system"]["requires"]:
+        wanted = Requirement(text)
+        name = canonicalize_name(wanted.name)
+        if name in LINKED:
+            assert not pinned[name], f"{name}: the lock file's, not build.txt's"
+            continue
+        (version,) = [spec.version for spec in pinned[name] if spec.operator == "=="]
+        assert wanted.specifier.contains(version), (name, version)
+
+
+def test_the_core_is_built_against_the_installed_pin_and_proxsuite() -> None:
+    """The core loads beside the releases it links (on the oldest Python, pin 4.0.0), and a
+    wheel requires exactly those (the build's dynamic metadata)."""
+    from prrr_pin import compiled
+
+    installed = {name: version(name) for name in LINKED}
+    assert compiled.built_for() == installed
+    sys.path.insert(0, str(ROOT / "cpp"))
+    try:
+        import built_against
+    finally:
+        sys.path.remove(str(ROOT / "cpp"))
+    assert built_against.dynamic_metadata({}, PYPROJECT["project"]) == {
+        "dependencies": [f"{name}=={release}" for name, release in installed.items()]}
+    assert "dependencies" in PYPROJECT["project"]["dynamic"]
 
 
 def test_the_package_path_is_the_package() -> None:
