@@ -20,6 +20,7 @@ loop and the whole command of each shipped config.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import platform
 import subprocess
@@ -43,6 +44,7 @@ from prrr_pin.loop import PHASES, Recording, task_rows
 from prrr_pin.methods.proxsuite_qp import dense_qp
 from prrr_pin.problem import StepProblem
 from prrr_pin.state import KinematicState
+from prrr_pin.tasks.frame_position import FramePosition
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
@@ -177,6 +179,21 @@ def time_compiled_step(exp: Experiment, rec: Recording) -> dict[str, Any]:
         previous = result.qdot.copy()
         q = core.integrate(q, previous, dt)
     return _summary(per_step) | {"max_q_difference": float(np.abs(q - rec.q[-1]).max())}
+
+
+class PythonFramePosition(FramePosition):
+    """The frame task as a user's own Python task: no compiled counterpart, so the core calls
+    its ``compute`` from each step."""
+
+
+def time_python_task(exp: Experiment) -> dict[str, Any]:
+    """The compiled run with its frame task written in Python (the other parts built in): what
+    a task of your own costs inside the compiled loop [us per step]."""
+    task = exp.tasks[0]
+    own = PythonFramePosition(task.frame, task.frame_id, task.axes, task.trajectory, task.gain,
+                              task.weight)
+    rec = compiled.simulate(dataclasses.replace(exp, tasks=[own, *exp.tasks[1:]]))
+    return _summary(rec.step_time.sum(axis=1), rec.step_time)
 
 
 def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ...]]:
@@ -408,6 +425,7 @@ def run(
                     samples[robot, method + COMPILED].append(timed)
                     if method == "drift_qp":
                         samples[robot, "drift_qp step"].append(time_compiled_step(exp, rec))
+                        samples[robot, "drift_qp/c+py"].append(time_python_task(exp))
             runs = {}
             for method in METHODS:
                 timed, *runs[method] = time_method(robot, method, n_steps, "python")
@@ -442,6 +460,7 @@ def table(report: dict[str, Any]) -> str:
             names = {"pink": "update / solve_ik / integrate",
                      "pink/daqp": "update / solve_ik / integrate",
                      "drift_qp step": "one compiled step called from Python",
+                     "drift_qp/c+py": "compiled, its frame task written in Python",
                      "floor": "pin terms / proxsuite update+solve / pin.integrate",
                      "floor_no_box": "pin terms / LAPACK Cholesky solve / pin.integrate"}
             phases = " / ".join(f"{v:.1f}" for v in r.get("phases_us", []))

@@ -1,7 +1,8 @@
 """The compiled core (``cpp/``, built with the package): the step loop in C++, each built-in
 part with a C++ counterpart doing the Python part's operations in its order (the Python path
-stays the reference; the tests hold the two to the same statuses and q). Where the core is
-not built, or a part has no counterpart (a task or term of your own), the Python path runs.
+stays the reference; the tests hold the two to the same statuses and q). A task, objective
+term or limit of your own, written in Python, is called from the compiled step (only its own
+call costs Python time); a method of your own, or no core to load, runs the Python path.
 
 :func:`pipeline` builds the core's pipeline from the parts, for a whole run
 (:func:`simulate`) or for one step at a time in your own loop::
@@ -27,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import interrupts
-from .limits import Limits
+from .limits import Inequality, Limits
 from .limits.acceleration import AccelerationLimit
 from .limits.position import PositionLimit
 from .limits.torque import TorqueLimit
@@ -39,7 +40,7 @@ from .methods.bounded_qp import BoundedQP, largest_scale
 from .methods.drift_qp import DriftQP, box_least_squares
 from .methods.prioritized import Prioritized, closest_in_box
 from .methods.proxsuite_qp import active_set_qp
-from .objective import Objective
+from .objective import Objective, ObjectiveTerm, defines
 from .objective.kinetic import Kinetic
 from .objective.posture import Posture
 from .objective.potential import Potential
@@ -123,14 +124,29 @@ METHODS: dict[type, Callable[[Any, Any], Any]] = {
 }
 
 
+def _python_part(builder: Any, part: Any) -> None:
+    """A part of your own (or a subclass of a built-in one), called from the compiled step:
+    the core hands it ``prrr_pin._core.State`` (q, D, g, frame) where the Python path hands
+    a :class:`~prrr_pin.state.KinematicState`."""
+    if isinstance(part, Task):
+        builder.python_task(part, part.n_rows, part.gain, part.weight)
+    elif isinstance(part, ObjectiveTerm):
+        builder.python_term(part, defines(part, "quadratic"), defines(part, "linear"))
+    elif isinstance(part, Inequality):
+        builder.python_inequality(part, part.n_rows)
+    else:
+        builder.python_limit(part)
+
+
 def part_missing(
     robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits, method: Method
 ) -> str | None:
-    """The part the core does not have, as the end of "the compiled core runs an experiment
-    only where ..." (None: it has every part)."""
-    for part in (*tasks, *objective.terms, *limits.limits, method):
-        if type(part) not in COUNTERPARTS and type(part) not in METHODS:
-            return f"every part is a built-in one ({type(part).__name__} is not)"
+    """The part the core does not run, as the end of "the compiled core runs an experiment
+    only where ..." (None: it runs every one: the built-in ones, and those written in Python
+    on the protocols of :mod:`prrr_pin.tasks`, :mod:`prrr_pin.objective` and
+    :mod:`prrr_pin.limits`, called from its step)."""
+    if type(method) not in METHODS:
+        return f"its method is a built-in one ({type(method).__name__} is not)"
     return None
 
 
@@ -149,7 +165,7 @@ def pipeline(
     pipeline)."""
     builder = core().Builder(robot.model.saveToString())
     for part in (*tasks, *objective.terms, *limits.limits):
-        COUNTERPARTS[type(part)](builder, part)
+        COUNTERPARTS.get(type(part), _python_part)(builder, part)
     return builder.build(METHODS[type(method)](core(), method))
 
 
@@ -229,15 +245,18 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
     rows = 0 if path is None else path.n_rows
     x_des, xdot_des = np.empty((n + 1, rows)), np.empty((n + 1, rows))
 
-    def references(k0: int, k1: int) -> list[list[np.ndarray]]:
-        """Each task's reference at samples [k0, k1), as tables with a row per sample."""
+    def references(k0: int, k1: int) -> list[Any]:
+        """Each task's reference at samples [k0, k1): a built-in one's as tables with a row
+        per sample, a Python task's as its ``reference`` gives it."""
         tables = []
         for task in tasks:
             reference = task.reference(t[k0:k1])
             if task is path:
                 x_des[k0:k1], xdot_des[k0:k1] = reference
-            tables.append([np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
-                           for a in reference])
+            if type(task) in COUNTERPARTS:
+                reference = [np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
+                             for a in reference]
+            tables.append(reference)
         return tables
 
     progress = on_progress or _nothing

@@ -4,7 +4,9 @@ on the Python path, and without a core ``ik.backend: compiled`` is refused in on
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import re
 import signal
 
 import numpy as np
@@ -118,12 +120,91 @@ class OwnTask(FramePosition):
     """A task of the user's: no compiled counterpart, whatever it extends."""
 
 
-def test_a_part_without_a_counterpart_runs_on_the_python_path() -> None:
-    exp = on(ROOT / "configs" / "drift_corrected.yaml", "python")
+class OwnKinetic(Kinetic):
+    pass
+
+
+class OwnPotential(Potential):
+    pass
+
+
+class OwnVelocity(VelocityLimit):
+    pass
+
+
+class OwnPosition(PositionLimit):
+    pass
+
+
+def own_parts(exp):
+    """``exp`` with each part replaced by a subclass of its own, which the core calls in
+    Python (the drift-corrected QP's frame task, kinetic and potential terms, velocity and
+    position limits)."""
     task = exp.tasks[0]
-    own = OwnTask(task.frame, task.frame_id, task.axes, task.trajectory, task.gain, task.weight)
-    assert compiled.part_missing(exp.robot, [own], exp.objective, exp.limits, exp.method) == (
-        "every part is a built-in one (OwnTask is not)")
+    kinetic, potential = exp.objective.terms
+    velocity, position = exp.limits.limits
+    return dataclasses.replace(
+        exp, tasks=[OwnTask(task.frame, task.frame_id, task.axes, task.trajectory, task.gain,
+                            task.weight)],
+        objective=Objective([OwnKinetic(kinetic.wk, kinetic.metric),
+                             OwnPotential(potential.wp)]),
+        limits=Limits([OwnVelocity(velocity.qdot_min, velocity.qdot_max),
+                       OwnPosition(position.limits, exp.robot.nv, position.gain)],
+                      exp.robot.nv))
+
+
+@needs_core
+def test_parts_written_in_python_run_inside_the_compiled_loop() -> None:
+    """Each part of the drift-corrected QP as a Python subclass, called from the C++ step with
+    the core's state: the run is the built-in parts' run, at every step."""
+    exp = on(ROOT / "configs" / "drift_corrected.yaml", "compiled")
+    own = own_parts(exp)
+    assert exp.backend == "compiled" and compiled.part_missing(
+        own.robot, own.tasks, own.objective, own.limits, own.method) is None
+    built_in, python = compiled.simulate(exp), compiled.simulate(own)
+    assert (python.status == built_in.status).all()
+    assert np.abs(python.q - built_in.q).max() <= 1e-12
+    assert np.abs(python.task_error - built_in.task_error).max() <= 1e-12
+
+
+class WrongRows(FramePosition):
+    def compute(self, state, reference, i):
+        e, J_e, ff = super().compute(state, reference, i)
+        return np.append(e, 0.0), J_e, ff
+
+
+class NeedsPinocchio(OwnKinetic):
+    def quadratic(self, state):
+        return self.wk, state.data.M
+
+
+@needs_core
+def test_a_python_part_that_answers_wrongly_is_named() -> None:
+    exp = on(ROOT / "configs" / "drift_corrected.yaml", "compiled")
+    task = exp.tasks[0]
+    wrong = dataclasses.replace(exp, tasks=[WrongRows(task.frame, task.frame_id, task.axes,
+                                                      task.trajectory, task.gain, task.weight)])
+    with pytest.raises(ValueError, match=r"^WrongRows.compute gave e of shape \(3\), the step "
+                                         r"needs \(2\)$"):
+        compiled.simulate(wrong)
+    kinetic, potential = exp.objective.terms
+    reads_data = dataclasses.replace(exp, objective=Objective([NeedsPinocchio(kinetic.wk),
+                                                               potential]))
+    with pytest.raises(AttributeError, match=re.escape(
+            "has q, D, g and frame(frame_id), not data: a part that needs Pinocchio's model and "
+            "data runs with ik.backend: python")):
+        compiled.simulate(reads_data)
+
+
+class OwnMethod(DriftQP):
+    """A method of the user's: the core has no counterpart."""
+
+
+def test_a_method_of_your_own_runs_on_the_python_path() -> None:
+    exp = on(ROOT / "configs" / "drift_corrected.yaml", "python")
+    assert compiled.part_missing(exp.robot, exp.tasks, exp.objective, exp.limits,
+                                 OwnMethod(4, 2)) == (
+        "its method is a built-in one (OwnMethod is not)")
     assert compiled.part_missing(exp.robot, exp.tasks, exp.objective, exp.limits,
                                  exp.method) is None
 

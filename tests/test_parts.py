@@ -14,8 +14,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from prrr_pin import compiled, registry
 from prrr_pin import config as config_module
-from prrr_pin import registry
 from prrr_pin.errors import ConfigError, ModelError
 from prrr_pin.experiment import build
 from prrr_pin.limits import Limit
@@ -176,7 +176,12 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
     }, "parts")
     exp = build(config, "parts")
     assert exp.robot.nv == 6 and exp.robot.source == "pinocchio sample 'manipulator'"
+    # the new task, term and limit are called from the compiled step, as the Python path does
+    assert exp.backend == ("python" if compiled.core() is None else "compiled")
     rec = exp.run()
+    ik = config.ik.model_copy(update={"backend": "python"})
+    python = build(config.model_copy(update={"ik": ik}), "parts").simulate()
+    assert (python.status == rec.status).all() and np.abs(python.q - rec.q).max() <= 1e-12
     assert np.all(rec.status == Status.SOLVED)
     np.testing.assert_array_equal(rec.x_des, rec.x_des[:1].repeat(rec.t.size, axis=0))
     np.testing.assert_allclose(rec.task_error, 0.0, atol=1e-9)  # held still: nothing to do

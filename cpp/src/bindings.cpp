@@ -9,6 +9,7 @@
 #include <nanobind/stl/vector.h>
 
 #include "core.hpp"
+#include "python_parts.hpp"
 
 namespace nb = nanobind;
 using namespace prrr;
@@ -121,6 +122,7 @@ struct Builder {
 
 NB_MODULE(_core, m) {
   m.doc() = "prrr_pin's compiled step loop";
+  bind_state(m);
   nb::class_<Run>(m, "Run")
       .def_ro("q", &Run::q)
       .def_ro("qdot", &Run::qdot)
@@ -152,7 +154,13 @@ NB_MODULE(_core, m) {
            [](Pipeline& p, int task, RowMatrix first, RowMatrix second) {
              p.task(task).set_reference(std::move(first), std::move(second));
            },
-           "a task's reference: two tables with a row per sample")
+           "a built-in task's reference: two tables with a row per sample")
+      .def("set_reference",
+           [](Pipeline& p, int task, nb::object reference) {
+             if (!set_python_reference(p.task(task), std::move(reference)))
+               throw std::invalid_argument("a built-in task's reference is two tables");
+           },
+           "a Python task's reference: its reference(t)")
       .def("step",
            nb::overload_cast<Eigen::Ref<const VectorXd>, Eigen::Ref<const VectorXd>, double, int>(
                &Pipeline::step),
@@ -163,10 +171,13 @@ NB_MODULE(_core, m) {
            [](Pipeline& p, const VectorXd& q0, double dt, int n, nb::callable refresh,
               nb::callable on_progress) {
              auto set = [&](int k0, int k1) {
-               nb::object tables = refresh(k0, k1);  // one (first, second) per task
+               // one per task: (first, second) tables, or a Python task's reference(t)
+               nb::object references = refresh(k0, k1);
                for (int t = 0; t < p.n_tasks(); ++t) {
-                 nb::object pair = tables[t];
-                 p.task(t).set_reference(nb::cast<RowMatrix>(pair[0]), nb::cast<RowMatrix>(pair[1]));
+                 nb::object reference = references[t];
+                 if (set_python_reference(p.task(t), reference)) continue;
+                 p.task(t).set_reference(nb::cast<RowMatrix>(reference[0]),
+                                         nb::cast<RowMatrix>(reference[1]));
                }
              };
              auto report = [&](int k) {
@@ -239,6 +250,25 @@ NB_MODULE(_core, m) {
       .def("torque_limit", [](Builder& b, std::vector<int> joints, VectorXd bound) {
         b.rows.push_back(torque_limit(std::move(joints), std::move(bound)));
       })
+      .def("python_task",
+           [](Builder& b, nb::object task, int n_rows, VectorXd gain, double weight) {
+             b.tasks.push_back(python_task(std::move(task), n_rows, std::move(gain), weight));
+           },
+           "a task written in Python (prrr_pin.tasks.Task), called from the compiled step")
+      .def("python_term",
+           [](Builder& b, nb::object term, bool quadratic, bool linear) {
+             b.terms.push_back(python_term(std::move(term), quadratic, linear, b.model.nv));
+           },
+           "an objective term written in Python (prrr_pin.objective.ObjectiveTerm), with the "
+           "parts it defines")
+      .def("python_limit",
+           [](Builder& b, nb::object limit) { b.boxes.push_back(python_limit(std::move(limit))); },
+           "a box limit written in Python (prrr_pin.limits.Limit)")
+      .def("python_inequality",
+           [](Builder& b, nb::object limit, int n_rows) {
+             b.rows.push_back(python_inequality(std::move(limit), n_rows));
+           },
+           "an inequality limit written in Python (prrr_pin.limits.Inequality)")
       .def("build", &Builder::build, "the pipeline of the parts and the method");
 
   nb::class_<Solver>(m, "Solver")

@@ -37,7 +37,8 @@ class ObjectiveTerm(ABC):
         g(q) (N, nv)."""
 
 
-def _defines(term: ObjectiveTerm, part: str) -> bool:
+def defines(term: ObjectiveTerm, part: str) -> bool:
+    """Whether ``term`` has a ``part``: "quadratic" or "linear"."""
     return getattr(type(term), part) is not getattr(ObjectiveTerm, part)
 
 
@@ -46,8 +47,8 @@ class Objective:
 
     def __init__(self, terms: Sequence[ObjectiveTerm]):
         self.terms = tuple(terms)
-        quadratic = [t.quadratic for t in self.terms if _defines(t, "quadratic")]
-        linear = [t.linear for t in self.terms if _defines(t, "linear")]
+        quadratic = [t.quadratic for t in self.terms if defines(t, "quadratic")]
+        linear = [t.linear for t in self.terms if defines(t, "linear")]
         if not quadratic:
             raise InputError("an objective needs a term with a quadratic part (W > 0)")
         self._first_quadratic, self._more_quadratic = quadratic[0], quadratic[1:]
