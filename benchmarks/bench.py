@@ -419,13 +419,12 @@ def run(
     samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
     for _ in range(reps):
         for robot in ROBOTS:
-            if compiled.missing() is None:  # the compiled core's rows, where it loads
-                for method in METHODS:
-                    timed, exp, rec = time_method(robot, method, n_steps, "compiled")
-                    samples[robot, method + COMPILED].append(timed)
-                    if method == "drift_qp":
-                        samples[robot, "drift_qp step"].append(time_compiled_step(exp, rec))
-                        samples[robot, "drift_qp/c+py"].append(time_python_task(exp))
+            for method in METHODS:  # the compiled core's rows
+                timed, exp, rec = time_method(robot, method, n_steps, "compiled")
+                samples[robot, method + COMPILED].append(timed)
+                if method == "drift_qp":
+                    samples[robot, "drift_qp step"].append(time_compiled_step(exp, rec))
+                    samples[robot, "drift_qp/c+py"].append(time_python_task(exp))
             runs = {}
             for method in METHODS:
                 timed, *runs[method] = time_method(robot, method, n_steps, "python")
@@ -481,10 +480,8 @@ def table(report: dict[str, Any]) -> str:
     lines.append(f"  <= {TARGET_FLOOR_RATIO:g}x the floor: {ratio:.1f}x "
                  f"({'met' if ratio <= TARGET_FLOOR_RATIO else 'missed'})")
     lines += ["", "targets of the compiled core (drift_qp):"]
-    if "drift_qp" + COMPILED not in prrr:
-        lines.append(f"  (no compiled rows: {compiled.missing()})")
-    core = prrr.get("drift_qp" + COMPILED, {}).get("median_us", np.nan)
-    call = prrr.get("drift_qp step", {}).get("median_us", np.nan)
+    core = prrr["drift_qp" + COMPILED]["median_us"]
+    call = prrr["drift_qp step"]["median_us"]
     checks = [(f"PRRR step <= {TARGET_CORE_US:g} us", core, core <= TARGET_CORE_US, "us"),
               (f"one step called from Python <= {TARGET_CALL_US:g} us", call,
                call <= TARGET_CALL_US, "us")]

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 
-from prrr_pin import compiled
 from prrr_pin.config import load_config
 from prrr_pin.experiment import build
 from prrr_pin.loop import Recording
@@ -42,8 +41,6 @@ def main() -> None:
             for name in ("status", "iterations"))
         print(f"| {path.stem} | {fast.n_steps} | {np.abs(fast.q - slow.q).max():.2g} | "
               f"{statuses} | {iterations} | {slow_us:.1f} | {fast_us:.2f} |")
-    if compiled.missing():
-        print(f"(no compiled run: {compiled.missing()})")
 
 
 if __name__ == "__main__":

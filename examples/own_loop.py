@@ -83,8 +83,6 @@ def main() -> None:
         return result.qdot.copy(), float(np.linalg.norm(e))  # the result object is reused
 
     if options.compiled:  # the same parts, one step of the core
-        if compiled.core() is None:
-            raise SystemExit(f"--compiled: {compiled.missing()}")
         core = compiled.pipeline(arm, [task], objective, limits, method)
 
         def step(q: np.ndarray, qdot: np.ndarray, t: float) -> tuple[np.ndarray, float]:

@@ -215,9 +215,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
     exp = prepare(args.config, Products(plots=False, replay=False), _settings(args))[0]
     c = exp.config
     tasks = ", ".join(task.what for task in exp.tasks)
-    backend = exp.backend + (f": {exp.backend_note}" if exp.backend_note else "")
     print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
-          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps; {backend})")
+          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps; {exp.backend})")
     _notes(exp)
     try:  # what run would need for its replay, read without the [viz] extra
         exp.robot.visual_model()

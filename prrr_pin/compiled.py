@@ -17,12 +17,8 @@ in Python, so FAILED keeps its meaning on both paths.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable, Sequence
-from importlib.metadata import version
-from importlib.util import find_spec
-from pathlib import Path
-from types import ModuleType, SimpleNamespace
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -40,6 +36,7 @@ from .methods.bounded_qp import BoundedQP, largest_scale
 from .methods.drift_qp import DriftQP, box_least_squares
 from .methods.prioritized import Prioritized, closest_in_box
 from .methods.proxsuite_qp import active_set_qp
+from .native import core
 from .objective import Objective, ObjectiveTerm, defines
 from .objective.kinetic import Kinetic
 from .objective.posture import Posture
@@ -52,42 +49,6 @@ from .tasks.frame_position import FramePosition
 
 if TYPE_CHECKING:
     from .experiment import Experiment
-
-
-def built_for() -> dict[str, str] | None:
-    """The pin and proxsuite releases the core was built against, read beside it without
-    loading it (None: no core built)."""
-    spec = find_spec(f"{__package__}._core")
-    if spec is None or spec.origin is None:
-        return None
-    try:
-        text = (Path(spec.origin).parent / "_core_build.txt").read_text()
-    except OSError:
-        return None
-    return dict(line.split(" ", 1) for line in text.splitlines() if " " in line)
-
-
-@functools.cache
-def missing() -> str | None:
-    """Why the core cannot load here (None: it can): not built, or built against other
-    releases of pin or proxsuite than those installed (their libraries would not match)."""
-    releases = built_for()
-    if releases is None:
-        return "the compiled core is not built"
-    for package, release in releases.items():
-        if version(package) != release:
-            return (f"the compiled core was built against {package} {release}, and "
-                    f"{package} {version(package)} is installed")
-    return None
-
-
-def core() -> ModuleType | None:
-    """The compiled module, or None where it cannot load (:func:`missing`)."""
-    if missing() is not None:
-        return None
-    from . import _core  # type: ignore[attr-defined]
-
-    return _core
 
 
 def _limits(limits: PositionLimits) -> tuple[list[int], list[int], np.ndarray, np.ndarray]:
@@ -150,32 +111,22 @@ def part_missing(
     return None
 
 
-def unsupported(exp: Experiment) -> str | None:
-    """Why ``exp`` cannot run compiled (None: it can): a part the core does not have, or
-    else (:func:`missing`) no core to run it."""
-    reason = part_missing(exp.robot, exp.tasks, exp.objective, exp.limits, exp.method)
-    return reason if reason is not None else missing()
-
-
 def pipeline(
     robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits, method: Method
 ) -> Any:
-    """The core's pipeline of these parts (check :func:`part_missing` and :func:`core`
-    first), on the robot's own model (Pinocchio's archive of it: any model crosses, once per
+    """The core's pipeline of these parts (check :func:`part_missing` first), on the robot's
+    own model (Pinocchio's archive of it: any model crosses, once per
     pipeline)."""
-    builder = core().Builder(robot.model.saveToString())
+    builder = core.Builder(robot.model.saveToString())
     for part in (*tasks, *objective.terms, *limits.limits):
         COUNTERPARTS.get(type(part), _python_part)(builder, part)
-    return builder.build(METHODS[type(method)](core(), method))
+    return builder.build(METHODS[type(method)](core, method))
 
 
-def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]] | None:
+def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]]:
     """:meth:`~prrr_pin.robot.Robot.motion_dynamics` with its loop over the steps in the core
-    (the same Pinocchio calls: 1.5 us a step against 4.0 us from Python on the PRRR); None
-    where the core cannot load."""
-    dynamics = _dynamics(robot)
-    if dynamics is None:
-        return None
+    (the same Pinocchio calls: 1.5 us a step against 4.0 us from Python on the PRRR)."""
+    dynamics = core.Dynamics(robot.model.saveToString())
 
     def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
               ) -> tuple[np.ndarray, ...]:
@@ -187,12 +138,10 @@ def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]] | Non
     return along
 
 
-def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, ...]] | None:
+def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, ...]]:
     """:meth:`~prrr_pin.robot.Robot.poses_along` with its loop over the configurations in the
-    core (the same Pinocchio calls); None where the core cannot load."""
-    dynamics = _dynamics(robot)
-    if dynamics is None:
-        return None
+    core (the same Pinocchio calls)."""
+    dynamics = core.Dynamics(robot.model.saveToString())
 
     def along(q: np.ndarray, frame_id: int) -> tuple[np.ndarray, ...]:
         joints, frame = np.empty((len(q), 16 * dynamics.njoints)), np.empty((len(q), 16))
@@ -202,21 +151,14 @@ def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, .
     return along
 
 
-def _dynamics(robot: Robot) -> Any:
-    """The core's model of ``robot`` for the loops after the step loop; None where the core
-    cannot load."""
-    return None if core() is None else core().Dynamics(robot.model.saveToString())
-
-
 class CompiledMethod(MethodBase):
     """A built-in method run by the core, one :class:`~prrr_pin.problem.StepProblem` at a
-    time: the :class:`~prrr_pin.methods.Method` protocol, with ``method``'s sizes and options
-    (check :func:`core` first)."""
+    time: the :class:`~prrr_pin.methods.Method` protocol, with ``method``'s sizes and options."""
 
     def __init__(self, method: MethodBase):
         super().__init__(method.nv, method.m, method.n_in)
         self.name = method.name
-        self._solver = METHODS[type(method)](core(), method)
+        self._solver = METHODS[type(method)](core, method)
 
     def solve(self, problem: StepProblem) -> StepResult:
         self._check(problem)
@@ -236,7 +178,7 @@ def _nothing(k: int) -> None:
 
 def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) -> Recording:
     """:func:`prrr_pin.loop.simulate` of ``exp`` in the compiled core (check
-    :func:`unsupported` first)."""
+    :func:`part_missing` first)."""
     timing, tasks, path = exp.config.trajectory, exp.tasks, exp.path
     n = timing.n_steps
     t = np.arange(n + 1, dtype=float) * timing.dt

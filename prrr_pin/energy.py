@@ -71,7 +71,7 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> En
     seconds."""
     n, nv = rec.n_steps, robot.nv
     # the core's loop over the steps where it loads, else Pinocchio's from Python
-    motion_dynamics = compiled.motion_dynamics(robot) or robot.motion_dynamics
+    motion_dynamics = compiled.motion_dynamics(robot)
     out = EnergyRecord(
         kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=np.empty(n + 1),

@@ -38,8 +38,6 @@ class Experiment:
     limits: Limits
     method: Method
     backend: str = "python"  #: where the step loop runs: "compiled" or "python"
-    #: why an experiment the compiled core has every part of runs on the Python path
-    backend_note: str = ""
     #: what the run will do that the config did not say, a line each (``validate`` and
     #: ``run`` print them)
     notes: tuple[str, ...] = ()
@@ -200,17 +198,11 @@ def _build(config: ExperimentConfig) -> Experiment:
                      notes=(*traj.notes(), *notes))
     if ik.backend != "python":
         part = compiled.part_missing(robot, tasks, objective, combined, method)
-        absent = compiled.missing()
-        if part is not None:
-            if ik.backend == "compiled":
-                raise ConfigError("ik.backend: compiled, but the compiled core runs an "
-                                  f"experiment only where {part}")
-        elif absent is not None:
-            if ik.backend == "compiled":
-                raise ConfigError(f"ik.backend: compiled, but {absent}")
-            exp.backend_note = absent  # it would have run compiled
-        else:
+        if part is None:
             exp.backend = "compiled"
+        elif ik.backend == "compiled":
+            raise ConfigError("ik.backend: compiled, but the compiled core runs an "
+                              f"experiment only where {part}")
     return exp
 
 

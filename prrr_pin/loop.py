@@ -24,6 +24,7 @@ import numpy as np
 
 from .limits import Limits
 from .methods import Method
+from .native import core
 from .objective import Objective
 from .problem import StepProblem
 from .robot import Robot
@@ -35,11 +36,11 @@ if TYPE_CHECKING:
 
 #: A step's phases: the kinematic state and the task rows (the command included); assembly
 #: (objective, box and the method's own arithmetic); the numerical solver (the result's
-#: solver_time); integration; recording the arrays.
-PHASES = ("terms", "assembly", "solver", "integrate", "record")
+#: solver_time); integration; recording the arrays (defined in cpp/src/constants.hpp)
+PHASES: tuple[str, ...] = core.PHASES
 #: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
-#: long the run (sampled whole, 10^6 steps took 11 MB beyond the recorded arrays)
-CHUNK = 8192
+#: long the run (cpp/src/constants.hpp)
+CHUNK: int = core.CHUNK
 
 
 @dataclass

@@ -13,22 +13,15 @@ The parts fill one preallocated problem in place each step; a method returns a
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import IntEnum
 
 import numpy as np
 
 from .errors import InputError
+from .native import core
 
-
-class Status(IntEnum):
-    """What happened in one step; recorded for every step."""
-
-    SOLVED = 0  #: the method's problem solved as posed
-    DAMPED = 1  #: analytic, near a singular configuration: damped, J qd = v only approximately
-    SCALED = 2  #: qp, J qd = v infeasible in the box: solved for the largest feasible alpha v
-    FAILED = 3  #: no solution; qdot is zero for this step
-    #: prioritized, J qd = v infeasible in the box: the task velocity closest to v it allows
-    LIMITED = 4
+#: What happened in one step, recorded for every step: SOLVED, DAMPED, SCALED, FAILED, LIMITED
+#: (an IntEnum, defined once in the core: cpp/src/constants.hpp)
+Status = core.Status
 
 
 class StepProblem:

@@ -103,7 +103,7 @@ class _ServerWindow:
         self._socket.close()
 
 
-#: :meth:`~prrr_pin.robot.Robot.poses_along` or the core's counterpart: (q, frame) -> poses
+#: :func:`prrr_pin.compiled.poses_along` of a robot: (q, frame) -> poses
 PosesAlong = Callable[[np.ndarray, int], tuple[np.ndarray, ...]]
 
 
@@ -175,7 +175,7 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     ghost = None if i == 0 else [*_rgb(trace_color), GHOST_OPACITY]
     viz.loadViewerModel(rootNodeName=f"{root}/robot", visual_color=ghost)
     viz.display(rec.q[0])
-    along = compiled.poses_along(run.robot) or run.robot.poses_along  # the core's where it loads
+    along = compiled.poses_along(run.robot)
     actual, desired = _paths(run, along)
     vis[f"{root}/desired"].set_object(_line(desired, DESIRED_COLOR))
     vis[f"{root}/actual"].set_object(_line(actual, trace_color))

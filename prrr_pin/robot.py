@@ -246,45 +246,6 @@ class Robot:
         return out
 
     # -- kinematics and dynamics along a recorded run ----------------------------------------
-    def motion_dynamics(
-        self, q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Along recorded steps (one per row k of each argument):
-
-            T_k   = 1/2 qdot_k^T D(q_k) qdot_k                          kinetic energy [J]
-            U_k   = U(q_k)                                              potential energy [J]
-            g_k   = dU/dq (q_k)                                         generalized gravity
-            tau_k = D(q_k) a_k + C(q_k, v_k) v_k + g(q_k)               inverse dynamics (RNEA)
-
-        with v_k = ``velocity[k]``, a_k = ``acceleration[k]``; returns (T, U, g, tau), new
-        arrays, tau in N m (revolute) or N (prismatic)."""
-        model, data = self.model, self.data
-        n = qdot.shape[0]
-        T, U = np.empty(n), np.empty(n)
-        g, tau = np.empty((n, model.nv)), np.empty((n, model.nv))
-        kinetic, potential = pin.computeKineticEnergy, pin.computePotentialEnergy
-        gravity, rnea = pin.computeGeneralizedGravity, pin.rnea
-        rows = zip(q, qdot, velocity, acceleration, strict=True)
-        for k, (q_k, qdot_k, v_k, a_k) in enumerate(rows):
-            T[k] = kinetic(model, data, q_k, qdot_k)  # runs the forward kinematics at q_k
-            U[k] = potential(model, data)  # from those placements
-            g[k] = gravity(model, data, q_k)
-            tau[k] = rnea(model, data, q_k, v_k, a_k)
-        return T, U, g, tau
-
-    def poses_along(self, q: np.ndarray, frame_id: int) -> tuple[np.ndarray, np.ndarray]:
-        """Along configurations (one per row of ``q``), by forward kinematics: (F, njoints, 4,
-        4) world poses of the joint frames (the universe first) and (F, 4, 4) of frame
-        ``frame_id``, homogeneous [m], new arrays."""
-        model, data = self.model, self.data
-        joints = np.empty((len(q), model.njoints, 4, 4))
-        frame = np.empty((len(q), 4, 4))
-        for k, q_k in enumerate(q):
-            pin.forwardKinematics(model, data, q_k)
-            joints[k] = [placement.homogeneous for placement in data.oMi]
-            frame[k] = pin.updateFramePlacement(model, data, frame_id).homogeneous
-        return joints, frame
-
     def potential_energy(self, q: np.ndarray) -> float:
         """U(q) [J], the gravity potential of the moving links (zero at height zero)."""
         return float(pin.computePotentialEnergy(self.model, self.data, q))

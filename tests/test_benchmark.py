@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 import yourdfpy
 
-from prrr_pin import compiled
 from prrr_pin.cli import BENCH, main
 from prrr_pin.loop import PHASES
 from prrr_pin.robot import Robot
@@ -40,7 +39,6 @@ def test_pink_solves_the_same_path() -> None:
         assert timed is not None and len(timed["phases_us"]) == 3 and timed["median_us"] > 0
 
 
-@pytest.mark.skipif(compiled.core() is None, reason=f"no compiled core: {compiled.missing()}")
 @pytest.mark.parametrize("robot", ["prrr", "panda"])
 def test_the_compiled_step_called_from_python_retraces_the_run(robot: str) -> None:
     _, exp, rec = benchmark.time_method(robot, "drift_qp", 40, "compiled")
@@ -80,9 +78,8 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
     for row in report["robots"].values():
         assert {"analytic", "qp", "drift_qp", "pink", "pink/daqp", "floor", "floor_no_box"} <= set(
             row)
-        if compiled.core() is not None:
-            assert {m + benchmark.COMPILED for m in benchmark.METHODS} | {"drift_qp step"} <= set(
-                row)
+        assert {m + benchmark.COMPILED for m in benchmark.METHODS} | {
+            "drift_qp step", "drift_qp/c+py"} <= set(row)
     assert report["machine"]["cpu"] and report["lengths"][0]["steps"] == 200
     assert set(report["limits"]) == {"qp", "drift_qp", "prioritized"}
     assert all(set(row) == set(benchmark.LIMIT_SETS) for row in report["limits"].values())

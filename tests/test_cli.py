@@ -31,7 +31,6 @@ from conftest import (
     screenshot,
 )
 
-from prrr_pin import compiled
 from prrr_pin.cli import main, parser
 from prrr_pin.config import ConfigError, parse_config
 from prrr_pin.experiment import build
@@ -707,7 +706,6 @@ def resident_mb(pid: int) -> float:
     return 0.0
 
 
-@pytest.mark.skipif(compiled.core() is None, reason=f"no compiled core: {compiled.missing()}")
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM], ids=lambda s: s.name)
 def test_a_stop_in_the_compiled_loop_keeps_the_finished_steps(tmp_path: Path, stop) -> None:
     """A 3 x 10^6-step compiled run stopped in its loop: its arrays, about 700 MB, fill as it

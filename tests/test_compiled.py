@@ -8,6 +8,7 @@ import dataclasses
 import os
 import re
 import signal
+from importlib.metadata import version
 
 import numpy as np
 import pinocchio as pin
@@ -17,8 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_methods import lexicographic_by_faces
 
-from prrr_pin import compiled
-from prrr_pin.cli import main
+from prrr_pin import compiled, native
 from prrr_pin.config import load_config
 from prrr_pin.experiment import build
 from prrr_pin.limits import Limits
@@ -39,15 +39,12 @@ from prrr_pin.tasks.frame_position import FramePosition
 from prrr_pin.trajectories.line import Line
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
-needs_core = pytest.mark.skipif(compiled.core() is None,
-                                reason=f"no compiled core: {compiled.missing()}")
 
 
 def on(config, backend: str):
     return build(load_config(config, {"ik.backend": backend})[0])
 
 
-@needs_core
 @pytest.mark.parametrize("config", CONFIGS, ids=lambda p: p.stem)
 def test_the_compiled_run_is_the_python_run(config) -> None:
     """Same statuses and q to 1e-9 at every step. Iteration counts too, except where steps are
@@ -79,7 +76,6 @@ PART_CASES = [
 ]
 
 
-@needs_core
 @pytest.mark.parametrize(("stem", "keys"), PART_CASES, ids=lambda c: str(c))
 def test_every_part_runs_compiled_as_it_runs_in_python(stem: str, keys: dict) -> None:
     settings = {**keys, "trajectory.duration": 2.0}
@@ -90,7 +86,6 @@ def test_every_part_runs_compiled_as_it_runs_in_python(stem: str, keys: dict) ->
     assert np.abs(fast.q - slow.q).max() < 1e-9
 
 
-@needs_core
 def test_limited_steps_of_the_compiled_run_are_the_two_stage_optimum() -> None:
     """Sampled LIMITED steps of the compiled prioritized run, rebuilt in Python at its own q:
     both stages solved on every face of the box (the least task residual the box allows, then
@@ -110,7 +105,6 @@ def test_limited_steps_of_the_compiled_run_are_the_two_stage_optimum() -> None:
         assert np.abs(rec.qdot[k] - best).max() < 1e-9, k
 
 
-@needs_core
 def test_every_shipped_run_is_compiled_by_default() -> None:
     assert {p.stem: on(p, "auto").backend for p in CONFIGS} == {
         p.stem: "compiled" for p in CONFIGS}
@@ -153,7 +147,6 @@ def own_parts(exp):
                       exp.robot.nv))
 
 
-@needs_core
 def test_parts_written_in_python_run_inside_the_compiled_loop() -> None:
     """Each part of the drift-corrected QP as a Python subclass, called from the C++ step with
     the core's state: the run is the built-in parts' run, at every step."""
@@ -178,7 +171,6 @@ class NeedsPinocchio(OwnKinetic):
         return self.wk, state.data.M
 
 
-@needs_core
 def test_a_python_part_that_answers_wrongly_is_named() -> None:
     exp = on(ROOT / "configs" / "drift_corrected.yaml", "compiled")
     task = exp.tasks[0]
@@ -209,7 +201,6 @@ def test_a_method_of_your_own_runs_on_the_python_path() -> None:
                                  exp.method) is None
 
 
-@needs_core
 def test_one_compiled_step_is_the_pipelines_step_in_a_run() -> None:
     """The step a user's loop calls, fed the run's own q and references, gives the run's
     joint velocity and status at every step."""
@@ -228,7 +219,6 @@ def test_one_compiled_step_is_the_pipelines_step_in_a_run() -> None:
     assert core.nv == 4 and core.m == 2
 
 
-@needs_core
 def test_a_model_built_in_a_script_runs_compiled_as_in_python() -> None:
     """A pin.Model with no file behind it (Pinocchio's sample manipulator, 6 joints) crosses
     to the core as Pinocchio's archive: its run equals the Python path's at every step."""
@@ -257,37 +247,42 @@ def test_a_model_built_in_a_script_runs_compiled_as_in_python() -> None:
     assert np.abs(slow.q[-1] - q0).max() > 0.05  # the arm moved
 
 
-def test_without_the_core_auto_is_the_python_path(monkeypatch, capsys) -> None:
-    monkeypatch.setattr(compiled, "built_for", lambda: None)
-    compiled.missing.cache_clear()
-    try:
-        exp = on(ROOT / "configs" / "drift_corrected.yaml", "auto")
-        assert exp.backend == "python" and exp.backend_note == "the compiled core is not built"
-        # asked for by name, it is refused in one line
-        assert main(["validate", "prrr:bounded_qp", "--set", "ik.backend=compiled"]) == 2
-        assert capsys.readouterr().err == (
-            "prrr-pin: error: prrr:bounded_qp: ik.backend: compiled, but the compiled core is not "
-            "built\n")
-    finally:
-        compiled.missing.cache_clear()
+def test_a_core_built_for_other_releases_is_refused_in_one_line() -> None:
+    """Its libraries carry no version in their names: beside other releases it would load and
+    misbehave, so prrr_pin says what to reinstall instead."""
+    assert native.mismatch(native.built_for()) is None
+    assert native.mismatch(None) == "prrr_pin's compiled core is not built"
+    assert native.mismatch({"pin": "0.0.1", "proxsuite": "0.8.0"}) == (
+        f"prrr_pin's compiled core was built against pin 0.0.1, and pin {version('pin')} is "
+        "installed")
 
 
-def test_a_core_built_for_another_pin_is_not_loaded(monkeypatch, capsys) -> None:
-    monkeypatch.setattr(compiled, "built_for", lambda: {"pin": "0.0.1", "proxsuite": "0.8.0"})
-    compiled.missing.cache_clear()
-    try:
-        exp = on(ROOT / "configs" / "drift_corrected.yaml", "auto")
-        assert exp.backend == "python" and compiled.core() is None
-        assert exp.backend_note.startswith("the compiled core was built against pin 0.0.1")
-        assert main(["validate", "prrr:drift_corrected"]) == 0
-        assert capsys.readouterr().out.rstrip().endswith(
-            "; python: the compiled core was built against pin 0.0.1, and pin "
-            f"{compiled.version('pin')} is installed)")
-    finally:
-        compiled.missing.cache_clear()
+def motion_dynamics(robot, q, qdot, velocity, acceleration):
+    """T, U, g, tau along recorded steps by Pinocchio's calls from Python, one step at a
+    time."""
+    model, data = robot.model, robot.model.createData()
+    n = len(qdot)
+    T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, model.nv)), np.empty((n, model.nv))
+    for k in range(n):
+        T[k] = pin.computeKineticEnergy(model, data, q[k], qdot[k])
+        U[k] = pin.computePotentialEnergy(model, data)
+        g[k] = pin.computeGeneralizedGravity(model, data, q[k])
+        tau[k] = pin.rnea(model, data, q[k], velocity[k], acceleration[k])
+    return T, U, g, tau
 
 
-@needs_core
+def poses_along(robot, q, frame_id):
+    """The joints' and a frame's world poses along configurations, by Pinocchio's forward
+    kinematics from Python."""
+    model, data = robot.model, robot.model.createData()
+    joints, frame = np.empty((len(q), model.njoints, 4, 4)), np.empty((len(q), 4, 4))
+    for k, q_k in enumerate(q):
+        pin.forwardKinematics(model, data, q_k)
+        joints[k] = [placement.homogeneous for placement in data.oMi]
+        frame[k] = pin.updateFramePlacement(model, data, frame_id).homogeneous
+    return joints, frame
+
+
 @pytest.mark.parametrize("stem", ["drift_corrected", "panda_circle"])
 def test_the_compiled_motion_dynamics_is_pinocchios_from_python(stem: str) -> None:
     """The energy account's loop over the steps, in the core, against the same Pinocchio
@@ -298,12 +293,11 @@ def test_the_compiled_motion_dynamics_is_pinocchios_from_python(stem: str) -> No
     v = 0.5 * (np.vstack([np.zeros(exp.robot.nv), rec.qdot[:-1]]) + rec.qdot)
     a = np.diff(np.vstack([np.zeros(exp.robot.nv), rec.qdot]), axis=0) / dt
     fast = compiled.motion_dynamics(exp.robot)(rec.q[:-1], rec.qdot, v, a)
-    slow = exp.robot.motion_dynamics(rec.q[:-1], rec.qdot, v, a)
+    slow = motion_dynamics(exp.robot, rec.q[:-1], rec.qdot, v, a)
     for got, want in zip(fast, slow, strict=True):
         assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max())
 
 
-@needs_core
 @pytest.mark.parametrize("stem", ["drift_corrected", "panda_circle"])
 def test_the_compiled_poses_are_pinocchios_from_python(stem: str) -> None:
     """The replay's forward kinematics along a run, in the core, against the same Pinocchio
@@ -311,12 +305,11 @@ def test_the_compiled_poses_are_pinocchios_from_python(stem: str) -> None:
     exp = on(ROOT / "configs" / f"{stem}.yaml", "compiled")
     q = exp.simulate().q[::7]
     fast = compiled.poses_along(exp.robot)(q, exp.marker_frame)
-    slow = exp.robot.poses_along(q, exp.marker_frame)
+    slow = poses_along(exp.robot, q, exp.marker_frame)
     for got, want in zip(fast, slow, strict=True):
         assert got.shape == want.shape and np.abs(got - want).max() <= 1e-12
 
 
-@needs_core
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 @pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP, Prioritized],
@@ -345,7 +338,6 @@ def test_each_compiled_method_answers_as_the_python_one(make, seed: int) -> None
         assert np.abs(got.qdot - want_qdot).max() < 1e-9 * max(1.0, np.abs(want_qdot).max())
 
 
-@needs_core
 @pytest.mark.parametrize("stop", ["signal", "callback"])
 def test_ctrl_c_in_the_compiled_loop_keeps_the_steps_done(stop: str) -> None:
     """SIGINT delivered while the core runs (or a KeyboardInterrupt from the progress

@@ -13,8 +13,6 @@ import pytest
 from conftest import ROOT
 from nbclient import NotebookClient
 
-from prrr_pin import compiled
-
 EXAMPLES = ROOT / "examples"
 
 
@@ -32,8 +30,6 @@ def test_every_example_is_tested() -> None:
 
 @pytest.mark.parametrize("backend", [[], ["--compiled"]], ids=["python", "compiled"])
 def test_own_loop_keeps_its_rate_and_tracks_the_target(tmp_path, backend: list[str]) -> None:
-    if backend and compiled.core() is None:
-        pytest.skip(f"no compiled core: {compiled.missing()}")
     out = run("own_loop.py", "--rate", "100", "--duration", "1", *backend, cwd=tmp_path)
     ticks, late = re.search(r"(\d+) ticks at 100 Hz: (\d+) late", out).groups()
     assert int(ticks) == 100 and int(late) < 50  # a loaded CI machine may miss a few

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from prrr_pin import compiled, extras, shipped
+from prrr_pin import extras, shipped
 from prrr_pin.cli import main
 
 
@@ -90,7 +90,6 @@ def test_validate_loads_neither_scipy_nor_an_extra() -> None:
             " 'meshcat', 'yourdfpy') if type(sys.modules.get(m)).__name__ == 'module'])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout
-    backend = "compiled" if compiled.missing() is None else f"python: {compiled.missing()}"
     assert out.splitlines() == ["prrr:prioritized: ok (prioritized, 4-DoF "
                                 f"{shipped.prrr_urdf()}, tasks on the position of frame 'ee', "
-                                f"paper_circle, 6283 steps; {backend})", "[]"]
+                                f"paper_circle, 6283 steps; compiled)", "[]"]

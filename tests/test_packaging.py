@@ -52,10 +52,10 @@ def test_every_build_requirement_is_pinned_within_its_range() -> None:
 def test_the_core_is_built_against_the_installed_pin_and_proxsuite() -> None:
     """The core loads beside the releases it links (on the oldest Python, pin 4.0.0), and a
     wheel requires exactly those (the build's dynamic metadata)."""
-    from prrr_pin import compiled
+    from prrr_pin import native
 
     installed = {name: version(name) for name in LINKED}
-    assert compiled.built_for() == installed
+    assert native.built_for() == installed
     sys.path.insert(0, str(ROOT / "cpp"))
     try:
         import built_against

@@ -14,8 +14,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from prrr_pin import compiled, registry
 from prrr_pin import config as config_module
+from prrr_pin import registry
 from prrr_pin.errors import ConfigError, ModelError
 from prrr_pin.experiment import build
 from prrr_pin.limits import Limit
@@ -177,7 +177,7 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
     exp = build(config, "parts")
     assert exp.robot.nv == 6 and exp.robot.source == "pinocchio sample 'manipulator'"
     # the new task, term and limit are called from the compiled step, as the Python path does
-    assert exp.backend == ("python" if compiled.core() is None else "compiled")
+    assert exp.backend == "compiled"
     rec = exp.run()
     ik = config.ik.model_copy(update={"backend": "python"})
     python = build(config.model_copy(update={"ik": ik}), "parts").simulate()

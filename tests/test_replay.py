@@ -25,7 +25,6 @@ from meshcat.transformations import quaternion_from_matrix
 from PIL import Image
 from pinocchio.visualize import MeshcatVisualizer
 
-from prrr_pin import compiled
 from prrr_pin.config import parse_config
 from prrr_pin.experiment import build
 from prrr_pin.outputs import replay_run
@@ -154,16 +153,11 @@ class Recorder:
         self.poses[self.path.lower()] = np.array(matrix, dtype=float)
 
 
-@pytest.mark.parametrize("core", [True, False], ids=["core", "python"])
-def test_the_arm_moves_as_pinocchios_visualizer_places_it(core: bool, monkeypatch) -> None:
+def test_the_arm_moves_as_pinocchios_visualizer_places_it() -> None:
     """Every visual's track, at sampled frames, is the pose Pinocchio's MeshcatVisualizer
     sets for that sample's q (one visual given a mesh scale, which that pose carries and the
     tracks leave to the first pose: a scaled matrix gives meshcat the same quaternion); the
-    poses from the core's loop where it loads, and from Python's."""
-    if not core:
-        monkeypatch.setattr(compiled, "poses_along", lambda robot: None)
-    elif compiled.core() is None:
-        pytest.skip(f"no compiled core: {compiled.missing()}")
+    poses from the core's loop."""
     run = short_run()
     visual = run.robot.visual_model()
     visual.geometryObjects[2].meshScale = np.array([2.0, 1.0, 0.5])

@@ -122,6 +122,28 @@ struct Builder {
 
 NB_MODULE(_core, m) {
   m.doc() = "prrr_pin's compiled step loop";
+  // constants.hpp, read by prrr_pin's Python from here
+  nb::enum_<Status>(m, "Status", nb::is_arithmetic(), "what happened in one step")
+      .value("SOLVED", SOLVED, "the method's problem solved as posed")
+      .value("DAMPED", DAMPED,
+             "analytic, near a singular configuration: damped, J qd = v only approximately")
+      .value("SCALED", SCALED,
+             "qp, J qd = v infeasible in the box: solved for the largest feasible alpha v")
+      .value("FAILED", FAILED, "no solution; qdot is zero for this step")
+      .value("LIMITED", LIMITED,
+             "prioritized, J qd = v infeasible in the box: the closest task velocity it allows");
+  m.attr("CHUNK") = kChunk;
+  m.attr("PHASES") = nb::make_tuple(kPhaseNames[0], kPhaseNames[1], kPhaseNames[2],
+                                    kPhaseNames[3], kPhaseNames[4]);
+  static_assert(kPhases == 5, "PHASES above names each phase");
+  m.attr("MARGIN") = kMargin;
+  m.attr("FACE_TOL") = kFaceTol;
+  m.attr("RESIDUAL_TOL") = kResidualTol;
+  nb::dict settings;
+#define PRRR_BIND(setting, value) settings[#setting] = value;
+  PRRR_QP_SETTINGS(PRRR_BIND)
+#undef PRRR_BIND
+  m.attr("QP_SETTINGS") = settings;
   bind_state(m);
   nb::class_<Run>(m, "Run")
       .def_ro("q", &Run::q)
@@ -145,7 +167,7 @@ NB_MODULE(_core, m) {
       .def_ro("nv", &Pipeline::nv)
       .def_ro("m", &Pipeline::m)
       .def_prop_ro("phases", [](const Pipeline& p) {
-        return std::vector<double>(p.phases, p.phases + 5);
+        return std::vector<double>(p.phases, p.phases + kPhases);
       })
       .def_prop_ro("task_error", &Pipeline::task_error, nb::rv_policy::reference_internal)
       .def("integrate", &Pipeline::integrate, nb::arg("q"), nb::arg("qdot"), nb::arg("dt"),

@@ -14,6 +14,8 @@
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
 
+#include "constants.hpp"
+
 namespace prrr {
 
 using Eigen::MatrixXd;
@@ -22,8 +24,6 @@ using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 using Matrix6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// prrr_pin.problem.Status
-enum Status : int { SOLVED = 0, DAMPED = 1, SCALED = 2, FAILED = 3, LIMITED = 4 };
 
 // model.cpp: the model of Pinocchio's text archive ``archive`` (pin.Model.saveToString)
 pinocchio::Model load_model(const std::string& archive);
@@ -228,7 +228,7 @@ class Pipeline {
 
   const pinocchio::Model model;
   const int nv, m;
-  double phases[5] = {0, 0, 0, 0, 0};  // the last step's prrr_pin.loop.PHASES [s]
+  double phases[kPhases] = {};  // the last step's, kPhaseNames [s]
  private:
   State state_;
   std::vector<std::unique_ptr<Task>> tasks_;

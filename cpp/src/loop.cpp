@@ -6,7 +6,6 @@
 namespace prrr {
 
 namespace {
-constexpr int kChunk = 8192;  // prrr_pin.loop.CHUNK: reference samples set at a time
 
 int total_rows(const std::vector<std::unique_ptr<Task>>& tasks) {
   int m = 0;
@@ -99,7 +98,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
   run.qdot_min.resize(n, nv);
   run.qdot_max.resize(n, nv);
   run.task_error.resize(n + 1, m);
-  run.step_time = RowMatrix::Zero(n, 5);
+  run.step_time = RowMatrix::Zero(n, kPhases);
   run.status.resize(n);
   run.iterations.resize(n);
   run.alpha.resize(n);

@@ -39,16 +39,11 @@ ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack, bool guesses_ac
       at_upper(Mask::Constant(n, false)),
       impl_(std::make_unique<Impl>(n, n_eq, n_in)), skips_when_slack_(skips_when_slack),
       guesses_(guesses_active_set) {
-  // prrr_pin.methods.proxsuite_qp.dense_qp
   auto& s = impl_->qp.settings;
   default_primal_inf_ = s.eps_primal_inf;
-  s.max_iter = 100;
-  s.eps_abs = 1e-9;
-  s.eps_rel = 0.0;
-  s.check_duality_gap = true;
-  s.eps_duality_gap_abs = 1e-9;
-  s.eps_duality_gap_rel = 0.0;
-  s.verbose = false;
+#define PRRR_SET(setting, value) s.setting = value;
+  PRRR_QP_SETTINGS(PRRR_SET)
+#undef PRRR_SET
 }
 
 ProxQP::~ProxQP() = default;

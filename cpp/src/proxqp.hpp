@@ -11,8 +11,6 @@
 
 namespace prrr {
 
-constexpr double kMargin = 1e-6;   // prrr_pin.methods.proxsuite_qp.MARGIN
-constexpr double kFaceTol = 1e-9;  // prrr_pin.methods.proxsuite_qp.FACE_TOL
 using Mask = Eigen::Array<bool, Eigen::Dynamic, 1>;
 
 // prrr_pin.methods.proxsuite_qp.mark_held: the bounds x lies on, to kMargin (a point box

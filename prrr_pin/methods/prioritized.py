@@ -7,6 +7,7 @@ import time
 
 import numpy as np
 
+from ..native import core
 from ..problem import Status, StepProblem, StepResult
 from . import MethodBase, linalg, optimize
 from .bounded_qp import EqualityQP
@@ -27,7 +28,8 @@ from .proxsuite_qp import (
 
 _clock = time.perf_counter
 #: [m/s or rad/s] a residual ``|J qd - v|`` below this counts as the task met
-RESIDUAL_TOL = 1e-9
+#: (cpp/src/constants.hpp)
+RESIDUAL_TOL: float = core.RESIDUAL_TOL
 
 
 class Prioritized(MethodBase):

@@ -10,16 +10,18 @@ from collections.abc import Callable
 import numpy as np
 from proxsuite import proxqp
 
+from ..native import core
 from ..problem import StepProblem
 from . import linalg, optimize
 
 _clock = time.perf_counter
 #: general inequality rows l <= C qd <= u, as (C, l, u)
 Rows = tuple[np.ndarray, np.ndarray, np.ndarray]
-MARGIN = 1e-6  # [m/s or rad/s] a bound closer than this to a QP's answer counts as active
+#: [m/s or rad/s] a bound closer than this to a QP's answer counts as active
+MARGIN: float = core.MARGIN
 #: relative to the size of its terms: a gradient entry or a multiplier this close to zero
 #: counts as zero, a residual of an equality this small as met, on a face of the box
-FACE_TOL = 1e-9
+FACE_TOL: float = core.FACE_TOL
 _SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
 _WARM = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
 _COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
@@ -27,21 +29,11 @@ _COLD = proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
 
 def dense_qp(n: int, n_eq: int, n_in: int = 0) -> proxqp.dense.QP:
     """A dense box-constrained proxsuite QP (``n_eq`` equality rows, ``n_in`` general
-    inequality rows), to absolute tolerance 1e-9 on the residuals and
-    on the duality gap. Without the gap test proxsuite stopped 1.6e-6 short of an active
-    bound with an objective 2e-4 above cvxopt's (measured here on a random 4-DoF box QP).
-
-    At most 100 iterations: the shipped configs need 25 at most, while an infeasible problem
-    that proxsuite did not detect ran 16 s to its default limit (10000); such a step now
-    fails in about a millisecond."""
+    inequality rows), with the core's settings (cpp/src/constants.hpp: tolerance 1e-9 on the
+    residuals and the duality gap, at most 100 iterations)."""
     qp = proxqp.dense.QP(n, n_eq, n_in, True)
-    qp.settings.max_iter = 100
-    qp.settings.eps_abs = 1e-9
-    qp.settings.eps_rel = 0.0
-    qp.settings.check_duality_gap = True
-    qp.settings.eps_duality_gap_abs = 1e-9
-    qp.settings.eps_duality_gap_rel = 0.0
-    qp.settings.verbose = False
+    for setting, value in core.QP_SETTINGS.items():
+        setattr(qp.settings, setting, value)
     return qp
 
 

@@ -7,8 +7,6 @@ namespace prrr {
 
 namespace {
 
-constexpr double kResidualTol = 1e-9;  // prrr_pin.methods.prioritized.RESIDUAL_TOL
-
 struct Face {
   VectorXd qdot;
   Mask forced_lower, forced_upper;
