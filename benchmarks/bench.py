@@ -40,9 +40,10 @@ from prrr_pin import compiled
 from prrr_pin.config import ExperimentConfig, load_config, parse_config
 from prrr_pin.energy import account
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.loop import PHASES, Recording, task_rows
+from prrr_pin.loop import task_rows
 from prrr_pin.methods.proxsuite_qp import dense_qp
 from prrr_pin.problem import StepProblem
+from prrr_pin.recording import PHASES, Recording
 from prrr_pin.state import KinematicState
 from prrr_pin.tasks.frame_position import FramePosition
 
@@ -192,7 +193,7 @@ def time_python_task(exp: Experiment) -> dict[str, Any]:
     task = exp.tasks[0]
     own = PythonFramePosition(task.frame, task.frame_id, task.axes, task.trajectory, task.gain,
                               task.weight)
-    rec = compiled.simulate(dataclasses.replace(exp, tasks=[own, *exp.tasks[1:]]))
+    rec = dataclasses.replace(exp, tasks=[own, *exp.tasks[1:]]).simulate()
     return _summary(rec.step_time.sum(axis=1), rec.step_time)
 
 

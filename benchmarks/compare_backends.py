@@ -12,7 +12,7 @@ import numpy as np
 
 from prrr_pin.config import load_config
 from prrr_pin.experiment import build
-from prrr_pin.loop import Recording
+from prrr_pin.recording import Recording
 
 
 def timed(path: Path, backend: str, runs: int = 3) -> tuple[Recording, float]:

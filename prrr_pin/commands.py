@@ -21,7 +21,6 @@ from .config import ConfigError, ExperimentConfig, parse_setting
 from .errors import EXIT_FAILED_STEPS, ModelError
 from .experiment import Experiment
 from .extras import require
-from .loop import Recording
 from .outputs import (
     Products,
     prepare,
@@ -32,6 +31,7 @@ from .outputs import (
     summarize,
     write_results,
 )
+from .recording import Recording
 from .results import OutputFolder, write_metrics_table
 from .schema import json_schema
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from types import SimpleNamespace
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +29,6 @@ from .limits.acceleration import AccelerationLimit
 from .limits.position import PositionLimit
 from .limits.torque import TorqueLimit
 from .limits.velocity import VelocityLimit
-from .loop import Recording
 from .methods import Method, MethodBase
 from .methods.analytic import Analytic
 from .methods.bounded_qp import BoundedQP, largest_scale
@@ -42,13 +41,11 @@ from .objective.kinetic import Kinetic
 from .objective.posture import Posture
 from .objective.potential import Potential
 from .problem import Status, StepProblem, StepResult
+from .recording import Recording
 from .robot import PositionLimits, Robot
 from .tasks import Task
 from .tasks.frame_orientation import FrameOrientation
 from .tasks.frame_position import FramePosition
-
-if TYPE_CHECKING:
-    from .experiment import Experiment
 
 
 def _limits(limits: PositionLimits) -> tuple[list[int], list[int], np.ndarray, np.ndarray]:
@@ -176,16 +173,21 @@ def _nothing(k: int) -> None:
     pass
 
 
-def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) -> Recording:
-    """:func:`prrr_pin.loop.simulate` of ``exp`` in the compiled core (check
-    :func:`part_missing` first)."""
-    timing, tasks, path = exp.config.trajectory, exp.tasks, exp.path
-    n = timing.n_steps
-    t = np.arange(n + 1, dtype=float) * timing.dt
-    core_run = pipeline(exp.robot, tasks, exp.objective, exp.limits, exp.method)
-    # the path's reference, kept for the recording as the core is given it
-    rows = 0 if path is None else path.n_rows
-    x_des, xdot_des = np.empty((n + 1, rows)), np.empty((n + 1, rows))
+def simulate(
+    robot: Robot,
+    tasks: Sequence[Task],
+    objective: Objective,
+    limits: Limits,
+    method: Method,
+    q0: np.ndarray,
+    dt: float,
+    n: int,
+    on_progress: Callable[[int], None] | None = None,
+) -> Recording:
+    """:func:`prrr_pin.loop.simulate` in the compiled core (check :func:`part_missing`
+    first), the same arguments and recording."""
+    t = np.arange(n + 1, dtype=float) * dt
+    core_run = pipeline(robot, tasks, objective, limits, method)
 
     def references(k0: int, k1: int) -> list[Any]:
         """Each task's reference at samples [k0, k1): a built-in one's as tables with a row
@@ -193,8 +195,6 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
         tables = []
         for task in tasks:
             reference = task.reference(t[k0:k1])
-            if task is path:
-                x_des[k0:k1], xdot_des[k0:k1] = reference
             if type(task) in COUNTERPARTS:
                 reference = [np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
                              for a in reference]
@@ -211,12 +211,12 @@ def simulate(exp: Experiment, on_progress: Callable[[int], None] | None = None) 
                 stop.requested = True
             return stop.requested
 
-        run = core_run.run(exp.q0, timing.dt, n, references, report)
+        run = core_run.run(q0, dt, n, references, report)
     done = run.done
     empty = np.zeros((done + 1, 0))
     return Recording(
         t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1], x=empty,
-        x_des=x_des[: done + 1], xdot_des=xdot_des[: done + 1], orientation_error=empty,
+        x_des=empty, xdot_des=empty, orientation_error=empty,
         qdot=run.qdot[:done],
         qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
         status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],

@@ -17,35 +17,15 @@ config).
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
 from . import compiled
-from .loop import CHUNK, Recording
+from .loop import CHUNK
 from .objective import Objective
+from .recording import EnergyRecord, Recording
 from .robot import Robot
-
-
-@dataclass
-class EnergyRecord:
-    """The energy account of a run of N steps."""
-
-    kinetic_energy: np.ndarray  #: (N,) T_k [J]
-    objective: np.ndarray  #: (N,) the objective's value at each step's qd
-    torque: np.ndarray  #: (N, nv) tau_k [N m or N]
-    power: np.ndarray  #: (N,) P_k = tau_k^T v_k [W]
-    potential_energy: np.ndarray  #: (N+1,) U(q_k) [J]
-
-    #: its arrays with a row per sample (N+1) and per step (N), as trajectory.npz names them
-    PER_SAMPLE: ClassVar = ("potential_energy",)
-    PER_STEP: ClassVar = ("kinetic_energy", "objective", "torque", "power")
-
-    @staticmethod
-    def row_bytes(nv: int) -> tuple[int, int]:
-        """The memory of its arrays [bytes] per sample and per step, for ``nv`` joints."""
-        return 8 * len(EnergyRecord.PER_SAMPLE), 8 * (len(EnergyRecord.PER_STEP) - 1 + nv)
 
 
 def step_velocities(

@@ -14,14 +14,16 @@ import numpy as np
 
 from . import compiled, registry
 from .config import ExperimentConfig, RobotConfig
-from .energy import EnergyRecord, account
+from .context import BuildContext
+from .energy import account
 from .errors import ConfigError, ModelError
 from .limits import Limits
-from .loop import CHUNK, Recording, simulate, task_rows
+from .loop import CHUNK, simulate, task_rows
 from .methods import Method
 from .objective import Objective
+from .recording import EnergyRecord, Recording
 from .robot import Robot
-from .schema import AXES, BuildContext
+from .schema import AXES
 from .state import KinematicState
 from .tasks import Task
 from .tasks.frame_orientation import FrameOrientation
@@ -67,20 +69,17 @@ class Experiment:
         """The step loop alone (:func:`prrr_pin.loop.simulate`), with the path's desired and
         actual positions and the orientation error drawn from its task errors."""
         timing = self.config.trajectory
-        if self.backend == "compiled":
-            rec = compiled.simulate(self, on_progress)
-        else:
-            rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method,
-                           self.q0, timing.dt, timing.n_steps, on_progress)
+        loop = compiled.simulate if self.backend == "compiled" else simulate
+        rec = loop(self.robot, self.tasks, self.objective, self.limits, self.method, self.q0,
+                   timing.dt, timing.n_steps, on_progress)
         rows = dict(zip(map(id, self.tasks), task_rows(self.tasks), strict=True))
         path = self.path
-        if path is not None and rec.x_des.shape[1] != path.n_rows:  # (the core gives them)
+        if path is not None:
             n = rec.t.size
             rec.x_des, rec.xdot_des = np.empty((n, path.n_rows)), np.empty((n, path.n_rows))
             for k in range(0, n, CHUNK):
                 rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = path.reference(
                     rec.t[k : k + CHUNK])
-        if path is not None:
             rec.x = rec.x_des + rec.task_error[:, rows[id(path)]]
         turn = self.orientation
         if turn is not None:

@@ -20,7 +20,7 @@ from .energy import energy_metrics
 from .errors import ModelError
 from .experiment import Experiment, build
 from .extras import require
-from .loop import Recording
+from .recording import Recording
 from .results import (
     URDF_COPY,
     OutputFolder,

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from .loop import Recording
+from .recording import Recording
 from .results import write_whole
 from .shown import BUCKETS, envelope, evenly
 

@@ -25,7 +25,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from . import compiled
 from .errors import PrrrPinError
-from .loop import Recording
+from .recording import Recording
 from .results import write_whole
 from .robot import Robot
 from .shown import evenly

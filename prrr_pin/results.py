@@ -20,11 +20,10 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from .energy import EnergyRecord
 from .errors import PrrrPinError
 from .interrupts import STOPS
-from .loop import PHASES, Recording
 from .problem import Status
+from .recording import PHASES, EnergyRecord, Recording
 
 ARRAYS = Recording.PER_SAMPLE + Recording.PER_STEP
 ENERGY_ARRAYS = EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP

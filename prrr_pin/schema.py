@@ -1,6 +1,5 @@
 """The building blocks of the experiment schema that every part's options use: strict numbers
-and flags, feedback gains, the frozen no-extra-keys base model, and the context a part is
-built in.
+and flags, feedback gains and the frozen no-extra-keys base model.
 
 A part (task, objective term, limit, trajectory, method, robot source) declares its config
 keys as a model built from these, next to its code; :mod:`prrr_pin.config` assembles the
@@ -14,18 +13,10 @@ import inspect
 import math
 import textwrap
 from collections.abc import Iterator
-from dataclasses import dataclass
 from itertools import pairwise
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict
-
-if TYPE_CHECKING:
-    import numpy as np
-
-    from .robot import Robot
-    from .state import KinematicState
-    from .trajectories import TrajectoryOptions
 
 Axis = Literal["x", "y", "z"]
 AXES: tuple[Axis, ...] = ("x", "y", "z")
@@ -117,14 +108,3 @@ def json_schema(model: type[Section]) -> dict[str, Any]:
             if key in docs:
                 field.setdefault("description", docs[key])
     return schema
-
-
-@dataclass(frozen=True)
-class BuildContext:
-    """What a part is built from besides its own options: the robot, the start q0 with the
-    kinematic state there, and the run's trajectory section."""
-
-    robot: Robot
-    q0: np.ndarray
-    start: KinematicState  #: updated at q0
-    trajectory: TrajectoryOptions

@@ -13,7 +13,7 @@ import pytest
 import yourdfpy
 
 from prrr_pin.cli import BENCH, main
-from prrr_pin.loop import PHASES
+from prrr_pin.recording import PHASES
 from prrr_pin.robot import Robot
 
 _spec = importlib.util.spec_from_file_location("bench", BENCH)

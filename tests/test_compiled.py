@@ -154,7 +154,7 @@ def test_parts_written_in_python_run_inside_the_compiled_loop() -> None:
     own = own_parts(exp)
     assert exp.backend == "compiled" and compiled.part_missing(
         own.robot, own.tasks, own.objective, own.limits, own.method) is None
-    built_in, python = compiled.simulate(exp), compiled.simulate(own)
+    built_in, python = exp.simulate(), own.simulate()
     assert (python.status == built_in.status).all()
     assert np.abs(python.q - built_in.q).max() <= 1e-12
     assert np.abs(python.task_error - built_in.task_error).max() <= 1e-12
@@ -178,14 +178,14 @@ def test_a_python_part_that_answers_wrongly_is_named() -> None:
                                                       task.trajectory, task.gain, task.weight)])
     with pytest.raises(ValueError, match=r"^WrongRows.compute gave e of shape \(3\), the step "
                                          r"needs \(2\)$"):
-        compiled.simulate(wrong)
+        wrong.simulate()
     kinetic, potential = exp.objective.terms
     reads_data = dataclasses.replace(exp, objective=Objective([NeedsPinocchio(kinetic.wk),
                                                                potential]))
     with pytest.raises(AttributeError, match=re.escape(
             "has q, D, g and frame(frame_id), not data: a part that needs Pinocchio's model and "
             "data runs with ik.backend: python")):
-        compiled.simulate(reads_data)
+        reads_data.simulate()
 
 
 class OwnMethod(DriftQP):

@@ -14,10 +14,10 @@ from oracles import gravity, inverse_dynamics, load_robot, mass_matrix, potentia
 
 from prrr_pin import energy
 from prrr_pin.config import load_config, parse_config
-from prrr_pin.energy import EnergyRecord, account, energy_metrics
+from prrr_pin.energy import account, energy_metrics
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.loop import Recording
 from prrr_pin.problem import Status
+from prrr_pin.recording import EnergyRecord, Recording
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 #: the oracle robot of each shipped config

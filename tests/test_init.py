@@ -1,8 +1,9 @@
-"""The package's public names: each resolves, importing the package stays light, and
-run_experiment writes what ``prrr-pin run`` writes."""
+"""The package's public names: each resolves, importing the package stays light, its modules'
+imports form no circle, and run_experiment writes what ``prrr-pin run`` writes."""
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -46,3 +47,52 @@ def test_the_command_tells_its_version(capsys) -> None:
         main(["--version"])
     assert stop.value.code == 0
     assert capsys.readouterr().out == f"prrr-pin {prrr_pin.__version__}\n"
+
+
+def _imports_of(path: Path, module: str) -> set[str]:
+    """The package's modules that ``module`` (at ``path``) imports, anywhere in its text:
+    at the top, under TYPE_CHECKING, or inside a function."""
+    package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            base = package.split(".")
+            if node.level:
+                base = base[: len(base) - node.level + 1]
+                target = ".".join([*base, node.module] if node.module else base)
+            else:
+                target = node.module or ""
+            found.add(target)
+            found.update(f"{target}.{alias.name}" for alias in node.names)
+        elif isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+    return found
+
+
+def test_the_packages_imports_form_no_circle() -> None:
+    """Data flows one way (docs/architecture.md): no module imports one that imports it back,
+    however far round."""
+    root = Path(prrr_pin.__file__).parent
+    modules = {}
+    for path in root.rglob("*.py"):
+        parts = path.relative_to(root.parent).with_suffix("").parts
+        modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    graph = {name: sorted((_imports_of(path, name) & set(modules)) - {name})
+             for name, path in modules.items()}
+    on_path, done, circles = [], set(), []
+
+    def visit(name: str) -> None:
+        if name in on_path:
+            circles.append(on_path[on_path.index(name):] + [name])
+            return
+        if name in done:
+            return
+        on_path.append(name)
+        for target in graph[name]:
+            visit(target)
+        on_path.pop()
+        done.add(name)
+
+    for name in sorted(graph):
+        visit(name)
+    assert not circles, "\n".join(" -> ".join(c) for c in circles)

@@ -12,18 +12,18 @@ from scipy.spatial.transform import Rotation
 
 from prrr_pin import loop
 from prrr_pin.config import load_config
-from prrr_pin.energy import EnergyRecord
 from prrr_pin.experiment import build
 from prrr_pin.limits import Limit, Limits
 from prrr_pin.limits.position import PositionLimit
 from prrr_pin.limits.velocity import VelocityLimit
-from prrr_pin.loop import Recording, simulate
+from prrr_pin.loop import simulate
 from prrr_pin.methods.analytic import Analytic
 from prrr_pin.methods.drift_qp import DriftQP
 from prrr_pin.objective import Objective
 from prrr_pin.objective.kinetic import Kinetic
 from prrr_pin.objective.potential import Potential
 from prrr_pin.problem import Status
+from prrr_pin.recording import EnergyRecord, Recording
 from prrr_pin.robot import Robot
 from prrr_pin.sources.example_robot_data import ExampleRobotData
 from prrr_pin.tasks.frame_orientation import FrameOrientation

@@ -16,6 +16,7 @@ import pytest
 
 from prrr_pin import config as config_module
 from prrr_pin import registry
+from prrr_pin.context import BuildContext
 from prrr_pin.errors import ConfigError, ModelError
 from prrr_pin.experiment import build
 from prrr_pin.limits import Limit
@@ -23,7 +24,7 @@ from prrr_pin.methods import MethodBase
 from prrr_pin.objective import ObjectiveTerm
 from prrr_pin.problem import Status, StepProblem, StepResult
 from prrr_pin.robot import Robot
-from prrr_pin.schema import BuildContext, NonNegativeFloat, PositiveFloat, Section, Text
+from prrr_pin.schema import NonNegativeFloat, PositiveFloat, Section, Text
 from prrr_pin.state import KinematicState
 from prrr_pin.tasks import Task, TaskOptions
 from prrr_pin.trajectories import TrajectoryOptions

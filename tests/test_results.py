@@ -11,9 +11,9 @@ from conftest import ROOT
 
 from prrr_pin.config import load_config
 from prrr_pin.experiment import build
-from prrr_pin.loop import PHASES
 from prrr_pin.outputs import run_experiment
 from prrr_pin.problem import Status
+from prrr_pin.recording import PHASES
 from prrr_pin.results import metrics
 
 

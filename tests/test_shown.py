@@ -9,8 +9,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prrr_pin.loop import Recording
 from prrr_pin.plots import joint_velocities
+from prrr_pin.recording import Recording
 from prrr_pin.shown import envelope, evenly
 
 

@@ -10,8 +10,8 @@ from conftest import paper_fk, paper_jacobian, random_prrr_q
 from oracles import Robot, load_robot
 from scipy.spatial.transform import Rotation
 
+from prrr_pin.context import BuildContext
 from prrr_pin.registry import TASKS
-from prrr_pin.schema import BuildContext
 from prrr_pin.state import KinematicState
 from prrr_pin.tasks import Task
 from prrr_pin.tasks.frame_position import FramePositionOptions

@@ -22,9 +22,10 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..context import BuildContext
 from ..errors import ConfigError, InputError
 from ..robot import PositionLimits
-from ..schema import BuildContext, PositivePerJoint, Section
+from ..schema import PositivePerJoint, Section
 from . import Limit
 
 

@@ -16,9 +16,10 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field, Strict
 
+from ..context import BuildContext
 from ..errors import InputError
 from ..robot import PositionLimits
-from ..schema import BuildContext, Flag, Section
+from ..schema import Flag, Section
 from . import Limit
 
 

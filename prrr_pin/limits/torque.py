@@ -19,8 +19,9 @@ import numpy as np
 import pinocchio as pin
 from pydantic import Field, Strict
 
+from ..context import BuildContext
 from ..errors import ConfigError, InputError
-from ..schema import BuildContext, Flag, Section
+from ..schema import Flag, Section
 from ..state import KinematicState
 from . import Inequality
 

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 from pydantic import model_validator
 
+from ..context import BuildContext
 from ..errors import ConfigError, InputError
-from ..schema import BuildContext, FiniteFloat, Section
+from ..schema import FiniteFloat, Section
 from . import Limit
 
 

@@ -7,8 +7,9 @@ from typing import Literal
 
 import numpy as np
 
+from ..context import BuildContext
 from ..errors import InputError
-from ..schema import BuildContext, PositiveFloat, Section
+from ..schema import PositiveFloat, Section
 from ..state import KinematicState
 from . import ObjectiveTerm
 

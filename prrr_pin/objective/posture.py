@@ -11,9 +11,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from ..context import BuildContext
 from ..errors import ConfigError, InputError
 from ..robot import Robot
-from ..schema import BuildContext, FiniteFloat, NonNegativeFloat, PositiveFloat, Section
+from ..schema import FiniteFloat, NonNegativeFloat, PositiveFloat, Section
 from ..state import KinematicState
 from . import ObjectiveTerm
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..schema import BuildContext, NonNegativeFloat, Section
+from ..context import BuildContext
+from ..schema import NonNegativeFloat, Section
 from ..state import KinematicState
 from . import ObjectiveTerm
 

@@ -21,8 +21,9 @@ from typing import Any
 
 import numpy as np
 
+from ..context import BuildContext
 from ..errors import InputError
-from ..schema import BuildContext, Gain, Section, TaskWeight
+from ..schema import Gain, Section, TaskWeight
 from ..state import KinematicState
 
 

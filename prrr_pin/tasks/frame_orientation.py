@@ -15,8 +15,9 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 
+from ..context import BuildContext
 from ..errors import ConfigError, ModelError
-from ..schema import BuildContext, Text
+from ..schema import Text
 from ..state import KinematicState
 from ..trajectories.orientation import Orientation, rpy_matrix
 from . import Task, TaskOptions

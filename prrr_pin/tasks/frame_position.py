@@ -12,8 +12,9 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from ..context import BuildContext
 from ..errors import ConfigError, ModelError
-from ..schema import AXES, BuildContext, TaskAxes, Text
+from ..schema import AXES, TaskAxes, Text
 from ..state import KinematicState
 from ..trajectories import Trajectory
 from ..trajectories.line import Line
