@@ -173,19 +173,11 @@ def _nothing(k: int) -> None:
     pass
 
 
-def simulate(
-    robot: Robot,
-    tasks: Sequence[Task],
-    objective: Objective,
-    limits: Limits,
-    method: Method,
-    q0: np.ndarray,
-    dt: float,
-    n: int,
-    on_progress: Callable[[int], None] | None = None,
-) -> Recording:
+def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits,
+             method: Method, q0: np.ndarray, dt: float, n: int,
+             on_progress: Callable[[int], None] | None = None) -> Recording:
     """:func:`prrr_pin.loop.simulate` in the compiled core (check :func:`part_missing`
-    first), the same arguments and recording."""
+    first): the same arguments, the same recording."""
     t = np.arange(n + 1, dtype=float) * dt
     core_run = pipeline(robot, tasks, objective, limits, method)
 
