@@ -83,7 +83,7 @@ def test_the_packages_imports_form_no_circle() -> None:
 
     def visit(name: str) -> None:
         if name in on_path:
-            circles.append(on_path[on_path.index(name):] + [name])
+            circles.append([*on_path[on_path.index(name):], name])
             return
         if name in done:
             return
