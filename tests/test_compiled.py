@@ -183,8 +183,8 @@ def test_a_python_part_that_answers_wrongly_is_named() -> None:
     reads_data = dataclasses.replace(exp, objective=Objective([NeedsPinocchio(kinetic.wk),
                                                                potential]))
     with pytest.raises(AttributeError, match=re.escape(
-            "has q, D, g and frame(frame_id), not data: a part that needs Pinocchio's model and "
-            "data runs with ik.backend: python")):
+            "the kinematic state has q, D, g, frame(frame_id) and nonlinear_effects(v), not data "
+            "(Pinocchio's model and data stay in the core)")):
         reads_data.simulate()
 
 

@@ -43,9 +43,15 @@ def test_terms_do_not_alias_between_updates(prrr: Model) -> None:
         np.testing.assert_array_equal(a, b)
 
 
-def test_a_frame_is_placed_once_per_update(prrr: Model) -> None:
-    state = KinematicState(prrr).update(Q_START)
-    first = state.frame(prrr.frame_id("ee"))
-    assert state.frame(prrr.frame_id("ee")) is first
+def test_a_frame_follows_its_update(prrr: Model) -> None:
+    """Asked twice in one update, a frame gives the same pose and Jacobian; after the next,
+    the new configuration's, as the robot's own forward kinematics places it."""
+    state, ee = KinematicState(prrr).update(Q_START), prrr.frame_id("ee")
+    (pose, J6), (again, J6_again) = state.frame(ee), state.frame(ee)
+    np.testing.assert_array_equal(pose.translation, again.translation)
+    np.testing.assert_array_equal(J6, J6_again)
     state.update(Q_START + 0.1)
-    assert state.frame(prrr.frame_id("ee")) is not first
+    moved = state.frame(ee)[0]
+    np.testing.assert_allclose(moved.translation, prrr.frame_pose(Q_START + 0.1, ee)[:3, 3],
+                               atol=1e-15)
+    assert not np.allclose(moved.translation, pose.translation)

@@ -45,11 +45,15 @@ class Dynamics {
   pinocchio::Data data_;
 };
 
-// state.cpp: prrr_pin.state.KinematicState, one Pinocchio pass at q
+// state.cpp: the kinematic state of one step (prrr_pin.KinematicState), one Pinocchio pass at
+// q that every part of the step reads
 class State {
  public:
-  explicit State(const pinocchio::Model& model);
+  explicit State(const pinocchio::Model& model);  // a pipeline's: its model outlives it
+  explicit State(std::shared_ptr<const pinocchio::Model> model);  // one of its own model
   void update(const VectorXd& q);  // joint placements and Jacobians, D(q), g(q)
+  // h(q, v) = C(q, v) v + g(q) [N m or N] at the last update's q (RNEA with zero acceleration)
+  const VectorXd& nonlinear_effects(const VectorXd& v);
   // a frame's pose and its (6, nv) Jacobian (linear rows first, world-aligned axes at the
   // frame's origin), computed once per update
   const pinocchio::SE3& placement(int frame);
@@ -61,6 +65,7 @@ class State {
   MatrixXd D;     // joint-space inertia, both triangles
  private:
   void place(int frame);
+  std::shared_ptr<const pinocchio::Model> owned_;  // the model, where the state holds it
   std::vector<long> placed_;  // the update a frame was last placed in
   std::vector<Matrix6x> jacobians_;
   long updates_ = 0;

@@ -1,7 +1,6 @@
 // prrr_pin.limits: the velocity, position and acceleration limits (box), the torque limit (rows).
 #include <cmath>
 
-#include <pinocchio/algorithm/rnea.hpp>
 
 #include "core.hpp"
 
@@ -94,7 +93,7 @@ class TorqueLimit : public RowLimit {
         bound_(std::move(bound)) {}
   void rows(State& state, const VectorXd& previous, double dt, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
-    const VectorXd& h = pinocchio::nonLinearEffects(state.model, state.data, state.q, previous);
+    const VectorXd& h = state.nonlinear_effects(previous);
     for (int r = 0; r < n_rows; ++r) {
       const int j = joints_[r];
       C.row(r) = state.D.row(j) / (dt * bound_[r]);

@@ -132,31 +132,57 @@ void bind_state(nb::module_& m) {
       .def_prop_ro("rotation",
                    [](const pinocchio::SE3& M) -> const Eigen::Matrix3d& { return M.rotation(); },
                    nb::rv_policy::reference_internal, "(3, 3)");
-  nb::class_<State>(m, "State",
-                    "the step's kinematic state, as a part written in Python reads it in the "
-                    "compiled loop (prrr_pin.state.KinematicState's q, D, g and frame)")
-      .def_ro("q", &State::q, "the configuration of this step")
-      .def_ro("D", &State::D, "(nv, nv) joint-space inertia [kg, kg m^2]")
-      .def_ro("g", &State::g, "(nv,) generalized gravity dU/dq [N or N m]")
+  nb::class_<State>(m, "KinematicState",
+                    "A robot's kinematics and dynamics terms at one configuration, updated in "
+                    "place: one Pinocchio pass, which every task, objective term and limit of "
+                    "the step reads (the compiled loop hands its own to parts written in "
+                    "Python). The arrays it returns are new ones: they never alias the core's.")
+      .def("__init__",
+           [](State* state, nb::handle robot) {
+             const std::string archive =
+                 nb::cast<std::string>(robot.attr("model").attr("saveToString")());
+             new (state) State(std::make_shared<const pinocchio::Model>(load_model(archive)));
+           },
+           nb::arg("robot"), "the state of a robot (prrr_pin.Robot), at its neutral q")
+      .def(
+          "update",
+          [](nb::handle self, const VectorXd& q) {
+            State& state = nb::cast<State&>(self);
+            if (q.size() != state.model.nq)
+              throw nb::value_error(("q has " + std::to_string(q.size()) + " entries, the "
+                                     "robot " + std::to_string(state.model.nq)).c_str());
+            state.update(q);
+            return nb::borrow(self);
+          },
+          nb::arg("q"),
+          "move to q: joint placements and Jacobians (forward kinematics included), D(q) by "
+          "CRBA, g(q) = dU/dq; returns the state")
+      .def(
+          "nonlinear_effects",
+          [](State& state, const VectorXd& v) -> VectorXd { return state.nonlinear_effects(v); },
+          nb::arg("v"), "h(q, v) = C(q, v) v + g(q) (nv,) [N m or N] at the last update's q")
+      .def_prop_ro("q", [](const State& s) -> VectorXd { return s.q; },
+                   "the configuration of the last update")
+      .def_prop_ro("D", [](const State& s) -> MatrixXd { return s.D; },
+                   "(nv, nv) joint-space inertia [kg, kg m^2]")
+      .def_prop_ro("g", [](const State& s) -> VectorXd { return s.g; },
+                   "(nv,) generalized gravity dU/dq [N or N m]")
       .def(
           "frame",
-          [](nb::handle self, int frame) {
-            State& state = nb::cast<State&>(self);
+          [](State& state, int frame) {
             if (frame < 0 || frame >= state.model.nframes)
               throw nb::index_error("no such frame");
-            const pinocchio::SE3& placement = state.placement(frame);
-            nb::object pose = nb::cast(&placement, nb::rv_policy::reference_internal, self);
-            nb::object J6 = nb::cast(state.jacobian(frame), nb::rv_policy::reference_internal,
-                                     self);
-            return nb::make_tuple(pose, J6);
+            pinocchio::SE3 pose = state.placement(frame);
+            Matrix6x J6 = state.jacobian(frame);
+            return nb::make_tuple(nb::cast(std::move(pose)), nb::cast(std::move(J6)));
           },
           nb::arg("frame_id"),
           "(the frame's pose in the world, its (6, nv) Jacobian, linear rows first, in "
-          "world-aligned axes at its origin), computed once per step however many parts ask")
+          "world-aligned axes at its origin), computed once per update however many parts ask")
       .def("__getattr__", [](nb::handle, const std::string& name) -> nb::object {
         throw nb::attribute_error(
-            ("the compiled step's state has q, D, g and frame(frame_id), not " + name +
-             ": a part that needs Pinocchio's model and data runs with ik.backend: python")
+            ("the kinematic state has q, D, g, frame(frame_id) and nonlinear_effects(v), not " +
+             name + " (Pinocchio's model and data stay in the core)")
                 .c_str());
       });
 }

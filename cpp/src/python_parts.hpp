@@ -1,7 +1,7 @@
 // A part written in Python, run inside the compiled step: a task, objective term, box limit or
 // inequality limit of prrr_pin's Python protocols (prrr_pin.tasks.Task, ...), called through
-// these adapters with the step's State, bound as prrr_pin._core.State (q, D, g, frame(id) as
-// prrr_pin.state.KinematicState reads them). Only its own call costs Python time.
+// these adapters with the step's State, bound as prrr_pin.KinematicState (q, D, g, frame(id),
+// nonlinear_effects(v)). Only its own call costs Python time.
 #pragma once
 
 #include <nanobind/nanobind.h>

@@ -1,4 +1,4 @@
-// prrr_pin.state.KinematicState: one Pinocchio pass at q, read by every part of the step.
+// The kinematic state of one step: one Pinocchio pass at q, read by every part of the step.
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
@@ -12,6 +12,12 @@ State::State(const pinocchio::Model& m)
     : model(m), data(m), q(VectorXd::Zero(m.nq)), g(VectorXd::Zero(m.nv)),
       D(MatrixXd::Zero(m.nv, m.nv)), placed_(m.nframes, -1),
       jacobians_(m.nframes, Matrix6x::Zero(6, m.nv)) {}
+
+State::State(std::shared_ptr<const pinocchio::Model> m) : State(*m) { owned_ = std::move(m); }
+
+const VectorXd& State::nonlinear_effects(const VectorXd& v) {
+  return pinocchio::nonLinearEffects(model, data, q, v);
+}
 
 void State::update(const VectorXd& qk) {
   q = qk;

@@ -16,7 +16,6 @@ from __future__ import annotations
 from typing import Annotated, ClassVar
 
 import numpy as np
-import pinocchio as pin
 from pydantic import Field, Strict
 
 from ..context import BuildContext
@@ -46,7 +45,7 @@ class TorqueLimit(Inequality):
         self, state: KinematicState, qdot_previous: np.ndarray, dt: float
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         D = state.D[self.joints]
-        h = pin.nonLinearEffects(state.model, state.data, state.q, qdot_previous)[self.joints]
+        h = state.nonlinear_effects(qdot_previous)[self.joints]
         np.divide(D, (dt * self.bound)[:, None], out=self._C)
         shift = (D @ qdot_previous / dt - h) / self.bound  # tau / bound = C qd - shift
         np.subtract(shift, 1.0, out=self._low)
