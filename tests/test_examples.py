@@ -43,6 +43,18 @@ def test_waypoints_are_reached(tmp_path) -> None:
     assert re.search(r"3000 steps \(3000 solved, 0 failed\)", out)
 
 
+def test_a_floor_of_your_own_holds_the_hand_inside_the_compiled_loop(tmp_path) -> None:
+    """The circle dips 0.5 m below the floor: the hand stays on it (the damper's row keeps z
+    at or above it), every step solved, the compiled run the Python path's."""
+    out = run("own_limit.py", "--depth", "1.5", cwd=tmp_path)
+    floor, dip, lowest = map(float, re.search(
+        r"floor at ([-\d.]+) m, the circle dips to ([-\d.]+) m: the hand's lowest height "
+        r"([-\d.]+) m", out).groups())
+    assert dip < floor - 0.4 and floor - 1e-9 <= lowest < floor + 1e-3
+    assert "6283 steps (6283 solved, 0 failed)" in out
+    assert float(re.search(r"q apart by at most ([\d.e+-]+)", out).group(1)) < 1e-9
+
+
 def test_the_panda_example_writes_a_run_that_replays(tmp_path) -> None:
     out = run("panda_pose.py", "--out", "panda", cwd=tmp_path)
     position, angle = map(float, re.search(
