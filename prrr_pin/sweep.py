@@ -308,11 +308,13 @@ def run_sweep(
         done = 0
         try:
             for future in as_completed(futures):
-                point = futures.pop(future)
-                try:
-                    rows.append(future.result())
+                point = futures[future]  # pending until its row is in: a stop while its
+                try:  # result comes back leaves it to the folder's summary below
+                    row = future.result()
                 except Exception as exc:  # a bug in a run: a failed point, not a stop
-                    rows.append(row_of(point, None, f"{type(exc).__name__}: {first_line(exc)}"))
+                    row = row_of(point, None, f"{type(exc).__name__}: {first_line(exc)}")
+                rows.append(row)
+                del futures[future]
                 future.release()
                 done += 1
                 if on_done is not None:
@@ -320,8 +322,11 @@ def run_sweep(
         except KeyboardInterrupt:
             interrupted = True
             client.cancel(list(futures))
-    # a point whose run was written as the sweep stopped is done all the same
-    rows += [row for point in futures.values() if (row := _done_row(point, out)) is not None]
+    # a point whose run was written as the sweep stopped is done all the same (once: a stop
+    # between its row and its removal from the pending ones leaves it in both)
+    tabulated = {row["point"] for row in rows}
+    rows += [row for point in futures.values() if point.id not in tabulated
+             and (row := _done_row(point, out)) is not None]
     return SweepRun(rows, skipped, interrupted)
 
 
