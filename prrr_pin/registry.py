@@ -1,9 +1,20 @@
-"""The built-in parts, by the config tag or key that selects them. Adding a part is its own
-file plus one entry here; the schema (:mod:`prrr_pin.config`) derives its tags and keys from
-these lists (docs/architecture.md)."""
+"""The parts, by the config tag or key that selects them: the built-in ones, then those other
+installed packages declare as entry points (their pyproject's ``[project.entry-points.
+"prrr_pin.tasks"]`` and so on, one group per list below, each entry naming the options class or
+the source). Adding a part to prrr_pin is its own file plus one entry here; the schema
+(:mod:`prrr_pin.config`), ``prrr-pin schema`` and ``validate`` derive their tags and keys from
+these lists (docs/architecture.md).
+
+    [project.entry-points."prrr_pin.limits"]
+    floor = "my_package.floor:FloorOptions"
+"""
 
 from __future__ import annotations
 
+from importlib.metadata import entry_points
+from typing import Any
+
+from .errors import PrrrPinError, first_line
 from .limits.acceleration import AccelerationLimitOptions
 from .limits.position import PositionLimitOptions
 from .limits.torque import TorqueLimitOptions
@@ -39,3 +50,28 @@ OBJECTIVE_TERMS = [KineticOptions, PotentialOptions, PostureOptions]
 LIMITS = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
           TorqueLimitOptions]
 METHOD_OPTIONS = [AnalyticOptions, BoundedQPOptions]
+
+
+def installed(group: str) -> list[Any]:
+    """The parts installed packages declare in entry-point group ``prrr_pin.<group>``, in
+    their names' order. Raises PrrrPinError naming an entry that cannot be loaded."""
+    parts = []
+    for entry in sorted(entry_points(group=f"prrr_pin.{group}"), key=lambda e: e.name):
+        try:
+            parts.append(entry.load())
+        except Exception as exc:  # any error of another package's import
+            raise PrrrPinError(f"the part {entry.name} = {entry.value} (entry point group "
+                               f"prrr_pin.{group}) cannot be loaded: {type(exc).__name__}: "
+                               f"{first_line(exc)}") from None
+    return parts
+
+
+METHODS += installed("methods")
+TASKS += installed("tasks")
+TRAJECTORIES += installed("trajectories")
+SOURCES += [source() if isinstance(source, type) else source
+            for source in installed("sources")]
+OBJECTIVE_TERMS += installed("objective_terms")
+LIMITS += installed("limits")  # after the built-in ones: they yield to those
+METHOD_OPTIONS += installed("method_options")
+

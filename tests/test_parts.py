@@ -6,6 +6,9 @@ config that uses them runs."""
 from __future__ import annotations
 
 import importlib
+import os
+import subprocess
+import sys
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Literal
@@ -23,8 +26,10 @@ from prrr_pin.limits import Limit
 from prrr_pin.methods import MethodBase
 from prrr_pin.objective import ObjectiveTerm
 from prrr_pin.problem import Status, StepProblem, StepResult
+from prrr_pin.results import read_run
 from prrr_pin.robot import Robot
 from prrr_pin.schema import NonNegativeFloat, PositiveFloat, Section, Text
+from prrr_pin.shipped import prrr_urdf
 from prrr_pin.state import KinematicState
 from prrr_pin.tasks import Task, TaskOptions
 from prrr_pin.trajectories import TrajectoryOptions
@@ -230,3 +235,89 @@ def test_without_the_entries_the_schema_knows_none_of_them() -> None:
     with pytest.raises(ConfigError, match="trajectory: Input tag 'hold'"):
         config_module.parse_config({"robot": {"urdf": "a.urdf"}, "ik": {"method": "qp"},
                                     "trajectory": {"type": "hold"}}, "parts")
+
+
+# -- a part from another package, declared as an entry point ---------------------------------
+FLOOR_PLUGIN = '''
+"""A limit of another package: the end effector kept above a floor."""
+import numpy as np
+
+from prrr_pin.limits import Inequality
+from prrr_pin.schema import Section
+
+
+class Floor(Inequality):
+    n_rows = 1
+
+    def __init__(self, frame_id, height, gain=0.5):
+        self.frame_id, self.height, self.gain = frame_id, height, gain
+
+    def rows(self, state, qdot_previous, dt):
+        pose, J6 = state.frame(self.frame_id)
+        low = -self.gain * (pose.translation[2] - self.height) / dt
+        return J6[2:3], np.array([low]), np.array([np.inf])
+
+
+class FloorOptions(Section):
+    floor_below_start: float | None = None
+    """How far below its start the end effector's floor lies [m]; null: no floor."""
+
+    def limit(self, context):
+        if self.floor_below_start is None:
+            return None
+        ee = context.robot.frame_id("ee")
+        start = context.start.frame(ee)[0].translation[2]
+        return Floor(ee, start - self.floor_below_start)
+'''
+
+
+def plugin(folder: Path, entry: str) -> dict[str, str]:
+    """An installed package ``floorpart`` in ``folder`` declaring ``entry`` in group
+    prrr_pin.limits; the environment that finds it."""
+    (folder / "floorpart.py").write_text(FLOOR_PLUGIN)
+    info = folder / "floorpart-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: floorpart\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(f"[prrr_pin.limits]\nfloor = {entry}\n")
+    return {**os.environ, "PYTHONPATH": str(folder)}
+
+
+def prrr_pin_command(*args: str, env: dict[str, str], cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "prrr_pin.cli", *args], capture_output=True,
+                          text=True, env=env, cwd=cwd, timeout=300)
+
+
+def test_a_part_of_another_package_is_one_entry_point(tmp_path) -> None:
+    """Declared, the floor's key is in the schema and validate knows it, no module reloaded;
+    a run with it (figures and replay included) calls it from the compiled step, and the
+    end effector stays above the floor where the circle dips 0.5 m below it."""
+    env = plugin(tmp_path, "floorpart:FloorOptions")
+    schema = prrr_pin_command("schema", env=env, cwd=tmp_path)
+    assert schema.returncode == 0 and "floor_below_start" in schema.stdout
+    floor = ["--set", "ik.floor_below_start=1.5"]
+    checked = prrr_pin_command("validate", "prrr:drift_corrected", *floor, env=env, cwd=tmp_path)
+    assert checked.returncode == 0, checked.stderr
+    assert checked.stdout.rstrip().endswith("; compiled)")
+    done = prrr_pin_command("run", "prrr:drift_corrected", *floor, "--out", "floor", "--quiet",
+                            env=env, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    rec, summary = read_run(tmp_path / "floor")
+    assert summary["backend"] == "compiled" and summary["config"]["ik"]["floor_below_start"] == 1.5
+    assert (tmp_path / "floor" / "replay.html").is_file()
+    assert list((tmp_path / "floor" / "plots").glob("*.png"))
+    robot = Robot.from_urdf(prrr_urdf())
+    ee = robot.frame_id("ee")
+    heights = np.array([robot.frame_pose(q, ee)[2, 3] for q in rec.q])
+    assert heights.min() >= heights[0] - 1.5 - 1e-9  # on the floor, never through it
+    assert heights.min() < heights[0] - 1.5 + 1e-3  # and it bound: the circle goes deeper
+    assert (rec.status == Status.SOLVED).all()
+
+
+def test_an_entry_point_that_cannot_load_is_one_line(tmp_path) -> None:
+    env = plugin(tmp_path, "floorpart:NoSuchOptions")
+    checked = prrr_pin_command("validate", "prrr:drift_corrected", env=env, cwd=tmp_path)
+    assert checked.returncode == 2
+    assert checked.stderr == (
+        "prrr-pin: error: the part floor = floorpart:NoSuchOptions (entry point group "
+        "prrr_pin.limits) cannot be loaded: AttributeError: module 'floorpart' has no "
+        "attribute 'NoSuchOptions'\n")
