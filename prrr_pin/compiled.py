@@ -63,9 +63,9 @@ COUNTERPARTS: dict[type, Callable[[Any, Any], None]] = {
     FramePosition: lambda b, task: b.frame_position(task.frame_id, list(task.axes), task.gain,
                                                     task.weight),
     FrameOrientation: lambda b, task: b.frame_orientation(task.frame_id, task.gain, task.weight),
-    Kinetic: lambda b, term: b.kinetic(term.wk, term.metric == "mass"),
-    Potential: lambda b, term: b.potential(term.wp),
-    Posture: lambda b, term: b.posture(term.q_ref, term.weight, term.gain),
+    Kinetic: lambda b, term: b.term(term),
+    Potential: lambda b, term: b.term(term),
+    Posture: lambda b, term: b.term(term),
     VelocityLimit: lambda b, limit: b.velocity_limit(limit.qdot_min, limit.qdot_max),
     PositionLimit: lambda b, limit: b.position_limit(*_limits(limit.limits), limit.gain),
     AccelerationLimit: lambda b, limit: b.acceleration_limit(

@@ -8,7 +8,7 @@
 #include <nanobind/stl/unique_ptr.h>
 #include <nanobind/stl/vector.h>
 
-#include "core.hpp"
+#include "bindings.hpp"
 #include "python_parts.hpp"
 
 namespace nb = nanobind;
@@ -84,6 +84,10 @@ struct Solver {
   Problem problem;
 };
 
+struct Builder;
+template <class T>
+void add_term(Builder& b, const T& term);
+
 // the parts of one pipeline, gathered in order, then moved into it with its method
 struct Builder {
   explicit Builder(const std::string& archive) : model(load_model(archive)) {}
@@ -118,6 +122,11 @@ struct Builder {
   std::vector<std::unique_ptr<RowLimit>> rows;
 };
 
+template <class T>
+void add_term(Builder& b, const T& term) {
+  b.terms.push_back(std::make_unique<T>(term));
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -145,6 +154,7 @@ NB_MODULE(_core, m) {
 #undef PRRR_BIND
   m.attr("QP_SETTINGS") = settings;
   bind_state(m);
+  bind_objective(m);
   nb::class_<Run>(m, "Run")
       .def_ro("q", &Run::q)
       .def_ro("qdot", &Run::qdot)
@@ -244,13 +254,9 @@ NB_MODULE(_core, m) {
            [](Builder& b, int frame, VectorXd gain, double weight) {
              b.tasks.push_back(frame_orientation(frame, std::move(gain), weight));
            })
-      .def("kinetic", [](Builder& b, double wk, bool mass) {
-        b.terms.push_back(kinetic(wk, mass, b.model.nv));
-      })
-      .def("potential", [](Builder& b, double wp) { b.terms.push_back(potential(wp)); })
-      .def("posture", [](Builder& b, const VectorXd& q_ref, double weight, double gain) {
-        b.terms.push_back(posture(q_ref, weight, gain));
-      })
+      .def("term", &add_term<Kinetic>, "a built-in term (a copy of it)")
+      .def("term", &add_term<Potential>)
+      .def("term", &add_term<Posture>)
       .def("velocity_limit", [](Builder& b, VectorXd low, VectorXd high) {
         b.boxes.push_back(velocity_limit(std::move(low), std::move(high)));
       })

@@ -102,9 +102,36 @@ class Term {
   virtual bool quadratic(State&, double& s, const MatrixXd*& A) { return false; }
   virtual bool linear(State&, double& r, const VectorXd*& b) { return false; }
 };
-std::unique_ptr<Term> kinetic(double wk, bool mass_metric, int nv);
-std::unique_ptr<Term> potential(double wp);
-std::unique_ptr<Term> posture(const VectorXd& q_ref, double weight, double gain);
+// the built-in terms, bound under their Python names (prrr_pin.Kinetic, ...): the kinetic
+// term wk/2 qd^T D(q) qd (paper eq. 1), W part wk D(q), or wk I with the identity metric
+class Kinetic : public Term {
+ public:
+  Kinetic(double wk, bool mass_metric);
+  bool quadratic(State& state, double& s, const MatrixXd*& A) override;
+  const double wk;
+  const bool mass_metric;
+ private:
+  MatrixXd identity_;
+};
+// the gravity potential's rate wp g(q)^T qd = wp dU/dt (paper eq. 1): c part wp g(q)
+class Potential : public Term {
+ public:
+  explicit Potential(double wp) : wp(wp) {}
+  bool linear(State& state, double& r, const VectorXd*& b) override;
+  const double wp;
+};
+// weight/2 |qd - gain (q_ref (-) q)|^2: W part weight I, c part -weight gain (q_ref (-) q)
+class Posture : public Term {
+ public:
+  Posture(VectorXd q_ref, double weight, double gain);
+  bool quadratic(State& state, double& s, const MatrixXd*& A) override;
+  bool linear(State& state, double& r, const VectorXd*& b) override;
+  const VectorXd q_ref;
+  const double weight, gain;
+ private:
+  MatrixXd identity_;
+  VectorXd back_;
+};
 
 class Objective {  // prrr_pin.objective.Objective.fill
  public:

@@ -1,75 +1,42 @@
-// prrr_pin.objective: W = sum_i s_i A_i(q), c = sum_i r_i b_i(q), and its terms.
+// The objective W = sum_i s_i A_i(q), c = sum_i r_i b_i(q), and its built-in terms.
 #include <pinocchio/algorithm/joint-configuration.hpp>
 
 #include "core.hpp"
 
 namespace prrr {
 
-namespace {
+// W part wk D(q) or wk I (its identity sized at the first state)
+Kinetic::Kinetic(double wk_, bool mass) : wk(wk_), mass_metric(mass) {}
 
-// prrr_pin.objective.kinetic: wk D(q) (mass metric) or wk I
-class Kinetic : public Term {
- public:
-  Kinetic(double wk, bool mass, int nv) : wk_(wk), mass_(mass), identity_(MatrixXd::Identity(nv, nv)) {}
-  bool quadratic(State& state, double& s, const MatrixXd*& A) override {
-    s = wk_;
-    A = mass_ ? &state.D : &identity_;
-    return true;
-  }
-
- private:
-  const double wk_;
-  const bool mass_;
-  const MatrixXd identity_;
-};
-
-// prrr_pin.objective.potential: c part wp g(q)
-class Potential : public Term {
- public:
-  explicit Potential(double wp) : wp_(wp) {}
-  bool linear(State& state, double& r, const VectorXd*& b) override {
-    r = wp_;
-    b = &state.g;
-    return true;
-  }
-
- private:
-  const double wp_;
-};
-
-// prrr_pin.objective.posture: W part weight I, c part -weight gain (q_ref (-) q)
-class Posture : public Term {
- public:
-  Posture(const VectorXd& q_ref, double weight, double gain)
-      : q_ref_(q_ref), weight_(weight), gain_(gain) {}
-  bool quadratic(State& state, double& s, const MatrixXd*& A) override {
-    if (identity_.rows() != state.model.nv) identity_ = MatrixXd::Identity(state.model.nv, state.model.nv);
-    s = weight_;
-    A = &identity_;
-    return true;
-  }
-  bool linear(State& state, double& r, const VectorXd*& b) override {
-    back_ = pinocchio::difference(state.model, state.q, q_ref_);
-    r = -weight_ * gain_;
-    b = &back_;
-    return true;
-  }
-
- private:
-  const VectorXd q_ref_;
-  const double weight_, gain_;
-  MatrixXd identity_;
-  VectorXd back_;
-};
-
-}  // namespace
-
-std::unique_ptr<Term> kinetic(double wk, bool mass_metric, int nv) {
-  return std::make_unique<Kinetic>(wk, mass_metric, nv);
+bool Kinetic::quadratic(State& state, double& s, const MatrixXd*& A) {
+  if (!mass_metric && identity_.rows() != state.model.nv)
+    identity_ = MatrixXd::Identity(state.model.nv, state.model.nv);
+  s = wk;
+  A = mass_metric ? &state.D : &identity_;
+  return true;
 }
-std::unique_ptr<Term> potential(double wp) { return std::make_unique<Potential>(wp); }
-std::unique_ptr<Term> posture(const VectorXd& q_ref, double weight, double gain) {
-  return std::make_unique<Posture>(q_ref, weight, gain);
+
+bool Potential::linear(State& state, double& r, const VectorXd*& b) {
+  r = wp;
+  b = &state.g;
+  return true;
+}
+
+Posture::Posture(VectorXd q, double w, double k) : q_ref(std::move(q)), weight(w), gain(k) {}
+
+bool Posture::quadratic(State& state, double& s, const MatrixXd*& A) {
+  if (identity_.rows() != state.model.nv)
+    identity_ = MatrixXd::Identity(state.model.nv, state.model.nv);
+  s = weight;
+  A = &identity_;
+  return true;
+}
+
+bool Posture::linear(State& state, double& r, const VectorXd*& b) {
+  back_ = pinocchio::difference(state.model, state.q, q_ref);  // q_ref (-) q
+  r = -weight * gain;
+  b = &back_;
+  return true;
 }
 
 Objective::Objective(std::vector<std::unique_ptr<Term>> terms) : terms_(std::move(terms)) {}

@@ -2,6 +2,8 @@
 // and copies its answer into the step problem's rows.
 #include "python_parts.hpp"
 
+#include "bindings.hpp"
+
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/string.h>
 
@@ -127,7 +129,9 @@ bool set_python_reference(Task& task, nb::object reference) {
 void bind_state(nb::module_& m) {
   nb::class_<pinocchio::SE3>(m, "Placement", "a frame's pose in the world (Pinocchio's SE3)")
       .def_prop_ro("translation",
-                   [](const pinocchio::SE3& M) -> const Eigen::Vector3d& { return M.translation(); },
+                   [](const pinocchio::SE3& M) -> const Eigen::Vector3d& {
+                     return M.translation();
+                   },
                    nb::rv_policy::reference_internal, "(3,) [m]")
       .def_prop_ro("rotation",
                    [](const pinocchio::SE3& M) -> const Eigen::Matrix3d& { return M.rotation(); },

@@ -24,6 +24,4 @@ std::unique_ptr<RowLimit> python_inequality(nb::object limit, int n_rows);
 // the reference a Python task reads (its reference(t)); false where ``task`` is a built-in one
 bool set_python_reference(Task& task, nb::object reference);
 
-void bind_state(nb::module_& m);
-
 }  // namespace prrr

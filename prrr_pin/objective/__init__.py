@@ -16,6 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..native import core
 from ..state import KinematicState
 
 
@@ -37,9 +38,13 @@ class ObjectiveTerm(ABC):
         g(q) (N, nv)."""
 
 
+#: the core's terms (the built-in ones) are objective terms too
+ObjectiveTerm.register(core.Term)
+
+
 def defines(term: ObjectiveTerm, part: str) -> bool:
     """Whether ``term`` has a ``part``: "quadratic" or "linear"."""
-    return getattr(type(term), part) is not getattr(ObjectiveTerm, part)
+    return getattr(type(term), part, None) not in (None, getattr(ObjectiveTerm, part))
 
 
 class Objective:

@@ -9,30 +9,24 @@ import numpy as np
 
 from ..context import BuildContext
 from ..errors import InputError
+from ..native import core
 from ..schema import PositiveFloat, Section
-from ..state import KinematicState
 from . import ObjectiveTerm
 
 Metric = Literal["identity", "mass"]
 
 
-class Kinetic(ObjectiveTerm):
-    """W part wk D(q) (``metric="mass"``) or wk I (``metric="identity"``)."""
+class Kinetic(core.Kinetic):
+    """W part wk D(q) (``metric="mass"``) or wk I (``metric="identity"``), computed by the
+    core (cpp/src/objective.cpp); ``quadratic(state)`` gives it as (wk, A)."""
 
     def __init__(self, wk: float = 1.0, metric: Metric = "mass"):
         if not wk > 0.0:
             raise InputError(f"wk must be positive (it weights the metric), got {wk}")
         if metric not in ("identity", "mass"):
             raise InputError(f"metric must be 'identity' or 'mass', got {metric!r}")
-        self.wk, self.metric = wk, metric
-        self._identity: np.ndarray | None = None  # I (nv, nv), made for the first state
-
-    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
-        if self.metric == "mass":
-            return self.wk, state.D
-        if self._identity is None or self._identity.shape[0] != state.D.shape[0]:
-            self._identity = np.eye(state.D.shape[0])
-        return self.wk, self._identity
+        super().__init__(wk, metric == "mass")
+        self.metric = metric
 
     def value(
         self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray

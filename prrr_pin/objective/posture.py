@@ -13,27 +13,21 @@ import pinocchio as pin
 
 from ..context import BuildContext
 from ..errors import ConfigError, InputError
+from ..native import core
 from ..robot import Robot
 from ..schema import FiniteFloat, NonNegativeFloat, PositiveFloat, Section
-from ..state import KinematicState
 from . import ObjectiveTerm
 
 
-class Posture(ObjectiveTerm):
-    """weight [in the objective's units per (rad/s)^2], gain [1/s], q_ref (nq,) on ``robot``."""
+class Posture(core.Posture):
+    """weight [in the objective's units per (rad/s)^2], gain [1/s], q_ref (nq,) on ``robot``;
+    its parts computed by the core (cpp/src/objective.cpp)."""
 
     def __init__(self, robot: Robot, q_ref: np.ndarray, weight: float, gain: float = 1.0):
         if not weight > 0.0 or not gain >= 0.0:
             raise InputError(f"posture: weight > 0 and gain >= 0, got {weight} and {gain}")
-        self.model, self.q_ref = robot.model, np.array(q_ref, dtype=float)
-        self.weight, self.gain = weight, gain
-        self._identity = np.eye(robot.nv)
-
-    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
-        return self.weight, self._identity
-
-    def linear(self, state: KinematicState) -> tuple[float, np.ndarray]:
-        return -self.weight * self.gain, pin.difference(self.model, state.q, self.q_ref)
+        super().__init__(np.array(q_ref, dtype=float), weight, gain)
+        self.model = robot.model  #: for the value at recorded steps
 
     def value(
         self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray

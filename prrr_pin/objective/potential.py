@@ -5,19 +5,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..context import BuildContext
+from ..native import core
 from ..schema import NonNegativeFloat, Section
-from ..state import KinematicState
 from . import ObjectiveTerm
 
 
-class Potential(ObjectiveTerm):
-    """c part wp g(q)."""
+class Potential(core.Potential):
+    """c part wp g(q), computed by the core (cpp/src/objective.cpp); ``linear(state)`` gives
+    it as (wp, g)."""
 
     def __init__(self, wp: float = 0.0):
-        self.wp = wp
-
-    def linear(self, state: KinematicState) -> tuple[float, np.ndarray]:
-        return self.wp, state.g
+        super().__init__(wp)
 
     def value(
         self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray

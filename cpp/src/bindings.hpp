@@ -1,0 +1,16 @@
+// The Python face of the core (prrr_pin._core), one file per kind of part: each binds its
+// classes under their Python names.
+#pragma once
+
+#include <nanobind/nanobind.h>
+
+#include "core.hpp"
+
+namespace prrr {
+
+namespace nb = nanobind;
+
+void bind_state(nb::module_& m);      // python_parts.cpp: the kinematic state
+void bind_objective(nb::module_& m);  // bind_objective.cpp: the objective terms
+
+}  // namespace prrr
