@@ -42,16 +42,10 @@ from .objective.posture import Posture
 from .objective.potential import Potential
 from .problem import Status, StepProblem, StepResult
 from .recording import Recording
-from .robot import PositionLimits, Robot
+from .robot import Robot
 from .tasks import Task
 from .tasks.frame_orientation import FrameOrientation
 from .tasks.frame_position import FramePosition
-
-
-def _limits(limits: PositionLimits) -> tuple[list[int], list[int], np.ndarray, np.ndarray]:
-    return (list(map(int, limits.q_index)), list(map(int, limits.v_index)),
-            np.asarray(limits.lower, float), np.asarray(limits.upper, float))
-
 
 #: the routes of :mod:`prrr_pin.methods` the core calls back where proxsuite stops short
 _EXACT = SimpleNamespace(box_least_squares=box_least_squares, active_set_qp=active_set_qp,
@@ -66,11 +60,10 @@ COUNTERPARTS: dict[type, Callable[[Any, Any], None]] = {
     Kinetic: lambda b, term: b.term(term),
     Potential: lambda b, term: b.term(term),
     Posture: lambda b, term: b.term(term),
-    VelocityLimit: lambda b, limit: b.velocity_limit(limit.qdot_min, limit.qdot_max),
-    PositionLimit: lambda b, limit: b.position_limit(*_limits(limit.limits), limit.gain),
-    AccelerationLimit: lambda b, limit: b.acceleration_limit(
-        limit.qddot_max, *_limits(limit.limits), limit.position_gain),
-    TorqueLimit: lambda b, limit: b.torque_limit(list(map(int, limit.joints)), limit.bound),
+    VelocityLimit: lambda b, limit: b.limit(limit),
+    PositionLimit: lambda b, limit: b.limit(limit),
+    AccelerationLimit: lambda b, limit: b.limit(limit),
+    TorqueLimit: lambda b, limit: b.inequality(limit),
 }
 #: each built-in method's compiled counterpart, from the method (its sizes and options)
 METHODS: dict[type, Callable[[Any, Any], Any]] = {

@@ -57,11 +57,6 @@ Exact exact_routes(nb::object routes) {
   return exact;
 }
 
-PositionLimits position_limits(std::vector<int> q_index, std::vector<int> v_index,
-                               VectorXd lower, VectorXd upper) {
-  return {std::move(q_index), std::move(v_index), std::move(lower), std::move(upper)};
-}
-
 // a method alone: the core's answer to one problem at a time (prrr_pin.compiled.method), or
 // the method a Builder moves into its pipeline
 struct Solver {
@@ -87,6 +82,8 @@ struct Solver {
 struct Builder;
 template <class T>
 void add_term(Builder& b, const T& term);
+template <class T>
+void add_box(Builder& b, const T& limit);
 
 // the parts of one pipeline, gathered in order, then moved into it with its method
 struct Builder {
@@ -127,6 +124,11 @@ void add_term(Builder& b, const T& term) {
   b.terms.push_back(std::make_unique<T>(term));
 }
 
+template <class T>
+void add_box(Builder& b, const T& limit) {
+  b.boxes.push_back(std::make_unique<T>(limit));
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -155,6 +157,7 @@ NB_MODULE(_core, m) {
   m.attr("QP_SETTINGS") = settings;
   bind_state(m);
   bind_objective(m);
+  bind_limits(m);
   nb::class_<Run>(m, "Run")
       .def_ro("q", &Run::q)
       .def_ro("qdot", &Run::qdot)
@@ -257,27 +260,14 @@ NB_MODULE(_core, m) {
       .def("term", &add_term<Kinetic>, "a built-in term (a copy of it)")
       .def("term", &add_term<Potential>)
       .def("term", &add_term<Posture>)
-      .def("velocity_limit", [](Builder& b, VectorXd low, VectorXd high) {
-        b.boxes.push_back(velocity_limit(std::move(low), std::move(high)));
-      })
-      .def("position_limit",
-           [](Builder& b, std::vector<int> q_index, std::vector<int> v_index, VectorXd lower,
-              VectorXd upper, double gain) {
-             b.boxes.push_back(position_limit(
-                 position_limits(std::move(q_index), std::move(v_index), std::move(lower),
-                                 std::move(upper)), b.model.nv, gain));
-           })
-      .def("acceleration_limit",
-           [](Builder& b, VectorXd qddot_max, std::vector<int> q_index, std::vector<int> v_index,
-              VectorXd lower, VectorXd upper, double position_gain) {
-             b.boxes.push_back(acceleration_limit(
-                 std::move(qddot_max), position_limits(std::move(q_index), std::move(v_index),
-                                                       std::move(lower), std::move(upper)),
-                 position_gain));
-           })
-      .def("torque_limit", [](Builder& b, std::vector<int> joints, VectorXd bound) {
-        b.rows.push_back(torque_limit(std::move(joints), std::move(bound)));
-      })
+      .def("limit", &add_box<VelocityLimit>, "a built-in box limit (a copy of it)")
+      .def("limit", &add_box<PositionLimit>)
+      .def("limit", &add_box<AccelerationLimit>)
+      .def("inequality",
+           [](Builder& b, const TorqueLimit& limit) {
+             b.rows.push_back(std::make_unique<TorqueLimit>(limit));
+           },
+           "a built-in inequality limit (a copy of it)")
       .def("python_task",
            [](Builder& b, nb::object task, int n_rows, VectorXd gain, double weight) {
              b.tasks.push_back(python_task(std::move(task), n_rows, std::move(gain), weight));

@@ -161,11 +161,50 @@ struct PositionLimits {
   std::vector<int> q_index, v_index;
   VectorXd lower, upper;
 };
-std::unique_ptr<BoxLimit> velocity_limit(VectorXd qdot_min, VectorXd qdot_max);
-std::unique_ptr<BoxLimit> position_limit(const PositionLimits& limits, int nv, double gain);
-std::unique_ptr<BoxLimit> acceleration_limit(VectorXd qddot_max, PositionLimits limits,
-                                             double position_gain);
-std::unique_ptr<RowLimit> torque_limit(std::vector<int> joints, VectorXd bound);
+// the built-in limits, bound under their Python names (prrr_pin.VelocityLimit, ...):
+// qd_min <= qd <= qd_max, the same every step [m/s or rad/s]
+class VelocityLimit : public BoxLimit {
+ public:
+  VelocityLimit(VectorXd qdot_min, VectorXd qdot_max);
+  void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
+              VectorXd& hi) override;
+  const VectorXd qdot_min, qdot_max;
+};
+// gain (q_lo - q) / dt <= qd <= gain (q_hi - q) / dt on the rows with finite position limits
+class PositionLimit : public BoxLimit {
+ public:
+  PositionLimit(PositionLimits limits, int nv, double gain);
+  void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
+              VectorXd& hi) override;
+  const PositionLimits limits;
+  const double gain;
+ private:
+  void scale(double dt);  // gain/dt times the limits, for steps of dt
+  std::vector<int> q_of_row_;
+  double dt_ = 0.0, scale_ = 0.0;
+  VectorXd scaled_lower_, scaled_upper_, scaled_q_;
+};
+// |qd - qd_prev| <= qddot_max dt, and the braking bound toward the enforced position limits
+class AccelerationLimit : public BoxLimit {
+ public:
+  AccelerationLimit(VectorXd qddot_max, PositionLimits limits, double position_gain);
+  void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
+              VectorXd& hi) override;
+  const VectorXd qddot_max;
+  const PositionLimits limits;
+  const double position_gain;
+ private:
+  const double margin_steps_;
+};
+// -1 <= tau_i / bound_i <= 1 with tau = D (qd - qd_prev) / dt + h(q, qd_prev), a row per joint
+class TorqueLimit : public RowLimit {
+ public:
+  TorqueLimit(std::vector<int> joints, VectorXd bound);
+  void rows(State& state, const VectorXd& previous, double dt, Eigen::Ref<MatrixXd> C,
+            Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override;
+  const std::vector<int> joints;  // the rows' joints
+  const VectorXd bound;           // [N m or N]
+};
 
 // the problem of one step (prrr_pin.problem.StepProblem) and a method's answer
 struct Rows {  // l <= C qd <= u

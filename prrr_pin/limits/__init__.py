@@ -22,6 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..native import core
 from ..problem import StepProblem
 from ..state import KinematicState
 
@@ -46,6 +47,11 @@ class Inequality(ABC):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(C (n_rows, nv), l, u (n_rows,)) for the step from the state's q after
         ``qdot_previous``; l <= u, infinite where a row has no bound on that side."""
+
+
+#: the core's limits (the built-in ones) are limits too
+Limit.register(core.BoxLimit)
+Inequality.register(core.RowLimit)
 
 
 class Limits:

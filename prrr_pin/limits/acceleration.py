@@ -24,48 +24,25 @@ import numpy as np
 
 from ..context import BuildContext
 from ..errors import ConfigError, InputError
+from ..native import core
 from ..robot import PositionLimits
 from ..schema import PositivePerJoint, Section
 from . import Limit
+from .position import core_limits
 
 
-class AccelerationLimit(Limit):
+class AccelerationLimit(core.AccelerationLimit):
     """Bounds from ``qddot_max`` (nv,) [rad/s^2 or m/s^2] and the robot's finite position
-    limits ``limits``, enforced with gain ``position_gain``."""
+    limits ``limits``, enforced with gain ``position_gain``; computed by the core
+    (cpp/src/limits.cpp)."""
 
     def __init__(self, qddot_max: np.ndarray, limits: PositionLimits,
                  position_gain: float = 0.5):
-        self.qddot_max = np.array(qddot_max, dtype=float)
-        if not np.all(self.qddot_max > 0.0):
-            raise InputError(f"qddot_max must be positive, got {self.qddot_max}")
-        nv = self.qddot_max.size
-        #: the position limits it brakes toward, and the gain they are enforced with
-        self.limits, self.position_gain = limits, position_gain
-        self._v_index, self._q_index = limits.v_index, limits.q_index
-        self._q_lower, self._q_upper = limits.lower, limits.upper
-        self._a = self.qddot_max[limits.v_index]
-        self._margin_steps = 1.0 / (2.0 * position_gain**2)  # c = a dt^2 / (2 g^2)
-        self.lo, self.hi = np.empty(nv), np.empty(nv)
-
-    def bounds(
-        self, q: np.ndarray, qdot_previous: np.ndarray, dt: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        step = self.qddot_max * dt
-        np.subtract(qdot_previous, step, out=self.lo)
-        np.add(qdot_previous, step, out=self.hi)
-        if self._v_index.size:
-            qv, a, rows = q[self._q_index], self._a, self._v_index
-            margin = self._margin_steps * a * dt * dt
-            ahead = np.maximum(self._q_upper - qv - margin, 0.0)  # room left to brake in
-            behind = np.maximum(qv - self._q_lower - margin, 0.0)
-            brake_up = a * dt * (np.sqrt(0.25 + 2.0 * ahead / (a * dt * dt)) - 0.5)
-            brake_down = a * dt * (np.sqrt(0.25 + 2.0 * behind / (a * dt * dt)) - 0.5)
-            lo, hi = self.lo[rows], self.hi[rows]
-            hi = np.maximum(np.minimum(hi, brake_up), lo)
-            lo = np.minimum(np.maximum(lo, -brake_down), hi)
-            self.lo[rows], self.hi[rows] = lo, hi
-        return self.lo, self.hi
-
+        qddot_max = np.array(qddot_max, dtype=float)
+        if not np.all(qddot_max > 0.0):
+            raise InputError(f"qddot_max must be positive, got {qddot_max}")
+        super().__init__(qddot_max, *core_limits(limits), position_gain)
+        self.limits = limits  #: the position limits it brakes toward
 
 class AccelerationLimitOptions(Section):
     qddot_max: PositivePerJoint | None = None

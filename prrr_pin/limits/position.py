@@ -18,45 +18,27 @@ from pydantic import Field, Strict
 
 from ..context import BuildContext
 from ..errors import InputError
+from ..native import core
 from ..robot import PositionLimits
 from ..schema import Flag, Section
 from . import Limit
 
 
-class PositionLimit(Limit):
-    """Bounds from the finite position limits ``limits`` of a robot with ``nv`` joints."""
+def core_limits(limits: PositionLimits) -> tuple[list[int], list[int], np.ndarray, np.ndarray]:
+    """The finite position limits as the core takes them: (q_index, v_index, lower, upper)."""
+    return (list(map(int, limits.q_index)), list(map(int, limits.v_index)),
+            np.asarray(limits.lower, float), np.asarray(limits.upper, float))
+
+
+class PositionLimit(core.PositionLimit):
+    """Bounds from the finite position limits ``limits`` of a robot with ``nv`` joints;
+    computed by the core (cpp/src/limits.cpp)."""
 
     def __init__(self, limits: PositionLimits, nv: int, gain: float = 0.5):
         if not 0.0 < gain <= 1.0:
             raise InputError(f"position-limit gain must be in (0, 1], got {gain}")
-        self.gain = gain
+        super().__init__(*core_limits(limits), nv, gain)
         self.limits = limits  #: the finite position limits it enforces
-        # one entry per velocity row: the q entry it limits (any, where none), and its limits
-        # (-inf, +inf where the row has none)
-        self._q_of_row = np.zeros(nv, dtype=int)
-        self._q_of_row[limits.v_index] = limits.q_index
-        self._dt = 0.0
-        self.lo, self.hi = np.empty(nv), np.empty(nv)
-
-    def _scaled(self, dt: float) -> None:
-        """gain/dt times the limits, for steps of ``dt``."""
-        lim, nv = self.limits, self.lo.size
-        self._dt, self._scale = dt, self.gain / dt
-        self._scaled_lower = np.full(nv, -np.inf)
-        self._scaled_upper = np.full(nv, np.inf)
-        self._scaled_lower[lim.v_index] = self._scale * np.asarray(lim.lower, dtype=float)
-        self._scaled_upper[lim.v_index] = self._scale * np.asarray(lim.upper, dtype=float)
-
-    def bounds(
-        self, q: np.ndarray, qdot_previous: np.ndarray, dt: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        if dt != self._dt:
-            self._scaled(dt)
-        scaled_q = self._scale * q[self._q_of_row]
-        np.subtract(self._scaled_lower, scaled_q, out=self.lo)
-        np.subtract(self._scaled_upper, scaled_q, out=self.hi)
-        return self.lo, self.hi
-
 
 class PositionLimitOptions(Section):
     position_limits: Flag = True

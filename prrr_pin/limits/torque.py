@@ -20,37 +20,23 @@ from pydantic import Field, Strict
 
 from ..context import BuildContext
 from ..errors import ConfigError, InputError
+from ..native import core
 from ..schema import Flag, Section
-from ..state import KinematicState
 from . import Inequality
 
 
-class TorqueLimit(Inequality):
+class TorqueLimit(core.TorqueLimit):
     """``|tau_i| <= scale effort_i`` [N m or N] for the joints with a finite ``effort`` (nv,), a
-    row each. Each row is divided by its bound, so that it reads -1 <= tau_i / bound_i <= 1:
-    the rows of D / dt are orders of magnitude above the box's, and unscaled they made the
-    solvers stop short on feasible steps (docs/benchmarks.md)."""
+    row each, divided by its bound so that it reads -1 <= tau_i / bound_i <= 1 (the rows of
+    D / dt are orders of magnitude above the box's: unscaled, they made the solvers stop short
+    on feasible steps, docs/benchmarks.md); computed by the core (cpp/src/limits.cpp)."""
 
     def __init__(self, effort: np.ndarray, scale: float = 1.0):
         if not 0.0 < scale <= 1.0:
             raise InputError(f"torque limit scale must be in (0, 1], got {scale}")
         effort = np.asarray(effort, dtype=float)
-        self.joints = np.flatnonzero(np.isfinite(effort))  #: the rows' joints
-        self.n_rows = self.joints.size
-        self.bound = scale * effort[self.joints]  #: [N m or N]
-        self._C = np.empty((self.n_rows, effort.size))
-        self._low, self._high = np.empty(self.n_rows), np.empty(self.n_rows)
-
-    def rows(
-        self, state: KinematicState, qdot_previous: np.ndarray, dt: float
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        D = state.D[self.joints]
-        h = state.nonlinear_effects(qdot_previous)[self.joints]
-        np.divide(D, (dt * self.bound)[:, None], out=self._C)
-        shift = (D @ qdot_previous / dt - h) / self.bound  # tau / bound = C qd - shift
-        np.subtract(shift, 1.0, out=self._low)
-        np.add(shift, 1.0, out=self._high)
-        return self._C, self._low, self._high
+        joints = np.flatnonzero(np.isfinite(effort))
+        super().__init__(joints.tolist(), scale * effort[joints])
 
 
 class TorqueLimitOptions(Section):

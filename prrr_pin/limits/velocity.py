@@ -7,24 +7,20 @@ from pydantic import model_validator
 
 from ..context import BuildContext
 from ..errors import ConfigError, InputError
+from ..native import core
 from ..schema import FiniteFloat, Section
 from . import Limit
 
 
-class VelocityLimit(Limit):
-    """qd_min <= qd <= qd_max, the same every step [m/s or rad/s]."""
+class VelocityLimit(core.VelocityLimit):
+    """qd_min <= qd <= qd_max, the same every step [m/s or rad/s]; computed by the core
+    (cpp/src/limits.cpp)."""
 
     def __init__(self, qdot_min: np.ndarray, qdot_max: np.ndarray):
-        self.qdot_min = np.array(qdot_min, dtype=float)
-        self.qdot_max = np.array(qdot_max, dtype=float)
-        if np.any(self.qdot_min > self.qdot_max):
+        qdot_min, qdot_max = np.array(qdot_min, dtype=float), np.array(qdot_max, dtype=float)
+        if np.any(qdot_min > qdot_max):
             raise InputError("qdot_min must not exceed qdot_max")
-
-    def bounds(
-        self, q: np.ndarray, qdot_previous: np.ndarray, dt: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        return self.qdot_min, self.qdot_max
-
+        super().__init__(qdot_min, qdot_max)
 
 class VelocityLimitOptions(Section):
     qdot_min: list[FiniteFloat] | None = None
