@@ -183,8 +183,11 @@ def time_compiled_step(exp: Experiment, rec: Recording) -> dict[str, Any]:
 
 
 class PythonFramePosition(FramePosition):
-    """The frame task as a user's own Python task: no compiled counterpart, so the core calls
-    its ``compute`` from each step."""
+    """The frame task as a user's own Python task: its ``compute`` is Python's (the built-in's
+    call, from Python), so the core calls it from each step."""
+
+    def compute(self, state: Any, reference: Any, i: int) -> Any:
+        return super().compute(state, reference, i)
 
 
 def time_python_task(exp: Experiment) -> dict[str, Any]:

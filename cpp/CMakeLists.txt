@@ -3,8 +3,8 @@ project(prrr_pin_core LANGUAGES NONE)
 include(CheckLanguage)
 check_language(CXX)
 if(NOT CMAKE_CXX_COMPILER)
-  message(FATAL_ERROR "prrr_pin: no C++17 compiler found to build its core: install one "
-                      "(Debian, Ubuntu: apt-get install g++) or name it in CXX")
+  # one line, short enough that CMake does not wrap it
+  message(FATAL_ERROR "prrr_pin's core needs a C++17 compiler: apt-get install g++, or set CXX")
 endif()
 enable_language(CXX)
 set(CMAKE_CXX_STANDARD 17)
@@ -28,7 +28,7 @@ nanobind_add_module(_core NOMINSIZE
   src/model.cpp src/dynamics.cpp src/state.cpp src/tasks.cpp src/objective.cpp src/limits.cpp src/proxqp.cpp
   src/methods/analytic.cpp src/methods/drift_qp.cpp src/methods/bounded_qp.cpp
   src/methods/prioritized.cpp src/loop.cpp src/python_parts.cpp src/bind_objective.cpp src/bind_limits.cpp
-  src/bindings.cpp)
+  src/bind_tasks.cpp src/bindings.cpp)
 target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
 # beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

@@ -25,10 +25,6 @@ import numpy as np
 
 from . import interrupts
 from .limits import Inequality, Limits
-from .limits.acceleration import AccelerationLimit
-from .limits.position import PositionLimit
-from .limits.torque import TorqueLimit
-from .limits.velocity import VelocityLimit
 from .methods import Method, MethodBase
 from .methods.analytic import Analytic
 from .methods.bounded_qp import BoundedQP, largest_scale
@@ -37,34 +33,38 @@ from .methods.prioritized import Prioritized, closest_in_box
 from .methods.proxsuite_qp import active_set_qp
 from .native import core
 from .objective import Objective, ObjectiveTerm, defines
-from .objective.kinetic import Kinetic
-from .objective.posture import Posture
-from .objective.potential import Potential
 from .problem import Status, StepProblem, StepResult
 from .recording import Recording
 from .robot import Robot
 from .tasks import Task
-from .tasks.frame_orientation import FrameOrientation
-from .tasks.frame_position import FramePosition
 
 #: the routes of :mod:`prrr_pin.methods` the core calls back where proxsuite stops short
 _EXACT = SimpleNamespace(box_least_squares=box_least_squares, active_set_qp=active_set_qp,
                          largest_scale=largest_scale, closest_in_box=closest_in_box)
 
-#: each built-in task, objective term and limit's compiled counterpart: it adds the part to
-#: the core's Builder; a subclass is not the part it extends
-COUNTERPARTS: dict[type, Callable[[Any, Any], None]] = {
-    FramePosition: lambda b, task: b.frame_position(task.frame_id, list(task.axes), task.gain,
-                                                    task.weight),
-    FrameOrientation: lambda b, task: b.frame_orientation(task.frame_id, task.gain, task.weight),
-    Kinetic: lambda b, term: b.term(term),
-    Potential: lambda b, term: b.term(term),
-    Posture: lambda b, term: b.term(term),
-    VelocityLimit: lambda b, limit: b.limit(limit),
-    PositionLimit: lambda b, limit: b.limit(limit),
-    AccelerationLimit: lambda b, limit: b.limit(limit),
-    TorqueLimit: lambda b, limit: b.inequality(limit),
-}
+#: each kind of the core's parts: how a pipeline takes one (a copy), and the Python methods
+#: that compute it (a Python subclass overriding one is called as a part of your own)
+_KINDS: tuple[tuple[type, str, tuple[str, ...]], ...] = (
+    (core.Task, "task", ("compute",)),
+    (core.Term, "term", ("quadratic", "linear")),
+    (core.BoxLimit, "limit", ("bounds",)),
+    (core.RowLimit, "inequality", ("rows",)),
+)
+
+
+def _in_core(part: Any) -> str | None:
+    """The Builder method that copies ``part`` into a pipeline, where the core computes it
+    whole (a built-in part, or a subclass that overrides none of its computation); None
+    where Python must be called."""
+    for base, add, computes in _KINDS:
+        if isinstance(part, base):
+            own = next(c for c in type(part).__mro__ if c.__module__ == core.__name__)
+            same = all(getattr(type(part), name, None) is getattr(own, name, None)
+                       for name in computes)
+            return add if same else None
+    return None
+
+
 #: each built-in method's compiled counterpart, from the method (its sizes and options)
 METHODS: dict[type, Callable[[Any, Any], Any]] = {
     Analytic: lambda core, me: core.analytic(me.nv, me.m, me.singular_tol),
@@ -109,7 +109,11 @@ def pipeline(
     pipeline)."""
     builder = core.Builder(robot.model.saveToString())
     for part in (*tasks, *objective.terms, *limits.limits):
-        COUNTERPARTS.get(type(part), _python_part)(builder, part)
+        add = _in_core(part)
+        if add is None:
+            _python_part(builder, part)
+        else:
+            getattr(builder, add)(part)
     return builder.build(METHODS[type(method)](core, method))
 
 
@@ -180,7 +184,7 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         tables = []
         for task in tasks:
             reference = task.reference(t[k0:k1])
-            if type(task) in COUNTERPARTS:
+            if _in_core(task) is not None:
                 reference = [np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
                              for a in reference]
             tables.append(reference)

@@ -30,12 +30,13 @@ for linked in pin proxsuite; do
     fi
 done
 echo "it requires the pin and proxsuite it is built against"
+# in a build folder of its own: the checkout's remembers the compiler it found
 if CXX=/nonexistent/c++ "$work/build/bin/python" -m pip wheel --no-deps --no-build-isolation \
-    --wheel-dir "$work/plain" . > "$work/plain.log" 2>&1; then
+    -C build-dir="$work/plain-build" --wheel-dir "$work/plain" . > "$work/plain.log" 2>&1; then
     echo "a build without a C++ compiler should stop" >&2
     exit 1
 fi
-grep -o "prrr_pin: no C++17 compiler found.*" "$work/plain.log" | head -n 1
+grep -o "prrr_pin's core needs a C++17 compiler.*" "$work/plain.log" | head -n 1 | grep .
 cd "$work"  # from here on, no checkout in sight
 
 install() {  # install ENV PACKAGE [CONSTRAINT FREED]: at the lock's versions, but for the

@@ -111,23 +111,35 @@ def test_every_shipped_run_is_compiled_by_default() -> None:
 
 
 class OwnTask(FramePosition):
-    """A task of the user's: no compiled counterpart, whatever it extends."""
+    """A task of the user's: its rows computed in Python (here by the built-in's own call),
+    so the core calls it."""
+
+    def compute(self, state, reference, i):
+        return super().compute(state, reference, i)
 
 
 class OwnKinetic(Kinetic):
-    pass
+    def quadratic(self, state):
+        return super().quadratic(state)
 
 
 class OwnPotential(Potential):
-    pass
+    def linear(self, state):
+        return super().linear(state)
 
 
 class OwnVelocity(VelocityLimit):
-    pass
+    def bounds(self, q, qdot_previous, dt):
+        return super().bounds(q, qdot_previous, dt)
 
 
 class OwnPosition(PositionLimit):
-    pass
+    def bounds(self, q, qdot_previous, dt):
+        return super().bounds(q, qdot_previous, dt)
+
+
+class Renamed(FramePosition):
+    """A subclass that computes nothing of its own: the core copies it whole."""
 
 
 def own_parts(exp):
@@ -154,10 +166,21 @@ def test_parts_written_in_python_run_inside_the_compiled_loop() -> None:
     own = own_parts(exp)
     assert exp.backend == "compiled" and compiled.part_missing(
         own.robot, own.tasks, own.objective, own.limits, own.method) is None
+    assert [compiled._in_core(part) for part in (*own.tasks, *own.objective.terms,
+                                                  *own.limits.limits)] == [None] * 5
     built_in, python = exp.simulate(), own.simulate()
     assert (python.status == built_in.status).all()
     assert np.abs(python.q - built_in.q).max() <= 1e-12
     assert np.abs(python.task_error - built_in.task_error).max() <= 1e-12
+
+
+def test_a_part_that_computes_nothing_of_its_own_is_copied_into_the_core() -> None:
+    exp = on(ROOT / "configs" / "drift_corrected.yaml", "compiled")
+    task = exp.tasks[0]
+    renamed = Renamed(task.frame, task.frame_id, task.axes, task.trajectory, task.gain,
+                      task.weight)
+    assert compiled._in_core(renamed) == compiled._in_core(task) == "task"
+    assert compiled._in_core(OwnTask(task.frame, task.frame_id, task.axes, task.trajectory)) is None
 
 
 class WrongRows(FramePosition):

@@ -84,6 +84,8 @@ template <class T>
 void add_term(Builder& b, const T& term);
 template <class T>
 void add_box(Builder& b, const T& limit);
+template <class T>
+void add_task(Builder& b, const T& task);
 
 // the parts of one pipeline, gathered in order, then moved into it with its method
 struct Builder {
@@ -129,6 +131,18 @@ void add_box(Builder& b, const T& limit) {
   b.boxes.push_back(std::make_unique<T>(limit));
 }
 
+template <class T>
+void add_task(Builder& b, const T& task) {
+  b.tasks.push_back(std::make_unique<T>(task));
+}
+
+// a built-in task, whose reference is two tables
+TableTask& table_task(Task& task) {
+  auto* table = dynamic_cast<TableTask*>(&task);
+  if (!table) throw std::invalid_argument("a Python task's reference is its reference(t)");
+  return *table;
+}
+
 }  // namespace
 
 NB_MODULE(_core, m) {
@@ -158,6 +172,7 @@ NB_MODULE(_core, m) {
   bind_state(m);
   bind_objective(m);
   bind_limits(m);
+  bind_tasks(m);
   nb::class_<Run>(m, "Run")
       .def_ro("q", &Run::q)
       .def_ro("qdot", &Run::qdot)
@@ -187,7 +202,7 @@ NB_MODULE(_core, m) {
            "q (+) qdot dt on the configuration manifold")
       .def("set_reference",
            [](Pipeline& p, int task, RowMatrix first, RowMatrix second) {
-             p.task(task).set_reference(std::move(first), std::move(second));
+             table_task(p.task(task)).set_reference(std::move(first), std::move(second));
            },
            "a built-in task's reference: two tables with a row per sample")
       .def("set_reference",
@@ -211,8 +226,8 @@ NB_MODULE(_core, m) {
                for (int t = 0; t < p.n_tasks(); ++t) {
                  nb::object reference = references[t];
                  if (set_python_reference(p.task(t), reference)) continue;
-                 p.task(t).set_reference(nb::cast<RowMatrix>(reference[0]),
-                                         nb::cast<RowMatrix>(reference[1]));
+                 table_task(p.task(t)).set_reference(nb::cast<RowMatrix>(reference[0]),
+                                                     nb::cast<RowMatrix>(reference[1]));
                }
              };
              auto report = [&](int k) {
@@ -249,14 +264,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("nq", [](const Builder& b) { return b.model.nq; })
       .def_prop_ro("nv", [](const Builder& b) { return b.model.nv; })
       .def_prop_ro("nframes", [](const Builder& b) { return static_cast<int>(b.model.nframes); })
-      .def("frame_position",
-           [](Builder& b, int frame, std::vector<int> axes, VectorXd gain, double weight) {
-             b.tasks.push_back(frame_position(frame, std::move(axes), std::move(gain), weight));
-           })
-      .def("frame_orientation",
-           [](Builder& b, int frame, VectorXd gain, double weight) {
-             b.tasks.push_back(frame_orientation(frame, std::move(gain), weight));
-           })
+      .def("task", &add_task<FramePosition>, "a built-in task (a copy of it)")
+      .def("task", &add_task<FrameOrientation>)
       .def("term", &add_term<Kinetic>, "a built-in term (a copy of it)")
       .def("term", &add_term<Potential>)
       .def("term", &add_term<Posture>)

@@ -79,21 +79,49 @@ class Task {
   virtual ~Task() = default;
   virtual void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
                        Eigen::Ref<VectorXd> ff) = 0;
-  void set_reference(RowMatrix first, RowMatrix second);
-  int samples() const { return static_cast<int>(first_.rows()); }
 
   const int n_rows;
   const VectorXd gain;  // (n_rows,) K [1/s]
   const double weight;  // the soft methods' weight of its rows
- protected:
+};
+
+// a task whose reference is two tables with a row per sample, its rows computed from one
+// sample's two rows (``first``, ``second``)
+class TableTask : public Task {
+ public:
+  using Task::Task;
+  using Row = Eigen::Ref<const Eigen::RowVectorXd>;
+  void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
+               Eigen::Ref<VectorXd> ff) final {
+    compute_at(state, first_.row(i), second_.row(i), e, J, ff);
+  }
+  virtual void compute_at(State& state, Row first, Row second, Eigen::Ref<VectorXd> e,
+                          Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) = 0;
+  void set_reference(RowMatrix first, RowMatrix second);
+ private:
   RowMatrix first_, second_;
 };
 
-// x_d (samples, rows) [m] and xd_d [m/s] on world axes ``axes``
-std::unique_ptr<Task> frame_position(int frame, std::vector<int> axes, VectorXd gain,
-                                     double weight);
-// R_d (samples, 9) row-major and w_d (samples, 3) [rad/s] in R_d's axes
-std::unique_ptr<Task> frame_orientation(int frame, VectorXd gain, double weight);
+// the built-in tasks, bound under their Python names (prrr_pin.FramePosition, ...):
+// e = x(q) - x_d on world axes ``axes``, J_e = the frame Jacobian's linear rows, ff = xd_d;
+// a sample is x_d (rows) [m] and xd_d [m/s]
+class FramePosition : public TableTask {
+ public:
+  FramePosition(int frame_id, std::vector<int> axes, VectorXd gain, double weight);
+  void compute_at(State& state, Row first, Row second, Eigen::Ref<VectorXd> e,
+                  Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) override;
+  const int frame_id;
+  const std::vector<int> axes;
+};
+// e = log3(R_d^T R), J_e = Jlog3(R_d^T R) R^T J_w, ff = Jlog3(R_d^T R) R^T R_d w_d; a sample is
+// R_d (9, row-major) and w_d (3) [rad/s] in R_d's axes
+class FrameOrientation : public TableTask {
+ public:
+  FrameOrientation(int frame_id, VectorXd gain, double weight);
+  void compute_at(State& state, Row first, Row second, Eigen::Ref<VectorXd> e,
+                  Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) override;
+  const int frame_id;
+};
 
 // objective.cpp: prrr_pin.objective; a term's part of W as s A and of c as r b
 class Term {

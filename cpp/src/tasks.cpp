@@ -1,4 +1,4 @@
-// prrr_pin.tasks.frame_position and prrr_pin.tasks.frame_orientation.
+// The built-in tasks: a frame's position and a frame's orientation.
 #include <pinocchio/spatial.hpp>
 
 #include "core.hpp"
@@ -7,69 +7,41 @@ namespace prrr {
 
 Task::Task(int n, VectorXd k, double w) : n_rows(n), gain(std::move(k)), weight(w) {}
 
-void Task::set_reference(RowMatrix first, RowMatrix second) {
+void TableTask::set_reference(RowMatrix first, RowMatrix second) {
   first_ = std::move(first);
   second_ = std::move(second);
 }
 
-namespace {
+FramePosition::FramePosition(int frame, std::vector<int> a, VectorXd gain, double weight)
+    : TableTask(static_cast<int>(a.size()), std::move(gain), weight), frame_id(frame),
+      axes(std::move(a)) {}
 
-// e = x(q) - x_d,  J_e = the frame Jacobian's linear rows on the axes,  ff = xd_d
-class FramePosition : public Task {
- public:
-  FramePosition(int frame, std::vector<int> axes, VectorXd gain, double weight)
-      : Task(static_cast<int>(axes.size()), std::move(gain), weight), frame_(frame),
-        axes_(std::move(axes)) {}
-
-  void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
-               Eigen::Ref<VectorXd> ff) override {
-    const auto& x = state.placement(frame_).translation();
-    const Matrix6x& J6 = state.jacobian(frame_);
-    for (int r = 0; r < n_rows; ++r) {
-      e[r] = x[axes_[r]] - first_(i, r);
-      J.row(r) = J6.row(axes_[r]);
-      ff[r] = second_(i, r);
-    }
+void FramePosition::compute_at(State& state, Row x_des, Row xdot_des, Eigen::Ref<VectorXd> e,
+                               Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) {
+  const auto& x = state.placement(frame_id).translation();
+  const Matrix6x& J6 = state.jacobian(frame_id);
+  for (int r = 0; r < n_rows; ++r) {
+    e[r] = x[axes[r]] - x_des[r];
+    J.row(r) = J6.row(axes[r]);
+    ff[r] = xdot_des[r];
   }
-
- private:
-  const int frame_;
-  const std::vector<int> axes_;
-};
-
-// e = log3(R_d^T R),  J_e = Jlog3(R_d^T R) R^T J_w,  ff = Jlog3(R_d^T R) R^T R_d w_d
-class FrameOrientation : public Task {
- public:
-  FrameOrientation(int frame, VectorXd gain, double weight)
-      : Task(3, std::move(gain), weight), frame_(frame) {}
-
-  void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
-               Eigen::Ref<VectorXd> ff) override {
-    using Matrix3 = Eigen::Matrix3d;
-    const Matrix3& R = state.placement(frame_).rotation();
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_des(&first_(i, 0));
-    const Eigen::Map<const Eigen::Vector3d> w_des(&second_(i, 0));
-    const Matrix3 R_err = R_des.transpose() * R;
-    Matrix3 Jlog;
-    pinocchio::Jlog3(R_err, Jlog);
-    e = pinocchio::log3(R_err);
-    J.noalias() = Jlog * (R.transpose() * state.jacobian(frame_).bottomRows<3>());
-    ff.noalias() = Jlog * (R_err.transpose() * w_des);
-  }
-
- private:
-  const int frame_;
-};
-
-}  // namespace
-
-std::unique_ptr<Task> frame_position(int frame, std::vector<int> axes, VectorXd gain,
-                                     double weight) {
-  return std::make_unique<FramePosition>(frame, std::move(axes), std::move(gain), weight);
 }
 
-std::unique_ptr<Task> frame_orientation(int frame, VectorXd gain, double weight) {
-  return std::make_unique<FrameOrientation>(frame, std::move(gain), weight);
+FrameOrientation::FrameOrientation(int frame, VectorXd gain, double weight)
+    : TableTask(3, std::move(gain), weight), frame_id(frame) {}
+
+void FrameOrientation::compute_at(State& state, Row R_row, Row w_row, Eigen::Ref<VectorXd> e,
+                                  Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) {
+  using Matrix3 = Eigen::Matrix3d;
+  const Matrix3& R = state.placement(frame_id).rotation();
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_des(R_row.data());
+  const Eigen::Vector3d w_des = w_row.transpose();
+  const Matrix3 R_err = R_des.transpose() * R;
+  Matrix3 Jlog;
+  pinocchio::Jlog3(R_err, Jlog);
+  e = pinocchio::log3(R_err);
+  J.noalias() = Jlog * (R.transpose() * state.jacobian(frame_id).bottomRows<3>());
+  ff.noalias() = Jlog * (R_err.transpose() * w_des);
 }
 
 }  // namespace prrr

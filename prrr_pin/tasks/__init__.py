@@ -23,21 +23,32 @@ import numpy as np
 
 from ..context import BuildContext
 from ..errors import InputError
+from ..native import core
 from ..schema import Gain, Section, TaskWeight
 from ..state import KinematicState
 
 
+def row_gains(gain: np.ndarray | float, n_rows: int) -> np.ndarray:
+    """(n_rows,) a task's feedback gain K of each row [1/s], from one or one per row."""
+    return np.broadcast_to(np.asarray(gain, dtype=float), (n_rows,)).copy()
+
+
+def task_weight(weight: float) -> float:
+    """The soft methods' weight on ``|J_e qd - v|^2`` of a task's rows. Raises InputError."""
+    if not float(weight) > 0.0:
+        raise InputError(f"a task's weight must be positive, got {weight}")
+    return float(weight)
+
+
 class Task(ABC):
-    """Rows of J_e qd = ff - K e. Subclasses set ``n_rows`` and implement the two methods."""
+    """Rows of J_e qd = ff - K e. Subclasses set ``n_rows`` and implement the two methods (the
+    built-in tasks subclass the core's classes instead, which compute their rows)."""
 
     n_rows: int
 
     def __init__(self, gain: np.ndarray | float = 0.0, weight: float = 1.0):
-        #: (n_rows,) the feedback gain K of each row [1/s]
-        self.gain = np.broadcast_to(np.asarray(gain, dtype=float), (self.n_rows,)).copy()
-        self.weight = float(weight)  #: the soft methods' weight on ``|J_e qd - v|^2`` of its rows
-        if not self.weight > 0.0:
-            raise InputError(f"a task's weight must be positive, got {weight}")
+        self.gain = row_gains(gain, self.n_rows)  #: (n_rows,) the feedback gain K [1/s]
+        self.weight = task_weight(weight)  #: the soft methods' weight of its rows
 
     @property
     def what(self) -> str:
@@ -54,6 +65,10 @@ class Task(ABC):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(e (n_rows,), J_e (n_rows, nv), ff (n_rows,)) at the state's q and sample i of
         ``reference``: new arrays, or views of arrays made for this call."""
+
+
+#: the core's tasks (the built-in ones) are tasks too
+Task.register(core.Task)
 
 
 class TaskOptions(Section):

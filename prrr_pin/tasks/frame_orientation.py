@@ -13,27 +13,24 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-import pinocchio as pin
 
 from ..context import BuildContext
 from ..errors import ConfigError, ModelError
+from ..native import core
 from ..schema import Text
-from ..state import KinematicState
 from ..trajectories.orientation import Orientation, rpy_matrix
-from . import Task, TaskOptions
+from . import Task, TaskOptions, row_gains, task_weight
 
 
-class FrameOrientation(Task):
-    """The orientation of frame ``frame_id`` following ``orientation``."""
-
-    n_rows = 3
+class FrameOrientation(core.FrameOrientation):
+    """The orientation of frame ``frame_id`` following ``orientation``; its rows computed by
+    the core (cpp/src/tasks.cpp), ``compute(state, reference, i)``."""
 
     def __init__(
         self, frame: str, frame_id: int, orientation: Orientation, gain: np.ndarray | float = 0.0,
         weight: float = 1.0,
     ):
-        super().__init__(gain, weight)
-        self.frame_id = frame_id
+        super().__init__(frame_id, row_gains(gain, 3), task_weight(weight))
         self.frame = frame
         self.orientation = orientation
 
@@ -44,16 +41,6 @@ class FrameOrientation(Task):
     def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(R_d (N, 3, 3), w_d (N, 3) [rad/s], in R_d's axes)."""
         return self.orientation.sample(t)
-
-    def compute(
-        self, state: KinematicState, reference: tuple[np.ndarray, np.ndarray], i: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        placement, J6 = state.frame(self.frame_id)
-        R_des, w_des = reference[0][i], reference[1][i]
-        R = placement.rotation
-        R_err = R_des.T @ R
-        Jlog = pin.Jlog3(R_err)
-        return pin.log3(R_err), Jlog @ (R.T @ J6[3:]), Jlog @ (R_err.T @ w_des)
 
 
 class FrameOrientationOptions(TaskOptions):

@@ -14,26 +14,26 @@ from pydantic import Field
 
 from ..context import BuildContext
 from ..errors import ConfigError, ModelError
+from ..native import core
 from ..schema import AXES, TaskAxes, Text
 from ..state import KinematicState
 from ..trajectories import Trajectory
 from ..trajectories.line import Line
-from . import Task, TaskOptions
+from . import Task, TaskOptions, row_gains, task_weight
 
 
-class FramePosition(Task):
+class FramePosition(core.FramePosition):
     """The position of frame ``frame_id`` on ``axes`` (indices into x, y, z) following
-    ``trajectory`` [m]."""
+    ``trajectory`` [m]; its rows computed by the core (cpp/src/tasks.cpp), ``compute(state,
+    reference, i)``."""
 
     def __init__(
         self, frame: str, frame_id: int, axes: list[int], trajectory: Trajectory,
         gain: np.ndarray | float = 0.0, weight: float = 1.0,
     ):
-        self.n_rows = len(axes)
-        super().__init__(gain, weight)
-        self.frame_id = frame_id
+        axes = list(axes)
+        super().__init__(frame_id, axes, row_gains(gain, len(axes)), task_weight(weight))
         self.frame = frame
-        self.axes = axes
         self.trajectory = trajectory
         self._rows = _row_selector(axes)
 
@@ -48,14 +48,6 @@ class FramePosition(Task):
     def position(self, state: KinematicState) -> np.ndarray:
         """x(q) on the task's axes [m] (a new array)."""
         return state.frame(self.frame_id)[0].translation[self._rows].copy()
-
-    def compute(
-        self, state: KinematicState, reference: tuple[np.ndarray, np.ndarray], i: int
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        placement, J6 = state.frame(self.frame_id)
-        x_des, xdot_des = reference
-        # translation is a view into Pinocchio's data; the difference is a new array
-        return placement.translation[self._rows] - x_des[i], J6[self._rows], xdot_des[i]
 
 
 class FramePositionOptions(TaskOptions):
