@@ -1,8 +1,9 @@
-"""The compiled core (``cpp/``, built with the package): the step loop in C++, each built-in
-part with a C++ counterpart doing the Python part's operations in its order (the Python path
-stays the reference; the tests hold the two to the same statuses and q). A task, objective
-term or limit of your own, written in Python, is called from the compiled step (only its own
-call costs Python time); a method of your own, or no core to load, runs the Python path.
+"""The compiled core's step loop (``cpp/``, built with the package). The built-in tasks,
+objective terms and limits are the core's own classes, copied into a pipeline; each built-in
+method has a C++ counterpart doing the Python method's operations in its order (the tests
+hold the two to the same statuses and q). A task, objective term or limit of your own, written
+in Python, is called from the compiled step (only its own call costs Python time); a method of
+your own runs the Python path.
 
 :func:`pipeline` builds the core's pipeline from the parts, for a whole run
 (:func:`simulate`) or for one step at a time in your own loop::

@@ -67,8 +67,8 @@ for method in (Analytic(4, 2), DriftQP(4, 2)):
     result = method.solve(problem)
     assert result.status.name == "SOLVED", result.status
 import pinocchio, sys
-from prrr_pin import compiled
-assert compiled.missing() is None, compiled.missing()
+from prrr_pin import native
+assert native.mismatch(native.built_for()) is None, native.built_for()
 heavy = {"matplotlib", "meshcat", "yourdfpy", "trimesh", "example_robot_data"} & set(sys.modules)
 assert not heavy, heavy
 print(f"core: one step solved, the compiled core loads on pin {pinocchio.__version__}, no "

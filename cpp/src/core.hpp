@@ -1,6 +1,7 @@
-// prrr_pin's compiled core: the parts of a step (tasks, objective terms, limits, methods) and
-// the step loop, each the C++ counterpart of a Python module of prrr_pin, doing that module's
-// operations in its order (the Python path is the reference the tests hold this to).
+// prrr_pin's compiled core: the parts of a step and the step loop. The kinematic state, the
+// tasks, the objective terms and the limits are implemented here alone (bound under their
+// Python names); the methods and the loop are the C++ counterparts of prrr_pin.methods and
+// prrr_pin.loop, doing their operations in their order (the tests hold the two together).
 #pragma once
 
 #include <functional>
