@@ -53,7 +53,7 @@ _KINDS: tuple[tuple[type, str, tuple[str, ...]], ...] = (
 )
 
 
-def _in_core(part: Any) -> str | None:
+def in_core(part: Any) -> str | None:
     """The Builder method that copies ``part`` into a pipeline, where the core computes it
     whole (a built-in part, or a subclass that overrides none of its computation); None
     where Python must be called."""
@@ -68,18 +68,18 @@ def _in_core(part: Any) -> str | None:
 
 #: each built-in method's compiled counterpart, from the method (its sizes and options)
 METHODS: dict[type, Callable[[Any, Any], Any]] = {
-    Analytic: lambda core, me: core.analytic(me.nv, me.m, me.singular_tol),
-    DriftQP: lambda core, me: core.drift_qp(me.nv, me.m, me.n_in, _EXACT),
-    BoundedQP: lambda core, me: core.bounded_qp(me.nv, me.m, me.n_in, me.scaling == "smooth",
-                                                _EXACT),
-    Prioritized: lambda core, me: core.prioritized(me.nv, me.m, me.n_in, _EXACT),
+    Analytic: lambda lib, me: lib.analytic(me.nv, me.m, me.singular_tol),
+    DriftQP: lambda lib, me: lib.drift_qp(me.nv, me.m, me.n_in, _EXACT),
+    BoundedQP: lambda lib, me: lib.bounded_qp(me.nv, me.m, me.n_in, me.scaling == "smooth",
+                                              _EXACT),
+    Prioritized: lambda lib, me: lib.prioritized(me.nv, me.m, me.n_in, _EXACT),
 }
 
 
 def _python_part(builder: Any, part: Any) -> None:
-    """A part of your own (or a subclass of a built-in one), called from the compiled step:
-    the core hands it ``prrr_pin._core.State`` (q, D, g, frame) where the Python path hands
-    a :class:`~prrr_pin.state.KinematicState`."""
+    """A part of your own (or a subclass of a built-in one that computes in Python), called
+    from the compiled step with the step's :class:`~prrr_pin.state.KinematicState`, as the
+    Python path calls it."""
     if isinstance(part, Task):
         builder.python_task(part, part.n_rows, part.gain, part.weight)
     elif isinstance(part, ObjectiveTerm):
@@ -110,7 +110,7 @@ def pipeline(
     pipeline)."""
     builder = core.Builder(robot.model.saveToString())
     for part in (*tasks, *objective.terms, *limits.limits):
-        add = _in_core(part)
+        add = in_core(part)
         if add is None:
             _python_part(builder, part)
         else:
@@ -185,7 +185,7 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         tables = []
         for task in tasks:
             reference = task.reference(t[k0:k1])
-            if _in_core(task) is not None:
+            if in_core(task) is not None:
                 reference = [np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
                              for a in reference]
             tables.append(reference)

@@ -166,7 +166,7 @@ def test_parts_written_in_python_run_inside_the_compiled_loop() -> None:
     own = own_parts(exp)
     assert exp.backend == "compiled" and compiled.part_missing(
         own.robot, own.tasks, own.objective, own.limits, own.method) is None
-    assert [compiled._in_core(part) for part in (*own.tasks, *own.objective.terms,
+    assert [compiled.in_core(part) for part in (*own.tasks, *own.objective.terms,
                                                   *own.limits.limits)] == [None] * 5
     built_in, python = exp.simulate(), own.simulate()
     assert (python.status == built_in.status).all()
@@ -179,8 +179,8 @@ def test_a_part_that_computes_nothing_of_its_own_is_copied_into_the_core() -> No
     task = exp.tasks[0]
     renamed = Renamed(task.frame, task.frame_id, task.axes, task.trajectory, task.gain,
                       task.weight)
-    assert compiled._in_core(renamed) == compiled._in_core(task) == "task"
-    assert compiled._in_core(OwnTask(task.frame, task.frame_id, task.axes, task.trajectory)) is None
+    assert compiled.in_core(renamed) == compiled.in_core(task) == "task"
+    assert compiled.in_core(OwnTask(task.frame, task.frame_id, task.axes, task.trajectory)) is None
 
 
 class WrongRows(FramePosition):
