@@ -22,14 +22,19 @@ constexpr const char* kBounds =
     "(lo, hi) (nv,) for the step from q after qdot_previous (zero before the first step) "
     "[m/s or rad/s], new arrays";
 
-PositionLimits position_limits(std::vector<int> q_index, std::vector<int> v_index,
-                               VectorXd lower, VectorXd upper) {
-  return {std::move(q_index), std::move(v_index), std::move(lower), std::move(upper)};
-}
-
 }  // namespace
 
 void bind_limits(nb::module_& m) {
+  nb::class_<PositionLimits>(m, "PositionLimits",
+                            "finite position limits: velocity row v_index[i] limits q entry "
+                            "q_index[i] to [lower[i], upper[i]]")
+      .def("__init__",
+           [](PositionLimits* limits, std::vector<int> q_index, std::vector<int> v_index,
+              VectorXd lower, VectorXd upper) {
+             new (limits) PositionLimits{std::move(q_index), std::move(v_index),
+                                         std::move(lower), std::move(upper)};
+           },
+           nb::arg("q_index"), nb::arg("v_index"), nb::arg("lower"), nb::arg("upper"));
   nb::class_<BoxLimit>(m, "BoxLimit", "a box limit the core computes");
   nb::class_<RowLimit>(m, "RowLimit", "an inequality limit the core computes")
       .def_ro("n_rows", &RowLimit::n_rows);
@@ -43,16 +48,9 @@ void bind_limits(nb::module_& m) {
   nb::class_<PositionLimit, BoxLimit>(
       m, "PositionLimit",
       "gain (q_lo - q) / dt <= qd <= gain (q_hi - q) / dt on the rows with finite position "
-      "limits: velocity row v_index[i] limits q entry q_index[i] to [lower[i], upper[i]]")
-      .def("__init__",
-           [](PositionLimit* limit, std::vector<int> q_index, std::vector<int> v_index,
-              VectorXd lower, VectorXd upper, int nv, double gain) {
-             new (limit) PositionLimit(position_limits(std::move(q_index), std::move(v_index),
-                                                       std::move(lower), std::move(upper)),
-                                       nv, gain);
-           },
-           nb::arg("q_index"), nb::arg("v_index"), nb::arg("lower"), nb::arg("upper"),
-           nb::arg("nv"), nb::arg("gain"))
+      "limits")
+      .def(nb::init<PositionLimits, int, double>(), nb::arg("limits"), nb::arg("nv"),
+           nb::arg("gain"))
       .def_ro("gain", &PositionLimit::gain, "the share of the way to a limit one step may go")
       .def("bounds", &bounds_of<PositionLimit>, nb::arg("q"), nb::arg("qdot_previous"),
            nb::arg("dt"), kBounds);
@@ -60,16 +58,8 @@ void bind_limits(nb::module_& m) {
       m, "AccelerationLimit",
       "|qd - qd_prev| <= qddot_max dt, and the braking bound toward the position limits "
       "(as PositionLimit's) enforced with position_gain")
-      .def("__init__",
-           [](AccelerationLimit* limit, VectorXd qddot_max, std::vector<int> q_index,
-              std::vector<int> v_index, VectorXd lower, VectorXd upper, double position_gain) {
-             new (limit) AccelerationLimit(
-                 std::move(qddot_max), position_limits(std::move(q_index), std::move(v_index),
-                                                       std::move(lower), std::move(upper)),
-                 position_gain);
-           },
-           nb::arg("qddot_max"), nb::arg("q_index"), nb::arg("v_index"), nb::arg("lower"),
-           nb::arg("upper"), nb::arg("position_gain"))
+      .def(nb::init<VectorXd, PositionLimits, double>(), nb::arg("qddot_max"),
+           nb::arg("limits"), nb::arg("position_gain"))
       .def_ro("qddot_max", &AccelerationLimit::qddot_max, "(nv,) [rad/s^2 or m/s^2]")
       .def_ro("position_gain", &AccelerationLimit::position_gain)
       .def("bounds", &bounds_of<AccelerationLimit>, nb::arg("q"), nb::arg("qdot_previous"),

@@ -79,14 +79,6 @@ struct Solver {
   Problem problem;
 };
 
-struct Builder;
-template <class T>
-void add_term(Builder& b, const T& term);
-template <class T>
-void add_box(Builder& b, const T& limit);
-template <class T>
-void add_task(Builder& b, const T& task);
-
 // the parts of one pipeline, gathered in order, then moved into it with its method
 struct Builder {
   explicit Builder(const std::string& archive) : model(load_model(archive)) {}
@@ -121,19 +113,10 @@ struct Builder {
   std::vector<std::unique_ptr<RowLimit>> rows;
 };
 
-template <class T>
-void add_term(Builder& b, const T& term) {
-  b.terms.push_back(std::make_unique<T>(term));
-}
-
-template <class T>
-void add_box(Builder& b, const T& limit) {
-  b.boxes.push_back(std::make_unique<T>(limit));
-}
-
-template <class T>
-void add_task(Builder& b, const T& task) {
-  b.tasks.push_back(std::make_unique<T>(task));
+// a built-in part, copied into the builder's ``list`` of its kind
+template <class T, auto list>
+void add(Builder& b, const T& part) {
+  (b.*list).push_back(std::make_unique<T>(part));
 }
 
 // a built-in task, whose reference is two tables
@@ -264,18 +247,15 @@ NB_MODULE(_core, m) {
       .def_prop_ro("nq", [](const Builder& b) { return b.model.nq; })
       .def_prop_ro("nv", [](const Builder& b) { return b.model.nv; })
       .def_prop_ro("nframes", [](const Builder& b) { return static_cast<int>(b.model.nframes); })
-      .def("task", &add_task<FramePosition>, "a built-in task (a copy of it)")
-      .def("task", &add_task<FrameOrientation>)
-      .def("term", &add_term<Kinetic>, "a built-in term (a copy of it)")
-      .def("term", &add_term<Potential>)
-      .def("term", &add_term<Posture>)
-      .def("limit", &add_box<VelocityLimit>, "a built-in box limit (a copy of it)")
-      .def("limit", &add_box<PositionLimit>)
-      .def("limit", &add_box<AccelerationLimit>)
-      .def("inequality",
-           [](Builder& b, const TorqueLimit& limit) {
-             b.rows.push_back(std::make_unique<TorqueLimit>(limit));
-           },
+      .def("task", &add<FramePosition, &Builder::tasks>, "a built-in task (a copy of it)")
+      .def("task", &add<FrameOrientation, &Builder::tasks>)
+      .def("term", &add<Kinetic, &Builder::terms>, "a built-in term (a copy of it)")
+      .def("term", &add<Potential, &Builder::terms>)
+      .def("term", &add<Posture, &Builder::terms>)
+      .def("limit", &add<VelocityLimit, &Builder::boxes>, "a built-in box limit (a copy of it)")
+      .def("limit", &add<PositionLimit, &Builder::boxes>)
+      .def("limit", &add<AccelerationLimit, &Builder::boxes>)
+      .def("inequality", &add<TorqueLimit, &Builder::rows>,
            "a built-in inequality limit (a copy of it)")
       .def("python_task",
            [](Builder& b, nb::object task, int n_rows, VectorXd gain, double weight) {

@@ -10,7 +10,7 @@ namespace prrr {
 
 namespace nb = nanobind;
 
-void bind_state(nb::module_& m);      // python_parts.cpp: the kinematic state
+void bind_state(nb::module_& m);      // bind_state.cpp: the kinematic state
 void bind_objective(nb::module_& m);  // bind_objective.cpp: the objective terms
 void bind_limits(nb::module_& m);     // bind_limits.cpp: the limits
 void bind_tasks(nb::module_& m);      // bind_tasks.cpp: the tasks

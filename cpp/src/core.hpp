@@ -29,8 +29,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // model.cpp: the model of Pinocchio's text archive ``archive`` (pin.Model.saveToString)
 pinocchio::Model load_model(const std::string& archive);
 
-// dynamics.cpp: prrr_pin.robot.Robot.motion_dynamics, row k of each array a recorded step:
-// T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
+// dynamics.cpp: the energy account's dynamics (prrr_pin.compiled.motion_dynamics), row k of
+// each array a recorded step: T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
 class Dynamics {
  public:
   explicit Dynamics(pinocchio::Model model);
@@ -38,7 +38,8 @@ class Dynamics {
              const Eigen::Ref<const RowMatrix>& velocity,
              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
              Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau);
-  // prrr_pin.robot.Robot.poses_along: row k of joints (njoints 4x4 matrices) and frame (one)
+  // the replay's poses (prrr_pin.compiled.poses_along): row k of joints (njoints 4x4 matrices)
+  // and frame (one)
   void poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
                    Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame);
   const pinocchio::Model model;

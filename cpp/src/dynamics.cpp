@@ -1,6 +1,5 @@
-// prrr_pin.robot.Robot.motion_dynamics: along recorded steps, the kinetic and potential
-// energy, the generalized gravity and the inverse dynamics, Pinocchio's calls in the same order;
-// prrr_pin.robot.Robot.poses_along: the joints' and a frame's world poses.
+// After the step loop, along recorded steps: the energy account's kinetic and potential energy,
+// generalized gravity and inverse dynamics; the replay's world poses of the joints and a frame.
 #include <pinocchio/algorithm/energy.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>

@@ -5,14 +5,20 @@
 
 namespace prrr {
 
-// W part wk D(q) or wk I (its identity sized at the first state)
+namespace {
+// I (nv, nv), made at the first state a term sees and kept in ``kept``
+const MatrixXd& identity(MatrixXd& kept, int nv) {
+  if (kept.rows() != nv) kept = MatrixXd::Identity(nv, nv);
+  return kept;
+}
+}  // namespace
+
+// W part wk D(q) or wk I
 Kinetic::Kinetic(double wk_, bool mass) : wk(wk_), mass_metric(mass) {}
 
 bool Kinetic::quadratic(State& state, double& s, const MatrixXd*& A) {
-  if (!mass_metric && identity_.rows() != state.model.nv)
-    identity_ = MatrixXd::Identity(state.model.nv, state.model.nv);
   s = wk;
-  A = mass_metric ? &state.D : &identity_;
+  A = mass_metric ? &state.D : &identity(identity_, state.model.nv);
   return true;
 }
 
@@ -25,10 +31,8 @@ bool Potential::linear(State& state, double& r, const VectorXd*& b) {
 Posture::Posture(VectorXd q, double w, double k) : q_ref(std::move(q)), weight(w), gain(k) {}
 
 bool Posture::quadratic(State& state, double& s, const MatrixXd*& A) {
-  if (identity_.rows() != state.model.nv)
-    identity_ = MatrixXd::Identity(state.model.nv, state.model.nv);
   s = weight;
-  A = &identity_;
+  A = &identity(identity_, state.model.nv);
   return true;
 }
 

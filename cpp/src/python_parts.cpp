@@ -2,8 +2,6 @@
 // and copies its answer into the step problem's rows.
 #include "python_parts.hpp"
 
-#include "bindings.hpp"
-
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/string.h>
 
@@ -124,71 +122,6 @@ bool set_python_reference(Task& task, nb::object reference) {
   auto* own = dynamic_cast<PythonTask*>(&task);
   if (own) own->reference_ = std::move(reference);
   return own != nullptr;
-}
-
-void bind_state(nb::module_& m) {
-  nb::class_<pinocchio::SE3>(m, "Placement", "a frame's pose in the world (Pinocchio's SE3)")
-      .def_prop_ro("translation",
-                   [](const pinocchio::SE3& M) -> const Eigen::Vector3d& {
-                     return M.translation();
-                   },
-                   nb::rv_policy::reference_internal, "(3,) [m]")
-      .def_prop_ro("rotation",
-                   [](const pinocchio::SE3& M) -> const Eigen::Matrix3d& { return M.rotation(); },
-                   nb::rv_policy::reference_internal, "(3, 3)");
-  nb::class_<State>(m, "KinematicState",
-                    "A robot's kinematics and dynamics terms at one configuration, updated in "
-                    "place: one Pinocchio pass, which every task, objective term and limit of "
-                    "the step reads (the compiled loop hands its own to parts written in "
-                    "Python). The arrays it returns are new ones: they never alias the core's.")
-      .def("__init__",
-           [](State* state, nb::handle robot) {
-             const std::string archive =
-                 nb::cast<std::string>(robot.attr("model").attr("saveToString")());
-             new (state) State(std::make_shared<const pinocchio::Model>(load_model(archive)));
-           },
-           nb::arg("robot"), "the state of a robot (prrr_pin.Robot), at its neutral q")
-      .def(
-          "update",
-          [](nb::handle self, const VectorXd& q) {
-            State& state = nb::cast<State&>(self);
-            if (q.size() != state.model.nq)
-              throw nb::value_error(("q has " + std::to_string(q.size()) + " entries, the "
-                                     "robot " + std::to_string(state.model.nq)).c_str());
-            state.update(q);
-            return nb::borrow(self);
-          },
-          nb::arg("q"),
-          "move to q: joint placements and Jacobians (forward kinematics included), D(q) by "
-          "CRBA, g(q) = dU/dq; returns the state")
-      .def(
-          "nonlinear_effects",
-          [](State& state, const VectorXd& v) -> VectorXd { return state.nonlinear_effects(v); },
-          nb::arg("v"), "h(q, v) = C(q, v) v + g(q) (nv,) [N m or N] at the last update's q")
-      .def_prop_ro("q", [](const State& s) -> VectorXd { return s.q; },
-                   "the configuration of the last update")
-      .def_prop_ro("D", [](const State& s) -> MatrixXd { return s.D; },
-                   "(nv, nv) joint-space inertia [kg, kg m^2]")
-      .def_prop_ro("g", [](const State& s) -> VectorXd { return s.g; },
-                   "(nv,) generalized gravity dU/dq [N or N m]")
-      .def(
-          "frame",
-          [](State& state, int frame) {
-            if (frame < 0 || frame >= state.model.nframes)
-              throw nb::index_error("no such frame");
-            pinocchio::SE3 pose = state.placement(frame);
-            Matrix6x J6 = state.jacobian(frame);
-            return nb::make_tuple(nb::cast(std::move(pose)), nb::cast(std::move(J6)));
-          },
-          nb::arg("frame_id"),
-          "(the frame's pose in the world, its (6, nv) Jacobian, linear rows first, in "
-          "world-aligned axes at its origin), computed once per update however many parts ask")
-      .def("__getattr__", [](nb::handle, const std::string& name) -> nb::object {
-        throw nb::attribute_error(
-            ("the kinematic state has q, D, g, frame(frame_id) and nonlinear_effects(v), not " +
-             name + " (Pinocchio's model and data stay in the core)")
-                .c_str());
-      });
 }
 
 }  // namespace prrr

@@ -41,7 +41,7 @@ class AccelerationLimit(core.AccelerationLimit):
         qddot_max = np.array(qddot_max, dtype=float)
         if not np.all(qddot_max > 0.0):
             raise InputError(f"qddot_max must be positive, got {qddot_max}")
-        super().__init__(qddot_max, *core_limits(limits), position_gain)
+        super().__init__(qddot_max, core_limits(limits), position_gain)
         self.limits = limits  #: the position limits it brakes toward
 
 class AccelerationLimitOptions(Section):

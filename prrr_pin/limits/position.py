@@ -24,10 +24,10 @@ from ..schema import Flag, Section
 from . import Limit
 
 
-def core_limits(limits: PositionLimits) -> tuple[list[int], list[int], np.ndarray, np.ndarray]:
-    """The finite position limits as the core takes them: (q_index, v_index, lower, upper)."""
-    return (list(map(int, limits.q_index)), list(map(int, limits.v_index)),
-            np.asarray(limits.lower, float), np.asarray(limits.upper, float))
+def core_limits(limits: PositionLimits) -> core.PositionLimits:
+    """The finite position limits as the core takes them."""
+    return core.PositionLimits(list(map(int, limits.q_index)), list(map(int, limits.v_index)),
+                               np.asarray(limits.lower, float), np.asarray(limits.upper, float))
 
 
 class PositionLimit(core.PositionLimit):
@@ -37,7 +37,7 @@ class PositionLimit(core.PositionLimit):
     def __init__(self, limits: PositionLimits, nv: int, gain: float = 0.5):
         if not 0.0 < gain <= 1.0:
             raise InputError(f"position-limit gain must be in (0, 1], got {gain}")
-        super().__init__(*core_limits(limits), nv, gain)
+        super().__init__(core_limits(limits), nv, gain)
         self.limits = limits  #: the finite position limits it enforces
 
 class PositionLimitOptions(Section):
