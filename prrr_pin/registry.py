@@ -52,11 +52,15 @@ LIMITS = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
 METHOD_OPTIONS = [AnalyticOptions, BoundedQPOptions]
 
 
+#: every installed package's entry points, read once (each read walks every package's metadata)
+_DECLARED = entry_points()
+
+
 def installed(group: str) -> list[Any]:
     """The parts installed packages declare in entry-point group ``prrr_pin.<group>``, in
     their names' order. Raises PrrrPinError naming an entry that cannot be loaded."""
     parts = []
-    for entry in sorted(entry_points(group=f"prrr_pin.{group}"), key=lambda e: e.name):
+    for entry in sorted(_DECLARED.select(group=f"prrr_pin.{group}"), key=lambda e: e.name):
         try:
             parts.append(entry.load())
         except Exception as exc:  # any error of another package's import
