@@ -119,8 +119,10 @@ def pipeline(
 
 
 def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]]:
-    """:meth:`~prrr_pin.robot.Robot.motion_dynamics` with its loop over the steps in the core
-    (the same Pinocchio calls: 1.5 us a step against 4.0 us from Python on the PRRR)."""
+    """The energy account's dynamics along recorded steps, (q, qdot, v, a) -> (T, U, g, tau),
+    row k a step: T_k = 1/2 qd_k^T D(q_k) qd_k [J], U(q_k) [J], g(q_k), tau_k = rnea(q_k, v_k,
+    a_k) [N m or N]; its loop over the steps in the core (1.5 us a step against 4.0 us for the
+    same Pinocchio calls from Python on the PRRR)."""
     dynamics = core.Dynamics(robot.model.saveToString())
 
     def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
@@ -134,8 +136,9 @@ def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]]:
 
 
 def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, ...]]:
-    """:meth:`~prrr_pin.robot.Robot.poses_along` with its loop over the configurations in the
-    core (the same Pinocchio calls)."""
+    """The replay's poses along configurations, (q (F, nq), frame) -> ((F, njoints, 4, 4) world
+    poses of the joint frames, the universe first; (F, 4, 4) of the frame), homogeneous [m], by
+    forward kinematics in a loop in the core."""
     dynamics = core.Dynamics(robot.model.saveToString())
 
     def along(q: np.ndarray, frame_id: int) -> tuple[np.ndarray, ...]:
@@ -178,14 +181,15 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
     first): the same arguments, the same recording."""
     t = np.arange(n + 1, dtype=float) * dt
     core_run = pipeline(robot, tasks, objective, limits, method)
+    copied = [in_core(task) is not None for task in tasks]  # as the pipeline took them
 
     def references(k0: int, k1: int) -> list[Any]:
         """Each task's reference at samples [k0, k1): a built-in one's as tables with a row
         per sample, a Python task's as its ``reference`` gives it."""
         tables = []
-        for task in tasks:
+        for task, as_tables in zip(tasks, copied, strict=True):
             reference = task.reference(t[k0:k1])
-            if in_core(task) is not None:
+            if as_tables:
                 reference = [np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
                              for a in reference]
             tables.append(reference)
