@@ -36,12 +36,13 @@ import pinocchio as pin
 import proxsuite
 from scipy.linalg import lapack
 
-from prrr_pin import compiled
+from prrr_pin import pipeline
 from prrr_pin.config import ExperimentConfig, load_config, parse_config
 from prrr_pin.energy import account
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.loop import task_rows
-from prrr_pin.methods.proxsuite_qp import dense_qp
+from prrr_pin.native import core
+from prrr_pin.objective import defines
 from prrr_pin.problem import StepProblem
 from prrr_pin.recording import PHASES, Recording
 from prrr_pin.state import KinematicState
@@ -53,24 +54,21 @@ METHODS = ("analytic", "qp", "drift_qp", "prioritized")
 #: the PRRR's limits beyond the velocity and position ones, timed per QP method
 LIMIT_SETS = {"box": {}, "acceleration": {"qddot_max": 5.0}, "torque": {"torque_limits": True},
               "both": {"qddot_max": 5.0, "torque_limits": True}}
-TARGET_STEP_US, TARGET_PINK_RATIO, TARGET_FLOOR_RATIO = 15.0, 5.0, 3.0
-COMPILED = "/c"  #: the rows of the compiled core's runs: the method's name and this
 PINK_SOLVERS = {"proxqp": "pink", "daqp": "pink/daqp"}  #: pink's QP solvers and their rows
-#: the compiled core's targets (PRRR drift_qp): its step [us]; how many times faster than pink
-#: with proxqp and with daqp, and than pink on the UR5 and the Panda; one step called from
-#: Python [us]
-TARGET_CORE_US, TARGET_CORE_PINK, TARGET_CORE_DAQP, TARGET_CORE_ARMS, TARGET_CALL_US = (
-    6.0, 15.0, 10.0, 10.0, 10.0)
+#: the targets (PRRR drift_qp): its step [us]; one step called from Python [us]; at most this
+#: many times the floor (bare Pinocchio and proxsuite); how many times faster than pink with
+#: proxqp and with daqp, and than pink on the UR5 and the Panda
+TARGET_STEP_US, TARGET_CALL_US, TARGET_FLOOR_RATIO = 6.0, 10.0, 3.0
+TARGET_PINK, TARGET_DAQP, TARGET_PINK_ARMS = 15.0, 10.0, 10.0
 
 
-def configured(robot: str, method: str, n_steps: int, backend: str = "python", **keys: Any
-               ) -> ExperimentConfig:
-    """The shipped config of ``robot`` with ``method``, ``n_steps`` steps, the step loop on
-    ``backend`` and the ik ``keys``."""
+def configured(robot: str, method: str, n_steps: int, **keys: Any) -> ExperimentConfig:
+    """The shipped config of ``robot`` with ``method``, ``n_steps`` steps and the ik
+    ``keys``."""
     config, _ = load_config(CONFIGS / ROBOTS[robot])
     timing = config.trajectory
     trajectory = timing.model_copy(update={"duration": n_steps * timing.dt})
-    ik = config.ik.model_copy(update={"method": method, "backend": backend, **keys})
+    ik = config.ik.model_copy(update={"method": method, **keys})
     return config.model_copy(update={"ik": ik, "trajectory": trajectory})
 
 
@@ -109,11 +107,10 @@ def active_box_share(rec: Recording, tol: float = 1e-6) -> float:
     return float(np.mean(on_a_side.any(axis=1)))
 
 
-def time_method(robot: str, method: str, n_steps: int, backend: str
-                ) -> tuple[dict, Experiment, Recording]:
-    """One run of prrr_pin's own step loop on ``backend``, and the energy account that follows
-    it [us per step]; also returns its experiment and recording."""
-    exp = build(configured(robot, method, n_steps, backend))
+def time_method(robot: str, method: str, n_steps: int) -> tuple[dict, Experiment, Recording]:
+    """One run of prrr_pin's step loop, and the energy account that follows it [us per step];
+    also returns its experiment and recording."""
+    exp = build(configured(robot, method, n_steps))
     rec = exp.simulate()
     timed = _summary(rec.step_time.sum(axis=1), rec.step_time)
     start = time.perf_counter()
@@ -165,9 +162,9 @@ def time_pink(exp: Experiment, n_steps: int, solver: str) -> dict[str, Any] | No
 
 def time_compiled_step(exp: Experiment, rec: Recording) -> dict[str, Any]:
     """The compiled core's step called once per step from a Python loop, as a user's own loop
-    calls it (:func:`prrr_pin.compiled.pipeline`), along the recorded run: the call alone [us],
+    calls it (:func:`prrr_pin.pipeline`), along the recorded run: the call alone [us],
     the references set beforehand, q integrated by the core in between."""
-    core = compiled.pipeline(exp.robot, exp.tasks, exp.objective, exp.limits, exp.method)
+    core = pipeline(exp.robot, exp.tasks, exp.objective, exp.limits, exp.method)
     for i, task in enumerate(exp.tasks):
         core.set_reference(i, *(np.ascontiguousarray(a).reshape(rec.t.size, -1)
                                 for a in task.reference(rec.t)))
@@ -212,10 +209,13 @@ def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ..
         for task, r in zip(exp.tasks, rows, strict=True):
             e, problem.J[r], ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
             problem.v[r] = ff - task.gain * e
-        exp.objective.fill(state, problem.W, problem.c)
+        W = sum(s * A for term in exp.objective.terms if defines(term, "quadratic")
+                for s, A in [term.quadratic(state)])
+        c = sum(r * b for term in exp.objective.terms if defines(term, "linear")
+                for r, b in [term.linear(state)])
         J, v = problem.J, problem.v
-        H = problem.W + wt * J.T @ J
-        g = problem.c - wt * J.T @ v
+        H = W + wt * J.T @ J
+        g = c - wt * J.T @ v
         problems.append((H, g, rec.qdot_min[k].copy(), rec.qdot_max[k].copy()))
     return problems
 
@@ -231,7 +231,9 @@ def time_floor(exp: Experiment, rec: Recording) -> dict[str, dict[str, Any]]:
     n, nv, dt = rec.n_steps, exp.robot.nv, exp.config.trajectory.dt
     turn = exp.orientation
     R_des = None if turn is None else turn.reference(rec.t)[0]
-    qp = dense_qp(nv, 0)  # the same settings as drift_qp's
+    qp = proxsuite.proxqp.dense.QP(nv, 0, 0, True)
+    for setting, value in core.QP_SETTINGS.items():  # the same settings as drift_qp's
+        setattr(qp.settings, setting, value)
     H, g, lower, upper = problems[0]
     qp.init(H, g, None, None, None, None, None, lower, upper)
     qp.solve()
@@ -278,14 +280,14 @@ def _memory_mb(field: str) -> float:
 def length_child(n_steps: int) -> dict[str, Any]:
     """One drift_qp run of ``n_steps`` on the PRRR: per-step time and memory, in a child
     process whose peak-memory mark is reset just before the run (Linux clear_refs)."""
-    exp = build(configured("prrr", "drift_qp", n_steps, "auto"))  # compiled where it loads
+    exp = build(configured("prrr", "drift_qp", n_steps))
     Path("/proc/self/clear_refs").write_text("5")  # 5: reset the peak resident set size
     before = _memory_mb("VmRSS")
     rec = exp.run()
     peak = _memory_mb("VmHWM")
     arrays = sum(a.nbytes for a in vars(rec).values() if isinstance(a, np.ndarray))
     arrays += sum(a.nbytes for a in vars(rec.energy).values())
-    return {"steps": n_steps, "backend": exp.backend, **_summary(rec.step_time.sum(axis=1)),
+    return {"steps": n_steps, **_summary(rec.step_time.sum(axis=1)),
             "rss_before_mb": before,
             "peak_rss_mb": peak, "arrays_mb": arrays / 1e6}
 
@@ -423,17 +425,14 @@ def run(
     samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
     for _ in range(reps):
         for robot in ROBOTS:
-            for method in METHODS:  # the compiled core's rows
-                timed, exp, rec = time_method(robot, method, n_steps, "compiled")
-                samples[robot, method + COMPILED].append(timed)
+            for method in METHODS:
+                timed, exp, rec = time_method(robot, method, n_steps)
+                samples[robot, method].append(timed)
                 if method == "drift_qp":
                     samples[robot, "drift_qp step"].append(time_compiled_step(exp, rec))
-                    samples[robot, "drift_qp/c+py"].append(time_python_task(exp))
-            runs = {}
-            for method in METHODS:
-                timed, *runs[method] = time_method(robot, method, n_steps, "python")
-                samples[robot, method].append(timed)
-            exp, rec = runs["drift_qp"]  # the peers and the floor: drift_qp's problem
+                    samples[robot, "drift_qp+py"].append(time_python_task(exp))
+                    drift = exp, rec
+            exp, rec = drift  # the peers and the floor: drift_qp's problem
             for solver in PINK_SOLVERS:
                 samples[robot, PINK_SOLVERS[solver]].append(time_pink(exp, n_steps, solver))
             for name, timed in time_floor(exp, rec).items():
@@ -463,7 +462,7 @@ def table(report: dict[str, Any]) -> str:
             names = {"pink": "update / solve_ik / integrate",
                      "pink/daqp": "update / solve_ik / integrate",
                      "drift_qp step": "one compiled step called from Python",
-                     "drift_qp/c+py": "compiled, its frame task written in Python",
+                     "drift_qp+py": "its frame task written in Python",
                      "floor": "pin terms / proxsuite update+solve / pin.integrate",
                      "floor_no_box": "pin terms / LAPACK Cholesky solve / pin.integrate"}
             phases = " / ".join(f"{v:.1f}" for v in r.get("phases_us", []))
@@ -473,28 +472,18 @@ def table(report: dict[str, Any]) -> str:
                          f"   {phases}  ({note})")
     lines += ["", "targets (PRRR, drift_qp):"]
     prrr = report["robots"]["prrr"]
-    step = prrr["drift_qp"]["median_us"]
-    lines.append(f"  step <= {TARGET_STEP_US:g} us: {step:.1f} us "
-                 f"({'met' if step <= TARGET_STEP_US else f'{step / TARGET_STEP_US:.1f}x over'})")
-    if prrr["pink"] is not None:
-        ratio = prrr["pink"]["median_us"] / step
-        lines.append(f"  >= {TARGET_PINK_RATIO:g}x faster than pink: {ratio:.1f}x "
-                     f"({'met' if ratio >= TARGET_PINK_RATIO else 'missed'})")
-    ratio = step / prrr["floor"]["median_us"]
-    lines.append(f"  <= {TARGET_FLOOR_RATIO:g}x the floor: {ratio:.1f}x "
-                 f"({'met' if ratio <= TARGET_FLOOR_RATIO else 'missed'})")
-    lines += ["", "targets of the compiled core (drift_qp):"]
-    core = prrr["drift_qp" + COMPILED]["median_us"]
-    call = prrr["drift_qp step"]["median_us"]
-    checks = [(f"PRRR step <= {TARGET_CORE_US:g} us", core, core <= TARGET_CORE_US, "us"),
+    step, call = prrr["drift_qp"]["median_us"], prrr["drift_qp step"]["median_us"]
+    floor = step / prrr["floor"]["median_us"]
+    checks = [(f"step <= {TARGET_STEP_US:g} us", step, step <= TARGET_STEP_US, "us"),
               (f"one step called from Python <= {TARGET_CALL_US:g} us", call,
-               call <= TARGET_CALL_US, "us")]
-    for robot, row in report["robots"].items() if np.isfinite(core) else ():
-        for peer, want in (("pink", TARGET_CORE_PINK if robot == "prrr" else TARGET_CORE_ARMS),
-                           ("pink/daqp", TARGET_CORE_DAQP if robot == "prrr" else None)):
+               call <= TARGET_CALL_US, "us"),
+              (f"<= {TARGET_FLOOR_RATIO:g}x the floor", floor, floor <= TARGET_FLOOR_RATIO, "x")]
+    for robot, row in report["robots"].items():
+        for peer, want in (("pink", TARGET_PINK if robot == "prrr" else TARGET_PINK_ARMS),
+                           ("pink/daqp", TARGET_DAQP if robot == "prrr" else None)):
             if row[peer] is None or want is None:
                 continue
-            ratio = row[peer]["median_us"] / row["drift_qp" + COMPILED]["median_us"]
+            ratio = row[peer]["median_us"] / row["drift_qp"]["median_us"]
             checks.append((f"{robot} >= {want:g}x faster than {peer}", ratio, ratio >= want, "x"))
     for what, value, met, unit in checks:
         lines.append(f"  {what}: {value:.1f} {unit} ({'met' if met else 'missed'})")
@@ -508,11 +497,11 @@ def table(report: dict[str, Any]) -> str:
     for method, row in report["limits"].items():
         lines.append(f"{method:<12} " + " ".join(
             f"{row[name]['median_us']:>8.1f} / {row[name]['p95_us']:>7.1f}" for name in LIMIT_SETS))
-    lines += ["", f"{'steps':>9} {'backend':>9} {'median':>8} {'p95':>8} {'arrays MB':>10} "
+    lines += ["", f"{'steps':>9} {'median':>8} {'p95':>8} {'arrays MB':>10} "
               f"{'RSS before':>11} {'peak RSS':>9} {'peak - before - arrays':>23}"]
     for r in report["lengths"]:
         extra = r["peak_rss_mb"] - r["rss_before_mb"] - r["arrays_mb"]
-        lines.append(f"{r['steps']:>9} {r['backend']:>9} {r['median_us']:>8.1f} "
+        lines.append(f"{r['steps']:>9} {r['median_us']:>8.1f} "
                      f"{r['p95_us']:>8.1f} "
                      f"{r['arrays_mb']:>10.1f} {r['rss_before_mb']:>11.1f} "
                      f"{r['peak_rss_mb']:>9.1f} {extra:>23.1f}")

@@ -38,7 +38,6 @@ def sweep_points(folder: Path, n: int, steps: int) -> list[Point]:
     data = yaml.safe_load((ROOT / "configs" / "drift_corrected.yaml").read_text())
     data["robot"]["urdf"] = str(ROOT / "urdf" / "prrr.urdf")
     data["trajectory"]["duration"] = steps * data["trajectory"]["dt"]
-    data["ik"]["backend"] = "python"  # the path docs/benchmarks.md measured
     (folder / "base.yaml").write_text(yaml.safe_dump(data))
     weights = [10.0 + 10.0 * k for k in range(n)]
     (folder / "sweep.yaml").write_text(yaml.safe_dump(

@@ -28,7 +28,7 @@ nanobind_add_module(_core NOMINSIZE
   src/model.cpp src/dynamics.cpp src/state.cpp src/tasks.cpp src/objective.cpp src/limits.cpp src/proxqp.cpp
   src/methods/analytic.cpp src/methods/drift_qp.cpp src/methods/bounded_qp.cpp
   src/methods/prioritized.cpp src/loop.cpp src/python_parts.cpp src/bind_objective.cpp src/bind_limits.cpp
-  src/bind_tasks.cpp src/bind_state.cpp src/bindings.cpp)
+  src/bind_tasks.cpp src/bind_state.cpp src/bind_methods.cpp src/bindings.cpp)
 target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
 # beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

@@ -1,7 +1,6 @@
 """The end effector kept above a floor: an inequality limit of your own, written in Python,
 run inside the compiled step loop. The PRRR arm follows the paper's circle, whose lowest
-part lies below the floor; the limit keeps the hand on the floor there, and the run is the
-same on the Python path.
+part lies below the floor; the limit keeps the hand on the floor there.
 
     python examples/own_limit.py [--depth 1.5]
 
@@ -34,7 +33,6 @@ from prrr_pin import (
     Potential,
     Robot,
     VelocityLimit,
-    compiled,
     paper_circle,
     prrr_urdf,
     simulate,
@@ -75,14 +73,10 @@ def main() -> None:
     limits = Limits([VelocityLimit(-arm.velocity_limit, arm.velocity_limit),
                      PositionLimit(arm.position_limits, arm.nv), floor], arm.nv)
     dt, n_steps = 1e-3, 6283  # one turn of the circle
-    runs = {}
-    for name, loop in (("compiled", compiled.simulate), ("Python", simulate)):
-        method = DriftQP(arm.nv, task.n_rows, limits.n_rows)
-        begin = time.perf_counter()
-        runs[name] = loop(arm, [task], objective, limits, method, q0, dt, n_steps)
-        runs[name].wall_us = (time.perf_counter() - begin) / n_steps * 1e6
-
-    rec = runs["compiled"]
+    method = DriftQP(arm.nv, task.n_rows, limits.n_rows)
+    begin = time.perf_counter()
+    rec = simulate(arm, [task], objective, limits, method, q0, dt, n_steps)
+    wall_us = (time.perf_counter() - begin) / n_steps * 1e6
     heights = np.array([arm.frame_pose(q, ee)[Z, 3] for q in rec.q])
     lowest_path = (start[1] + np.cos(rec.t) - 1.0).min()  # the circle's x_d(t), z row
     statuses = np.bincount(rec.status, minlength=4)
@@ -90,9 +84,7 @@ def main() -> None:
           f"lowest height {heights.min():.6f} m")
     print(f"{n_steps} steps ({statuses[0]} solved, {statuses[3]} failed); largest tracking "
           f"error {np.abs(rec.task_error).max():.3f} m (on the floor)")
-    print(f"compiled {runs['compiled'].wall_us:.1f} us a step with the floor in Python, the "
-          f"Python path {runs['Python'].wall_us:.1f} us; q apart by at most "
-          f"{np.abs(rec.q - runs['Python'].q).max():.2g}")
+    print(f"{wall_us:.1f} us a step, the floor's Python call included")
 
 
 if __name__ == "__main__":

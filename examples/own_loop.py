@@ -2,12 +2,12 @@
 controller running at a fixed rate, chasing a target whose position arrives each tick (here a
 point circling the PRRR arm's workspace, as a camera or a joystick would report it).
 
-    python examples/own_loop.py [--rate 200] [--duration 3] [--compiled]
+    python examples/own_loop.py [--rate 200] [--duration 3]
 
-Each tick reads the target, updates the kinematic state at q, fills the step problem (task,
-energy objective, velocity and position limits) and solves it; the joint velocity would go to
-the drives, and here it is integrated. Every part is built once, before the loop. With
-``--compiled`` the same parts run as one step of the compiled core (prrr_pin.compiled).
+Each tick reads the target and asks the compiled core for one step: the kinematic state at
+q, the step problem (task, energy objective, velocity and position limits) and its solve; the
+joint velocity would go to the drives, and here it is integrated. Every part is built once,
+before the loop (prrr_pin.pipeline).
 """
 
 from __future__ import annotations
@@ -27,9 +27,9 @@ from prrr_pin import (
     PositionLimit,
     Potential,
     Robot,
-    StepProblem,
+    Status,
     VelocityLimit,
-    compiled,
+    pipeline,
     prrr_urdf,
 )
 
@@ -49,7 +49,6 @@ def main() -> None:
     args = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     args.add_argument("--rate", type=float, default=200.0, help="control rate [Hz]")
     args.add_argument("--duration", type=float, default=3.0, help="how long to run [s]")
-    args.add_argument("--compiled", action="store_true", help="step in the compiled core")
     options = args.parse_args()
     dt = 1.0 / options.rate
 
@@ -65,35 +64,17 @@ def main() -> None:
     limits = Limits([VelocityLimit(-arm.velocity_limit, arm.velocity_limit),
                      PositionLimit(arm.position_limits, arm.nv)], arm.nv)
     method = DriftQP(arm.nv, task.n_rows)
-    problem = StepProblem(arm.nv, task.n_rows)
-    problem.set_weights(np.full(task.n_rows, task.weight))
-    now = np.zeros(1)
+    core = pipeline(arm, [task], objective, limits, method)  # the parts, built once
 
     def step(q: np.ndarray, qdot: np.ndarray, t: float) -> tuple[np.ndarray, float]:
         """(the joint velocity for this tick [rad/s, m/s], the task error [m])."""
-        state.update(q)
-        now[0] = t
-        e, J, ff = task.compute(state, task.reference(now), 0)
-        problem.J[:], problem.v[:] = J, ff - task.gain * e
-        objective.fill(state, problem.W, problem.c)
-        problem.lower, problem.upper = limits.box(q, qdot, dt)
-        result = method.solve(problem)
-        if result.status.name == "FAILED":
+        core.set_reference(0, target.point[None], target.velocity[None])
+        result = core.step(q, qdot, dt, 0)
+        if result.status == Status.FAILED:
             raise SystemExit(f"t = {t:.3f} s: no joint velocity within the limits")
-        return result.qdot.copy(), float(np.linalg.norm(e))  # the result object is reused
-
-    if options.compiled:  # the same parts, one step of the core
-        core = compiled.pipeline(arm, [task], objective, limits, method)
-
-        def step(q: np.ndarray, qdot: np.ndarray, t: float) -> tuple[np.ndarray, float]:
-            core.set_reference(0, target.point[None], target.velocity[None])
-            result = core.step(q, qdot, dt, 0)
-            if result.status == 3:  # FAILED
-                raise SystemExit(f"t = {t:.3f} s: no joint velocity within the limits")
-            return result.qdot.copy(), float(np.linalg.norm(core.task_error))
+        return result.qdot.copy(), float(np.linalg.norm(core.task_error))  # result is reused
 
     qdot = np.zeros(arm.nv)  # at rest
-    step(q, qdot, 0.0)  # once before the loop: the first step loads scipy's linear algebra
 
     errors, step_us, late = [], [], 0
     t0 = time.perf_counter()

@@ -40,7 +40,7 @@ _WHERE = {
     "DriftQP": "methods.drift_qp", "Prioritized": "methods.prioritized",
     "Circle": "trajectories.circle", "Line": "trajectories.line",
     "Orientation": "trajectories.orientation", "paper_circle": "trajectories.circle",
-    "simulate": "loop", "Recording": "recording",
+    "simulate": "loop", "pipeline": "loop", "Recording": "recording",
     "account": "energy", "EnergyRecord": "recording", "energy_metrics": "energy",
     "ExperimentConfig": "config", "load_config": "config", "parse_config": "config",
     "Experiment": "experiment", "build": "experiment",

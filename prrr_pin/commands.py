@@ -58,7 +58,7 @@ def _report(out_dir: Path, summary: dict[str, Any]) -> str:
         f"{out_dir}: {m['steps']} steps{stopped} ({counts}); tracking error"
         f" max {m['tracking_error_max']:.3g} m, final {m['tracking_error_final']:.3g} m;"
         f"{energy} step median {m['step_time_median_us']:.1f} us"
-        f" ({summary['backend']}, solver {m['phase_median_us']['solver']:.1f} us);"
+        f" (solver {m['phase_median_us']['solver']:.1f} us);"
         f" bound violation {m['bound_violation_max']:.2g}"
     )
 
@@ -216,7 +216,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     c = exp.config
     tasks = ", ".join(task.what for task in exp.tasks)
     print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
-          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps; {exp.backend})")
+          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps)")
     _notes(exp)
     try:  # what run would need for its replay, read without the [viz] extra
         exp.robot.visual_model()

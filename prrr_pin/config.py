@@ -82,9 +82,14 @@ class _IKKeys(Section):
     """Feedback gain [1/s] of every task without its own, or one per task row."""
     wt: TaskWeight = 300.0
     """The soft methods' task weight, for tasks without their own."""
-    backend: Literal["auto", "compiled", "python"] = "auto"
-    """Where the step loop runs: the compiled core, the Python path, or auto (compiled where
-    the core has every part of the experiment)."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_backend(cls, data: Any) -> Any:
+        if isinstance(data, dict) and "backend" in data:
+            raise ValueError("backend is no longer a key: every run steps in the compiled "
+                             "core, parts of your own included (delete it)")
+        return data
 
 
 class IKConfig(_IKKeys, *OBJECTIVE_TERMS, *LIMITS, *METHOD_OPTIONS):  # type: ignore[misc]

@@ -16,16 +16,33 @@ config).
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
-from . import compiled
 from .loop import CHUNK
+from .native import core
 from .objective import Objective
 from .recording import EnergyRecord, Recording
 from .robot import Robot
+
+
+def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]]:
+    """The energy account's dynamics along recorded steps, (q, qdot, v, a) -> (T, U, g, tau),
+    row k a step: T_k = 1/2 qd_k^T D(q_k) qd_k [J], U(q_k) [J], g(q_k), tau_k = rnea(q_k, v_k,
+    a_k) [N m or N]; its loop over the steps in the core (1.5 us a step against 4.0 us for the
+    same Pinocchio calls from Python on the PRRR)."""
+    dynamics = core.Dynamics(robot.model.saveToString())
+
+    def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
+              ) -> tuple[np.ndarray, ...]:
+        n, nv = qdot.shape
+        T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, nv)), np.empty((n, nv))
+        dynamics.along(q, qdot, velocity, acceleration, T, U, g, tau)
+        return T, U, g, tau
+
+    return along
 
 
 def step_velocities(
@@ -50,15 +67,14 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> En
     """The energy account of ``rec``, run on ``robot`` with ``objective`` and steps of ``dt``
     seconds."""
     n, nv = rec.n_steps, robot.nv
-    # the core's loop over the steps where it loads, else Pinocchio's from Python
-    motion_dynamics = compiled.motion_dynamics(robot)
+    along = motion_dynamics(robot)
     out = EnergyRecord(
         kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=np.empty(n + 1),
     )
     for steps, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
-        T, U, g, tau = motion_dynamics(rec.q[steps], qdot, v, a)
+        T, U, g, tau = along(rec.q[steps], qdot, v, a)
         out.kinetic_energy[steps] = T
         out.potential_energy[steps] = U
         out.torque[steps] = tau

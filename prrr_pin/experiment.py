@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import compiled, registry
+from . import registry
 from .config import ExperimentConfig, RobotConfig
 from .context import BuildContext
 from .energy import account
@@ -39,7 +39,6 @@ class Experiment:
     objective: Objective
     limits: Limits
     method: Method
-    backend: str = "python"  #: where the step loop runs: "compiled" or "python"
     #: what the run will do that the config did not say, a line each (``validate`` and
     #: ``run`` print them)
     notes: tuple[str, ...] = ()
@@ -69,8 +68,7 @@ class Experiment:
         """The step loop alone (:func:`prrr_pin.loop.simulate`), with the path's desired and
         actual positions and the orientation error drawn from its task errors."""
         timing = self.config.trajectory
-        loop = compiled.simulate if self.backend == "compiled" else simulate
-        rec = loop(self.robot, self.tasks, self.objective, self.limits, self.method, self.q0,
+        rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method, self.q0,
                    timing.dt, timing.n_steps, on_progress)
         rows = dict(zip(map(id, self.tasks), task_rows(self.tasks), strict=True))
         path = self.path
@@ -181,27 +179,21 @@ def _build(config: ExperimentConfig) -> Experiment:
                            if (term := options.objective_term(ik, context)) is not None])
     _check_metric(context, ik.metric)
     method_class = next(method for method in registry.METHODS if method.name == ik.method)
+    honours_limits = getattr(method_class, "honours_limits", True)
     limits = []
     for options in registry.LIMITS:
         limit = options.limit(ik, context)
         key = getattr(options, "OPT_IN", None)  # a limit the config turns on explicitly
-        if limit is not None and key is not None and not method_class.honours_limits:
+        if limit is not None and key is not None and not honours_limits:
             raise ConfigError(f"ik.{key}: {ik.method} knows no limits (give it to a QP "
                               "method: qp, drift_qp or prioritized)")
         if limit is not None:
             limits.append(limit)
     combined = Limits(limits, nv)
     method = method_class.from_config(ik, nv, m, combined.n_rows)
-    notes = _unbounded(robot, ik.method, method_class.honours_limits and ik.qdot_max is None)
+    notes = _unbounded(robot, ik.method, honours_limits and ik.qdot_max is None)
     exp = Experiment(config, robot, q0, tasks, objective, combined, method,
                      notes=(*traj.notes(), *notes))
-    if ik.backend != "python":
-        part = compiled.part_missing(robot, tasks, objective, combined, method)
-        if part is None:
-            exp.backend = "compiled"
-        elif ik.backend == "compiled":
-            raise ConfigError("ik.backend: compiled, but the compiled core runs an "
-                              f"experiment only where {part}")
     return exp
 
 

@@ -23,8 +23,8 @@ import umsgpack
 import zmq
 from pinocchio.visualize import MeshcatVisualizer
 
-from . import compiled
 from .errors import PrrrPinError
+from .native import core
 from .recording import Recording
 from .results import write_whole
 from .robot import Robot
@@ -103,7 +103,21 @@ class _ServerWindow:
         self._socket.close()
 
 
-#: :func:`prrr_pin.compiled.poses_along` of a robot: (q, frame) -> poses
+def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, ...]]:
+    """The replay's poses along configurations, (q (F, nq), frame) -> ((F, njoints, 4, 4) world
+    poses of the joint frames, the universe first; (F, 4, 4) of the frame), homogeneous [m], by
+    forward kinematics in a loop in the core."""
+    dynamics = core.Dynamics(robot.model.saveToString())
+
+    def along(q: np.ndarray, frame_id: int) -> tuple[np.ndarray, ...]:
+        joints, frame = np.empty((len(q), 16 * dynamics.njoints)), np.empty((len(q), 16))
+        dynamics.poses_along(q, frame_id, joints, frame)
+        return joints.reshape(len(q), -1, 4, 4), frame.reshape(len(q), 4, 4)
+
+    return along
+
+
+#: :func:`poses_along` of a robot: (q, frame) -> poses
 PosesAlong = Callable[[np.ndarray, int], tuple[np.ndarray, ...]]
 
 
@@ -175,7 +189,7 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     ghost = None if i == 0 else [*_rgb(trace_color), GHOST_OPACITY]
     viz.loadViewerModel(rootNodeName=f"{root}/robot", visual_color=ghost)
     viz.display(rec.q[0])
-    along = compiled.poses_along(run.robot)
+    along = poses_along(run.robot)
     actual, desired = _paths(run, along)
     vis[f"{root}/desired"].set_object(_line(desired, DESIRED_COLOR))
     vis[f"{root}/actual"].set_object(_line(actual, trace_color))

@@ -1,5 +1,5 @@
 """The kinematic state of one step: one Pinocchio pass at q, which every task, objective term
-and limit of the step reads, on either path (the core's class, cpp/src/state.cpp; the compiled
+and limit of the step reads (the core's class, cpp/src/state.cpp; the compiled
 loop hands its own to parts written in Python)::
 
     KinematicState(robot).update(q)   joint placements and Jacobians (forward kinematics

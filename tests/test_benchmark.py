@@ -23,7 +23,7 @@ _spec.loader.exec_module(benchmark)
 
 @pytest.mark.parametrize("robot", ["prrr", "panda"])
 def test_floor_solves_the_same_problems_as_drift_qp(robot: str) -> None:
-    timed, exp, rec = benchmark.time_method(robot, "drift_qp", 40, "python")
+    timed, exp, rec = benchmark.time_method(robot, "drift_qp", 40)
     assert len(timed["phases_us"]) == len(PHASES) and timed["median_us"] > 0
     floors = benchmark.time_floor(exp, rec)
     assert floors["floor"]["max_qdot_difference"] < 1e-6  # bare proxsuite, same answers
@@ -33,7 +33,7 @@ def test_floor_solves_the_same_problems_as_drift_qp(robot: str) -> None:
 
 def test_pink_solves_the_same_path() -> None:
     pytest.importorskip("pink", reason="pin-pink is optional: pip install -e '.[bench]'")
-    _, exp, _ = benchmark.time_method("prrr", "drift_qp", 20, "python")
+    _, exp, _ = benchmark.time_method("prrr", "drift_qp", 20)
     for solver in benchmark.PINK_SOLVERS:
         timed = benchmark.time_pink(exp, 20, solver)
         assert timed is not None and len(timed["phases_us"]) == 3 and timed["median_us"] > 0
@@ -41,7 +41,7 @@ def test_pink_solves_the_same_path() -> None:
 
 @pytest.mark.parametrize("robot", ["prrr", "panda"])
 def test_the_compiled_step_called_from_python_retraces_the_run(robot: str) -> None:
-    _, exp, rec = benchmark.time_method(robot, "drift_qp", 40, "compiled")
+    _, exp, rec = benchmark.time_method(robot, "drift_qp", 40)
     timed = benchmark.time_compiled_step(exp, rec)
     assert timed["max_q_difference"] < 1e-12 and timed["median_us"] > 0
 
@@ -78,8 +78,7 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
     for row in report["robots"].values():
         assert {"analytic", "qp", "drift_qp", "pink", "pink/daqp", "floor", "floor_no_box"} <= set(
             row)
-        assert {m + benchmark.COMPILED for m in benchmark.METHODS} | {
-            "drift_qp step", "drift_qp/c+py"} <= set(row)
+        assert {"prioritized", "drift_qp step", "drift_qp+py"} <= set(row)
     assert report["machine"]["cpu"] and report["lengths"][0]["steps"] == 200
     assert set(report["limits"]) == {"qp", "drift_qp", "prioritized"}
     assert all(set(row) == set(benchmark.LIMIT_SETS) for row in report["limits"].values())

@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import os
 import select
 import signal
 import socket
@@ -677,28 +676,6 @@ def test_the_installed_command_reports_without_traceback(tmp_path) -> None:
     assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
 
 
-def test_sigint_leaves_readable_partial_results(tmp_path: Path) -> None:
-    # the Python path: the compiled core runs these 600 000 steps in the 6 s waited
-    config = short_copy(ROOT / "configs" / "drift_corrected.yaml", tmp_path, duration=600.0,
-                        backend="python")
-    out = tmp_path / "out"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "prrr_pin.cli", "run", str(config), "--out", str(out), "--quiet"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )
-    time.sleep(6.0)  # imports, model, then a few thousand steps
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
-    rec, summary = read_run(out)
-    assert summary["interrupted"] is True and rec.interrupted
-    n = rec.n_steps
-    assert 0 < n < 600_000 and summary["metrics"]["steps"] == n
-    assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,)
-    assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
-    assert os.path.getsize(out / "plots" / "path.png") > 1000
-
-
 def resident_mb(pid: int) -> float:
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmRSS:"):
@@ -727,10 +704,12 @@ def test_a_stop_in_the_compiled_loop_keeps_the_finished_steps(tmp_path: Path, st
     assert proc.returncode == 128 + stop, err
     assert "Traceback" not in err
     rec, summary = read_run(out)
-    assert summary["interrupted"] is True and rec.interrupted and summary["backend"] == "compiled"
+    assert summary["interrupted"] is True and rec.interrupted
     n = rec.n_steps
     assert 0 < n < 3_000_000 and summary["metrics"]["steps"] == n
+    assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,)
     assert f"{n} steps of 3000000, interrupted" in report
+    assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
 
 
 def read_line(stream, timeout_s: float) -> str:
@@ -902,6 +881,8 @@ def test_set_changes_a_key_as_the_file_would(tmp_path: Path) -> None:
     ("ik.K.x=1", "--set ik.K.x: ik.K is 10.0, not a mapping"),
     ("ik.wt", "--set ik.wt: expected KEY=VALUE, KEY a dotted path such as ik.wt"),
     ("ik.wt=[1,", "--set ik.wt: '[1,' is not a YAML value"),
+    ("ik.backend=python", "ik: backend is no longer a key: every run steps in the compiled "
+                          "core, parts of your own included (delete it)"),
 ])
 def test_a_bad_set_is_one_line_and_exit_2(tmp_path, capsys, setting, message) -> None:
     for command in (["validate"], ["run", "--out", str(tmp_path / "out")],

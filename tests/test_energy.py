@@ -8,6 +8,7 @@ from functools import cache
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import PRRR_URDF, ROOT, paper_jacobian
 from oracles import gravity, inverse_dynamics, load_robot, mass_matrix, potential_energy
@@ -198,3 +199,32 @@ def test_a_posture_term_keeps_the_panda_near_its_start_and_reports_its_value() -
         expected = (ik.wk * record.kinetic_energy[k] + ik.wp * gravity(robot, q[k]) @ qdot[k]
                     + posture[k])
         assert record.objective[k] == pytest.approx(expected, rel=1e-5, abs=1e-6)
+
+
+def python_dynamics(robot, q, qdot, velocity, acceleration):
+    """T, U, g, tau along recorded steps by Pinocchio's calls from Python, one step at a
+    time."""
+    model, data = robot.model, robot.model.createData()
+    n = len(qdot)
+    T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, model.nv)), np.empty((n, model.nv))
+    for k in range(n):
+        T[k] = pin.computeKineticEnergy(model, data, q[k], qdot[k])
+        U[k] = pin.computePotentialEnergy(model, data)
+        g[k] = pin.computeGeneralizedGravity(model, data, q[k])
+        tau[k] = pin.rnea(model, data, q[k], velocity[k], acceleration[k])
+    return T, U, g, tau
+
+
+@pytest.mark.parametrize("stem", ["drift_corrected", "panda_circle"])
+def test_the_motion_dynamics_are_pinocchios_from_python(stem: str) -> None:
+    """The energy account's loop over the steps, in the core, against the same Pinocchio
+    calls from Python (the Panda with its fingers locked)."""
+    exp = build(load_config(ROOT / "configs" / f"{stem}.yaml")[0])
+    rec = exp.simulate()
+    dt = exp.config.trajectory.dt
+    v = 0.5 * (np.vstack([np.zeros(exp.robot.nv), rec.qdot[:-1]]) + rec.qdot)
+    a = np.diff(np.vstack([np.zeros(exp.robot.nv), rec.qdot]), axis=0) / dt
+    fast = energy.motion_dynamics(exp.robot)(rec.q[:-1], rec.qdot, v, a)
+    slow = python_dynamics(exp.robot, rec.q[:-1], rec.qdot, v, a)
+    for got, want in zip(fast, slow, strict=True):
+        assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max())

@@ -9,7 +9,6 @@ import sys
 from pathlib import Path
 
 import nbformat
-import pytest
 from conftest import ROOT
 from nbclient import NotebookClient
 
@@ -28,9 +27,8 @@ def test_every_example_is_tested() -> None:
     assert sorted(tested) == sorted(p.name for p in EXAMPLES.glob("*.py"))
 
 
-@pytest.mark.parametrize("backend", [[], ["--compiled"]], ids=["python", "compiled"])
-def test_own_loop_keeps_its_rate_and_tracks_the_target(tmp_path, backend: list[str]) -> None:
-    out = run("own_loop.py", "--rate", "100", "--duration", "1", *backend, cwd=tmp_path)
+def test_own_loop_keeps_its_rate_and_tracks_the_target(tmp_path) -> None:
+    out = run("own_loop.py", "--rate", "100", "--duration", "1", cwd=tmp_path)
     ticks, late = re.search(r"(\d+) ticks at 100 Hz: (\d+) late", out).groups()
     assert int(ticks) == 100 and int(late) < 50  # a loaded CI machine may miss a few
     assert float(re.search(r"tracking error: max ([\d.e-]+) m", out).group(1)) < 0.01
@@ -45,14 +43,13 @@ def test_waypoints_are_reached(tmp_path) -> None:
 
 def test_a_floor_of_your_own_holds_the_hand_inside_the_compiled_loop(tmp_path) -> None:
     """The circle dips 0.5 m below the floor: the hand stays on it (the damper's row keeps z
-    at or above it), every step solved, the compiled run the Python path's."""
+    at or above it), every step solved."""
     out = run("own_limit.py", "--depth", "1.5", cwd=tmp_path)
     floor, dip, lowest = map(float, re.search(
         r"floor at ([-\d.]+) m, the circle dips to ([-\d.]+) m: the hand's lowest height "
         r"([-\d.]+) m", out).groups())
     assert dip < floor - 0.4 and floor - 1e-9 <= lowest < floor + 1e-3
     assert "6283 steps (6283 solved, 0 failed)" in out
-    assert float(re.search(r"q apart by at most ([\d.e+-]+)", out).group(1)) < 1e-9
 
 
 def test_the_panda_example_writes_a_run_that_replays(tmp_path) -> None:

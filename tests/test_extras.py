@@ -92,4 +92,4 @@ def test_validate_loads_neither_scipy_nor_an_extra() -> None:
                          check=True).stdout
     assert out.splitlines() == ["prrr:prioritized: ok (prioritized, 4-DoF "
                                 f"{shipped.prrr_urdf()}, tasks on the position of frame 'ee', "
-                                f"paper_circle, 6283 steps; compiled)", "[]"]
+                                f"paper_circle, 6283 steps)", "[]"]

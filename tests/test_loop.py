@@ -4,15 +4,22 @@ done."""
 
 from __future__ import annotations
 
+import dataclasses
+import os
+import re
+import signal
+
 import numpy as np
+import pinocchio as pin
 import pytest
 from conftest import Q_START, ROOT, paper_fk
 from oracles import PANDA_LOCKED, inverse_dynamics, load_robot
 from scipy.spatial.transform import Rotation
+from test_methods import lexicographic_by_faces
 
 from prrr_pin import loop
 from prrr_pin.config import load_config
-from prrr_pin.experiment import build
+from prrr_pin.experiment import Experiment, build
 from prrr_pin.limits import Limit, Limits
 from prrr_pin.limits.position import PositionLimit
 from prrr_pin.limits.velocity import VelocityLimit
@@ -26,6 +33,7 @@ from prrr_pin.problem import Status
 from prrr_pin.recording import EnergyRecord, Recording
 from prrr_pin.robot import Robot
 from prrr_pin.sources.example_robot_data import ExampleRobotData
+from prrr_pin.state import KinematicState
 from prrr_pin.tasks.frame_orientation import FrameOrientation
 from prrr_pin.tasks.frame_position import FramePosition
 from prrr_pin.trajectories.circle import paper_circle
@@ -276,3 +284,226 @@ def test_the_shipped_prioritized_run_ends_on_the_path() -> None:
     rec = build(load_config(ROOT / "configs" / "prioritized.yaml")[0]).simulate()
     assert np.all(rec.status != Status.FAILED) and np.any(rec.status == Status.LIMITED)
     assert np.linalg.norm(rec.x[-1] - rec.x_des[-1]) < 1e-4
+
+
+def shipped_experiment(name: str) -> Experiment:
+    return build(load_config(ROOT / "configs" / f"{name}.yaml")[0])
+
+
+def test_limited_steps_are_the_two_stage_optimum() -> None:
+    """Sampled LIMITED steps of the shipped prioritized run, rebuilt here at its own q (W, c
+    from D and g, the box by the velocity and position rules): both stages solved on every
+    face of the box (the least task residual the box allows, then the least energy at that
+    task velocity), to 1e-9."""
+    exp = shipped_experiment("prioritized")
+    rec = exp.simulate()
+    limited = np.flatnonzero(rec.status == Status.LIMITED)
+    assert limited.size > 1000
+    task, state = exp.tasks[0], KinematicState(exp.robot)
+    for k in limited[:: limited.size // 100]:
+        state.update(rec.q[k])
+        e, J, ff = task.compute(state, task.reference(rec.t[k : k + 1]), 0)
+        kinetic, potential = exp.objective.terms
+        W, c = kinetic.wk * state.D, potential.wp * state.g
+        limits = exp.robot.position_limits
+        gain = exp.limits.limits[1].gain
+        lower, upper = -exp.limits.limits[0].qdot_max, exp.limits.limits[0].qdot_max.copy()
+        rows = limits.v_index
+        lower[rows] = np.clip(gain * (limits.lower - rec.q[k, limits.q_index]) / 0.001,
+                              lower[rows], upper[rows])
+        upper[rows] = np.clip(gain * (limits.upper - rec.q[k, limits.q_index]) / 0.001,
+                              lower[rows], upper[rows])
+        best = lexicographic_by_faces(W, c, J, ff - task.gain * e, lower, upper)
+        assert np.abs(rec.qdot[k] - best).max() < 1e-9, k
+
+
+class OwnTask(FramePosition):
+    """A task of the user's: its rows computed in Python (here by the built-in's own call),
+    so the core calls it."""
+
+    def compute(self, state, reference, i):
+        return super().compute(state, reference, i)
+
+
+class OwnKinetic(Kinetic):
+    def quadratic(self, state):
+        return super().quadratic(state)
+
+
+class OwnPotential(Potential):
+    def linear(self, state):
+        return super().linear(state)
+
+
+class OwnVelocity(VelocityLimit):
+    def bounds(self, q, qdot_previous, dt):
+        return super().bounds(q, qdot_previous, dt)
+
+
+class OwnPosition(PositionLimit):
+    def bounds(self, q, qdot_previous, dt):
+        return super().bounds(q, qdot_previous, dt)
+
+
+class Renamed(FramePosition):
+    """A subclass that computes nothing of its own: the core copies it whole."""
+
+
+def own_parts(exp):
+    """``exp`` with each part replaced by a subclass of its own, which the core calls in
+    Python (the drift-corrected QP's frame task, kinetic and potential terms, velocity and
+    position limits)."""
+    task = exp.tasks[0]
+    kinetic, potential = exp.objective.terms
+    velocity, position = exp.limits.limits
+    return dataclasses.replace(
+        exp, tasks=[OwnTask(task.frame, task.frame_id, task.axes, task.trajectory, task.gain,
+                            task.weight)],
+        objective=Objective([OwnKinetic(kinetic.wk, kinetic.metric),
+                             OwnPotential(potential.wp)]),
+        limits=Limits([OwnVelocity(velocity.qdot_min, velocity.qdot_max),
+                       OwnPosition(position.limits, exp.robot.nv, position.gain)],
+                      exp.robot.nv))
+
+
+def test_parts_written_in_python_run_inside_the_compiled_loop() -> None:
+    """Each part of the drift-corrected QP as a Python subclass, called from the C++ step with
+    the core's state: the run is the built-in parts' run, at every step."""
+    exp = shipped_experiment("drift_corrected")
+    own = own_parts(exp)
+    assert [loop.in_core(part) for part in (*own.tasks, *own.objective.terms,
+                                                  *own.limits.limits)] == [None] * 5
+    built_in, python = exp.simulate(), own.simulate()
+    assert (python.status == built_in.status).all()
+    assert np.abs(python.q - built_in.q).max() <= 1e-12
+    assert np.abs(python.task_error - built_in.task_error).max() <= 1e-12
+
+
+def test_a_part_that_computes_nothing_of_its_own_is_copied_into_the_core() -> None:
+    exp = shipped_experiment("drift_corrected")
+    task = exp.tasks[0]
+    renamed = Renamed(task.frame, task.frame_id, task.axes, task.trajectory, task.gain,
+                      task.weight)
+    assert loop.in_core(renamed) == loop.in_core(task) == "task"
+    assert loop.in_core(OwnTask(task.frame, task.frame_id, task.axes, task.trajectory)) is None
+
+
+class WrongRows(FramePosition):
+    def compute(self, state, reference, i):
+        e, J_e, ff = super().compute(state, reference, i)
+        return np.append(e, 0.0), J_e, ff
+
+
+class NeedsPinocchio(OwnKinetic):
+    def quadratic(self, state):
+        return self.wk, state.data.M
+
+
+def test_a_python_part_that_answers_wrongly_is_named() -> None:
+    exp = shipped_experiment("drift_corrected")
+    task = exp.tasks[0]
+    wrong = dataclasses.replace(exp, tasks=[WrongRows(task.frame, task.frame_id, task.axes,
+                                                      task.trajectory, task.gain, task.weight)])
+    with pytest.raises(ValueError, match=r"^WrongRows.compute gave e of shape \(3\), the step "
+                                         r"needs \(2\)$"):
+        wrong.simulate()
+    kinetic, potential = exp.objective.terms
+    reads_data = dataclasses.replace(exp, objective=Objective([NeedsPinocchio(kinetic.wk),
+                                                               potential]))
+    with pytest.raises(AttributeError, match=re.escape(
+            "the kinematic state has q, D, g, frame(frame_id) and nonlinear_effects(v), not data "
+            "(Pinocchio's model and data stay in the core)")):
+        reads_data.simulate()
+
+
+class OwnMethod(DriftQP):
+    """A method of the user's: its answer computed in Python (here by the built-in's own
+    call), so the core calls it."""
+
+    def solve(self, problem):
+        return super().solve(problem)
+
+
+def test_a_method_of_your_own_runs_inside_the_compiled_loop() -> None:
+    """Called from the C++ step with the step's problem: the run is the built-in method's."""
+    exp = shipped_experiment("drift_corrected")
+    own = dataclasses.replace(exp, method=OwnMethod(4, 2))
+    assert loop.in_core(exp.method) == "method" and loop.in_core(own.method) is None
+    built_in, python = exp.simulate(), own.simulate()
+    assert (python.status == built_in.status).all()
+    assert np.abs(python.q - built_in.q).max() <= 1e-12
+
+
+def test_one_compiled_step_is_the_pipelines_step_in_a_run() -> None:
+    """The step a user's loop calls, fed the run's own q and references, gives the run's
+    joint velocity and status at every step."""
+    exp = shipped_experiment("drift_corrected")
+    rec = exp.simulate()
+    core = loop.pipeline(exp.robot, exp.tasks, exp.objective, exp.limits, exp.method)
+    x_des, xdot_des = exp.tasks[0].reference(rec.t)
+    previous = np.zeros(4)
+    for k in range(rec.n_steps):
+        core.set_reference(0, x_des[k : k + 1], xdot_des[k : k + 1])
+        result = core.step(rec.q[k], previous, 0.001, 0)
+        assert result.status == rec.status[k]
+        assert np.abs(result.qdot - rec.qdot[k]).max() < 1e-12, k
+        previous = rec.qdot[k]
+    assert len(core.phases) == 5 and min(core.phases) >= 0.0  # the last step's, in seconds
+    assert core.nv == 4 and core.m == 2
+
+
+def test_a_model_built_in_a_script_runs_and_steps_alike() -> None:
+    """A pin.Model with no file behind it (Pinocchio's sample manipulator, 6 joints) crosses
+    to the core as Pinocchio's archive: the run and the steps of a user's loop agree at every
+    step, and the hand goes most of the way along the line."""
+    robot = Robot(pin.buildSampleModelManipulator(), "a script's model")
+    q0 = np.array([0.1, -0.6, 1.0, 0.3, 0.5, -0.2])
+    ee = robot.frame_id("effector_body")
+    start = KinematicState(robot).update(q0).frame(ee)[0].translation.copy()
+    goal = start + np.array([0.05, -0.04, 0.08])
+    task = FramePosition("effector_body", ee, [0, 1, 2], Line(start, goal, 0.3), gain=5.0,
+                         weight=300.0)
+    objective = Objective([Kinetic(1.0, "mass"), Potential(0.1)])
+    limits = Limits([VelocityLimit(-robot.velocity_limit, robot.velocity_limit),
+                     PositionLimit(robot.position_limits, robot.nv)], robot.nv)
+    dt, n = 0.002, 200
+    slow = simulate(robot, [task], objective, limits, DriftQP(6, 3, 0), q0, dt, n)
+    # at the end the desired point is the goal: the hand has gone most of the way there
+    assert np.linalg.norm(slow.task_error[-1]) < 0.3 * np.linalg.norm(goal - start)
+    core = loop.pipeline(robot, [task], objective, limits, DriftQP(6, 3, 0))
+    x_des, xdot_des = task.reference(slow.t)
+    core.set_reference(0, x_des, xdot_des)
+    q, previous = q0, np.zeros(6)
+    for k in range(n):
+        result = core.step(q, previous, dt, k)
+        assert result.status == slow.status[k]
+        previous = result.qdot.copy()
+        q = core.integrate(q, previous, dt)
+        assert np.abs(q - slow.q[k + 1]).max() < 1e-12, k
+    assert np.abs(slow.q[-1] - q0).max() > 0.05  # the arm moved
+
+
+@pytest.mark.parametrize("stop", ["signal", "callback"])
+def test_ctrl_c_in_the_compiled_loop_keeps_the_steps_done(stop: str) -> None:
+    """SIGINT delivered while the core runs (or a KeyboardInterrupt from the progress
+    callback): the run ends at the core's next report with the steps done, and the finished
+    steps are the uninterrupted run's."""
+    exp = build(load_config(ROOT / "configs" / "drift_corrected.yaml",
+                            {"trajectory.duration": 20.0})[0])
+
+    def at_a_quarter(k: int) -> None:
+        if k >= 5000:
+            if stop == "signal":
+                os.kill(os.getpid(), signal.SIGINT)
+            else:
+                raise KeyboardInterrupt
+
+    rec = exp.simulate(at_a_quarter)
+    n = rec.n_steps
+    assert rec.interrupted and 5000 <= n < 20_000
+    assert rec.q.shape == (n + 1, 4) and rec.status.shape == (n,) and rec.x.shape == (n + 1, 2)
+    whole = exp.simulate()
+    assert not whole.interrupted
+    np.testing.assert_array_equal(rec.q, whole.q[: n + 1])
+    np.testing.assert_array_equal(rec.task_error, whole.task_error[: n + 1])
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back

@@ -18,9 +18,9 @@ from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.methods.analytic import Analytic
 from prrr_pin.methods.bounded_qp import BoundedQP
-from prrr_pin.methods.drift_qp import DriftQP, box_least_squares
+from prrr_pin.methods.drift_qp import DriftQP
+from prrr_pin.methods.exact import box_least_squares
 from prrr_pin.methods.prioritized import Prioritized
-from prrr_pin.methods.proxsuite_qp import box_qp_on_face
 from prrr_pin.objective.kinetic import Kinetic
 from prrr_pin.problem import Status, StepProblem
 from prrr_pin.robot import Robot as RobotModel
@@ -73,11 +73,11 @@ def metric(energy: Energy, terms: Terms) -> tuple[np.ndarray, np.ndarray]:
     return W, energy.wp * terms.g
 
 
-def problem(terms: Terms, v, lower, upper, energy: Energy = MASS, wt: float = 300.0
-            ) -> StepProblem:
-    """The step problem of these terms, filled here in numpy."""
+def problem(terms: Terms, v, lower, upper, energy: Energy = MASS, wt: float = 300.0,
+            n_in: int = 0) -> StepProblem:
+    """The step problem of these terms (and ``n_in`` inequality rows), filled here in numpy."""
     m, n = terms.J.shape
-    out = StepProblem(n, m)
+    out = StepProblem(n, m, n_in)
     out.W, out.c = metric(energy, terms)
     out.J, out.v, out.lower, out.upper = terms.J, v, lower, upper
     out.set_weights(np.full(m, wt))
@@ -383,46 +383,37 @@ def test_drift_qp_minimises_energy_plus_task_error(seed, wt) -> None:
 
 
 def test_drift_qp_over_a_run_of_steps_matches_cvxopt(prrr: RobotModel) -> None:
-    """Each step of a run with a tight box, by the face guess and by proxsuite (the guess
-    turned off), against cvxopt; the guess settles on every one of these steps, its face
-    changing from step to step."""
-    guessing, solving, wt = DriftQP(4, 2), DriftQP(4, 2), 300.0
+    """Each step of a run with a tight box against cvxopt: the face guess settles every one
+    of these steps without proxsuite (no solver iterations), its face (the bounds the answer
+    lies on) changing from step to step."""
+    method, wt = DriftQP(4, 2), 300.0
     faces = []
     for terms, v, lower, upper in run_of_steps(prrr, 5):
         sol = cvxopt_box_qp(*drift_problem(terms, v, wt), lower, upper)
         assert sol["status"] == "optimal"
-        solving.try_unbounded = False
-        for method in (guessing, solving):
-            qdot, status, result = solve(method, terms, v, lower, upper, MASS, wt)
-            assert status == Status.SOLVED
-            np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
-        assert guessing.inside_box and result.iterations > 0
-        faces.append((*guessing.at_lower, *guessing.at_upper))
+        qdot, status, result = solve(method, terms, v, lower, upper, MASS, wt)
+        assert status == Status.SOLVED and result.iterations == 0
+        np.testing.assert_allclose(qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+        faces.append((*(qdot <= lower + 1e-9), *(qdot >= upper - 1e-9)))
     assert sum(a != b for a, b in itertools.pairwise(faces)) > 10
 
 
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
-def test_a_guessed_face_is_the_box_optimum_or_refused(seed: int) -> None:
-    """box_qp_on_face against cvxopt: from the active bounds of cvxopt's optimum it finds that
-    optimum at once; from any other guess it moves face by face to the optimum, and leaves the
-    guess on the optimum's face, or returns nothing (2 random guesses in 2000 did not settle
-    within its 2 nv + 1 faces)."""
+def test_a_box_qp_is_solved_to_cvxopts_optimum(seed: int) -> None:
+    """drift_qp on a box QP of its own (W = H, c = g, a task row of zeros) against cvxopt:
+    the face guess, from no bound held, moves face by face to the optimum, or proxsuite
+    decides where it does not settle; the answer is the optimum either way."""
     rng = np.random.default_rng(seed)
     R = rng.standard_normal((5, 5))
     H, g = R @ R.T + 0.1 * np.eye(5), 3.0 * rng.standard_normal(5)
     lower, upper = -rng.uniform(0.1, 1.0, 5), rng.uniform(0.1, 1.0, 5)
     best = np.array(cvxopt_box_qp(H, g, lower, upper)["x"]).ravel()
-    at_lower, at_upper = best <= lower + 1e-7, best >= upper - 1e-7
-    found = box_qp_on_face(H, g, lower, upper, at_lower.copy(), at_upper.copy())
-    assert found is not None
-    np.testing.assert_allclose(found, best, atol=1e-6)
-    guess_lower = rng.random(5) < 0.3
-    guess_upper = ~guess_lower & (rng.random(5) < 0.3)
-    guessed = box_qp_on_face(H, g, lower, upper, guess_lower, guess_upper)
-    if guessed is not None:
-        np.testing.assert_allclose(guessed, best, atol=1e-6)
-        assert (guess_lower == at_lower).all() and (guess_upper == at_upper).all()
+    step = StepProblem(5, 1)
+    step.W, step.c, step.lower, step.upper = H, g, lower, upper
+    result = DriftQP(5, 1).solve(step)
+    assert result.status == Status.SOLVED
+    np.testing.assert_allclose(result.qdot, best, atol=1e-6)
 
 
 def test_drift_qp_with_a_heavy_task_weight_tracks_v(prrr: RobotModel) -> None:
@@ -560,7 +551,7 @@ def test_prioritized_tracks_as_closely_as_the_box_allows_then_saves_energy(seed,
 def test_prioritized_on_the_shipped_config_matches_the_independent_lexicographic_pair() -> None:
     """configs/prioritized.yaml, first 2.5 s: at sampled steps where the box cannot give v,
     stage 1 by cvxopt and stage 2 by cvxopt give the recorded joint velocity."""
-    exp = shortened("prioritized", 2.5, backend="python")
+    exp = shortened("prioritized", 2.5)
     rec = exp.simulate()
     limited = np.flatnonzero(rec.status == Status.LIMITED)
     assert limited.size > 100 and np.all(rec.status != Status.FAILED)
@@ -585,17 +576,18 @@ def test_prioritized_on_the_shipped_config_matches_the_independent_lexicographic
 
 @pytest.mark.parametrize("make", [Analytic, BoundedQP, DriftQP, Prioritized])
 def test_a_step_of_the_wrong_size_is_refused_by_name(prrr: RobotModel, make) -> None:
+    """A problem's arrays keep their shapes (an array of another is refused by the key it was
+    given for), and a method refuses a problem of other sizes than its own."""
     terms, box = terms_at(prrr, Q_START), np.ones(4)
     method = make(4, 2)
-    for v, lower, upper in ((np.ones(3), -box, box), (np.ones(2), -box[:3], box),
-                            (np.ones(2), -box, np.ones((4, 1)))):
-        with pytest.raises(ValueError, match=r"built for 4 joints, 2 task rows and 0 inequality "
-                           r"rows: .* given "):
+    for v, lower, upper, key in ((np.ones(3), -box, box, r"v: shape \(3\), the problem's is "
+                                  r"\(2\)"), (np.ones(2), -box[:3], box, "lower"),
+                                 (np.ones(2), -box, np.ones((4, 2)), "upper")):
+        with pytest.raises(ValueError, match=f"StepProblem.{key}"):
             solve(method, terms, v, lower, upper)
-    with pytest.raises(ValueError, match="must be numpy arrays"):
-        solve(method, terms, [0.1, 0.0], -box, box)
     wide = Terms(np.hstack([terms.J, terms.J]), np.eye(8), np.zeros(8))  # 8 joints, not 4
-    with pytest.raises(ValueError, match=r"built for 4 joints.* given W \(8, 8\)"):
+    with pytest.raises(ValueError, match=r"built for 4 joints, 2 task rows and 0 inequality "
+                       r"rows; the problem has W \(8, 8\)"):
         solve(method, wide, np.ones(2), -np.ones(8), np.ones(8))
     assert solve(method, terms, np.full(2, 0.01), -box, box)[1] == Status.SOLVED
 
@@ -644,7 +636,7 @@ def test_general_inequality_rows_are_met_and_the_answer_is_cvxopts(make, seed: i
     bounded problem where J qd = v is feasible with the rows, the drift QP always."""
     terms, v, lower, upper, rows = with_rows(seed)
     method = make(4, 2, n_in=2)
-    step = problem(terms, v, lower, upper)
+    step = problem(terms, v, lower, upper, n_in=2)
     step.C, step.l, step.u = rows
     result = method.solve(step)
     C, low, high = rows

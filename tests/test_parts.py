@@ -23,7 +23,6 @@ from prrr_pin.context import BuildContext
 from prrr_pin.errors import ConfigError, ModelError
 from prrr_pin.experiment import build
 from prrr_pin.limits import Limit
-from prrr_pin.methods import MethodBase
 from prrr_pin.objective import ObjectiveTerm
 from prrr_pin.problem import Status, StepProblem, StepResult
 from prrr_pin.results import read_run
@@ -126,11 +125,20 @@ class HoldOptions(TrajectoryOptions):
 
 
 # -- a method: the pseudo-inverse, blind to the objective and the box ---------------------------
-class PseudoInverse(MethodBase):
+class PseudoInverse:
+    """Called from the compiled step with the step's problem, read in place."""
+
     name = "pseudo_inverse"
+    honours_limits = False
+
+    def __init__(self, nv: int, m: int, n_in: int = 0) -> None:
+        self.result = StepResult()
+
+    @classmethod
+    def from_config(cls, ik, nv: int, m: int, n_in: int = 0) -> PseudoInverse:
+        return cls(nv, m, n_in)
 
     def solve(self, problem: StepProblem) -> StepResult:
-        self._check(problem)
         out = self.result
         out.qdot, out.status = np.linalg.pinv(problem.J) @ problem.v, Status.SOLVED
         return out
@@ -182,12 +190,8 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
     }, "parts")
     exp = build(config, "parts")
     assert exp.robot.nv == 6 and exp.robot.source == "pinocchio sample 'manipulator'"
-    # the new task, term and limit are called from the compiled step, as the Python path does
-    assert exp.backend == "compiled"
+    # the new task, term and limit are called from the compiled step
     rec = exp.run()
-    ik = config.ik.model_copy(update={"backend": "python"})
-    python = build(config.model_copy(update={"ik": ik}), "parts").simulate()
-    assert (python.status == rec.status).all() and np.abs(python.q - rec.q).max() <= 1e-12
     assert np.all(rec.status == Status.SOLVED)
     np.testing.assert_array_equal(rec.x_des, rec.x_des[:1].repeat(rec.t.size, axis=0))
     np.testing.assert_allclose(rec.task_error, 0.0, atol=1e-9)  # held still: nothing to do
@@ -297,12 +301,11 @@ def test_a_part_of_another_package_is_one_entry_point(tmp_path) -> None:
     floor = ["--set", "ik.floor_below_start=1.5"]
     checked = prrr_pin_command("validate", "prrr:drift_corrected", *floor, env=env, cwd=tmp_path)
     assert checked.returncode == 0, checked.stderr
-    assert checked.stdout.rstrip().endswith("; compiled)")
     done = prrr_pin_command("run", "prrr:drift_corrected", *floor, "--out", "floor", "--quiet",
                             env=env, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     rec, summary = read_run(tmp_path / "floor")
-    assert summary["backend"] == "compiled" and summary["config"]["ik"]["floor_below_start"] == 1.5
+    assert summary["config"]["ik"]["floor_below_start"] == 1.5
     assert (tmp_path / "floor" / "replay.html").is_file()
     assert list((tmp_path / "floor" / "plots").glob("*.png"))
     robot = Robot.from_urdf(prrr_urdf())

@@ -27,11 +27,10 @@ from prrr_pin.sweep_table import pareto_mask
 GRID = {"ik.wt": [100.0, 1000.0], "ik.wp": [0.0, 0.25, 0.5]}
 
 
-def short_base(folder: Path, duration: float = 0.3, backend: str = "auto") -> Path:
+def short_base(folder: Path, duration: float = 0.3) -> Path:
     data = yaml.safe_load((ROOT / "configs" / "drift_corrected.yaml").read_text())
     data["robot"]["urdf"] = str(ROOT / "urdf" / "prrr.urdf")
     data["trajectory"]["duration"] = duration
-    data["ik"]["backend"] = backend
     path = folder / "base.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
@@ -82,7 +81,7 @@ def test_the_table_is_what_the_points_give_one_by_one(tmp_path, capsys) -> None:
 def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path, stop) -> None:
     """Ctrl-C, or SIGTERM from a process manager, on the whole process group: the points
     done are tabulated, the cluster stopped, exit 128 + the signal's number."""
-    short_base(tmp_path, duration=2.0, backend="python")  # slow enough to be interrupted
+    short_base(tmp_path, duration=30.0)  # slow enough to be interrupted
     sweep = sweep_file(tmp_path, grid={"ik.wt": [30.0, 100.0, 300.0, 1000.0, 3000.0],
                                        "ik.wp": [0.0, 0.5]})
     out = tmp_path / "out"

@@ -1,5 +1,5 @@
 // The limits' Python face: each built-in limit bound under its Python name, its bounds or rows
-// callable from Python (the Python path's loop and the tests call them).
+// callable from Python (the tests and your own code call them).
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/vector.h>

@@ -1,5 +1,5 @@
 // The objective terms' Python face: each built-in term bound under its Python name, with the
-// parts it defines callable from Python (the Python path's loop and the tests call them).
+// parts it defines callable from Python (the tests and your own code call them).
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 

@@ -1,5 +1,5 @@
 // The tasks' Python face: each built-in task bound under its Python name, its rows callable
-// from Python at one sample of its reference (the Python path's loop and the tests call them).
+// from Python at one sample of its reference (the tests and your own code call them).
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>

@@ -1,5 +1,6 @@
-// The Python face of the core (prrr_pin._core): a Builder that takes the parts of an
-// experiment one by one, and the Pipeline it builds, which runs a whole experiment or one step.
+// The Python face of the core (prrr_pin._core): the constants, a Builder that takes the parts of
+// an experiment one by one, and the Pipeline it builds, which runs a whole experiment or one
+// step; each kind of part is bound in a file of its own (bindings.hpp).
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/function.h>
@@ -9,6 +10,7 @@
 #include <nanobind/stl/vector.h>
 
 #include "bindings.hpp"
+#include "methods.hpp"
 #include "python_parts.hpp"
 
 namespace nb = nanobind;
@@ -16,84 +18,24 @@ using namespace prrr;
 
 namespace {
 
-nb::object rows_of(const Rows* rows) {
-  if (!rows) return nb::none();
-  return nb::make_tuple(rows->C, rows->l, rows->u);
-}
-
-std::optional<VectorXd> vector_or_none(const nb::object& found) {
-  if (found.is_none()) return std::nullopt;
-  return nb::cast<VectorXd>(found);
-}
-
-// the exact routes, each a Python function of prrr_pin (scipy)
-Exact exact_routes(nb::object routes) {
-  Exact exact;
-  nb::object box = routes.attr("box_least_squares"), active = routes.attr("active_set_qp"),
-             largest = routes.attr("largest_scale"), closest = routes.attr("closest_in_box");
-  exact.box_least_squares = [box](const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
-                                  const VectorXd& v, const VectorXd& w, const VectorXd& lo,
-                                  const VectorXd& hi) {
-    return vector_or_none(box(W, c, J, v, w, lo, hi));
-  };
-  exact.active_set_qp = [active](const MatrixXd& H, const VectorXd& g, const VectorXd& lo,
-                                 const VectorXd& hi, const VectorXd& start, const MatrixXd* A,
-                                 const VectorXd* b, const Rows* rows) {
-    nb::object equality = nb::none();
-    if (A) equality = nb::make_tuple(*A, *b);
-    return vector_or_none(active(H, g, lo, hi, start, equality, rows_of(rows)));
-  };
-  exact.largest_scale = [largest](const MatrixXd& J, const VectorXd& v, const VectorXd& lo,
-                                  const VectorXd& hi, const Rows* rows)
-      -> std::optional<std::pair<VectorXd, double>> {
-    nb::object found = largest(J, v, lo, hi, rows_of(rows));
-    if (found.is_none()) return std::nullopt;
-    return std::make_pair(nb::cast<VectorXd>(found[0]), nb::cast<double>(found[1]));
-  };
-  exact.closest_in_box = [closest](const MatrixXd& J, const VectorXd& v, const VectorXd& lo,
-                                   const VectorXd& hi) {
-    return vector_or_none(closest(J, v, lo, hi));
-  };
-  return exact;
-}
-
-// a method alone: the core's answer to one problem at a time (prrr_pin.compiled.method), or
-// the method a Builder moves into its pipeline
-struct Solver {
-  Solver(std::unique_ptr<Method> m, int nv, int n_rows, int n_in)
-      : method(std::move(m)), problem(nv, n_rows, n_in) {}
-  Solver(const Solver&) = delete;
-  const StepResult& solve(Eigen::Ref<const MatrixXd> W, Eigen::Ref<const VectorXd> c,
-                          Eigen::Ref<const MatrixXd> J, Eigen::Ref<const VectorXd> v,
-                          Eigen::Ref<const VectorXd> lower, Eigen::Ref<const VectorXd> upper,
-                          Eigen::Ref<const MatrixXd> C, Eigen::Ref<const VectorXd> l,
-                          Eigen::Ref<const VectorXd> u, Eigen::Ref<const VectorXd> weights) {
-    if (!method) throw std::runtime_error("this method was moved into a pipeline");
-    Problem& p = problem;
-    p.W = W; p.c = c; p.J = J; p.v = v; p.lower = lower; p.upper = upper;
-    p.C = C; p.l = l; p.u = u;
-    p.set_weights(weights);
-    return method->solve(p);
-  }
-  std::unique_ptr<Method> method;
-  Problem problem;
-};
-
-// the parts of one pipeline, gathered in order, then moved into it with its method
+// the parts of one pipeline, gathered in order, then moved into it
 struct Builder {
   explicit Builder(const std::string& archive) : model(load_model(archive)) {}
   Builder(const Builder&) = delete;
 
-  std::unique_ptr<Pipeline> build(Solver& solver) {
-    if (tasks.empty() || boxes.empty() || terms.empty() || !solver.method)
+  std::unique_ptr<Pipeline> build() {
+    if (tasks.empty() || boxes.empty() || terms.empty() || !method)
       throw std::invalid_argument("a pipeline needs a task, an objective term, a box limit "
-                                  "and a method not yet in a pipeline");
-    if (solver.problem.W.rows() != model.nv || solver.problem.J.rows() != m() ||
-        solver.problem.C.rows() != n_in())
-      throw std::invalid_argument("the method was built for other sizes than the parts'");
+                                  "and a method");
+    if (method->nv != model.nv || method->m != m() || method->n_in != n_in())
+      throw std::invalid_argument(
+          "the method was built for " + std::to_string(method->nv) + " joints, " +
+          std::to_string(method->m) + " task rows and " + std::to_string(method->n_in) +
+          " inequality rows; the parts have " + std::to_string(model.nv) + ", " +
+          std::to_string(m()) + " and " + std::to_string(n_in()));
     return std::make_unique<Pipeline>(std::move(model), std::move(tasks),
                                       Objective(std::move(terms)), std::move(boxes),
-                                      std::move(rows), std::move(solver.method));
+                                      std::move(rows), std::move(method));
   }
   int m() const {
     int n = 0;
@@ -111,12 +53,19 @@ struct Builder {
   std::vector<std::unique_ptr<Term>> terms;
   std::vector<std::unique_ptr<BoxLimit>> boxes;
   std::vector<std::unique_ptr<RowLimit>> rows;
+  std::unique_ptr<Method> method;
 };
 
 // a built-in part, copied into the builder's ``list`` of its kind
 template <class T, auto list>
 void add(Builder& b, const T& part) {
   (b.*list).push_back(std::make_unique<T>(part));
+}
+
+// a built-in method, one of the same options that has solved nothing, as the builder's
+template <class T>
+void fresh(Builder& b, const T& method) {
+  b.method = method.fresh();
 }
 
 // a built-in task, whose reference is two tables
@@ -156,6 +105,7 @@ NB_MODULE(_core, m) {
   bind_objective(m);
   bind_limits(m);
   bind_tasks(m);
+  bind_methods(m);
   nb::class_<Run>(m, "Run")
       .def_ro("q", &Run::q)
       .def_ro("qdot", &Run::qdot)
@@ -167,13 +117,6 @@ NB_MODULE(_core, m) {
       .def_ro("iterations", &Run::iterations)
       .def_ro("alpha", &Run::alpha)
       .def_ro("done", &Run::done);
-  nb::class_<StepResult>(m, "StepResult")
-      .def_ro("qdot", &StepResult::qdot, "(nv,) [rad/s or m/s]; overwritten by the next step")
-      .def_prop_ro("status", [](const StepResult& r) { return static_cast<int>(r.status); })
-      .def_ro("alpha", &StepResult::alpha)
-      .def_ro("iterations", &StepResult::iterations)
-      .def_ro("solver_time", &StepResult::solver_time);
-
   nb::class_<Pipeline>(m, "Pipeline")
       .def_ro("nv", &Pipeline::nv)
       .def_ro("m", &Pipeline::m)
@@ -276,23 +219,16 @@ NB_MODULE(_core, m) {
              b.rows.push_back(python_inequality(std::move(limit), n_rows));
            },
            "an inequality limit written in Python (prrr_pin.limits.Inequality)")
+      .def("method", &fresh<Analytic>,
+           "a built-in method (one of the same options that has solved nothing)")
+      .def("method", &fresh<DriftQP>)
+      .def("method", &fresh<BoundedQP>)
+      .def("method", &fresh<Prioritized>)
+      .def("python_method",
+           [](Builder& b, nb::object method) {
+             b.method = python_method(std::move(method), b.model.nv, b.m(), b.n_in());
+           },
+           "a method written in Python (prrr_pin.methods.Method), for the parts added so far")
       .def("build", &Builder::build, "the pipeline of the parts and the method");
 
-  nb::class_<Solver>(m, "Solver")
-      .def("solve", &Solver::solve, nb::rv_policy::reference_internal,
-           "the method's answer to one problem (W, c, J, v, lower, upper, C, l, u, weights)");
-  m.def("analytic", [](int nv, int m_, double singular_tol) {
-    return std::make_unique<Solver>(analytic(nv, m_, singular_tol), nv, m_, 0);
-  });
-  m.def("drift_qp", [](int nv, int m_, int n_in, nb::object exact) {
-    return std::make_unique<Solver>(drift_qp(nv, m_, n_in, exact_routes(exact)), nv, m_, n_in);
-  });
-  m.def("bounded_qp", [](int nv, int m_, int n_in, bool smooth, nb::object exact) {
-    return std::make_unique<Solver>(bounded_qp(nv, m_, n_in, smooth, exact_routes(exact)), nv,
-                                    m_, n_in);
-  });
-  m.def("prioritized", [](int nv, int m_, int n_in, nb::object exact) {
-    return std::make_unique<Solver>(prioritized(nv, m_, n_in, exact_routes(exact)), nv, m_,
-                                    n_in);
-  });
 }

@@ -1,7 +1,7 @@
-// prrr_pin's compiled core: the parts of a step and the step loop. The kinematic state, the
-// tasks, the objective terms and the limits are implemented here alone (bound under their
-// Python names); the methods and the loop are the C++ counterparts of prrr_pin.methods and
-// prrr_pin.loop, doing their operations in their order (the tests hold the two together).
+// prrr_pin's compiled core: the parts of a step and the step loop, implemented here alone and
+// bound under their Python names: the kinematic state, the tasks, the objective terms, the
+// limits, the step problem, the methods' base (the methods themselves: methods.hpp) and the
+// pipeline that runs them.
 #pragma once
 
 #include <functional>
@@ -29,7 +29,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // model.cpp: the model of Pinocchio's text archive ``archive`` (pin.Model.saveToString)
 pinocchio::Model load_model(const std::string& archive);
 
-// dynamics.cpp: the energy account's dynamics (prrr_pin.compiled.motion_dynamics), row k of
+// dynamics.cpp: the energy account's dynamics (prrr_pin.energy.motion_dynamics), row k of
 // each array a recorded step: T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
 class Dynamics {
  public:
@@ -38,7 +38,7 @@ class Dynamics {
              const Eigen::Ref<const RowMatrix>& velocity,
              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
              Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau);
-  // the replay's poses (prrr_pin.compiled.poses_along): row k of joints (njoints 4x4 matrices)
+  // the replay's poses (prrr_pin.replay.poses_along): row k of joints (njoints 4x4 matrices)
   // and frame (one)
   void poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
                    Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame);
@@ -236,7 +236,7 @@ class TorqueLimit : public RowLimit {
   const VectorXd bound;           // [N m or N]
 };
 
-// the problem of one step (prrr_pin.problem.StepProblem) and a method's answer
+// the problem of one step (prrr_pin.StepProblem) and a method's answer (prrr_pin.StepResult)
 struct Rows {  // l <= C qd <= u
   const MatrixXd& C;
   const VectorXd& l;
@@ -244,8 +244,9 @@ struct Rows {  // l <= C qd <= u
 };
 struct Problem {
   Problem(int nv, int m, int n_in);
+  Problem(const Problem&) = delete;  // rows_ refers to its own C, l, u
   const Rows* rows() const { return C.rows() ? &rows_ : nullptr; }
-  void set_weights(const VectorXd& w);
+  void set_weights(const VectorXd& w);  // each > 0
   MatrixXd W, J, C;
   VectorXd c, v, lower, upper, l, u, weights;
   std::optional<double> weight;  // the one weight of every row, none where they differ
@@ -260,42 +261,40 @@ struct StepResult {
   double solver_time = 0.0;  // [s]
 };
 
-// the exact routes a method takes where proxsuite stops short, called back in Python (scipy);
-// each returns nothing where it finds no solution
+// the exact routes a method takes where proxsuite stops short, called back in Python (scipy,
+// prrr_pin.methods.exact); each returns nothing where it finds no solution
 struct Exact {
-  // prrr_pin.methods.drift_qp.box_least_squares(W, c, J, v, weights, lower, upper)
+  // box_least_squares(W, c, J, v, weights, lower, upper): the drift QP as BVLS
   std::function<std::optional<VectorXd>(const MatrixXd&, const VectorXd&, const MatrixXd&,
                                         const VectorXd&, const VectorXd&, const VectorXd&,
                                         const VectorXd&)> box_least_squares;
-  // prrr_pin.methods.proxsuite_qp.active_set_qp(H, g, lower, upper, start, A qd = b, rows)
+  // active_set_qp(H, g, lower, upper, start, A qd = b, rows): SLSQP
   std::function<std::optional<VectorXd>(const MatrixXd&, const VectorXd&, const VectorXd&,
                                         const VectorXd&, const VectorXd&, const MatrixXd*,
                                         const VectorXd*, const Rows*)> active_set_qp;
-  // prrr_pin.methods.bounded_qp.largest_scale(J, v, lower, upper, rows): (qd, alpha)
+  // largest_scale(J, v, lower, upper, rows): (qd, alpha) by a linear program
   std::function<std::optional<std::pair<VectorXd, double>>(
       const MatrixXd&, const VectorXd&, const VectorXd&, const VectorXd&, const Rows*)>
       largest_scale;
-  // prrr_pin.methods.prioritized.closest_in_box(J, v, lower, upper): BVLS
+  // closest_in_box(J, v, lower, upper): argmin |J qd - v| in the box, BVLS
   std::function<std::optional<VectorXd>(const MatrixXd&, const VectorXd&, const VectorXd&,
                                         const VectorXd&)> closest_in_box;
 };
 
+// a method (methods.hpp): its answer to one step's problem, for nv joints, m task rows and
+// n_in inequality rows
 class Method {
  public:
-  explicit Method(int nv) { result.qdot = VectorXd::Zero(nv); }
+  Method(int nv, int m, int n_in) : nv(nv), m(m), n_in(n_in) { result.qdot = VectorXd::Zero(nv); }
   virtual ~Method() = default;
   virtual const StepResult& solve(const Problem& problem) = 0;
+  const int nv, m, n_in;
  protected:
   const StepResult& failed();  // zero velocity, FAILED
   StepResult result;
 };
-// methods/*.cpp: prrr_pin.methods
-std::unique_ptr<Method> analytic(int nv, int m, double singular_tol);
-std::unique_ptr<Method> drift_qp(int nv, int m, int n_in, Exact exact);
-std::unique_ptr<Method> bounded_qp(int nv, int m, int n_in, bool smooth, Exact exact);
-std::unique_ptr<Method> prioritized(int nv, int m, int n_in, Exact exact);
 
-// loop.cpp: prrr_pin.loop.simulate
+// loop.cpp: the step loop (prrr_pin.loop.simulate drives it)
 struct Run {
   RowMatrix q, qdot, qdot_min, qdot_max, task_error, step_time;
   Eigen::VectorXi status, iterations;

@@ -1,4 +1,7 @@
-// prrr_pin.loop.simulate: from q0, choose qd_k, integrate, record, N times.
+// The step loop (prrr_pin.loop drives it): from q0, choose qd_k, integrate, record, N times.
+#include <stdexcept>
+#include <string>
+
 #include <pinocchio/algorithm/joint-configuration.hpp>
 
 #include "proxqp.hpp"
@@ -26,6 +29,9 @@ Problem::Problem(int nv, int m, int n_in)
       weights(VectorXd::Ones(m)), weight(1.0) {}
 
 void Problem::set_weights(const VectorXd& w) {
+  if (w.size() != weights.size() || !(w.array() > 0.0).all())
+    throw std::invalid_argument("task weights: " + std::to_string(weights.size()) +
+                                " positive ones, one per task row");
   weights = w;
   weight.reset();
   if (w.size() && w.minCoeff() == w.maxCoeff()) weight = w[0];

@@ -120,6 +120,8 @@ std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
     x = -x;
     return true;
   };
+  // a NaN where the factorisation does not read (H's upper triangle) would pass it unseen
+  if (!finite(H) || !finite(g)) return std::nullopt;
   const Eigen::Index n = g.size();
   if (!(at_lower.any() || at_upper.any())) {  // the common step: the box changes nothing
     if (negated_solve(H, g, work_.x) && within(work_.x, lower, upper)) return work_.x;
@@ -225,6 +227,9 @@ ClosedForm::ClosedForm(int nv, int m, double tol) : singular_tol(tol), rhs_(nv, 
 std::optional<VectorXd> ClosedForm::solve(const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
                                           const VectorXd& v, Status& status, double& spent) {
   // qd = W^-1 J^T B (v + J W^-1 c) - W^-1 c,  B = (J W^-1 J^T)^-1, floored at singular_tol
+  status = FAILED;
+  // a NaN where the factorisations do not read (W's upper triangle) would pass them unseen
+  if (!finite(W) || !finite(c) || !finite(J) || !finite(v)) return std::nullopt;
   const int m = static_cast<int>(J.rows());
   rhs_.leftCols(m) = J.transpose();
   rhs_.col(m) = c;
@@ -233,7 +238,6 @@ std::optional<VectorXd> ClosedForm::solve(const MatrixXd& W, const VectorXd& c, 
   bool ok = W_llt.info() == Eigen::Success;
   if (ok) W_llt.solveInPlace(rhs_);
   spent += seconds_since(start);
-  status = FAILED;
   if (!ok) return std::nullopt;  // W not positive definite: a URDF without proper inertias
   A_.noalias() = J * rhs_.leftCols(m);
   start = clock_type::now();

@@ -1,6 +1,6 @@
-// prrr_pin.methods.proxsuite_qp.ProxsuiteQP: proxsuite's dense solver built once, updated and
-// warm-started each step, and the shortcut that skips it where no bound is active. proxsuite
-// itself is included by proxqp.cpp alone.
+// What the QP methods share: proxsuite's dense solver built once, updated and warm-started each
+// step, the shortcut that skips it where no bound is active, and the exact solves on a face of
+// the box. proxsuite itself is included by proxqp.cpp alone.
 #pragma once
 
 #include <algorithm>
@@ -13,8 +13,7 @@ namespace prrr {
 
 using Mask = Eigen::Array<bool, Eigen::Dynamic, 1>;
 
-// prrr_pin.methods.proxsuite_qp.mark_held: the bounds x lies on, to kMargin (a point box
-// counts as its lower bound)
+// the bounds x lies on, to kMargin (a point box counts as its lower bound)
 void mark_held(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, Mask& at_lower,
                Mask& at_upper);
 
@@ -24,6 +23,16 @@ bool finite(const MatrixXd& a);
 bool finite(const VectorXd& a);
 double seconds_since(std::chrono::steady_clock::time_point start);
 
+// Built once (init on the first step), then update and solve. A solve warm-starts from the
+// previous result when that one was solved, and starts from proxsuite's equality-constrained
+// guess otherwise: warm-starting from no result or from an infeasible one made proxsuite report
+// feasible problems infeasible or run to its iteration limit (measured). proxsuite reads only
+// the lower triangle of H: every H given is full and symmetric. After a step whose answer
+// touched no bound (by more than kMargin), the next first tries the optimum without the box
+// (a Cholesky solve) and calls proxsuite only where that leaves the box; after a step with an
+// active bound it goes straight to proxsuite, warm. skips_when_slack = false keeps a QP out of
+// this (the scaling QP, which only runs where the box binds). A problem with a NaN or an
+// infinity is not solved: proxsuite would run to its iteration limit on it.
 class ProxQP {
  public:
   // guesses_active_set (a QP in the box alone): after a solved step, the next one first tries
@@ -67,10 +76,14 @@ struct FaceWork {
   VectorXd gap, x, multiplier, outside, wrong;
 };
 
-// prrr_pin.methods.proxsuite_qp.settled: a box QP's answer by guessing its face, at_lower and
-// at_upper held (updated in place to the answer's); on_face(qdot, free, multiplier) solves the
-// face (the held joints at their bounds) in place and gives every bound's multiplier, false
-// where the face has no answer
+// a box QP's answer found exactly by guessing its face: at_lower and at_upper held (updated in
+// place to the answer's); on_face(qdot, free, multiplier) solves the face (the held joints at
+// their bounds) in place and gives every bound's multiplier (>= 0 on a lower bound held, <= 0
+// on an upper), false where the face has none. Then a free joint out of the box is held at the
+// bound it crossed (the worst first), else a held bound whose multiplier has the wrong sign by
+// more than ``size`` is freed (the worst first), and where the face has no answer the held
+// joint that started farthest from its bound is freed; never a ``kept`` one, nor a joint whose
+// box is a point. Up to 2 n + 1 faces; nothing where it does not settle
 template <class OnFace>
 std::optional<VectorXd> settled(VectorXd qdot, const VectorXd& lower, const VectorXd& upper,
                                 Mask& at_lower, Mask& at_upper, const Mask& kept,
@@ -102,9 +115,10 @@ std::optional<VectorXd> settled(VectorXd qdot, const VectorXd& lower, const Vect
   return std::nullopt;
 }
 
-// prrr_pin.methods.proxsuite_qp.box_qp_on_face: the box QP (H > 0) from a guess of its active
-// bounds (settled; at_lower and at_upper updated in place), each face one Cholesky solve of H
-// with the held rows and columns those of the identity
+// min 1/2 x^T H x + g^T x in the box (H > 0) from a guess of its active bounds (settled;
+// at_lower and at_upper updated in place), each face one Cholesky solve of H with the held rows
+// and columns those of the identity, the held bounds' multipliers the gradient H x + g; with
+// none held, x = -H^-1 g. Nothing where the guess does not settle (then a solver decides)
 class FaceGuess {
  public:
   explicit FaceGuess(int n) : A_(n, n), b_(n), llt_(n), work_(n) {}
@@ -120,11 +134,12 @@ class FaceGuess {
 using Indices = Eigen::Array<Eigen::Index, Eigen::Dynamic, 1>;
 Indices where(const Mask& mask);  // the indices where mask holds
 
-// prrr_pin.methods.proxsuite_qp.negligible: a singular value of some of J's columns below this
-// counts as zero
+// a singular value of some of J's columns below this counts as zero: max(J.shape) eps times
+// J's largest entry in size, numpy's rank test on the scale of the whole J (a joint that does
+// not move the task, its column 1e-16 from roundoff, has no rank on its own)
 double negligible(const MatrixXd& J);
 
-// prrr_pin.methods.proxsuite_qp.range_and_null: A = U diag(s) V^T cut to the singular values
+// A = U diag(s) V^T cut to the singular values
 // above ``cut``, N a basis of A's null space
 struct RangeAndNull {
   RangeAndNull(const MatrixXd& A, double cut);
@@ -133,15 +148,19 @@ struct RangeAndNull {
   VectorXd s;
 };
 
-// prrr_pin.methods.proxsuite_qp.least_energy_on_face: min 1/2 x^T W x + c^T x s.t. J x = w in
-// the box, exact on a face (settled, from the bounds start lies on and the forced ones)
+// min 1/2 x^T W x + c^T x s.t. J x = w in the box, exact on a face (settled, from the bounds
+// start lies on and the forced ones held throughout): the free joints F from J_F x_F = w -
+// J_h x_h, whose rank may be below J's (prioritized's stage 2), as x_F = J_F^+ r + N z, N a basis
+// of J_F's null space and z the least energy along it; the held bounds' multipliers
+// W x + c + J^T lam, lam the least-norm multipliers of J x = w. Nothing where J x = w has no
+// solution on a face tried, the energy along it has no unique least, or it does not settle
 std::optional<VectorXd> least_energy_on_face(const MatrixXd& W, const VectorXd& c,
                                              const MatrixXd& J, const VectorXd& w,
                                              const VectorXd& lower, const VectorXd& upper,
                                              const VectorXd& start, const Mask& forced_lower,
                                              const Mask& forced_upper);
 
-// prrr_pin.methods.analytic.Analytic.closed_form
+// the closed form of Analytic (methods.hpp), undamped where asked through singular_tol
 struct ClosedForm {
   ClosedForm(int nv, int m, double singular_tol = 1e-4);
   // qd (nothing where W is not positive definite or a term not finite), its status
@@ -153,7 +172,8 @@ struct ClosedForm {
   MatrixXd rhs_, A_;
 };
 
-// prrr_pin.methods.bounded_qp.EqualityQP: J qd = v in the box, the closed form first
+// min 1/2 qd^T W qd + c^T qd s.t. J qd = v in the box on proxsuite, the closed form (undamped)
+// as the answer wherever it lies inside the box
 class EqualityQP {
  public:
   EqualityQP(int nv, int m, int n_in) : qp(nv, m, n_in), unbounded_(nv, m) {}

@@ -103,8 +103,35 @@ class PythonInequality : public RowLimit {
   nb::object limit_;
 };
 
+class PythonMethod : public Method {
+ public:
+  PythonMethod(nb::object method, int nv, int m, int n_in)
+      : Method(nv, m, n_in), method_(std::move(method)) {}
+  const StepResult& solve(const Problem& p) override {
+    // the step's problem itself, read in place (the method may not keep it past the call)
+    nb::object answer = method_.attr("solve")(nb::cast(&p, nb::rv_policy::reference));
+    result.qdot = sized<VectorXd>(method_, "solve", "qdot", answer.attr("qdot"), nv, 1);
+    const int status = nb::cast<int>(answer.attr("status"));
+    if (status < SOLVED || status > LIMITED)
+      throw std::invalid_argument(nb::cast<std::string>(method_.type().attr("__name__")) +
+                                  ".solve gave status " + std::to_string(status) +
+                                  ", not a prrr_pin.Status");
+    result.status = static_cast<Status>(status);
+    result.alpha = nb::cast<double>(answer.attr("alpha"));
+    result.iterations = nb::cast<int>(answer.attr("iterations"));
+    result.solver_time = nb::cast<double>(answer.attr("solver_time"));
+    return result;
+  }
+
+ private:
+  nb::object method_;
+};
+
 }  // namespace
 
+std::unique_ptr<Method> python_method(nb::object method, int nv, int m, int n_in) {
+  return std::make_unique<PythonMethod>(std::move(method), nv, m, n_in);
+}
 std::unique_ptr<Task> python_task(nb::object task, int n_rows, VectorXd gain, double weight) {
   return std::make_unique<PythonTask>(std::move(task), n_rows, std::move(gain), weight);
 }

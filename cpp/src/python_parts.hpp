@@ -1,7 +1,8 @@
-// A part written in Python, run inside the compiled step: a task, objective term, box limit or
-// inequality limit of prrr_pin's Python protocols (prrr_pin.tasks.Task, ...), called through
-// these adapters with the step's State, bound as prrr_pin.KinematicState (q, D, g, frame(id),
-// nonlinear_effects(v)). Only its own call costs Python time.
+// A part written in Python, run inside the compiled step: a task, objective term, box limit,
+// inequality limit or method of prrr_pin's Python protocols (prrr_pin.tasks.Task, ...), called
+// through these adapters with the step's State, bound as prrr_pin.KinematicState (q, D, g,
+// frame(id), nonlinear_effects(v)), or its Problem (prrr_pin.StepProblem). Only its own call
+// costs Python time.
 #pragma once
 
 #include <nanobind/nanobind.h>
@@ -20,6 +21,10 @@ std::unique_ptr<Term> python_term(nb::object term, bool quadratic, bool linear, 
 std::unique_ptr<BoxLimit> python_limit(nb::object limit);
 // rows(state, qdot_previous, dt) -> (C, l, u)
 std::unique_ptr<RowLimit> python_inequality(nb::object limit, int n_rows);
+
+// solve(problem) -> a StepResult or an object with its fields (qdot, status, alpha,
+// iterations, solver_time), for nv joints, m task rows and n_in inequality rows
+std::unique_ptr<Method> python_method(nb::object method, int nv, int m, int n_in);
 
 // the reference a Python task reads (its reference(t)); false where ``task`` is a built-in one
 bool set_python_reference(Task& task, nb::object reference);

@@ -23,7 +23,6 @@ import numpy as np
 
 from ..errors import InputError
 from ..native import core
-from ..problem import StepProblem
 from ..state import KinematicState
 
 
@@ -55,41 +54,13 @@ Inequality.register(core.RowLimit)
 
 
 class Limits:
-    """``limits`` combined for a robot of ``nv`` joints: the box limits into one box, the
-    inequality limits into ``n_rows`` stacked rows."""
+    """``limits`` combined for a robot of ``nv`` joints (the core combines them each step, in
+    this order): the box limits into one box, the inequality limits into ``n_rows`` stacked
+    rows."""
 
     def __init__(self, limits: Sequence[Limit | Inequality], nv: int):
         self.limits = tuple(limits)
-        boxes = [limit for limit in self.limits if isinstance(limit, Limit)]
-        if not boxes:
+        if not any(isinstance(limit, Limit) for limit in self.limits):
             raise InputError("give at least one box limit (the velocity limits)")
-        self._first, self._rest = boxes[0], boxes[1:]
-        self._inequalities = [limit for limit in self.limits if isinstance(limit, Inequality)]
-        self.n_rows = sum(limit.n_rows for limit in self._inequalities)
-        self._lower, self._upper, self._scratch = np.empty(nv), np.empty(nv), np.empty(nv)
-
-    def box(
-        self, q: np.ndarray, qdot_previous: np.ndarray, dt: float
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """(lower, upper) for the step (arrays that the next call may reuse)."""
-        lower, upper = self._first.bounds(q, qdot_previous, dt)
-        for limit in self._rest:
-            lo, hi = limit.bounds(q, qdot_previous, dt)
-            # the lower side first, in place after the first limit: with lo <= hi its new
-            # value never changes max(hi, lower)
-            new_lower = np.maximum(lo, lower, out=self._lower)
-            np.minimum(new_lower, upper, out=new_lower)
-            np.maximum(hi, lower, out=self._scratch)
-            lower, upper = new_lower, np.minimum(self._scratch, upper, out=self._upper)
-        return lower, upper
-
-    def fill_rows(
-        self, state: KinematicState, qdot_previous: np.ndarray, dt: float, problem: StepProblem
-    ) -> None:
-        """The inequality limits' rows, stacked into the problem's C, l, u."""
-        start = 0
-        for limit in self._inequalities:
-            C, low, high = limit.rows(state, qdot_previous, dt)
-            end = start + limit.n_rows
-            problem.C[start:end], problem.l[start:end], problem.u[start:end] = C, low, high
-            start = end
+        self.nv = nv
+        self.n_rows = sum(limit.n_rows for limit in self.limits if isinstance(limit, Inequality))

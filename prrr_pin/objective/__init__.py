@@ -48,34 +48,13 @@ def defines(term: ObjectiveTerm, part: str) -> bool:
 
 
 class Objective:
-    """The sum of ``terms``."""
+    """The sum of ``terms`` (the core sums their parts each step: the first part of W and of c
+    written, the others added)."""
 
     def __init__(self, terms: Sequence[ObjectiveTerm]):
         self.terms = tuple(terms)
-        quadratic = [t.quadratic for t in self.terms if defines(t, "quadratic")]
-        linear = [t.linear for t in self.terms if defines(t, "linear")]
-        if not quadratic:
+        if not any(defines(term, "quadratic") for term in self.terms):
             raise InputError("an objective needs a term with a quadratic part (W > 0)")
-        self._first_quadratic, self._more_quadratic = quadratic[0], quadratic[1:]
-        self._first_linear = linear[0] if linear else None
-        self._more_linear = linear[1:]
-
-    def fill(self, state: KinematicState, W: np.ndarray, c: np.ndarray) -> None:
-        """W and c of the step at the state's q, written in place: the first part of each
-        written, the others added."""
-        scale, A = self._first_quadratic(state)
-        np.multiply(A, scale, out=W)
-        for part in self._more_quadratic:
-            scale, A = part(state)
-            W += A * scale
-        if self._first_linear is None:
-            c.fill(0.0)
-            return
-        scale, b = self._first_linear(state)
-        np.multiply(b, scale, out=c)
-        for part in self._more_linear:
-            scale, b = part(state)
-            c += b * scale
 
     def value(
         self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
