@@ -33,6 +33,11 @@ target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
 # beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _core LIBRARY DESTINATION prrr_pin)
+# its type stubs, generated from the built module by nanobind's stub generator (the bound
+# classes' signatures and docstrings): prrr_pin/py.typed holds for the core too
+nanobind_add_stub(_core_stub MODULE _core OUTPUT _core.pyi PYTHON_PATH $<TARGET_FILE_DIR:_core>
+                  DEPENDS _core)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION prrr_pin)
 # the releases it links: the wheels' shared libraries carry no version in their names, so
 # prrr_pin loads the core only beside these (prrr_pin/compiled.py)
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/_core_build.txt"

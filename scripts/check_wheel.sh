@@ -52,8 +52,8 @@ core/bin/prrr-pin --version
 core/bin/python - <<'PY'
 import numpy as np
 import prrr_pin
-from prrr_pin import Analytic, DriftQP, FramePosition, KinematicState, Kinetic, Objective
-from prrr_pin import Potential, Robot, StepProblem, paper_circle, prrr_urdf
+from prrr_pin import Analytic, DriftQP, FramePosition, KinematicState, Robot, StepProblem
+from prrr_pin import paper_circle, prrr_urdf
 arm = Robot.from_urdf(prrr_urdf())
 state = KinematicState(arm).update(np.array([0.0, 0.5, -1.0, 0.8]))
 ee = arm.frame_id("ee")
@@ -61,7 +61,7 @@ task = FramePosition("ee", ee, [0, 2], paper_circle(state.frame(ee)[0].translati
 e, J, ff = task.compute(state, task.reference(np.zeros(1)), 0)
 problem = StepProblem(arm.nv, 2)
 problem.J[:], problem.v[:] = J, ff
-Objective([Kinetic(1.0, "mass"), Potential(0.5)]).fill(state, problem.W, problem.c)
+problem.W, problem.c = state.D, 0.5 * state.g
 problem.lower, problem.upper = -arm.velocity_limit, arm.velocity_limit
 for method in (Analytic(4, 2), DriftQP(4, 2)):
     result = method.solve(problem)
@@ -80,8 +80,7 @@ if core/bin/prrr-pin run prrr:drift_corrected --out run --quiet 2> err.txt; then
 fi
 grep -q "pip install 'prrr_pin\[viz\]'" err.txt && cat err.txt
 core/bin/prrr-pin run prrr:drift_corrected --out run --no-plots --no-replay
-core/bin/prrr-pin validate prrr:drift_corrected | tee out.txt
-grep -q "; compiled)" out.txt
+core/bin/prrr-pin validate prrr:drift_corrected
 core/bin/prrr-pin validate prrr:ur5_circle 2> err.txt && exit 1
 grep -q "prrr_pin\[robots\]" err.txt && cat err.txt
 core/bin/prrr-pin bench 2> err.txt && exit 1

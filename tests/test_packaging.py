@@ -4,6 +4,7 @@ the compiled core)."""
 
 from __future__ import annotations
 
+import ast
 import sys
 from importlib.metadata import version
 from pathlib import Path
@@ -77,3 +78,16 @@ def test_the_package_path_is_the_package() -> None:
     names = {m.name for m in pkgutil.walk_packages(prrr_pin.__path__, "prrr_pin.")}
     assert "prrr_pin.errors" in names and "prrr_pin.sweep" in names
     assert not {n for n in names if n.split(".")[1] in {"prrr_pin", "tests", "scripts"}}
+
+
+def test_the_core_has_type_stubs() -> None:
+    """nanobind's stub generator writes the core's signatures beside it at build time, so
+    py.typed holds for the bound classes too: every class the core binds is in the stub."""
+    from prrr_pin import native
+
+    stub = Path(native.core.__file__).with_name("_core.pyi")
+    classes = {node.name for node in ast.parse(stub.read_text()).body
+               if isinstance(node, ast.ClassDef)}
+    bound = {name for name, value in vars(native.core).items() if isinstance(value, type)}
+    assert bound and bound <= classes
+    assert {"StepProblem", "DriftQP", "FramePosition", "KinematicState", "Pipeline"} <= classes
