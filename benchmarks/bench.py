@@ -40,12 +40,13 @@ from prrr_pin import pipeline
 from prrr_pin.config import ExperimentConfig, load_config, parse_config
 from prrr_pin.energy import account
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.loop import task_rows
 from prrr_pin.native import core
 from prrr_pin.objective import defines
 from prrr_pin.problem import StepProblem
 from prrr_pin.recording import PHASES, Recording
 from prrr_pin.state import KinematicState
+from prrr_pin.tasks import task_blocks
+from prrr_pin.tasks.frame_orientation import FrameOrientation
 from prrr_pin.tasks.frame_position import FramePosition
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
@@ -70,6 +71,12 @@ def configured(robot: str, method: str, n_steps: int, **keys: Any) -> Experiment
     trajectory = timing.model_copy(update={"duration": n_steps * timing.dt})
     ik = config.ik.model_copy(update={"method": method, **keys})
     return config.model_copy(update={"ik": ik, "trajectory": trajectory})
+
+
+def first(exp: Experiment, kind: type) -> Any:
+    """The experiment's first task of a built-in ``kind`` (the peers are given the same), or
+    None."""
+    return next((task for task in exp.tasks if isinstance(task, kind)), None)
 
 
 def _summary(per_step: np.ndarray, phases: np.ndarray | None = None) -> dict[str, Any]:
@@ -130,13 +137,13 @@ def time_pink(exp: Experiment, n_steps: int, solver: str) -> dict[str, Any] | No
         return None
     if solver not in qpsolvers.available_solvers:
         return None
-    path, dt = exp.path, exp.config.trajectory.dt
+    path, dt = first(exp, FramePosition), exp.config.trajectory.dt
     assert path is not None, "the benchmark's configs have a frame-position task"
     model, frame, rows = exp.robot.model, path.frame, path.axes
     position_cost = [1.0 if i in rows else 0.0 for i in range(3)]
     t = np.arange(n_steps + 1) * dt
     x_des, _ = path.reference(t)
-    turn = exp.orientation
+    turn = first(exp, FrameOrientation)
     R_des = None if turn is None else turn.reference(t)[0]
     q = exp.q0.copy()
     configuration = pink.Configuration(model, model.createData(), q)
@@ -201,7 +208,7 @@ def floor_problems(exp: Experiment, rec: Recording) -> list[tuple[np.ndarray, ..
     """The drift QP of every recorded step, (H, g, lower, upper): the tasks' rows and the
     objective from prrr_pin's parts, H and g assembled here in numpy."""
     wt, state = exp.config.ik.wt, KinematicState(exp.robot)
-    rows = task_rows(exp.tasks)
+    rows = [block for _, block in task_blocks(exp.tasks)]
     problem = StepProblem(exp.robot.nv, rows[-1].stop)
     problems = []
     for k in range(rec.n_steps):
@@ -229,7 +236,7 @@ def time_floor(exp: Experiment, rec: Recording) -> dict[str, dict[str, Any]]:
     frame_id = exp.marker_frame
     problems = floor_problems(exp, rec)
     n, nv, dt = rec.n_steps, exp.robot.nv, exp.config.trajectory.dt
-    turn = exp.orientation
+    turn = first(exp, FrameOrientation)
     R_des = None if turn is None else turn.reference(rec.t)[0]
     qp = proxsuite.proxqp.dense.QP(nv, 0, 0, True)
     for setting, value in core.QP_SETTINGS.items():  # the same settings as drift_qp's

@@ -18,16 +18,14 @@ from .context import BuildContext
 from .energy import account
 from .errors import ConfigError, ModelError
 from .limits import Limits
-from .loop import CHUNK, simulate, task_rows
+from .loop import CHUNK, simulate
 from .methods import Method
 from .objective import Objective
-from .recording import EnergyRecord, Recording
+from .recording import EnergyRecord, Recording, TaskBlock, TaskView
 from .robot import Robot
 from .schema import AXES
 from .state import KinematicState
-from .tasks import Task
-from .tasks.frame_orientation import FrameOrientation
-from .tasks.frame_position import FramePosition
+from .tasks import Task, task_blocks, view_of
 
 
 @dataclass
@@ -43,45 +41,47 @@ class Experiment:
     #: ``run`` print them)
     notes: tuple[str, ...] = ()
 
-    @property
-    def path(self) -> FramePosition | None:
-        """The task whose frame the results draw: the first frame-position task."""
-        return next((t for t in self.tasks if isinstance(t, FramePosition)), None)
+    def _first(self, shows: Callable[[TaskView], bool]) -> tuple[Task, TaskBlock] | None:
+        """The first task whose view ``shows``, and its block."""
+        blocks = zip(self.tasks, task_blocks(self.tasks), strict=True)
+        return next(((task, block) for task, block in blocks if shows(block[0])), None)
 
     @property
-    def orientation(self) -> FrameOrientation | None:
-        """The task whose error the results report as the orientation error: the first
-        frame-orientation task."""
-        return next((t for t in self.tasks if isinstance(t, FrameOrientation)), None)
+    def path(self) -> tuple[Task, TaskBlock] | None:
+        """The task whose path the results draw: the first whose rows are a point on world
+        axes (:class:`~prrr_pin.recording.TaskView`)."""
+        return self._first(lambda view: bool(view.axes))
 
     @property
     def marker_frame(self) -> int:
-        """The frame the replay marks: the path's, else the robot's last frame."""
-        return self.robot.model.nframes - 1 if self.path is None else self.path.frame_id
+        """The frame the replay marks: the first task's that names one, else the robot's last
+        frame."""
+        marked = self._first(lambda view: view.frame_id is not None)
+        return self.robot.model.nframes - 1 if marked is None else marked[1][0].frame_id
 
     @property
     def task_axes(self) -> list[str]:
         """The path's axes (none without a path)."""
-        return [] if self.path is None else [AXES[i] for i in self.path.axes]
+        return [] if self.path is None else [AXES[i] for i in self.path[1][0].axes]
 
     def simulate(self, on_progress: Callable[[int], None] | None = None) -> Recording:
         """The step loop alone (:func:`prrr_pin.loop.simulate`), with the path's desired and
-        actual positions and the orientation error drawn from its task errors."""
+        actual positions and the orientation error (the first task's whose error is an angle)
+        drawn from the task errors."""
         timing = self.config.trajectory
         rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method, self.q0,
-                   timing.dt, timing.n_steps, on_progress)
-        rows = dict(zip(map(id, self.tasks), task_rows(self.tasks), strict=True))
-        path = self.path
-        if path is not None:
-            n = rec.t.size
-            rec.x_des, rec.xdot_des = np.empty((n, path.n_rows)), np.empty((n, path.n_rows))
+                       timing.dt, timing.n_steps, on_progress)
+        if self.path is not None:
+            task, block = self.path
+            n, p = rec.t.size, len(block[0].axes)
+            rec.x_des, rec.xdot_des = np.empty((n, p)), np.empty((n, p))
             for k in range(0, n, CHUNK):
-                rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = path.reference(
+                rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = task.reference(
                     rec.t[k : k + CHUNK])
-            rec.x = rec.x_des + rec.task_error[:, rows[id(path)]]
-        turn = self.orientation
+            rec.x = rec.x_des + rec.error_of(block)
+        turn = self._first(lambda view: view.unit == "rad")
         if turn is not None:
-            rec.orientation_error = rec.task_error[:, rows[id(turn)]].copy()
+            rec.orientation_error = rec.error_of(turn[1]).copy()
         return rec
 
     def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
@@ -150,14 +150,10 @@ def _build(config: ExperimentConfig) -> Experiment:
             f"robot.q0: {start}{'; '.join(outside)} (the URDF's position limits){hint}")
     task_options = config.task_list()
     m = sum(options.n_rows for _, options in task_options)
-    path = next((o for _, o in task_options if o.type == "frame_position"), None)
     turn = any(o.type == "frame_orientation" for _, o in task_options)
     if traj.dt > traj.duration:
         raise ConfigError(f"trajectory.dt: {traj.dt:g} s is longer than the run "
                           f"(trajectory.duration {traj.duration:g} s)")
-    shapes = Recording.row_shapes(nq, nv, m, 0 if path is None else path.n_rows, 3 * turn)
-    _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
-                                                       EnergyRecord.row_bytes(nv)))
     if traj.goal_rpy is not None and not turn:
         raise ConfigError("trajectory.goal_rpy: only with an orientation task "
                           "(robot.orientation: true, or a frame_orientation task)")
@@ -175,6 +171,13 @@ def _build(config: ExperimentConfig) -> Experiment:
         tasks.append(options.build(context, key, gain, weight))
         row += options.n_rows
     _check_tasks(tasks, [key for key, _ in task_options], context)
+    views = [view_of(task) for task in tasks]
+    path = next((len(view.axes) for view in views if view.axes), 0)
+    angle = next((task.n_rows for task, view in zip(tasks, views, strict=True)
+                  if view.unit == "rad"), 0)
+    shapes = Recording.row_shapes(nq, nv, m, path, angle)
+    _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
+                                                       EnergyRecord.row_bytes(nv)))
     objective = Objective([term for options in registry.OBJECTIVE_TERMS
                            if (term := options.objective_term(ik, context)) is not None])
     _check_metric(context, ik.metric)

@@ -24,7 +24,6 @@ or one step at a time in your own loop::
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -37,17 +36,11 @@ from .native import core
 from .objective import Objective, ObjectiveTerm, defines
 from .recording import Recording
 from .robot import Robot
-from .tasks import Task
+from .tasks import Task, task_blocks
 
 #: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
 #: long the run (cpp/src/constants.hpp)
 CHUNK: int = core.CHUNK
-
-
-def task_rows(tasks: Sequence[Task]) -> list[slice]:
-    """Each task's rows in the stacked problem."""
-    ends = itertools.accumulate((task.n_rows for task in tasks), initial=0)
-    return [slice(a, b) for a, b in itertools.pairwise(ends)]
 
 
 #: each kind of the core's parts: how a pipeline takes one (a copy), and the Python methods
@@ -155,4 +148,4 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
         status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],
         iterations=run.iterations[:done].astype(np.int32), step_time=run.step_time[:done],
-        interrupted=done < n)
+        interrupted=done < n, tasks=task_blocks(tasks))

@@ -145,24 +145,23 @@ def path(runs: Sequence[Run], task_axes: Sequence[str]):
 
 
 def tracking_error(runs: Sequence[Run]):
-    """Position error [m]; and, for pose tasks, the orientation error angle ``|e|`` [rad]."""
-    pose = any(rec.orientation_error.shape[1] for _, rec in runs)
-    fig = Figure(figsize=(8, 5.5 if pose else 3.5))
-    axes = fig.subplots(2 if pose else 1, 1, sharex=True, squeeze=False)
+    """Each task's error ``|e|``, a panel per unit of error ([m] for positions, [rad] for
+    orientations), a line per run and task (:class:`~prrr_pin.recording.TaskView`)."""
+    units = list(dict.fromkeys(view.unit for _, rec in runs for view, _ in rec.tasks))
+    fig = Figure(figsize=(8, 2.0 + 1.5 * len(units)))
+    axes = fig.subplots(len(units), 1, sharex=True, squeeze=False)[:, 0]
     for label, rec in runs:
-        error = np.linalg.norm(rec.x - rec.x_des, axis=1)
-        axes[0, 0].semilogy(*envelope(rec.t, np.maximum(error, 1e-12)), lw=1.3, label=label)
-        if pose and rec.orientation_error.shape[1]:
-            angle = np.linalg.norm(rec.orientation_error, axis=1)
-            axes[1, 0].semilogy(*envelope(rec.t, np.maximum(angle, 1e-12)), lw=1.3,
-                                label=label)
-    axes[0, 0].set_ylabel("|x_d - x| [m]")
-    if pose:
-        axes[1, 0].set_ylabel("|log3(R_d^T R)| [rad]")
-    for ax in axes[:, 0]:
+        for view, rows in rec.tasks:
+            ax = axes[units.index(view.unit)]
+            alone = sum(other.unit == view.unit for other, _ in rec.tasks) == 1
+            error = np.linalg.norm(rec.task_error[:, rows], axis=1)
+            ax.semilogy(*envelope(rec.t, np.maximum(error, 1e-12)), lw=1.3,
+                        label=label if alone else f"{label}: {view.name}")
+    for ax, unit in zip(axes, units, strict=True):
+        ax.set_ylabel(f"|e| [{unit}]" if unit else "|e|")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
-    axes[-1, 0].set_xlabel("t [s]")
+    axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
     return fig
 

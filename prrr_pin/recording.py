@@ -1,6 +1,7 @@
 """What a run records: the step loop's arrays (:class:`Recording`) and its energy account's
 (:class:`EnergyRecord`), each with the rows it has per sample and per step, as the result files
-name them."""
+name them, and each task's block of the stacked task error with what a run shows of it
+(:class:`TaskView`)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,24 @@ from .native import core
 #: (objective, box and the method's own arithmetic); the numerical solver (the result's
 #: solver_time); integration; recording the arrays (defined in cpp/src/constants.hpp)
 PHASES: tuple[str, ...] = core.PHASES
+
+
+@dataclass(frozen=True)
+class TaskView:
+    """What a run shows of a task: its ``name`` (a figure's legend), the ``unit`` of its error
+    ("m", "rad", or "" where its rows mix them), ``axes``, the world axes (0, 1, 2 for x, y, z)
+    its rows are the coordinates of a point on (its reference(t) then gives (x_d, xd_d), so
+    the figures and the replay draw the desired path and the actual one), and ``frame_id``, a
+    frame the replay marks."""
+
+    name: str
+    unit: str = ""
+    axes: tuple[int, ...] = ()
+    frame_id: int | None = None
+
+
+#: a task's block of the recording's task_error: what it shows, and its columns
+TaskBlock = tuple[TaskView, slice]
 
 
 @dataclass
@@ -63,6 +82,8 @@ class Recording:
     interrupted: bool = False
     #: what the motion cost (:func:`prrr_pin.energy.account`); None until accounted
     energy: EnergyRecord | None = None
+    #: each task's block of task_error, in task order
+    tasks: tuple[TaskBlock, ...] = ()
 
     #: the arrays with a row per sample (N+1) and per step (N): every list of them derives
     #: from these two and :meth:`row_shapes`
@@ -112,5 +133,9 @@ class Recording:
         return Recording(
             **{name: getattr(self, name)[: n + 1].copy() for name in self.PER_SAMPLE},
             **{name: getattr(self, name)[:n].copy() for name in self.PER_STEP},
-            interrupted=True,
+            interrupted=True, tasks=self.tasks,
         )
+
+    def error_of(self, block: TaskBlock) -> np.ndarray:
+        """(N+1, rows) a task's error, a view of its block."""
+        return self.task_error[:, block[1]]

@@ -23,7 +23,8 @@ import numpy as np
 from .errors import PrrrPinError
 from .interrupts import STOPS
 from .problem import Status
-from .recording import PHASES, EnergyRecord, Recording
+from .recording import PHASES, EnergyRecord, Recording, TaskBlock, TaskView
+from .schema import AXES
 
 ARRAYS = Recording.PER_SAMPLE + Recording.PER_STEP
 ENERGY_ARRAYS = EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP
@@ -337,7 +338,30 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     ):
         raise ResultsError(f"{npz}: arrays of inconsistent lengths (not a run prrr_pin wrote)")
     interrupted = bool(summary.get("interrupted", False))
-    return Recording(**arrays, interrupted=interrupted, energy=record), summary
+    try:
+        tasks = tuple(task_block(entry) for entry in summary.get("tasks", []))
+    except (KeyError, TypeError, ValueError):
+        raise ResultsError(f"{summary_file}: its tasks are not prrr_pin's") from None
+    return Recording(**arrays, interrupted=interrupted, energy=record, tasks=tasks), summary
+
+
+def task_entry(block: TaskBlock) -> dict[str, Any]:
+    """A task's block as summary.json's ``tasks`` lists it: its name, the unit of its error,
+    the axes of the point it is (if any), the frame it marks (or null), and its columns of
+    task_error [first, end)."""
+    view, rows = block
+    return {"name": view.name, "unit": view.unit, "axes": [AXES[i] for i in view.axes],
+            "frame_id": view.frame_id, "columns": [rows.start, rows.stop]}
+
+
+def task_block(entry: dict[str, Any]) -> TaskBlock:
+    """The block of a summary's ``tasks`` entry (:func:`task_entry`)."""
+    first, end = map(int, entry["columns"])
+    frame = entry["frame_id"]
+    view = TaskView(str(entry["name"]), str(entry["unit"]),
+                    tuple(AXES.index(a) for a in entry["axes"]),
+                    None if frame is None else int(frame))
+    return view, slice(first, end)
 
 
 def flat_metrics(summary: dict[str, Any]) -> dict[str, Any]:

@@ -35,6 +35,7 @@ from prrr_pin.config import ConfigError, parse_config
 from prrr_pin.experiment import build
 from prrr_pin.results import read_run
 from prrr_pin.robot import Robot
+from prrr_pin.schema import AXES
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 
@@ -73,6 +74,10 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
         task["type"] == "frame_orientation" for task in tasks)
     assert rec.orientation_error.shape == (n + 1, 3 if pose else 0)
     assert rec.task_error.shape == (n + 1, p + (3 if pose else 0))
+    # each task's block, read back from summary.json: a point on the path's axes, an angle
+    assert [(view.unit, [AXES[i] for i in view.axes], rows) for view, rows in rec.tasks] == [
+        ("m", summary["task_axes"], slice(0, p)), *[("rad", [], slice(p, p + 3))] * pose]
+    assert all(view.frame_id is not None for view, _ in rec.tasks)
     assert rec.alpha.shape == rec.iterations.shape == (n,)
     assert ("orientation_error_max" in summary["metrics"]) == pose
     assert summary["config"]["ik"]["wk"] == 1.0  # defaults are filled in

@@ -18,7 +18,7 @@ import pinocchio as pin
 import pytest
 
 from prrr_pin import config as config_module
-from prrr_pin import registry
+from prrr_pin import plots, registry
 from prrr_pin.context import BuildContext
 from prrr_pin.errors import ConfigError, ModelError
 from prrr_pin.experiment import build
@@ -45,6 +45,10 @@ class JointPosition(Task):
         self.index, self.value = index, value
         self._row = np.zeros((1, nv))
         self._row[0, index] = 1.0
+
+    @property
+    def what(self) -> str:
+        return f"joint {self.index}"
 
     def reference(self, t: np.ndarray) -> None:
         return None  # the target does not move
@@ -192,6 +196,14 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
     assert exp.robot.nv == 6 and exp.robot.source == "pinocchio sample 'manipulator'"
     # the new task, term and limit are called from the compiled step
     rec = exp.run()
+    # each task's error is a block of the recording, and the figure plots each: the new task
+    # in a panel of its own (its view gives no unit), the frame task's in metres
+    assert [(view.name, rows) for view, rows in rec.tasks] == [
+        ("the position of frame 'effector_body'", slice(0, 3)), ("joint 5", slice(3, 4))]
+    figure = plots.tracking_error([("parts", rec)])
+    assert [ax.get_ylabel() for ax in figure.axes] == ["|e| [m]", "|e|"]
+    np.testing.assert_array_equal(figure.axes[1].lines[0].get_ydata().max(),
+                                  max(np.abs(rec.task_error[:, 3]).max(), 1e-12))
     assert np.all(rec.status == Status.SOLVED)
     np.testing.assert_array_equal(rec.x_des, rec.x_des[:1].repeat(rec.t.size, axis=0))
     np.testing.assert_allclose(rec.task_error, 0.0, atol=1e-9)  # held still: nothing to do

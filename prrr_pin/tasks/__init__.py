@@ -10,13 +10,19 @@ task uses this one sign convention. Tasks stack: their rows, in order, are the p
 ``weight``. A task's rows are a function of (q, t) alone: computing them twice gives the same
 rows.
 
-A task is built by its options (a config section with a ``type`` tag) from a
-:class:`~prrr_pin.schema.BuildContext`; :mod:`prrr_pin.registry` lists the built-in ones.
+A task says what a run shows of it (:class:`TaskView`): the recording keeps its rows of the
+stacked error as a block of its own, the figures plot each block, and the figures and the
+replay draw the desired and actual path of a task whose rows are a point on world axes, and
+mark a task's frame. A task is built by its options (a config section with a ``type`` tag)
+from a :class:`~prrr_pin.schema.BuildContext`; :mod:`prrr_pin.registry` lists the built-in
+ones.
 """
 
 from __future__ import annotations
 
+import itertools
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -24,6 +30,7 @@ import numpy as np
 from ..context import BuildContext
 from ..errors import InputError
 from ..native import core
+from ..recording import TaskBlock, TaskView
 from ..schema import Gain, Section, TaskWeight
 from ..state import KinematicState
 
@@ -40,6 +47,20 @@ def task_weight(weight: float) -> float:
     return float(weight)
 
 
+def view_of(task: Any) -> TaskView:
+    """The task's :class:`~prrr_pin.recording.TaskView`: its own ``view()``, else its name
+    alone."""
+    view = getattr(task, "view", None)
+    return view() if view is not None else TaskView(getattr(task, "what", type(task).__name__))
+
+
+def task_blocks(tasks: Sequence[Any]) -> tuple[TaskBlock, ...]:
+    """Each task's view and its rows in the stacked problem (and in the recorded error)."""
+    ends = itertools.accumulate((task.n_rows for task in tasks), initial=0)
+    return tuple((view_of(task), slice(a, b))
+                 for task, (a, b) in zip(tasks, itertools.pairwise(ends), strict=True))
+
+
 class Task(ABC):
     """Rows of J_e qd = ff - K e. Subclasses set ``n_rows`` and implement the two methods (the
     built-in tasks subclass the core's classes instead, which compute their rows)."""
@@ -54,6 +75,10 @@ class Task(ABC):
     def what(self) -> str:
         """The task in a message: "frame 'ee'", "the centre of mass"."""
         return f"the {type(self).__name__} task"
+
+    def view(self) -> TaskView:
+        """What a run shows of it: here its name alone (its error plotted, nothing drawn)."""
+        return TaskView(self.what)
 
     @abstractmethod
     def reference(self, t: np.ndarray) -> Any:

@@ -19,7 +19,7 @@ from ..errors import ConfigError, ModelError
 from ..native import core
 from ..schema import Text
 from ..trajectories.orientation import Orientation, rpy_matrix
-from . import Task, TaskOptions, row_gains, task_weight
+from . import Task, TaskOptions, TaskView, row_gains, task_weight
 
 
 class FrameOrientation(core.FrameOrientation):
@@ -41,6 +41,10 @@ class FrameOrientation(core.FrameOrientation):
     def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(R_d (N, 3, 3), w_d (N, 3) [rad/s], in R_d's axes)."""
         return self.orientation.sample(t)
+
+    def view(self) -> TaskView:
+        """An angle, and its frame."""
+        return TaskView(self.what, "rad", (), self.frame_id)
 
 
 class FrameOrientationOptions(TaskOptions):

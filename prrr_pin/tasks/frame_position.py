@@ -19,7 +19,7 @@ from ..schema import AXES, TaskAxes, Text
 from ..state import KinematicState
 from ..trajectories import Trajectory
 from ..trajectories.line import Line
-from . import Task, TaskOptions, row_gains, task_weight
+from . import Task, TaskOptions, TaskView, row_gains, task_weight
 
 
 class FramePosition(core.FramePosition):
@@ -44,6 +44,10 @@ class FramePosition(core.FramePosition):
     def reference(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(x_d (N, rows) [m], xd_d (N, rows) [m/s])."""
         return self.trajectory.sample(t)
+
+    def view(self) -> TaskView:
+        """A point on its axes, and its frame."""
+        return TaskView(self.what, "m", tuple(self.axes), self.frame_id)
 
     def position(self, state: KinematicState) -> np.ndarray:
         """x(q) on the task's axes [m] (a new array)."""
