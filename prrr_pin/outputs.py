@@ -31,6 +31,7 @@ from .results import (
     write_run,
     write_summary,
 )
+from .tasks import task_blocks
 
 if TYPE_CHECKING:
     from .replay import ReplayRun
@@ -155,10 +156,10 @@ def save_plots(folder: Path, exp: Experiment, runs: list[tuple[str, Recording]])
 
 
 def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:
-    """A run to replay: its robot, arrays, marked frame and path axes."""
+    """A run to replay: its robot, arrays (its tasks' views among them) and marked frame."""
     from .replay import ReplayRun
 
-    return ReplayRun(label, exp.robot, rec, exp.marker_frame, exp.task_axes)
+    return ReplayRun(label, exp.robot, rec, exp.marker_frame)
 
 
 def recorded(run_dir: str | Path) -> ReplayRun:
@@ -175,6 +176,8 @@ def recorded(run_dir: str | Path) -> ReplayRun:
         config = config.model_copy(
             update={"robot": config.robot.model_copy(update={"urdf": copy.resolve()})})
     exp = build(config, source)
+    if not rec.tasks:  # a folder written before summary.json listed them
+        rec.tasks = task_blocks(exp.tasks)
     return replay_run(run_dir.resolve().name, exp, rec)
 
 

@@ -28,6 +28,7 @@ from .native import core
 from .recording import Recording
 from .results import write_whole
 from .robot import Robot
+from .schema import AXES
 from .shown import evenly
 
 FPS = 30  #: animation frames per second of motion
@@ -50,8 +51,12 @@ class ReplayRun:
     label: str
     robot: Robot
     recording: Recording
-    frame_id: int  #: the frame marked, whose path is drawn
-    task_axes: Sequence[str]  #: the axes of the recording's desired path (x_des)
+    frame_id: int  #: the frame marked
+
+    @property
+    def task_axes(self) -> set[str]:
+        """The world axes of its tasks that are points (the camera looks across them)."""
+        return {AXES[i] for view, _ in self.recording.tasks for i in view.axes}
 
 
 def frame_steps(t: np.ndarray, fps: float = FPS) -> np.ndarray:
@@ -121,14 +126,22 @@ def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, .
 PosesAlong = Callable[[np.ndarray, int], tuple[np.ndarray, ...]]
 
 
-def _paths(run: ReplayRun, along: PosesAlong) -> tuple[np.ndarray, np.ndarray]:
-    """(actual, desired) end-effector paths in 3-D [m]: forward kinematics of q; the desired
-    positions on the task axes, the actual ones on the axes the task leaves free."""
+def _paths(run: ReplayRun, along: PosesAlong) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, actual, desired) 3-D paths [m] of each task that is a point on world axes and
+    has a frame (:class:`~prrr_pin.recording.TaskView`): the frame's by forward kinematics of
+    q; the desired one the actual less the recorded error e = actual - desired on the task's
+    axes, the actual one on the axes it leaves free. The first is named "" (its lines are
+    ``desired`` and ``actual``), the others by their task's index."""
     rec, steps = run.recording, evenly(len(run.recording.t), MAX_PATH_POINTS)
-    actual = along(rec.q[steps], run.frame_id)[1][:, :3, 3]
-    desired = actual.copy()
-    desired[:, [("x", "y", "z").index(a) for a in run.task_axes]] = rec.x_des[steps]
-    return actual, desired
+    paths = []
+    for index, (view, rows) in enumerate(rec.tasks):
+        if not view.axes or view.frame_id is None:
+            continue
+        actual = along(rec.q[steps], view.frame_id)[1][:, :3, 3]
+        desired = actual.copy()
+        desired[:, list(view.axes)] -= rec.task_error[steps, rows]
+        paths.append(("" if not paths else f"_{index}", actual, desired))
+    return paths
 
 
 def _line(points: np.ndarray, color: int) -> mg.Line:
@@ -190,9 +203,10 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     viz.loadViewerModel(rootNodeName=f"{root}/robot", visual_color=ghost)
     viz.display(rec.q[0])
     along = poses_along(run.robot)
-    actual, desired = _paths(run, along)
-    vis[f"{root}/desired"].set_object(_line(desired, DESIRED_COLOR))
-    vis[f"{root}/actual"].set_object(_line(actual, trace_color))
+    paths = _paths(run, along)
+    for name, actual, desired in paths:
+        vis[f"{root}/desired{name}"].set_object(_line(desired, DESIRED_COLOR))
+        vis[f"{root}/actual{name}"].set_object(_line(actual, trace_color))
     vis[f"{root}/ee_frame"].set_object(mg.triad(0.15))
     vis[f"{root}/ee_frame"].set_transform(run.robot.frame_pose(rec.q[0], run.frame_id))
     names = [vis.path.append(viz.getViewerNodeName(g, pin.GeometryType.VISUAL)).lower()
@@ -200,7 +214,7 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     visuals, marker, joints = _poses(run, visual, frame_steps(rec.t), along)
     poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
-    return _DrawnRun(root, poses, np.vstack([actual, desired, joints]))
+    return _DrawnRun(root, poses, np.vstack([*(p for _, *pair in paths for p in pair), joints]))
 
 
 def _poses(
@@ -276,10 +290,11 @@ def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = 
     (once, or over and over with ``loop``).
 
     Per run, under ``/meshcat/<label>/``: ``robot`` (Pinocchio's MeshcatVisualizer of the URDF
-    visuals; translucent after the first run), ``desired`` and ``actual`` path lines and
-    ``ee_frame``, a triad at the task frame."""
+    visuals; translucent after the first run), ``desired`` and ``actual`` path lines of each
+    task that is a point on world axes (``desired_<i>`` for task i after the first) and
+    ``ee_frame``, a triad at the marked frame."""
     drawn = [_draw_run(vis, i, run) for i, run in enumerate(runs)]
-    task_axes = {axis for run in runs for axis in run.task_axes}
+    task_axes = set().union(*(run.task_axes for run in runs))
     _set_camera(vis, np.vstack([d.points for d in drawn]), task_axes)
     vis.set_animation(_animation(drawn), play=True, repetitions=np.inf if loop else 1)
 

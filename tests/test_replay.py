@@ -119,6 +119,33 @@ def test_page_draws_robot_paths_and_frame_marker(run: ReplayRun, page_file: Path
     assert f"{ROOT_NODE}/ee_frame" in objects
 
 
+def test_each_task_that_is_a_point_draws_its_paths(tmp_path: Path) -> None:
+    """A second frame-position task (the elbow link2 held at its start height) gets its own
+    desired and actual lines, named by its index; its desired line is the actual one less its
+    recorded error: the start height, held."""
+    config = parse_config({
+        "robot": {"urdf": str(PRRR_URDF), "q0": Q_START.tolist()},
+        "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
+                  {"type": "frame_position", "frame": "link2", "axes": ["z"],
+                   "reference": "start", "weight": 10.0}],
+        "ik": {"method": "drift_qp", "K": 10.0},
+        "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 1.0},
+    }, "test")
+    exp = build(config)
+    run = replay_run("two points", exp, exp.run())
+    page = tmp_path / "replay.html"
+    write_html(page, [run], "two points")
+    objects = {c["path"]: c for c in commands(page) if c["type"] == "set_object"}
+    root = "/meshcat/two_points"
+    assert {f"{root}/desired", f"{root}/actual", f"{root}/desired_1", f"{root}/actual_1"} <= set(
+        objects)
+    held = line_points(objects[f"{root}/desired_1"])
+    start = exp.robot.frame_pose(exp.q0, exp.robot.frame_id("link2"))[2, 3]
+    np.testing.assert_allclose(held[:, 2], start, atol=1e-6)
+    moved = line_points(objects[f"{root}/actual_1"])
+    assert np.abs(moved[:, 2] - start).max() > 1e-4  # the soft task yields to the hand's
+
+
 def test_animation_plays_the_run_at_real_time_speed(run: ReplayRun, page_file: Path) -> None:
     (anim,) = [c for c in commands(page_file) if c["type"] == "set_animation"]
     assert anim["options"]["play"] is True
