@@ -733,6 +733,14 @@ def running(pid: int) -> bool:
     return state != "Z"
 
 
+def listening(port: int) -> bool:
+    """Whether something accepts connections on the loopback ``port``. A server whose main
+    thread shows as a zombie may still be closing its sockets: the kernel ends its other
+    threads, which share them, a moment later."""
+    with socket.socket() as probe:
+        return probe.connect_ex(("127.0.0.1", port)) == 0
+
+
 def children(pid: int) -> list[int]:
     found = []
     for stat in Path("/proc").glob("[0-9]*/stat"):
@@ -804,11 +812,10 @@ def test_the_replay_server_dies_with_its_command(tmp_path: Path, stop: signal.Si
         proc.send_signal(stop)
         proc.wait(timeout=20)
         deadline = time.monotonic() + 2.0
-        while running(server) and time.monotonic() < deadline:
+        while (running(server) or listening(port)) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert not running(server)
-        with socket.socket() as probe:
-            assert probe.connect_ex(("127.0.0.1", port)) != 0  # nothing listens any more
+        assert not listening(port)  # nothing listens any more
 
 
 def test_replay_bad_input_exits_2_with_one_line(tmp_path: Path, capsys) -> None:
