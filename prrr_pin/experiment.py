@@ -25,7 +25,7 @@ from .recording import EnergyRecord, Recording, TaskBlock, TaskView
 from .robot import Robot
 from .schema import AXES
 from .state import KinematicState
-from .tasks import Task, task_blocks, view_of
+from .tasks import Task, task_blocks
 
 
 @dataclass
@@ -41,22 +41,17 @@ class Experiment:
     #: ``run`` print them)
     notes: tuple[str, ...] = ()
 
-    def _first(self, shows: Callable[[TaskView], bool]) -> tuple[Task, TaskBlock] | None:
-        """The first task whose view ``shows``, and its block."""
-        blocks = zip(self.tasks, task_blocks(self.tasks), strict=True)
-        return next(((task, block) for task, block in blocks if shows(block[0])), None)
-
     @property
     def path(self) -> tuple[Task, TaskBlock] | None:
         """The task whose path the results draw: the first whose rows are a point on world
         axes (:class:`~prrr_pin.recording.TaskView`)."""
-        return self._first(lambda view: bool(view.axes))
+        return first_task(self.tasks, is_point)
 
     @property
     def marker_frame(self) -> int:
         """The frame the replay marks: the first task's that names one, else the robot's last
         frame."""
-        marked = self._first(lambda view: view.frame_id is not None)
+        marked = first_task(self.tasks, lambda view: view.frame_id is not None)
         return self.robot.model.nframes - 1 if marked is None else marked[1][0].frame_id
 
     @property
@@ -79,7 +74,7 @@ class Experiment:
                 rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = task.reference(
                     rec.t[k : k + CHUNK])
             rec.x = rec.x_des + rec.error_of(block)
-        turn = self._first(lambda view: view.unit == "rad")
+        turn = first_task(self.tasks, is_angle)
         if turn is not None:
             rec.orientation_error = rec.error_of(turn[1]).copy()
         return rec
@@ -93,6 +88,23 @@ class Experiment:
         except KeyboardInterrupt:
             rec.interrupted = True
         return rec
+
+
+def is_point(view: TaskView) -> bool:
+    """A task whose rows are a point on world axes: its path is drawn, recorded as x, x_des."""
+    return bool(view.axes)
+
+
+def is_angle(view: TaskView) -> bool:
+    """A task whose error is an angle: recorded as the orientation error."""
+    return view.unit == "rad"
+
+
+def first_task(tasks: list[Task], shows: Callable[[TaskView], bool]
+               ) -> tuple[Task, TaskBlock] | None:
+    """The first of ``tasks`` whose view ``shows``, and its block."""
+    blocks = zip(tasks, task_blocks(tasks), strict=True)
+    return next(((task, block) for task, block in blocks if shows(block[0])), None)
 
 
 def _vector(values: list[float], size: int, key: str, what: str) -> np.ndarray:
@@ -171,11 +183,9 @@ def _build(config: ExperimentConfig) -> Experiment:
         tasks.append(options.build(context, key, gain, weight))
         row += options.n_rows
     _check_tasks(tasks, [key for key, _ in task_options], context)
-    views = [view_of(task) for task in tasks]
-    path = next((len(view.axes) for view in views if view.axes), 0)
-    angle = next((task.n_rows for task, view in zip(tasks, views, strict=True)
-                  if view.unit == "rad"), 0)
-    shapes = Recording.row_shapes(nq, nv, m, path, angle)
+    point, angle = first_task(tasks, is_point), first_task(tasks, is_angle)
+    shapes = Recording.row_shapes(nq, nv, m, 0 if point is None else len(point[1][0].axes),
+                                  0 if angle is None else angle[0].n_rows)
     _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
                                                        EnergyRecord.row_bytes(nv)))
     objective = Objective([term for options in registry.OBJECTIVE_TERMS

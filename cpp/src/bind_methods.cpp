@@ -50,11 +50,10 @@ void array(nb::class_<Problem>& problem, const char* name, const char* doc) {
 // not check them in Release)
 const StepResult& solve(Method& method, const Problem& p) {
   if (p.W.rows() != method.nv || p.J.rows() != method.m || p.C.rows() != method.n_in)
-    throw std::invalid_argument(
-        "the method was built for " + std::to_string(method.nv) + " joints, " +
-        std::to_string(method.m) + " task rows and " + std::to_string(method.n_in) +
-        " inequality rows; the problem has W " + shape(p.W.rows(), p.W.cols(), true) + ", J " +
-        shape(p.J.rows(), p.J.cols(), true) + ", C " + shape(p.C.rows(), p.C.cols(), true));
+    throw std::invalid_argument(method.built_for() + "; the problem has W " +
+                                shape(p.W.rows(), p.W.cols(), true) + ", J " +
+                                shape(p.J.rows(), p.J.cols(), true) + ", C " +
+                                shape(p.C.rows(), p.C.cols(), true));
   return method.solve(p);
 }
 

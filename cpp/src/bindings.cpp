@@ -28,11 +28,9 @@ struct Builder {
       throw std::invalid_argument("a pipeline needs a task, an objective term, a box limit "
                                   "and a method");
     if (method->nv != model.nv || method->m != m() || method->n_in != n_in())
-      throw std::invalid_argument(
-          "the method was built for " + std::to_string(method->nv) + " joints, " +
-          std::to_string(method->m) + " task rows and " + std::to_string(method->n_in) +
-          " inequality rows; the parts have " + std::to_string(model.nv) + ", " +
-          std::to_string(m()) + " and " + std::to_string(n_in()));
+      throw std::invalid_argument(method->built_for() + "; the parts have " +
+                                  std::to_string(model.nv) + ", " + std::to_string(m()) +
+                                  " and " + std::to_string(n_in()));
     return std::make_unique<Pipeline>(std::move(model), std::move(tasks),
                                       Objective(std::move(terms)), std::move(boxes),
                                       std::move(rows), std::move(method));

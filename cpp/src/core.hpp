@@ -288,6 +288,11 @@ class Method {
   Method(int nv, int m, int n_in) : nv(nv), m(m), n_in(n_in) { result.qdot = VectorXd::Zero(nv); }
   virtual ~Method() = default;
   virtual const StepResult& solve(const Problem& problem) = 0;
+  // "the method was built for nv joints, m task rows and n_in inequality rows", for messages
+  std::string built_for() const {
+    return "the method was built for " + std::to_string(nv) + " joints, " + std::to_string(m) +
+           " task rows and " + std::to_string(n_in) + " inequality rows";
+  }
   const int nv, m, n_in;
  protected:
   const StepResult& failed();  // zero velocity, FAILED
