@@ -53,8 +53,11 @@ CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
 METHODS = ("analytic", "qp", "drift_qp", "prioritized")
 #: the PRRR's limits beyond the velocity and position ones, timed per QP method
-LIMIT_SETS = {"box": {}, "acceleration": {"qddot_max": 5.0}, "torque": {"torque_limits": True},
-              "both": {"qddot_max": 5.0, "torque_limits": True}}
+#: the limits after the velocity and position limits, by the name of their row
+BOX = [{"type": "velocity"}, {"type": "position"}]
+ACCELERATION, TORQUE = {"type": "acceleration", "qddot_max": 5.0}, {"type": "torque"}
+LIMIT_SETS = {"box": BOX, "acceleration": [*BOX, ACCELERATION], "torque": [*BOX, TORQUE],
+              "both": [*BOX, ACCELERATION, TORQUE]}
 PINK_SOLVERS = {"proxqp": "pink", "daqp": "pink/daqp"}  #: pink's QP solvers and their rows
 #: the targets (PRRR drift_qp): its step [us]; one step called from Python [us]; at most this
 #: many times the floor (bare Pinocchio and proxsuite); how many times faster than pink with
@@ -63,14 +66,17 @@ TARGET_STEP_US, TARGET_CALL_US, TARGET_FLOOR_RATIO = 6.0, 10.0, 3.0
 TARGET_PINK, TARGET_DAQP, TARGET_PINK_ARMS = 15.0, 10.0, 10.0
 
 
-def configured(robot: str, method: str, n_steps: int, **keys: Any) -> ExperimentConfig:
-    """The shipped config of ``robot`` with ``method``, ``n_steps`` steps and the ik
-    ``keys``."""
+def configured(robot: str, method: str, n_steps: int, limits: list[dict] | None = None
+               ) -> ExperimentConfig:
+    """The shipped config of ``robot`` with ``method`` (with its default options),
+    ``n_steps`` steps and ``limits`` (default: the config's)."""
     config, _ = load_config(CONFIGS / ROBOTS[robot])
-    timing = config.trajectory
-    trajectory = timing.model_copy(update={"duration": n_steps * timing.dt})
-    ik = config.ik.model_copy(update={"method": method, **keys})
-    return config.model_copy(update={"ik": ik, "trajectory": trajectory})
+    data = config.model_dump()
+    data["ik"] = {key: data["ik"][key] for key in ("K", "wt")} | {"method": method}
+    data["trajectory"]["duration"] = n_steps * config.trajectory.dt
+    if limits is not None:
+        data["limits"] = limits
+    return parse_config(data, ROBOTS[robot])
 
 
 def first(exp: Experiment, kind: type) -> Any:
@@ -352,12 +358,13 @@ def time_dofs(dofs: list[int], n_steps: int, reps: int) -> list[dict[str, Any]]:
             urdf.write_text(chain_urdf(n))
             q0 = [0.0] + [0.6] + [-0.5] * (n - 2)
             for box, limit in CHAIN_BOXES.items():
-                ik: dict[str, Any] = {"method": "drift_qp", "K": 10.0, "wp": 0.0}
+                velocity: dict[str, Any] = {"type": "velocity"}
                 if limit is not None:
-                    ik |= {"qdot_min": [-limit] * n, "qdot_max": [limit] * n}
+                    velocity |= {"qdot_min": [-limit] * n, "qdot_max": [limit] * n}
                 configs[n, box] = parse_config({
                     "robot": {"urdf": str(urdf), "task_axes": ["x", "z"], "q0": q0},
-                    "ik": ik,
+                    "ik": {"method": "drift_qp", "K": 10.0},
+                    "limits": [velocity, {"type": "position"}],
                     "trajectory": {"type": "circle", "radius": 0.3, "dt": 0.001,
                                    "duration": n_steps * 0.001},
                 }, str(urdf))
@@ -375,8 +382,8 @@ def time_limits(n_steps: int, reps: int) -> dict[str, dict[str, Any]]:
     samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
     for _ in range(reps):
         for method in ("qp", "drift_qp", "prioritized"):
-            for name, keys in LIMIT_SETS.items():
-                rec = build(configured("prrr", method, n_steps, **keys)).simulate()
+            for name, limits in LIMIT_SETS.items():
+                rec = build(configured("prrr", method, n_steps, limits)).simulate()
                 samples[method, name].append(_summary(rec.step_time.sum(axis=1)))
     out: dict[str, dict[str, Any]] = {}
     for (method, name), row in _medians(samples).items():

@@ -7,10 +7,9 @@ robot:
   q0: [0.0, 0.5, -1.0, 0.8]
 ik:
   method: analytic
-  metric: mass
-  wk: 1.0
-  wp: 0.0
   K: 0.0
+objective:
+  - {type: kinetic, metric: mass, wk: 1.0}
 trajectory:
   type: paper_circle
   dt: 0.001

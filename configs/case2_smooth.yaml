@@ -10,11 +10,14 @@ robot:
   q0: [0.0, 0.5, -1.0, 0.8]
 ik:
   method: prioritized
-  metric: mass
-  wk: 1.0
-  wp: 0.5
   K: 10.0
-  qddot_max: 5.0
+objective:
+  - {type: kinetic, metric: mass, wk: 1.0}
+  - {type: potential, wp: 0.5}
+limits:
+  - {type: velocity}
+  - {type: position, gain: 0.5}
+  - {type: acceleration, qddot_max: 5.0}
 trajectory:
   type: paper_circle
   dt: 0.001

@@ -12,11 +12,11 @@ tasks:
   - {type: frame_orientation, frame: panda_hand_tcp}
 ik:
   method: drift_qp
-  metric: mass
-  wk: 1.0
-  wp: 0.05
   K: 10.0
   wt: 300.0
+objective:
+  - {type: kinetic, metric: mass, wk: 1.0}
+  - {type: potential, wp: 0.05}
 trajectory:
   type: circle
   radius: 0.1

@@ -10,10 +10,10 @@ robot:
   q0: [0.0, 0.5, -1.0, 0.8]
 ik:
   method: prioritized
-  metric: mass
-  wk: 1.0
-  wp: 0.5
   K: 10.0
+objective:
+  - {type: kinetic, metric: mass, wk: 1.0}
+  - {type: potential, wp: 0.5}
 trajectory:
   type: paper_circle
   dt: 0.001

@@ -8,10 +8,10 @@ robot:
   q0: [0.0, -1.2, 1.6, -1.9, -1.5708, 0.0]
 ik:
   method: drift_qp
-  metric: mass
-  wk: 1.0
-  wp: 0.05
   K: 10.0
+objective:
+  - {type: kinetic, metric: mass, wk: 1.0}
+  - {type: potential, wp: 0.05}
 trajectory:
   type: circle
   radius: 0.15

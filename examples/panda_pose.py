@@ -22,7 +22,8 @@ EXPERIMENT = {
         {"type": "frame_position", "frame": "panda_hand", "axes": ["x", "y", "z"]},
         {"type": "frame_orientation", "frame": "panda_hand", "K": 5.0, "weight": 30.0},
     ],
-    "ik": {"method": "drift_qp", "metric": "mass", "wp": 0.05, "K": 10.0},
+    "ik": {"method": "drift_qp", "K": 10.0},
+    "objective": [{"type": "kinetic", "metric": "mass"}, {"type": "potential", "wp": 0.05}],
     "trajectory": {"type": "circle", "radius": 0.1, "plane": ["y", "z"], "dt": 0.002,
                    "duration": 3.0},
 }

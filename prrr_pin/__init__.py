@@ -43,7 +43,7 @@ _WHERE = {
     "simulate": "loop", "pipeline": "loop", "Recording": "recording",
     "account": "energy", "EnergyRecord": "recording", "energy_metrics": "energy",
     "ExperimentConfig": "config", "load_config": "config", "parse_config": "config",
-    "Experiment": "experiment", "build": "experiment",
+    "Experiment": "experiment", "build": "experiment", "register": "registry",
     "read_run": "results", "ResultsError": "results",
     "run_experiment": "outputs", "write_results": "outputs",
     "PrrrPinError": "errors", "ConfigError": "errors", "ModelError": "errors",

@@ -17,7 +17,7 @@ from typing import Any
 from tqdm import tqdm
 
 from . import interrupts, shipped
-from .config import ConfigError, ExperimentConfig, parse_setting
+from .config import ConfigError, experiment_model, parse_setting
 from .errors import EXIT_FAILED_STEPS, ModelError
 from .experiment import Experiment
 from .extras import require
@@ -254,7 +254,7 @@ def cmd_init(args: argparse.Namespace) -> int:
 
 
 def cmd_schema(args: argparse.Namespace) -> int:
-    print(json.dumps(json_schema(ExperimentConfig), indent=2))
+    print(json.dumps(json_schema(experiment_model()), indent=2))
     return 0
 
 

@@ -13,34 +13,34 @@ import json
 import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal, TypeVar, Union, get_args
+from typing import Annotated, Any, TypeVar, Union
 
 import yaml
 from pydantic import BaseModel, Field, ValidationError, create_model, model_validator
 
+from . import registry
 from .errors import ConfigError
-from .registry import (
-    LIMITS,
-    METHOD_OPTIONS,
-    METHODS,
-    OBJECTIVE_TERMS,
-    SOURCES,
-    TASKS,
-    TRAJECTORIES,
-)
-from .schema import FiniteFloat, Flag, Gain, Section, TaskAxes, TaskWeight, Text
+from .limits import LimitOptions
+from .limits.position import PositionLimitOptions
+from .limits.velocity import VelocityLimitOptions
+from .methods import MethodOptions
+from .objective import TermOptions
+from .objective.kinetic import KineticOptions
+from .schema import FiniteFloat, Flag, Section, TaskAxes, Text
 from .tasks import TaskOptions
 from .tasks.frame_orientation import FrameOrientationOptions
 from .tasks.frame_position import FramePositionOptions
+from .trajectories import TrajectoryOptions
 
-__all__ = ["ConfigError", "ExperimentConfig", "load_config", "parse_config"]
+__all__ = ["ConfigError", "ExperimentConfig", "experiment_model", "load_config", "parse_config"]
 
 SectionT = TypeVar("SectionT", bound=Section)
 
 
-class _RobotKeys(Section):
-    """Exactly one source key (:data:`prrr_pin.registry.SOURCES`), and the default task:
-    ``frame``'s position on ``task_axes``, and its orientation with ``orientation``."""
+class RobotConfig(Section):
+    """The ``robot`` section: exactly one source key (:data:`prrr_pin.registry.SOURCES`), and
+    the default task: ``frame``'s position on ``task_axes``, and its orientation with
+    ``orientation``."""
 
     frame: Text = "ee"
     """The end-effector frame."""
@@ -55,72 +55,56 @@ class _RobotKeys(Section):
     source's (the SRDF's reference posture, or the neutral configuration)."""
 
     @model_validator(mode="after")
-    def _one_source(self) -> _RobotKeys:
-        given = [s.key for s in SOURCES if getattr(self, s.key) is not None]
+    def _one_source(self) -> RobotConfig:
+        given = [s.key for s in registry.SOURCES if getattr(self, s.key, None) is not None]
         if len(given) != 1:
-            keys = " and ".join(s.key for s in SOURCES)
+            keys = " and ".join(s.key for s in registry.SOURCES)
             raise ValueError(f"give exactly one of {keys}")
         return self
 
     def source(self) -> tuple[Any, Any]:
         """(the source, its value)."""
-        return next((s, getattr(self, s.key)) for s in SOURCES if getattr(self, s.key) is not None)
+        return next((s, getattr(self, s.key)) for s in registry.SOURCES
+                    if getattr(self, s.key, None) is not None)
 
 
-#: the ``robot`` section: a key per source, so the schema follows the registry
-RobotConfig = create_model(
-    "RobotConfig", __base__=_RobotKeys, __module__=__name__,
-    **{s.key: (s.value_type | None, Field(None, description=s.description))  # type: ignore[call-overload]
-       for s in SOURCES},
-)
+def default_objective() -> list[TermOptions]:
+    """The kinetic term of the mass metric, wk = 1: the least kinetic energy."""
+    return [KineticOptions(type="kinetic")]
 
 
-class _IKKeys(Section):
-    method: Literal[tuple(m.name for m in METHODS)]  # type: ignore[valid-type]
-    """How each step's joint velocity is chosen (README: "Which method")."""
-    K: Gain = 0.0
-    """Feedback gain [1/s] of every task without its own, or one per task row."""
-    wt: TaskWeight = 300.0
-    """The soft methods' task weight, for tasks without their own."""
-
-    @model_validator(mode="before")
-    @classmethod
-    def _no_backend(cls, data: Any) -> Any:
-        if isinstance(data, dict) and "backend" in data:
-            raise ValueError("backend is no longer a key: every run steps in the compiled "
-                             "core, parts of your own included (delete it)")
-        return data
-
-
-class IKConfig(_IKKeys, *OBJECTIVE_TERMS, *LIMITS, *METHOD_OPTIONS):  # type: ignore[misc]
-    """The ``ik`` section: the method, the task defaults, and the keys of every objective term,
-    limit and method option in the registry."""
-
-
-#: a ``tasks`` entry, by its ``type`` tag
-TaskConfig = Annotated[Union[tuple(TASKS)], Field(discriminator="type")]  # noqa: UP007
-#: the ``trajectory`` section, by its ``type`` tag
-TrajectoryConfig = Annotated[Union[tuple(TRAJECTORIES)], Field(discriminator="type")]  # noqa: UP007
+def default_limits() -> list[LimitOptions]:
+    """The URDF's velocity limits, then its position limits (gain 0.5)."""
+    return [VelocityLimitOptions(type="velocity"), PositionLimitOptions(type="position")]
 
 
 class ExperimentConfig(Section):
+    """An experiment file. Its parts' sections are typed here by their bases; the model that
+    validates a file, :func:`experiment_model`, narrows each to the parts registered."""
+
     name: Text | None = None
     """A title for the run's figures and replay."""
-    robot: RobotConfig  # type: ignore[valid-type]
+    robot: RobotConfig
     """The robot, its start and its default task."""
-    ik: IKConfig
-    """The method, its objective, its limits and the task defaults."""
-    trajectory: TrajectoryConfig
+    ik: MethodOptions
+    """The method, by its ``method`` tag, its own keys, and the task defaults."""
+    trajectory: TrajectoryOptions
     """The desired path, by its ``type``, and the run's timing."""
-    tasks: list[TaskConfig] | None = Field(default=None, min_length=1)
+    tasks: list[TaskOptions] | None = Field(default=None, min_length=1)
     """The tasks, stacked in this order; default: robot.frame's position on robot.task_axes, and
     its orientation with robot.orientation."""
+    objective: list[TermOptions] = Field(default_factory=default_objective, min_length=1)
+    """The objective's terms, summed, each by its ``type``; default: the kinetic term of the
+    mass metric."""
+    limits: list[LimitOptions] = Field(default_factory=default_limits, min_length=1)
+    """The limits, each by its ``type``, combined in this order (each yields to those before
+    it); default: the URDF's velocity limits, then its position limits."""
 
     def task_list(self) -> list[tuple[str, TaskOptions]]:
         """The tasks as (key path, options): ``tasks``, or the default task of ``robot``.
         Raises ConfigError where both are given."""
         if self.tasks is not None:
-            defaults = _RobotKeys.model_fields
+            defaults = RobotConfig.model_fields
             for key in ("frame", "task_axes", "orientation"):
                 if getattr(self.robot, key) != defaults[key].default:
                     raise ConfigError(f"robot.{key}: the tasks name their frames and axes; "
@@ -135,20 +119,61 @@ class ExperimentConfig(Section):
         return tasks
 
 
-#: the keys each section takes, for "did you mean"
-_SECTIONS: dict[str, tuple[type[BaseModel], ...]] = {
-    "robot": (RobotConfig,), "ik": (IKConfig,), "trajectory": tuple(TRAJECTORIES),
-    "tasks": tuple(TASKS),
-}
-#: the tags of the sections chosen by type, which pydantic puts in an error's key path
-_TAGS = tuple(
-    tag for model in (*TRAJECTORIES, *TASKS)
-    for tag in get_args(model.model_fields["type"].annotation)
-)
+#: the experiment model of what was registered when it was built
+_built: dict[tuple, type[ExperimentConfig]] = {}
+
+
+def _tagged(kind: str) -> Any:
+    """A field type: one of ``kind``'s parts, chosen by its tag."""
+    parts, key = registry.KINDS[kind]
+    return Annotated[Union[tuple(parts)], Field(discriminator=key)]  # noqa: UP007
+
+
+def experiment_model() -> type[ExperimentConfig]:
+    """The model that validates an experiment file, for the parts registered now: each
+    section's type a choice among its kind's parts by their tags, the robot section a key per
+    source. Built again only when the registry has changed."""
+    key = registry.contents()
+    if key not in _built:
+        robot = create_model(
+            "RobotConfig", __base__=RobotConfig, __module__=__name__,
+            **{s.key: (s.value_type | None, Field(None, description=s.description))  # type: ignore[call-overload]
+               for s in registry.SOURCES},
+        )
+        fields = ExperimentConfig.model_fields
+        _built.clear()
+        _built[key] = create_model(  # type: ignore[call-overload]
+            "ExperimentConfig", __base__=ExperimentConfig, __module__=__name__,
+            robot=(robot, ...),
+            ik=(_tagged("methods"), ...),
+            trajectory=(_tagged("trajectories"), ...),
+            tasks=(list[_tagged("tasks")] | None, fields["tasks"]),  # type: ignore[misc]
+            objective=(list[_tagged("objective_terms")], fields["objective"]),  # type: ignore[misc]
+            limits=(list[_tagged("limits")], fields["limits"]),  # type: ignore[misc]
+        )
+    return _built[key]
+
+
+#: each section's kind of part, for "did you mean"
+_KIND_OF = {"ik": "methods", "trajectory": "trajectories", "tasks": "tasks",
+            "objective": "objective_terms", "limits": "limits"}
+
+
+def _section_models(loc: tuple) -> tuple[type[BaseModel], ...]:
+    """The models whose keys an unknown key at ``loc`` (its section's first) could have
+    meant: the part its tag chose, else every part of its section's kind."""
+    if str(loc[0]) == "robot":
+        return (experiment_model().model_fields["robot"].annotation,)  # type: ignore[return-value]
+    if str(loc[0]) not in _KIND_OF:
+        return ()
+    parts, key = registry.KINDS[_KIND_OF[str(loc[0])]]
+    chosen = [part for part in parts if registry.tag(part, key) in map(str, loc)]
+    return tuple(chosen or parts)
 
 
 def _key_path(loc: tuple) -> str:
-    parts = [str(p) for p in loc if p not in _TAGS]
+    tags = {tag for kind in _KIND_OF.values() for tag in registry.tags(kind)}
+    parts = [str(p) for p in loc if p not in tags]
     text = ""
     for p in parts:
         text += f"[{p}]" if p.isdigit() else (f".{p}" if text else p)
@@ -158,11 +183,13 @@ def _key_path(loc: tuple) -> str:
 def _message(error: Any, top: type[BaseModel]) -> str:
     """One validation error of a ``top`` model as ``key.path: what is wrong (got value)``."""
     loc, kind = error["loc"], error["type"]
+    if kind in ("union_tag_invalid", "union_tag_not_found"):  # the key that holds the tag
+        loc = (*loc, error["ctx"]["discriminator"].strip("'"))
     if kind == "extra_forbidden":
         if len(loc) == 1:
             models: tuple[type[BaseModel], ...] = (top,)
         else:
-            models = _SECTIONS.get(str(loc[0]), ()) if top is ExperimentConfig else ()
+            models = _section_models(loc) if issubclass(top, ExperimentConfig) else ()
         known = {name for model in models for name in model.model_fields}
         close = difflib.get_close_matches(str(loc[-1]), sorted(known), n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
@@ -279,10 +306,61 @@ def load_config(path: str | Path, settings: Mapping[str, Any] | None = None
 
 
 def parse_config(data: object, source: str) -> ExperimentConfig:
-    """Validate a parsed experiment (a YAML file's, or a run's summary). Raises ConfigError."""
+    """Validate a parsed experiment (a YAML file's, or a run's summary). A key of an earlier
+    spelling is refused in one line that gives today's. Raises ConfigError."""
     if not isinstance(data, dict):
         raise ConfigError(f"{source}: expected a mapping with robot, ik and trajectory")
-    return validated(ExperimentConfig, data, source)
+    ik = data.get("ik")
+    if isinstance(ik, dict):
+        if "backend" in ik:
+            raise ConfigError(f"{source}: ik.backend: no longer a key: every run steps in the "
+                              "compiled core, parts of your own included (delete it)")
+        for section, keys in _MOVED.items():
+            old = [key for key in keys if key in ik]
+            if old:
+                new = yaml.safe_dump(respelled({"ik": ik})[section], default_flow_style=True,
+                                     sort_keys=False, width=10_000).strip()
+                what = "objective's terms" if section == "objective" else section
+                raise ConfigError(f"{source}: ik.{old[0]}: the {what} have entries of their own "
+                                  f"now: write {section}: {new} (and delete ik."
+                                  f"{', ik.'.join(old)})")
+    return validated(experiment_model(), data, source)
+
+
+#: the ``ik`` keys of the spelling before the objective's terms and the limits had entries of
+#: their own, by the list they moved to; and the methods' keys it gave every method
+_MOVED = {"objective": ("metric", "wk", "wp", "posture"),
+          "limits": ("qdot_min", "qdot_max", "position_limits", "limit_gain", "qddot_max",
+                     "torque_limits", "torque_limit_scale")}
+_METHOD_KEYS = {"scaling": "qp", "singular_tol": "analytic", "backend": None}
+
+
+def respelled(data: dict[str, Any]) -> dict[str, Any]:
+    """An experiment (a run's summary's) of the spelling before the objective's terms and the
+    limits had entries of their own, in today's, with the same meaning; one of today's is
+    returned as it is."""
+    ik = data.get("ik")
+    if not isinstance(ik, dict) or not any(key in ik for keys in _MOVED.values()
+                                           for key in keys):
+        return data
+    old = {key: ik[key] for keys in _MOVED.values() for key in keys if key in ik}
+    terms: list[dict[str, Any]] = [{"type": "kinetic", "metric": old.get("metric", "mass"),
+                                    "wk": old.get("wk", 1.0)}]
+    if old.get("wp"):
+        terms.append({"type": "potential", "wp": old["wp"]})
+    if old.get("posture") is not None:
+        terms.append({"type": "posture", **old["posture"]})
+    limits: list[dict[str, Any]] = [{"type": "velocity"} | {
+        key: old[key] for key in ("qdot_min", "qdot_max") if old.get(key) is not None}]
+    if old.get("position_limits", True):
+        limits.append({"type": "position", "gain": old.get("limit_gain", 0.5)})
+    if old.get("qddot_max") is not None:
+        limits.append({"type": "acceleration", "qddot_max": old["qddot_max"]})
+    if old.get("torque_limits"):
+        limits.append({"type": "torque", "scale": old.get("torque_limit_scale", 1.0)})
+    kept = {key: value for key, value in ik.items() if key not in old
+            and _METHOD_KEYS.get(key, ik.get("method")) == ik.get("method")}
+    return {**data, "ik": kept, "objective": terms, "limits": limits}
 
 
 def validated(model: type[SectionT], data: dict, source: str) -> SectionT:

@@ -1,5 +1,5 @@
 """A validated config becomes the parts of one run: the robot and its start, the tasks, the
-objective, the limits and the method (each built by its options, :mod:`prrr_pin.registry`).
+objective, the limits and the method, each built by its own options (:mod:`prrr_pin.registry`).
 
 This is the one place that turns configuration into solver objects.
 """
@@ -7,16 +7,15 @@ This is the one place that turns configuration into solver objects.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from . import registry
-from .config import ExperimentConfig, RobotConfig
+from .config import ExperimentConfig, RobotConfig, default_limits
 from .context import BuildContext
 from .energy import account
-from .errors import ConfigError, ModelError
+from .errors import ConfigError, InputError, ModelError
 from .limits import Limits
 from .loop import CHUNK, simulate
 from .methods import Method
@@ -162,13 +161,9 @@ def _build(config: ExperimentConfig) -> Experiment:
             f"robot.q0: {start}{'; '.join(outside)} (the URDF's position limits){hint}")
     task_options = config.task_list()
     m = sum(options.n_rows for _, options in task_options)
-    turn = any(o.type == "frame_orientation" for _, o in task_options)
     if traj.dt > traj.duration:
         raise ConfigError(f"trajectory.dt: {traj.dt:g} s is longer than the run "
                           f"(trajectory.duration {traj.duration:g} s)")
-    if traj.goal_rpy is not None and not turn:
-        raise ConfigError("trajectory.goal_rpy: only with an orientation task "
-                          "(robot.orientation: true, or a frame_orientation task)")
     context = BuildContext(robot, q0, KinematicState(robot).update(q0), traj)
     gains = (_vector(ik.K, m, "ik.K", "one per task row") if isinstance(ik.K, list)
              else np.full(m, ik.K))
@@ -184,41 +179,37 @@ def _build(config: ExperimentConfig) -> Experiment:
         row += options.n_rows
     _check_tasks(tasks, [key for key, _ in task_options], context)
     point, angle = first_task(tasks, is_point), first_task(tasks, is_angle)
+    if traj.goal_rpy is not None and angle is None:
+        raise ConfigError("trajectory.goal_rpy: only with an orientation task "
+                          "(robot.orientation: true, or a frame_orientation task)")
     shapes = Recording.row_shapes(nq, nv, m, 0 if point is None else len(point[1][0].axes),
                                   0 if angle is None else angle[0].n_rows)
     _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
                                                        EnergyRecord.row_bytes(nv)))
-    objective = Objective([term for options in registry.OBJECTIVE_TERMS
-                           if (term := options.objective_term(ik, context)) is not None])
-    _check_metric(context, ik.metric)
-    method_class = next(method for method in registry.METHODS if method.name == ik.method)
-    honours_limits = getattr(method_class, "honours_limits", True)
-    limits = []
-    for options in registry.LIMITS:
-        limit = options.limit(ik, context)
-        key = getattr(options, "OPT_IN", None)  # a limit the config turns on explicitly
-        if limit is not None and key is not None and not honours_limits:
-            raise ConfigError(f"ik.{key}: {ik.method} knows no limits (give it to a QP "
-                              "method: qp, drift_qp or prioritized)")
+    terms = [options.build(context, f"objective[{i}]")
+             for i, options in enumerate(config.objective)]
+    try:
+        objective = Objective(terms)
+    except InputError as exc:
+        raise ConfigError(f"objective: {exc} (kinetic or posture)") from None
+    ignored = {options.type for options in default_limits()}  # what a method may ignore
+    limits: list = []
+    noted = replace(context, notes=[])  # what the limits say matters where a method heeds them
+    for i, options in enumerate(config.limits):
+        key = f"limits[{i}]"
+        if not ik.honours_limits and options.type not in ignored:
+            raise ConfigError(f"{key}: {ik.method} knows no limits (give {options.type} limits "
+                              "to a QP method: qp, drift_qp or prioritized)")
+        limit = options.build(replace(noted, limits=tuple(limits)), key)
         if limit is not None:
             limits.append(limit)
-    combined = Limits(limits, nv)
-    method = method_class.from_config(ik, nv, m, combined.n_rows)
-    notes = _unbounded(robot, ik.method, honours_limits and ik.qdot_max is None)
-    exp = Experiment(config, robot, q0, tasks, objective, combined, method,
-                     notes=(*traj.notes(), *notes))
-    return exp
-
-
-def _unbounded(robot: Robot, method: str, from_urdf: bool) -> tuple[str, ...]:
-    """The note on joints whose speed the URDF leaves unlimited, where the method takes its
-    box from the URDF (``from_urdf``)."""
-    free = [name for name, limit in zip(robot.joint_names, robot.velocity_limit, strict=True)
-            if not np.isfinite(limit)]
-    if not (from_urdf and free):
-        return ()
-    return (f"ik: {method} leaves {', '.join(free)} unbounded in speed (the URDF gives no "
-            "velocity limit, or 0): give ik.qdot_min and ik.qdot_max to bound them",)
+    try:
+        combined = Limits(limits, nv)
+    except InputError as exc:
+        raise ConfigError(f"limits: {exc}") from None
+    method = ik.build(nv, m, combined.n_rows)
+    notes = [*traj.notes(), *context.notes, *(noted.notes if ik.honours_limits else ())]
+    return Experiment(config, robot, q0, tasks, objective, combined, method, notes=tuple(notes))
 
 
 def _check_gain(gain: np.ndarray, dt: float, key: str) -> None:
@@ -236,18 +227,6 @@ def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> N
         if not np.abs(J_e).max() > 1e-12:
             raise ConfigError(f"{key}: no joint moves {task.what} (its Jacobian is zero at q0)"
                               ": pick a frame on the arm")
-
-
-def _check_metric(context: BuildContext, metric: str) -> None:
-    """A mass metric whose D(q0) is singular (links without inertia) has no optimum."""
-    if metric != "mass":
-        return
-    eig = np.linalg.eigvalsh(context.start.D)
-    if not eig[0] > 1e-10 * max(eig[-1], 1.0):
-        links = ", ".join(context.robot.massless_links()) or "none without mass"
-        raise ConfigError(f"ik.metric: mass, but D(q0) is singular (smallest eigenvalue "
-                          f"{eig[0]:.3g}; links without inertia: {links}): give them an "
-                          "<inertial> or use metric: identity")
 
 
 def _check_memory(n_steps: int, needed: int) -> None:

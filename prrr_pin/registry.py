@@ -1,9 +1,11 @@
-"""The parts, by the config tag or key that selects them: the built-in ones, then those other
-installed packages declare as entry points (their pyproject's ``[project.entry-points.
-"prrr_pin.tasks"]`` and so on, one group per list below, each entry naming the options class or
-the source). Adding a part to prrr_pin is its own file plus one entry here; the schema
-(:mod:`prrr_pin.config`), ``prrr-pin schema`` and ``validate`` derive their tags and keys from
-these lists (docs/architecture.md).
+"""The parts, by the config tag or key that selects them: the built-in ones, those other
+installed packages declare as entry points, and those a script registers with
+:func:`register`. The schema (:mod:`prrr_pin.config`), ``prrr-pin schema`` and ``validate``
+derive their tags and keys from these lists each time they read a config, so a part
+registered later is known from then on (docs/architecture.md).
+
+An installed package declares its parts in its pyproject, one group per kind (:data:`KINDS`),
+each entry naming the options class (or the source)::
 
     [project.entry-points."prrr_pin.limits"]
     floor = "my_package.floor:FloorOptions"
@@ -12,17 +14,17 @@ these lists (docs/architecture.md).
 from __future__ import annotations
 
 from importlib.metadata import entry_points
-from typing import Any
+from typing import Any, get_args
 
 from .errors import PrrrPinError, first_line
 from .limits.acceleration import AccelerationLimitOptions
 from .limits.position import PositionLimitOptions
 from .limits.torque import TorqueLimitOptions
 from .limits.velocity import VelocityLimitOptions
-from .methods.analytic import Analytic, AnalyticOptions
-from .methods.bounded_qp import BoundedQP, BoundedQPOptions
-from .methods.drift_qp import DriftQP
-from .methods.prioritized import Prioritized
+from .methods.analytic import AnalyticOptions
+from .methods.bounded_qp import BoundedQPOptions
+from .methods.drift_qp import DriftQPOptions
+from .methods.prioritized import PrioritizedOptions
 from .objective.kinetic import KineticOptions
 from .objective.posture import PostureOptions
 from .objective.potential import PotentialOptions
@@ -33,49 +35,80 @@ from .tasks.frame_position import FramePositionOptions
 from .trajectories.circle import CircleOptions, PaperCircleOptions
 from .trajectories.line import LineOptions
 
-#: ``ik.method``: the method classes, each with ``name`` and ``from_config(ik, nv, m)``
-METHODS = [Analytic, BoundedQP, DriftQP, Prioritized]
+#: ``ik.method``: each options model (its ``method`` tag) builds its method
+METHODS: list[Any] = [AnalyticOptions, BoundedQPOptions, DriftQPOptions, PrioritizedOptions]
 #: ``tasks[i].type``: each options model builds its task
-TASKS = [FramePositionOptions, FrameOrientationOptions]
+TASKS: list[Any] = [FramePositionOptions, FrameOrientationOptions]
+#: ``objective[i].type``: each options model builds its objective term
+OBJECTIVE_TERMS: list[Any] = [KineticOptions, PotentialOptions, PostureOptions]
+#: ``limits[i].type``: each options model builds its limit
+LIMITS: list[Any] = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
+                     TorqueLimitOptions]
 #: ``trajectory.type``: each options model builds its trajectory
-TRAJECTORIES = [PaperCircleOptions, CircleOptions, LineOptions]
+TRAJECTORIES: list[Any] = [PaperCircleOptions, CircleOptions, LineOptions]
 #: ``robot.<key>``: where a robot comes from (``inspect`` asks them in this order)
-SOURCES = [URDFFile(), ExampleRobotData()]
+SOURCES: list[Any] = [URDFFile(), ExampleRobotData()]
 
-#: keys of the ``ik`` section, each a model whose own method builds its part, called on the
-#: model's class (``Options.limit(ik, context)``: the ``ik`` section holds them all): objective
-#: terms (``objective_term``); limits (``limit``), combined in this order, the velocity limits
-#: first (inequality rows stack in this order); and the methods' own options
-OBJECTIVE_TERMS = [KineticOptions, PotentialOptions, PostureOptions]
-LIMITS = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
-          TorqueLimitOptions]
-METHOD_OPTIONS = [AnalyticOptions, BoundedQPOptions]
-
-
-#: every installed package's entry points, read once (each read walks every package's metadata)
-_DECLARED = entry_points()
+#: the kinds of part, by their entry-point group (``prrr_pin.<kind>``), and the key that
+#: carries each one's tag
+KINDS: dict[str, tuple[list[Any], str]] = {
+    "methods": (METHODS, "method"), "tasks": (TASKS, "type"),
+    "objective_terms": (OBJECTIVE_TERMS, "type"), "limits": (LIMITS, "type"),
+    "trajectories": (TRAJECTORIES, "type"), "sources": (SOURCES, "key"),
+}
 
 
-def installed(group: str) -> list[Any]:
-    """The parts installed packages declare in entry-point group ``prrr_pin.<group>``, in
-    their names' order. Raises PrrrPinError naming an entry that cannot be loaded."""
-    parts = []
-    for entry in sorted(_DECLARED.select(group=f"prrr_pin.{group}"), key=lambda e: e.name):
+def tag(part: Any, key: str) -> str:
+    """The tag that selects ``part``: its ``key`` field's one literal (a source: its key)."""
+    if key == "key":
+        return part.key
+    field = part.model_fields.get(key)
+    tags = get_args(field.annotation) if field is not None else ()
+    if len(tags) != 1 or not isinstance(tags[0], str):
+        raise PrrrPinError(f"{part.__name__}: its {key} must be one Literal string, the tag "
+                           "that selects it in an experiment file")
+    return tags[0]
+
+
+def tags(kind: str) -> list[str]:
+    """The tags of the parts of ``kind`` registered now."""
+    parts, key = KINDS[kind]
+    return [tag(part, key) for part in parts]
+
+
+def register(kind: str, part: Any) -> None:
+    """Add ``part`` (an options class; for ``sources`` a source) to the parts of ``kind``
+    (a key of :data:`KINDS`); the schema knows it from the next config read. Raises
+    PrrrPinError for an unknown kind or a tag already taken."""
+    if kind not in KINDS:
+        raise PrrrPinError(f"register: no kind of part '{kind}' (kinds: {', '.join(KINDS)})")
+    parts, key = KINDS[kind]
+    new = tag(part, key)
+    if new in tags(kind):
+        raise PrrrPinError(f"register: {kind} already has a part '{new}'")
+    parts.append(part)
+
+
+def contents() -> tuple[tuple[Any, ...], ...]:
+    """What is registered now, comparable with what was (the schema is rebuilt on change)."""
+    return tuple(tuple(parts) for parts, _ in KINDS.values())
+
+
+def _installed(kind: str, declared: Any) -> None:
+    """Register the parts installed packages declare (``declared``, every package's entry
+    points) in group ``prrr_pin.<kind>``, in their names' order. Raises PrrrPinError naming an
+    entry that cannot be loaded."""
+    group = f"prrr_pin.{kind}"
+    for entry in sorted(declared.select(group=group), key=lambda e: e.name):
         try:
-            parts.append(entry.load())
+            part = entry.load()
         except Exception as exc:  # any error of another package's import
             raise PrrrPinError(f"the part {entry.name} = {entry.value} (entry point group "
-                               f"prrr_pin.{group}) cannot be loaded: {type(exc).__name__}: "
+                               f"{group}) cannot be loaded: {type(exc).__name__}: "
                                f"{first_line(exc)}") from None
-    return parts
+        register(kind, part() if kind == "sources" and isinstance(part, type) else part)
 
 
-METHODS += installed("methods")
-TASKS += installed("tasks")
-TRAJECTORIES += installed("trajectories")
-SOURCES += [source() if isinstance(source, type) else source
-            for source in installed("sources")]
-OBJECTIVE_TERMS += installed("objective_terms")
-LIMITS += installed("limits")  # after the built-in ones: they yield to those
-METHOD_OPTIONS += installed("method_options")
-
+_declared = entry_points()  # read once: each read walks every installed package's metadata
+for _kind in KINDS:
+    _installed(_kind, _declared)

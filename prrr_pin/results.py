@@ -20,6 +20,7 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
+from .config import respelled
 from .errors import PrrrPinError
 from .interrupts import STOPS
 from .problem import Status
@@ -338,6 +339,8 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     ):
         raise ResultsError(f"{npz}: arrays of inconsistent lengths (not a run prrr_pin wrote)")
     interrupted = bool(summary.get("interrupted", False))
+    if isinstance(summary.get("config"), dict):  # a folder of an earlier spelling reads as today's
+        summary["config"] = respelled(summary["config"])
     try:
         tasks = tuple(task_block(entry) for entry in summary.get("tasks", []))
     except (KeyError, TypeError, ValueError):
@@ -399,11 +402,8 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
     """``metrics.csv`` (every metric of every run, a row per run, full precision) and
     ``metrics.md`` (the tracking and energy figures side by side, 3 significant digits) for
     labelled summaries."""
-    rows = [
-        {"run": label, "method": s["config"]["ik"]["method"], "metric": s["config"]["ik"]["metric"],
-         "wp": s["config"]["ik"]["wp"]} | flat_metrics(s)
-        for label, s in runs
-    ]
+    rows = [{"run": label, **_objective_columns(s["config"])} | flat_metrics(s)
+            for label, s in runs]
     columns = list(dict.fromkeys(key for row in rows for key in row))
     text = io.StringIO()
     writer = csv.DictWriter(text, columns, lineterminator="\n")
@@ -424,6 +424,14 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
         lines.append("| " + " | ".join(cells) + " |")
     table = "\n".join(lines) + "\n"
     write_whole(out_dir / "metrics.md", lambda f: f.write(table.encode()))
+
+
+def _objective_columns(config: dict[str, Any]) -> dict[str, Any]:
+    """A run's method, its kinetic term's metric and its potential term's weight (0 without
+    one), from its summary's config."""
+    terms = {term["type"]: term for term in reversed(config["objective"])}  # the first of each
+    return {"method": config["ik"]["method"], "metric": terms.get("kinetic", {}).get("metric"),
+            "wp": terms.get("potential", {}).get("wp", 0.0)}
 
 
 def _cell(value: Any) -> str:

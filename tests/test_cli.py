@@ -40,13 +40,13 @@ from prrr_pin.schema import AXES
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 
 
-def short_copy(config: Path, folder: Path, duration: float = 0.3, **ik) -> Path:
-    """The config with a short duration (and ik overrides), urdf path made absolute."""
+def short_copy(config: Path, folder: Path, duration: float = 0.3, **sections) -> Path:
+    """The config with a short duration (and sections replaced), urdf path made absolute."""
     data = yaml.safe_load(config.read_text())
     if "urdf" in data["robot"]:
         data["robot"]["urdf"] = str((config.parent / data["robot"]["urdf"]).resolve())
     data["trajectory"]["duration"] = duration
-    data["ik"].update(ik)
+    data.update(sections)
     target = folder / config.name
     target.write_text(yaml.safe_dump(data))
     return target
@@ -80,7 +80,9 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     assert all(view.frame_id is not None for view, _ in rec.tasks)
     assert rec.alpha.shape == rec.iterations.shape == (n,)
     assert ("orientation_error_max" in summary["metrics"]) == pose
-    assert summary["config"]["ik"]["wk"] == 1.0  # defaults are filled in
+    assert summary["config"]["objective"][0]["wk"] == 1.0  # defaults are filled in
+    assert [limit["type"] for limit in summary["config"]["limits"]][:2] == ["velocity",
+                                                                          "position"]
     assert summary["metrics"]["steps"] == n and not summary["interrupted"]
     assert sum(summary["metrics"]["status_counts"].values()) == n
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
@@ -135,8 +137,8 @@ def test_other_robots_track_their_circles(tmp_path: Path) -> None:
 
 def test_failed_steps_are_said_and_exit_3(tmp_path: Path, capsys) -> None:
     """A box that is one point away from zero: no alpha has a solution, every step FAILED."""
-    config = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path, qdot_min=[0.1] * 4,
-                        qdot_max=[0.1] * 4, position_limits=False)
+    config = short_copy(ROOT / "configs" / "bounded_qp.yaml", tmp_path, limits=[
+        {"type": "velocity", "qdot_min": [0.1] * 4, "qdot_max": [0.1] * 4}])
     out = tmp_path / "out"
     capsys.readouterr()
     assert main(["run", str(config), "--out", str(out), "--quiet"]) == 3
@@ -270,21 +272,29 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         """The base on the PRRR's URDF with text replaced."""
         return variant(["robot", "urdf"], str(edited_prrr(tmp, name, *edits)))
 
+    def limited(entry: dict) -> dict:
+        """The base with a limit after its velocity and position limits."""
+        return variant(["limits"], [{"type": "velocity"}, {"type": "position"}, entry])
+
+    def termed(entry: dict) -> dict:
+        """The base with a term after its kinetic and potential terms."""
+        return variant(["objective"], [*base["objective"], entry])
+
     return {
         "misspelled key": (variant(["ik", "methd"], "qp"), "ik.methd"),
         "unknown method": (variant(["ik", "method"], "newton"), "ik.method"),
-        "wrong type": (variant(["ik", "wk"], "heavy"), "ik.wk"),
-        "negative wk": (variant(["ik", "wk"], -1.0), "ik.wk"),
+        "wrong type": (variant(["objective", 0, "wk"], "heavy"), "objective[0].wk"),
+        "negative wk": (variant(["objective", 0, "wk"], -1.0), "objective[0].wk"),
         "q0 length": (variant(["robot", "q0"], [0.0, 0.5, -1.0]), "robot.q0"),
         "bounds length": (
-            variant(["ik", "qdot_min"], [-1.0] * 3) | {"ik": base["ik"] | {
-                "qdot_min": [-1.0] * 3, "qdot_max": [1.0] * 3}},
-            "ik.qdot_min",
+            variant(["limits"], [{"type": "velocity", "qdot_min": [-1.0] * 3,
+                                  "qdot_max": [1.0] * 3}]),
+            "limits[0].qdot_min: 3 values, the robot needs 4",
         ),
         "min above max": (
-            variant(["ik", "qdot_min"], None) | {"ik": base["ik"] | {
-                "qdot_min": [-1.0, 2.0, -1.0, -1.0], "qdot_max": [1.0] * 4}},
-            "qdot_min above qdot_max",
+            variant(["limits"], [{"type": "velocity", "qdot_min": [-1.0, 2.0, -1.0, -1.0],
+                                  "qdot_max": [1.0] * 4}]),
+            "limits[0]: qdot_min above qdot_max at joint index 1",
         ),
         "dt not positive": (variant(["trajectory", "dt"], 0.0), "trajectory.dt"),
         "duration not positive": (variant(["trajectory", "duration"], -1.0), "trajectory.duration"),
@@ -306,12 +316,12 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         "K element negative": (variant(["ik", "K"], [10.0, -5.0]), "ik.K: element 1 = -5.0"),
         "K infinite": (variant(["ik", "K"], float("inf")), "ik.K: inf: a gain must be finite"),
         "misspelt key named": (variant(["ik", "methd"], "qp"), "did you mean 'method'?"),
-        "bad value echoed": (variant(["ik", "method"], "magic"), "(got 'magic')"),
+        "bad value echoed": (variant(["ik", "method"], "magic"), "ik.method: Input tag 'magic'"),
         "number as a string": (variant(["trajectory", "dt"], "0.001"), "(got '0.001')"),
         "q0 element not a number": (
             variant(["robot", "q0"], [0.0, True, -1.0, 0.8]), "robot.q0[1]"
         ),
-        "flag as a string": (variant(["ik", "position_limits"], "yes"), "ik.position_limits"),
+        "flag as a string": (variant(["robot", "orientation"], "yes"), "robot.orientation"),
         "a fixed frame": (variant(["robot", "frame"], "world"),
                           "robot: no joint moves the position of frame 'world'"),
         "mass metric, link without inertia": (
@@ -335,8 +345,8 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         ),
         "unknown task type": (
             variant(["tasks"], [{"type": "centre_of_mass"}]),
-            "tasks[0]: Input tag 'centre_of_mass' found using 'type' does not match any of the "
-            "expected tags: 'frame_position', 'frame_orientation'"
+            "tasks[0].type: Input tag 'centre_of_mass' found using 'type' does not match any of "
+            "the expected tags: 'frame_position', 'frame_orientation'"
         ),
         "misspelt task key": (
             variant(["tasks"], [{"type": "frame_position", "axis": ["x"]}]),
@@ -365,39 +375,69 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         ),
         "no task": (variant(["tasks"], []), "tasks: List should have at least 1 item"),
         "negative acceleration limit": (
-            variant(["ik", "qddot_max"], -1.0), "ik.qddot_max: -1.0: a limit must be finite and > 0"
+            limited({"type": "acceleration", "qddot_max": -1.0}),
+            "limits[2].qddot_max: -1.0: a limit must be finite and > 0"
         ),
         "acceleration limit element": (
-            variant(["ik", "qddot_max"], [5.0, 0.0, 5.0, 5.0]), "ik.qddot_max: element 1 = 0.0"
+            limited({"type": "acceleration", "qddot_max": [5.0, 0.0, 5.0, 5.0]}),
+            "limits[2].qddot_max: element 1 = 0.0"
         ),
         "acceleration limits length": (
-            variant(["ik", "qddot_max"], [5.0, 5.0]), "ik.qddot_max: 2 values, the robot needs 4"
+            limited({"type": "acceleration", "qddot_max": [5.0, 5.0]}),
+            "limits[2].qddot_max: 2 values, the robot needs 4"
         ),
         "acceleration limits on analytic": (
-            {**variant(["ik", "qddot_max"], 5.0), "ik": base["ik"] | {
-                "method": "analytic", "qddot_max": 5.0}},
-            "ik.qddot_max: analytic knows no limits",
+            limited({"type": "acceleration", "qddot_max": 5.0}) | {"ik": {"method": "analytic"}},
+            "limits[2]: analytic knows no limits (give acceleration limits to a QP method",
+        ),
+        "a method's key on another method": (
+            variant(["ik", "scaling"], "exact") | {"ik": {"method": "drift_qp",
+                                                          "scaling": "exact"}},
+            "ik.scaling: unknown key",
         ),
         "posture reference length": (
-            variant(["ik", "posture"], {"weight": 1.0, "q_ref": [0.0, 0.5]}),
-            "ik.posture.q_ref: 2 values, the robot needs 4 (one per joint: q0, q1, q2, q3)",
+            termed({"type": "posture", "weight": 1.0, "q_ref": [0.0, 0.5]}),
+            "objective[2].q_ref: 2 values, the robot needs 4 (one per joint: q0, q1, q2, q3)",
         ),
         "torque limits on analytic": (
-            {**variant(["ik", "torque_limits"], True), "ik": base["ik"] | {
-                "method": "analytic", "torque_limits": True}},
-            "ik.torque_limits: analytic knows no limits",
+            limited({"type": "torque"}) | {"ik": {"method": "analytic"}},
+            "limits[2]: analytic knows no limits",
         ),
         "torque limits without efforts": (
-            {**variant(["ik", "torque_limits"], True), "robot": base["robot"] | {
+            limited({"type": "torque"}) | {"robot": base["robot"] | {
                 "urdf": str(edited_prrr(tmp, "no_effort", *(
                     (f'effort="{e}"', 'effort="0"') for e in (200, 100, 60, 30))))}},
-            "no_effort.urdf declares no effort limit for any joint",
+            "limits[2]: " + str(tmp / "no_effort.urdf") + " declares no effort limit for any "
+            "joint",
         ),
         "torque limit scale above 1": (
-            variant(["ik", "torque_limit_scale"], 1.5), "ik.torque_limit_scale"
+            limited({"type": "torque", "scale": 1.5}), "limits[2].scale"
         ),
         "posture without a weight": (
-            variant(["ik", "posture"], {"gain": 1.0}), "ik.posture.weight: Field required"
+            termed({"type": "posture", "gain": 1.0}), "objective[2].weight: Field required"
+        ),
+        "an unknown limit": (
+            limited({"type": "jerk"}), "limits[2].type: Input tag 'jerk' found using 'type' does "
+            "not match any of the expected tags: 'velocity', 'position', 'acceleration', 'torque'"
+        ),
+        "no limits": (variant(["limits"], []), "limits: List should have at least 1 item"),
+        "no box limit": (variant(["limits"], [{"type": "torque"}]),
+                         "limits: give at least one box limit (the velocity limits)"),
+        "no quadratic term": (variant(["objective"], [{"type": "potential", "wp": 0.5}]),
+                              "objective: an objective needs a term with a quadratic part (W > 0)"
+                              " (kinetic or posture)"),
+        "a limit of an earlier spelling": (
+            variant(["ik", "qddot_max"], 5.0),
+            "ik.qddot_max: the limits have entries of their own now: write limits: [{type: "
+            "velocity}, {type: position, gain: 0.5}, {type: acceleration, qddot_max: 5.0}] (and "
+            "delete ik.qddot_max)"
+        ),
+        "a term of an earlier spelling": (
+            variant(["ik", "wp"], 0.5) | {"ik": {"method": "qp", "metric": "identity",
+                                                 "wp": 0.5}},
+            "ik.metric: the objective's terms have entries of their own now: write objective: "
+            "[{type: kinetic, metric: identity, wk: 1.0}, {type: potential, wp: 0.5}] (and "
+            "delete ik.metric, ik.wp)"
         ),
         "repeated default task axes": (
             variant(["robot", "task_axes"], ["x", "x"]),
@@ -473,7 +513,7 @@ def test_a_continuous_joint_is_an_angle(tmp_path: Path) -> None:
     for name, path in (("revolute", ROOT / "urdf" / "prrr.urdf"), ("continuous", urdf)):
         data = yaml.safe_load((ROOT / "configs" / "drift_corrected.yaml").read_text())
         data["robot"]["urdf"] = str(path)
-        data["ik"]["position_limits"] = False
+        data["limits"] = [{"type": "velocity"}]
         data["trajectory"]["duration"] = 0.5
         config = tmp_path / f"{name}.yaml"
         config.write_text(yaml.safe_dump(data))
@@ -629,8 +669,8 @@ def test_unreadable_and_non_yaml_files(tmp_path, capsys) -> None:
         "broken.yaml": (b"robot: [unclosed\n", "not valid YAML at line 2"),
         "latin1.yaml": ("name: 'Müller'\n".encode("latin-1") + text.encode(),
                         "not UTF-8 text (byte 8)"),
-        "twice.yaml": (text.replace("wk: 1.0", "wk: 1.0\n  wk: 2.0").encode(),
-                       "key 'wk' given twice"),
+        "twice.yaml": (text.replace("K: 0.0", "K: 0.0\n  K: 2.0").encode(),
+                       "key 'K' given twice"),
     }
     for name, (content, expected) in files.items():
         (tmp_path / name).write_bytes(content)
@@ -893,8 +933,11 @@ def test_set_changes_a_key_as_the_file_would(tmp_path: Path) -> None:
     ("ik.K.x=1", "--set ik.K.x: ik.K is 10.0, not a mapping"),
     ("ik.wt", "--set ik.wt: expected KEY=VALUE, KEY a dotted path such as ik.wt"),
     ("ik.wt=[1,", "--set ik.wt: '[1,' is not a YAML value"),
-    ("ik.backend=python", "ik: backend is no longer a key: every run steps in the compiled "
+    ("ik.backend=python", "ik.backend: no longer a key: every run steps in the compiled "
                           "core, parts of your own included (delete it)"),
+    ("ik.wp=0.5", "ik.wp: the objective's terms have entries of their own now: write objective: "
+                  "[{type: kinetic, metric: mass, wk: 1.0}, {type: potential, wp: 0.5}] (and "
+                  "delete ik.wp)"),
 ])
 def test_a_bad_set_is_one_line_and_exit_2(tmp_path, capsys, setting, message) -> None:
     for command in (["validate"], ["run", "--out", str(tmp_path / "out")],

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -39,6 +40,13 @@ def run_of(stem: str, duration: float | None = None, urdf: Path | None = None
     return exp, exp.run()
 
 
+def terms(exp: Experiment) -> tuple[Any, float]:
+    """The kinetic term's options of an experiment and its potential term's weight (0 without
+    one)."""
+    kinetic, = (term for term in exp.config.objective if term.type == "kinetic")
+    return kinetic, sum(term.wp for term in exp.config.objective if term.type == "potential")
+
+
 def sampled(n: int) -> list[int]:
     return [0, 1, n // 2, n - 1]
 
@@ -47,15 +55,16 @@ def sampled(n: int) -> list[int]:
                                   "panda_circle"])
 def test_kinetic_energy_objective_and_potential_match_the_oracle(stem: str) -> None:
     exp, rec = run_of(stem, 0.2)
-    robot, ik, record = load_robot(ROBOT_OF.get(stem, "prrr")), exp.config.ik, rec.energy
+    robot, record = load_robot(ROBOT_OF.get(stem, "prrr")), rec.energy
+    kinetic, wp = terms(exp)
     assert record is not None
     for k in sampled(rec.n_steps):
         q, qdot = rec.q[k], rec.qdot[k]
         D = mass_matrix(robot, q)
-        W = D if ik.metric == "mass" else np.eye(robot.model.nv)
+        W = D if kinetic.metric == "mass" else np.eye(robot.model.nv)
         T = 0.5 * qdot @ D @ qdot
         assert record.kinetic_energy[k] == pytest.approx(T, rel=1e-6, abs=1e-9)
-        objective = 0.5 * ik.wk * qdot @ W @ qdot + ik.wp * gravity(robot, q) @ qdot
+        objective = 0.5 * kinetic.wk * qdot @ W @ qdot + wp * gravity(robot, q) @ qdot
         assert record.objective[k] == pytest.approx(objective, rel=1e-6, abs=1e-9)
     for k in [*sampled(rec.n_steps), rec.n_steps]:
         assert record.potential_energy[k] == pytest.approx(potential_energy(robot, rec.q[k]),
@@ -127,7 +136,7 @@ def test_the_identity_metric_spends_the_least_squared_joint_speed() -> None:
     """The converse on case1_pseudoinverse (identity metric): its objective 1/2 |qd|^2 is never
     above the mass-metric solution's, whose kinetic energy is never above its own."""
     exp, rec = run_of("case1_pseudoinverse")
-    assert exp.config.ik.K == 0.0 and exp.config.ik.wp == 0.0
+    assert exp.config.ik.K == 0.0 and terms(exp)[1] == 0.0
     robot, record = load_robot("prrr"), rec.energy
     assert record is not None
     for k in range(0, rec.n_steps, 500):
@@ -184,19 +193,19 @@ def test_a_posture_term_keeps_the_panda_near_its_start_and_reports_its_value() -
     kinetic and potential terms (the latter from the oracle's g)."""
     plain = build(load_config(ROOT / "configs" / "panda_circle.yaml")[0])
     data = plain.config.model_dump(mode="json")
-    data["ik"]["posture"] = {"weight": 0.2, "gain": 2.0}
+    data["objective"].append({"type": "posture", "weight": 0.2, "gain": 2.0})
     held = build(parse_config(data, "posture"))
     without, rec = plain.run(), held.run()
     distance = [np.linalg.norm(r.q[-1] - plain.q0) for r in (without, rec)]
     assert distance[1] < 0.2 * distance[0]
     error = [np.linalg.norm(r.x - r.x_des, axis=1).max() for r in (without, rec)]
     assert error[1] <= error[0]
-    q, qdot, record, ik = rec.q[:-1], rec.qdot, rec.energy, held.config.ik
+    q, qdot, record, (kinetic, wp) = rec.q[:-1], rec.qdot, rec.energy, terms(held)
     off = qdot - 2.0 * (held.q0 - q)
     posture = 0.5 * 0.2 * np.einsum("ki,ki->k", off, off)
     robot = load_robot("panda")
     for k in (0, 700, 2000):
-        expected = (ik.wk * record.kinetic_energy[k] + ik.wp * gravity(robot, q[k]) @ qdot[k]
+        expected = (kinetic.wk * record.kinetic_energy[k] + wp * gravity(robot, q[k]) @ qdot[k]
                     + posture[k])
         assert record.objective[k] == pytest.approx(expected, rel=1e-5, abs=1e-6)
 

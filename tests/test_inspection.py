@@ -54,14 +54,15 @@ def test_a_missing_velocity_limit_is_flagged_and_said_by_validate_and_run(
     config.write_text(
         f"robot: {{urdf: {urdf}, q0: [0.0, 0.5, -1.0, 0.8]}}\n"
         "ik: {method: drift_qp, K: 10.0}\ntrajectory: {type: paper_circle, duration: 0.1}\n")
-    said = ("prrr-pin: note: ik: drift_qp leaves q0 unbounded in speed (the URDF gives no "
-            "velocity limit, or 0): give ik.qdot_min and ik.qdot_max to bound them\n")
+    said = ("prrr-pin: note: limits[0]: q0 unbounded in speed (the URDF gives no velocity "
+            "limit, or 0): give qdot_min and qdot_max to bound them\n")
     assert main(["validate", str(config)]) == 0 and capsys.readouterr().err == said
     assert main(["run", str(config), "--out", str(tmp_path / "out"), "--no-plots",
                  "--no-replay"]) == 0
     assert capsys.readouterr().err == said
     config.write_text(config.read_text().replace(
-        "K: 10.0", "K: 10.0, qdot_min: [-1, -1, -1, -1], qdot_max: [1, 1, 1, 1]"))
+        "K: 10.0}", "K: 10.0}\nlimits: [{type: velocity, qdot_min: [-1, -1, -1, -1], "
+        "qdot_max: [1, 1, 1, 1]}, {type: position}]"))
     assert main(["validate", str(config)]) == 0 and capsys.readouterr().err == ""
 
 

@@ -18,7 +18,7 @@ from scipy.spatial.transform import Rotation
 from test_methods import lexicographic_by_faces
 
 from prrr_pin import loop
-from prrr_pin.config import load_config
+from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.limits import Limit, Limits
 from prrr_pin.limits.position import PositionLimit
@@ -238,10 +238,10 @@ def test_acceleration_limits_hold_at_every_step(method: str, q0: list[float]) ->
     """From the recorded arrays: |qd[k] - qd[k-1]| <= qddot_max dt with qd[-1] = 0, the box
     never empty, the position limits never crossed."""
     config, _ = load_config(ROOT / "configs" / "case2_smooth.yaml")
-    ik = config.ik.model_copy(update={"method": method, "K": 10.0})
-    robot = config.robot.model_copy(update={"q0": q0})
-    trajectory = config.trajectory.model_copy(update={"duration": 2.0})
-    exp = build(config.model_copy(update={"ik": ik, "robot": robot, "trajectory": trajectory}))
+    data = config.model_dump()
+    data["ik"] = {"method": method, "K": 10.0}  # a method's options are its own
+    data["robot"]["q0"], data["trajectory"]["duration"] = q0, 2.0
+    exp = build(parse_config(data, "acceleration"))
     rec = exp.simulate()
     assert np.all(rec.status != Status.FAILED)
     step = np.diff(np.vstack([np.zeros(4), rec.qdot]), axis=0)
@@ -259,10 +259,11 @@ def test_torque_limits_hold_at_every_step_up_to_the_linearisation(method, scale)
     tests/test_energy.py) stay within scale x effort, but for the difference between h at
     qd[k-1] (the limit's) and at the midpoint velocity (the account's): measured up to 0.2 %."""
     config, _ = load_config(ROOT / "configs" / "case2_energy.yaml")
-    ik = config.ik.model_copy(update={"method": method, "K": 10.0, "torque_limits": True,
-                                      "torque_limit_scale": scale})
-    trajectory = config.trajectory.model_copy(update={"duration": 2.0})
-    exp = build(config.model_copy(update={"ik": ik, "trajectory": trajectory}))
+    data = config.model_dump() | {"limits": [
+        {"type": "velocity"}, {"type": "position"}, {"type": "torque", "scale": scale}]}
+    data["ik"] = {"method": method, "K": 10.0}
+    data["trajectory"]["duration"] = 2.0
+    exp = build(parse_config(data, "torque"))
     rec = exp.run()
     assert np.all(rec.status != Status.FAILED)
     ratio = np.abs(rec.energy.torque) / (scale * exp.robot.effort_limit)

@@ -300,7 +300,7 @@ def test_qp_scales_where_proxsuite_stalls_and_never_fails_a_feasible_step() -> N
     config = parse_config({
         "robot": {"example_robot_data": "tiago_no_hand", "frame": "arm_tool_link",
                   "task_axes": ["x", "y", "z"]},
-        "ik": {"method": "qp", "metric": "mass", "wp": 0.0},
+        "ik": {"method": "qp"},
         "trajectory": {"type": "circle", "radius": 0.05, "plane": ["x", "y"], "dt": 0.002,
                        "duration": 0.4},
     }, "tiago")

@@ -1,11 +1,10 @@
 """A part of each kind (task, objective term, limit, trajectory, method, robot source), written
 here as a contributor would write it (docs/architecture.md): its own code and options, plus one
-registry entry; nothing else in the package changes. The schema then takes their keys, and a
-config that uses them runs."""
+call to register it; nothing else in the package changes, no module is reloaded. The schema
+then takes their keys, and a config that uses them runs."""
 
 from __future__ import annotations
 
-import importlib
 import os
 import subprocess
 import sys
@@ -17,17 +16,18 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from prrr_pin import config as config_module
 from prrr_pin import plots, registry
+from prrr_pin.config import parse_config
 from prrr_pin.context import BuildContext
-from prrr_pin.errors import ConfigError, ModelError
+from prrr_pin.errors import ConfigError, ModelError, PrrrPinError
 from prrr_pin.experiment import build
-from prrr_pin.limits import Limit
-from prrr_pin.objective import ObjectiveTerm
+from prrr_pin.limits import Limit, LimitOptions
+from prrr_pin.methods import MethodOptions
+from prrr_pin.objective import ObjectiveTerm, TermOptions
 from prrr_pin.problem import Status, StepProblem, StepResult
 from prrr_pin.results import read_run
 from prrr_pin.robot import Robot
-from prrr_pin.schema import NonNegativeFloat, PositiveFloat, Section, Text
+from prrr_pin.schema import NonNegativeFloat, PositiveFloat, Text
 from prrr_pin.shipped import prrr_urdf
 from prrr_pin.state import KinematicState
 from prrr_pin.tasks import Task, TaskOptions
@@ -87,11 +87,12 @@ class Damping(ObjectiveTerm):
         return 0.5 * self.d * np.einsum("ki,ki->k", qdot, qdot)
 
 
-class DampingOptions(Section):
-    damping: NonNegativeFloat = 0.0
+class DampingOptions(TermOptions):
+    type: Literal["damping"]
+    d: NonNegativeFloat
 
-    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
-        return Damping(self.damping)
+    def build(self, context: BuildContext, key: str) -> ObjectiveTerm:
+        return Damping(self.d)
 
 
 # -- a limit: a share of the URDF's speed limits ----------------------------------------------
@@ -103,13 +104,12 @@ class SpeedShare(Limit):
         return self.lo, self.hi
 
 
-class SpeedShareOptions(Section):
-    speed_share: PositiveFloat | None = None  #: null: off
+class SpeedShareOptions(LimitOptions):
+    type: Literal["speed_share"]
+    share: PositiveFloat
 
-    def limit(self, context: BuildContext) -> Limit | None:
-        if self.speed_share is None:
-            return None
-        return SpeedShare(self.speed_share * context.robot.velocity_limit)
+    def build(self, context: BuildContext, key: str) -> Limit:
+        return SpeedShare(self.share * context.robot.velocity_limit)
 
 
 # -- a trajectory: hold the start ------------------------------------------------------------
@@ -132,20 +132,22 @@ class HoldOptions(TrajectoryOptions):
 class PseudoInverse:
     """Called from the compiled step with the step's problem, read in place."""
 
-    name = "pseudo_inverse"
-    honours_limits = False
-
-    def __init__(self, nv: int, m: int, n_in: int = 0) -> None:
+    def __init__(self) -> None:
         self.result = StepResult()
-
-    @classmethod
-    def from_config(cls, ik, nv: int, m: int, n_in: int = 0) -> PseudoInverse:
-        return cls(nv, m, n_in)
 
     def solve(self, problem: StepProblem) -> StepResult:
         out = self.result
         out.qdot, out.status = np.linalg.pinv(problem.J) @ problem.v, Status.SOLVED
         return out
+
+
+class PseudoInverseOptions(MethodOptions):
+    method: Literal["pseudo_inverse"]
+
+    honours_limits = False
+
+    def build(self, nv: int, m: int, n_in: int) -> PseudoInverse:
+        return PseudoInverse()
 
 
 # -- a robot source: Pinocchio's sample models, built in Python --------------------------------
@@ -168,28 +170,28 @@ class PinocchioSample:
 
 
 @pytest.fixture
-def registered(monkeypatch) -> Iterator[object]:
-    """The six parts in the registry (one entry each), the schema rebuilt from it; the
-    package's own schema back afterwards."""
-    saved = dict(vars(config_module))
-    monkeypatch.setattr(registry, "TASKS", [*registry.TASKS, JointPositionOptions])
-    monkeypatch.setattr(registry, "OBJECTIVE_TERMS", [*registry.OBJECTIVE_TERMS, DampingOptions])
-    monkeypatch.setattr(registry, "LIMITS", [*registry.LIMITS, SpeedShareOptions])
-    monkeypatch.setattr(registry, "TRAJECTORIES", [*registry.TRAJECTORIES, HoldOptions])
-    monkeypatch.setattr(registry, "SOURCES", [*registry.SOURCES, PinocchioSample()])
-    monkeypatch.setattr(registry, "METHODS", [*registry.METHODS, PseudoInverse])
-    yield importlib.reload(config_module)
-    vars(config_module).clear()
-    vars(config_module).update(saved)
+def registered() -> Iterator[None]:
+    """The six parts registered, one call each; the registry as it was afterwards."""
+    saved = [list(parts) for parts, _ in registry.KINDS.values()]
+    registry.register("tasks", JointPositionOptions)
+    registry.register("objective_terms", DampingOptions)
+    registry.register("limits", SpeedShareOptions)
+    registry.register("trajectories", HoldOptions)
+    registry.register("sources", PinocchioSample())
+    registry.register("methods", PseudoInverseOptions)
+    yield
+    for (parts, _), before in zip(registry.KINDS.values(), saved, strict=True):
+        parts[:] = before
 
 
 def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registered) -> None:
-    config = registered.parse_config({
+    config = parse_config({
         "robot": {"pinocchio_sample": "manipulator"},
         "tasks": [{"type": "frame_position", "frame": "effector_body", "axes": ["x", "y", "z"]},
                   {"type": "joint_position", "joint": "wrist2_joint", "weight": 10.0}],
-        "ik": {"method": "drift_qp", "K": 5.0, "damping": 0.1, "speed_share": 0.2,
-               "position_limits": False},
+        "ik": {"method": "drift_qp", "K": 5.0},
+        "objective": [{"type": "kinetic"}, {"type": "damping", "d": 0.1}],
+        "limits": [{"type": "velocity"}, {"type": "speed_share", "share": 0.2}],
         "trajectory": {"type": "hold", "dt": 0.01, "duration": 0.5},
     }, "parts")
     exp = build(config, "parts")
@@ -208,7 +210,7 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
     np.testing.assert_array_equal(rec.x_des, rec.x_des[:1].repeat(rec.t.size, axis=0))
     np.testing.assert_allclose(rec.task_error, 0.0, atol=1e-9)  # held still: nothing to do
     assert np.all(np.abs(rec.qdot_max) <= 0.2 * exp.robot.velocity_limit)
-    # the objective's value: kinetic + potential + damping, each by its own formula
+    # the objective's value: kinetic + damping, each by its own formula
     T, qdot = rec.energy.kinetic_energy, rec.qdot
     expected = T + 0.5 * 0.1 * np.einsum("ki,ki->k", qdot, qdot)
     np.testing.assert_allclose(rec.energy.objective, expected, atol=1e-12)
@@ -216,7 +218,7 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
 
 def test_a_new_method_runs_on_the_same_problem(registered) -> None:
     """The pseudo-inverse through the loop: J qd = v at every step, the box ignored."""
-    config = registered.parse_config({
+    config = parse_config({
         "robot": {"pinocchio_sample": "manipulator", "q0": [0.0, 0.6, -0.4, 0.3, 0.8, 0.0]},
         "tasks": [{"type": "frame_position", "frame": "effector_body", "axes": ["x", "z"]}],
         "ik": {"method": "pseudo_inverse", "K": 10.0},
@@ -224,7 +226,7 @@ def test_a_new_method_runs_on_the_same_problem(registered) -> None:
     }, "parts")
     exp = build(config, "parts")
     rec = exp.simulate()
-    assert exp.method.name == "pseudo_inverse" and np.all(rec.status == Status.SOLVED)
+    assert isinstance(exp.method, PseudoInverse) and np.all(rec.status == Status.SOLVED)
     assert np.abs(rec.x - rec.x_des).max() < 1e-4  # Euler drift, corrected by K e (1e-5)
 
 
@@ -234,12 +236,15 @@ def test_a_new_parts_keys_are_checked_like_the_built_in_ones(registered) -> None
                 "tasks": [{"type": "frame_position", "frame": "effector_body"}],
                 "ik": {"method": "qp"}, "trajectory": {"type": "hold"}} | changes
         with pytest.raises(ConfigError) as caught:
-            build(registered.parse_config(data, "parts"), "parts")
+            build(parse_config(data, "parts"), "parts")
         return str(caught.value)
 
-    assert "ik.damping: Input should be greater than or equal to 0" in attempt(
-        ik={"method": "qp", "damping": -1.0})
-    assert "did you mean 'speed_share'?" in attempt(ik={"method": "qp", "speed_shar": 0.5})
+    assert "objective[0].d: Input should be greater than or equal to 0" in attempt(
+        objective=[{"type": "damping", "d": -1.0}])
+    assert "limits[1].shar: unknown key (did you mean 'share'?)" in attempt(
+        limits=[{"type": "velocity"}, {"type": "speed_share", "shar": 0.5}])
+    assert "limits[0]: pseudo_inverse knows no limits" in attempt(
+        ik={"method": "pseudo_inverse"}, limits=[{"type": "speed_share", "share": 0.5}])
     assert "tasks[0].joint: no joint 'elbow'" in attempt(
         tasks=[{"type": "joint_position", "joint": "elbow"}])
     assert "no sample 'humanoid'" in attempt(robot={"pinocchio_sample": "humanoid"})
@@ -248,9 +253,16 @@ def test_a_new_parts_keys_are_checked_like_the_built_in_ones(registered) -> None
 
 
 def test_without_the_entries_the_schema_knows_none_of_them() -> None:
-    with pytest.raises(ConfigError, match="trajectory: Input tag 'hold'"):
-        config_module.parse_config({"robot": {"urdf": "a.urdf"}, "ik": {"method": "qp"},
-                                    "trajectory": {"type": "hold"}}, "parts")
+    with pytest.raises(ConfigError, match=r"trajectory\.type: Input tag 'hold'"):
+        parse_config({"robot": {"urdf": "a.urdf"}, "ik": {"method": "qp"},
+                      "trajectory": {"type": "hold"}}, "parts")
+
+
+def test_a_tag_is_registered_once(registered) -> None:
+    with pytest.raises(PrrrPinError, match="register: limits already has a part 'speed_share'"):
+        registry.register("limits", SpeedShareOptions)
+    with pytest.raises(PrrrPinError, match="register: no kind of part 'limit' "):
+        registry.register("limit", SpeedShareOptions)
 
 
 # -- a part from another package, declared as an entry point ---------------------------------
@@ -258,8 +270,9 @@ FLOOR_PLUGIN = '''
 """A limit of another package: the end effector kept above a floor."""
 import numpy as np
 
-from prrr_pin.limits import Inequality
-from prrr_pin.schema import Section
+from typing import Literal
+
+from prrr_pin.limits import Inequality, LimitOptions
 
 
 class Floor(Inequality):
@@ -274,16 +287,15 @@ class Floor(Inequality):
         return J6[2:3], np.array([low]), np.array([np.inf])
 
 
-class FloorOptions(Section):
-    floor_below_start: float | None = None
-    """How far below its start the end effector's floor lies [m]; null: no floor."""
+class FloorOptions(LimitOptions):
+    type: Literal["floor"]
+    below_start: float
+    """How far below its start the end effector's floor lies [m]."""
 
-    def limit(self, context):
-        if self.floor_below_start is None:
-            return None
+    def build(self, context, key):
         ee = context.robot.frame_id("ee")
         start = context.start.frame(ee)[0].translation[2]
-        return Floor(ee, start - self.floor_below_start)
+        return Floor(ee, start - self.below_start)
 '''
 
 
@@ -309,15 +321,16 @@ def test_a_part_of_another_package_is_one_entry_point(tmp_path) -> None:
     end effector stays above the floor where the circle dips 0.5 m below it."""
     env = plugin(tmp_path, "floorpart:FloorOptions")
     schema = prrr_pin_command("schema", env=env, cwd=tmp_path)
-    assert schema.returncode == 0 and "floor_below_start" in schema.stdout
-    floor = ["--set", "ik.floor_below_start=1.5"]
+    assert schema.returncode == 0 and "below_start" in schema.stdout
+    floor = ["--set", "limits=[{type: velocity}, {type: position}, {type: floor, below_start: "
+             "1.5}]"]
     checked = prrr_pin_command("validate", "prrr:drift_corrected", *floor, env=env, cwd=tmp_path)
     assert checked.returncode == 0, checked.stderr
     done = prrr_pin_command("run", "prrr:drift_corrected", *floor, "--out", "floor", "--quiet",
                             env=env, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     rec, summary = read_run(tmp_path / "floor")
-    assert summary["config"]["ik"]["floor_below_start"] == 1.5
+    assert summary["config"]["limits"][2] == {"type": "floor", "below_start": 1.5}
     assert (tmp_path / "floor" / "replay.html").is_file()
     assert list((tmp_path / "floor" / "plots").glob("*.png"))
     robot = Robot.from_urdf(prrr_urdf())

@@ -16,7 +16,7 @@ def test_readme_examples_run(monkeypatch: pytest.MonkeyPatch, capsys, tmp_path) 
     printed = [line.split() for line in capsys.readouterr().out.split("\n") if line]
     # the paper's command at t = 0 is more than the URDF's speed limits allow: qp scales it
     assert [line[:2] for line in printed] == [
-        ["analytic", "SOLVED"], ["qp", "SCALED"], ["drift_qp", "SOLVED"],
+        ["Analytic", "SOLVED"], ["BoundedQP", "SCALED"], ["DriftQP", "SOLVED"],
     ]
     assert 0.5 < float(printed[1][3]) < 1.0 and printed[0][3] == printed[2][3] == "1.000"
     exec(compile(whole_run, "README.md", "exec"), {})

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from conftest import ROOT
 
-from prrr_pin.config import load_config
+from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import build
 from prrr_pin.outputs import run_experiment
 from prrr_pin.problem import Status
@@ -58,3 +58,32 @@ def test_a_bound_met_exactly_is_no_violation_of_minus_zero(tmp_path: Path) -> No
     rec.qdot_min[:], rec.qdot_max[:] = -0.0, 1.0
     violation = metrics(rec, 0.0)["bound_violation_max"]
     assert violation == 0.0 and math.copysign(1.0, violation) == 1.0
+
+
+def test_a_folder_of_an_earlier_spelling_still_reads_replays_and_compares(tmp_path: Path) -> None:
+    """A run whose summary.json holds the objective's and the limits' keys in ``ik`` (as
+    folders written before they had entries of their own do) reads in today's spelling: its
+    experiment rebuilds for the replay, and it takes its row in a metrics table."""
+    import json
+
+    from prrr_pin.outputs import recorded
+    from prrr_pin.results import read_run, write_metrics_table
+
+    config, _ = load_config(ROOT / "configs" / "case2_smooth.yaml")
+    config = config.model_copy(update={"trajectory": config.trajectory.model_copy(
+        update={"duration": 0.05})})
+    run_experiment(config, out_dir=tmp_path / "old")
+    summary_file = tmp_path / "old" / "summary.json"
+    summary = json.loads(summary_file.read_text())
+    today = dict(summary["config"])
+    summary["config"] = {key: value for key, value in today.items()
+                         if key not in ("objective", "limits")}
+    summary["config"]["ik"] = {"method": "prioritized", "K": 10.0, "wt": 300.0,
+                               "metric": "mass", "wk": 1.0, "wp": 0.5, "qddot_max": 5.0,
+                               "scaling": "smooth", "singular_tol": 1e-4}
+    summary_file.write_text(json.dumps(summary))
+    read = read_run(tmp_path / "old")[1]
+    assert parse_config(read["config"], "old").model_dump(mode="json") == today
+    assert recorded(tmp_path / "old").recording.n_steps == 50
+    write_metrics_table(tmp_path, [("old", read)])
+    assert "| old | prioritized | mass | 0.5 |" in (tmp_path / "metrics.md").read_text()

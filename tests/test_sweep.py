@@ -24,7 +24,7 @@ from prrr_pin.results import flat_metrics, read_run
 from prrr_pin.sweep import load_sweep
 from prrr_pin.sweep_table import pareto_mask
 
-GRID = {"ik.wt": [100.0, 1000.0], "ik.wp": [0.0, 0.25, 0.5]}
+GRID = {"ik.wt": [100.0, 1000.0], "objective.1.wp": [0.0, 0.25, 0.5]}
 
 
 def short_base(folder: Path, duration: float = 0.3) -> Path:
@@ -64,14 +64,15 @@ def test_the_table_is_what_the_points_give_one_by_one(tmp_path, capsys) -> None:
     assert done["worker"].nunique() >= 2  # two worker processes ran points
     for _, row in done.iterrows():
         single = tmp_path / "single" / row["point"]
-        assert main(["run", str(tmp_path / "base.yaml"), "--set", f"ik.wt={row['ik.wt']}",
-                     "--set", f"ik.wp={row['ik.wp']}", "--out", str(single), "--quiet",
-                     "--no-plots", "--no-replay"]) == 0
+        wt, wp = row["ik.wt"], row["objective.1.wp"]
+        assert main(["run", str(tmp_path / "base.yaml"), "--set", f"ik.wt={wt}", "--set",
+                     f"objective.1.wp={wp}", "--out", str(single), "--quiet", "--no-plots",
+                     "--no-replay"]) == 0
         expected = timeless(flat_metrics(read_run(single)[1]))
         got = {k: row[k] for k in expected}
         assert got == pytest.approx(expected, rel=0, abs=0, nan_ok=True), row["point"]
         summary = read_run(out / "runs" / row["point"])[1]
-        assert summary["settings"] == {"ik.wt": row["ik.wt"], "ik.wp": row["ik.wp"]}
+        assert summary["settings"] == {"ik.wt": wt, "objective.1.wp": wp}
         assert summary["sweep"] == {"point": row["point"], "worker": row["worker"]}
     assert (out / "pareto.png").stat().st_size > 10_000
     assert "Pareto-optimal: positive work against tracking" in (out / "sweep.md").read_text()
@@ -83,7 +84,7 @@ def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path, stop) ->
     done are tabulated, the cluster stopped, exit 128 + the signal's number."""
     short_base(tmp_path, duration=30.0)  # slow enough to be interrupted
     sweep = sweep_file(tmp_path, grid={"ik.wt": [30.0, 100.0, 300.0, 1000.0, 3000.0],
-                                       "ik.wp": [0.0, 0.5]})
+                                       "objective.1.wp": [0.0, 0.5]})
     out = tmp_path / "out"
     command = [sys.executable, "-m", "prrr_pin.cli", "sweep", str(sweep), "--out", str(out),
                "--workers", "1", "--no-plots"]
@@ -111,13 +112,13 @@ def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path, stop) ->
 
 def test_points_are_the_grid_the_draws_and_the_list_each_once(tmp_path) -> None:
     short_base(tmp_path)
-    sweep = sweep_file(tmp_path, grid=GRID, points=[{"ik.wt": 100.0, "ik.wp": 0.0}],
-                       random={"n": 4, "seed": 3, "uniform": {"ik.wp": [0, 1]},
+    sweep = sweep_file(tmp_path, grid=GRID, points=[{"ik.wt": 100.0, "objective.1.wp": 0.0}],
+                       random={"n": 4, "seed": 3, "uniform": {"objective.1.wp": [0, 1]},
                                "log_uniform": {"ik.wt": [10, 1.0e4]}})
     points = load_sweep(sweep)
     assert len(points) == 6 + 4  # the explicit point is a grid point: once
     drawn = [p.settings for p in points[6:]]
-    assert all(0 <= s["ik.wp"] <= 1 and 10 <= s["ik.wt"] <= 1e4 for s in drawn)
+    assert all(0 <= s["objective.1.wp"] <= 1 and 10 <= s["ik.wt"] <= 1e4 for s in drawn)
     assert [p.settings for p in load_sweep(sweep)] == [p.settings for p in points]  # seeded
     assert len({p.id for p in points}) == 10
 
@@ -178,10 +179,12 @@ def test_a_point_with_failed_steps_is_marked_and_on_no_front(tmp_path, capsys) -
     """Torque limits at 1 % of the efforts cannot hold the arm up: every step of that point
     FAILED. It is done, but marked, said, and kept off the Pareto fronts; the sweep exits 3
     as a run with FAILED steps does. A setting a point does not give shows as ``-``."""
-    short_base(tmp_path)
+    base = short_base(tmp_path)
+    data = yaml.safe_load(base.read_text())
+    data["limits"] = [{"type": "velocity"}, {"type": "position"}, {"type": "torque"}]
+    base.write_text(yaml.safe_dump(data))
     sweep = sweep_file(tmp_path, points=[
-        {"ik.method": "qp", "ik.torque_limits": True, "ik.torque_limit_scale": 0.01},
-        {"ik.wt": 100.0}, {"ik.wt": 1000.0}])
+        {"ik.method": "qp", "limits.2.scale": 0.01}, {"ik.wt": 100.0}, {"ik.wt": 1000.0}])
     out = tmp_path / "out"
     assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--no-plots",
                  "--quiet"]) == 3
@@ -218,10 +221,10 @@ def test_a_small_sweep_s_figure_keeps_its_labels_inside(tmp_path) -> None:
 
     from prrr_pin.sweep_table import pareto
 
-    settings = ["ik.wt", "ik.wp", "ik.K", "trajectory.dt"]
+    settings = ["ik.wt", "objective.1.wp", "ik.K", "trajectory.dt"]
     frame = pd.DataFrame({
         "point": ["a", "b"], "base": ["base.yaml"] * 2, "ik.wt": [100.0, 1000.0],
-        "ik.wp": [0.25, 0.5], "ik.K": [5.0, np.nan], "trajectory.dt": [0.002, np.nan],
+        "objective.1.wp": [0.25, 0.5], "ik.K": [5.0, np.nan], "trajectory.dt": [0.002, np.nan],
         "status": ["done"] * 2, "tracking_error_rms": [0.011, 0.0014],
         "tracking_error_final": [0.016, 0.0017], "energy.positive_work": [3.65, 4.57],
         "energy.kinetic_integral": [0.42, 0.45]})

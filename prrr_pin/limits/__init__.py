@@ -9,9 +9,10 @@ box so far,
 so a later limit narrows the box as far as the earlier ones allow and never empties it, and
 the first (the velocity limits) always holds. The previous qd is an argument, never state kept
 between steps. A limit that is linear in qd but not a box (torque limits) gives general
-inequality rows l <= C qd <= u instead (:class:`Inequality`), stacked in registry order into the
-step problem's C, l, u. A limit is built by its options, keys of the config's ``ik`` section;
-:mod:`prrr_pin.registry` lists the built-in ones in the order they combine.
+inequality rows l <= C qd <= u instead (:class:`Inequality`), stacked in order into the
+step problem's C, l, u. A limit is built by its options, an entry of the config's ``limits``
+list chosen by its ``type`` tag, in the list's order (the order they combine in);
+:mod:`prrr_pin.registry` lists the built-in ones.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..context import BuildContext
 from ..errors import InputError
 from ..native import core
+from ..schema import Section
 from ..state import KinematicState
 
 
@@ -64,3 +67,15 @@ class Limits:
             raise InputError("give at least one box limit (the velocity limits)")
         self.nv = nv
         self.n_rows = sum(limit.n_rows for limit in self.limits if isinstance(limit, Inequality))
+
+
+class LimitOptions(Section):
+    """A ``limits`` entry: its ``type`` tag (a Literal in each subclass) and its keys."""
+
+    type: str
+
+    def build(self, context: BuildContext, key: str) -> Limit | Inequality | None:
+        """The limit on the context's robot (``context.limits``: those listed before it), None
+        where it has nothing to bound on that robot; ``key`` is this entry's key path, for
+        errors. Raises ConfigError naming the key."""
+        raise NotImplementedError

@@ -11,14 +11,16 @@ joint that must stop within a distance x may move at most
 position limits (:mod:`prrr_pin.limits.position`) allow at most g d / dt at distance d, g their
 gain; sqrt(2 a (d - c)) stays below g d / dt for every d > c when c >= a dt^2 / (2 g^2), so
 with x = d - c the joint brakes before that rule takes over, and from there the rule's
-geometric approach (the speed halved each step at g = 1/2) asks for less than a. Each side is
-clipped to the other so that lo <= hi; the combination rule of :mod:`prrr_pin.limits` then
-clips this box into the velocity and position limits, which it yields to.
+geometric approach (the speed halved each step at g = 1/2) asks for less than a. The joints
+brake toward the position limits listed before this one, at their gain (none listed: no
+braking). Each side is clipped to the other so that lo <= hi; the combination rule of
+:mod:`prrr_pin.limits` then clips this box into the limits listed before it, which it yields
+to.
 """
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Literal
 
 import numpy as np
 
@@ -26,9 +28,9 @@ from ..context import BuildContext
 from ..errors import ConfigError, InputError
 from ..native import core
 from ..robot import PositionLimits
-from ..schema import PositivePerJoint, Section
-from . import Limit
-from .position import core_limits
+from ..schema import PositivePerJoint
+from . import LimitOptions
+from .position import PositionLimit, core_limits
 
 
 class AccelerationLimit(core.AccelerationLimit):
@@ -44,23 +46,23 @@ class AccelerationLimit(core.AccelerationLimit):
         super().__init__(qddot_max, core_limits(limits), position_gain)
         self.limits = limits  #: the position limits it brakes toward
 
-class AccelerationLimitOptions(Section):
-    qddot_max: PositivePerJoint | None = None
-    """[rad/s^2 or m/s^2], one for every joint or one per joint; null: off."""
 
-    OPT_IN: ClassVar[str] = "qddot_max"  #: the key that turns it on (analytic refuses)
+class AccelerationLimitOptions(LimitOptions):
+    type: Literal["acceleration"]
+    """The joint acceleration limits, with braking toward the position limits before them."""
+    qddot_max: PositivePerJoint
+    """[rad/s^2 or m/s^2], one for every joint or one per joint."""
 
-    def limit(self, context: BuildContext) -> Limit | None:
-        if self.qddot_max is None:
-            return None
+    def build(self, context: BuildContext, key: str) -> AccelerationLimit:
         nv = context.robot.nv
         values = self.qddot_max if isinstance(self.qddot_max, list) else [self.qddot_max] * nv
         if len(values) != nv:
-            raise ConfigError(f"ik.qddot_max: {len(values)} values, the robot needs {nv} "
+            raise ConfigError(f"{key}.qddot_max: {len(values)} values, the robot needs {nv} "
                               "(one per joint)")
-        # braking only toward position limits that are enforced, as early as their gain asks
-        # (keys of the same ik section, :mod:`prrr_pin.limits.position`)
-        limits = context.robot.position_limits
-        if not getattr(self, "position_limits", False):
-            limits = PositionLimits(*(np.zeros(0, dtype=int),) * 2, np.zeros(0), np.zeros(0))
-        return AccelerationLimit(np.array(values), limits, getattr(self, "limit_gain", 0.5))
+        position = next((limit for limit in context.limits if isinstance(limit, PositionLimit)),
+                        None)
+        if position is None:
+            none = np.zeros(0, dtype=int)
+            return AccelerationLimit(np.array(values), PositionLimits(none, none, np.zeros(0),
+                                                                      np.zeros(0)))
+        return AccelerationLimit(np.array(values), position.limits, position.gain)

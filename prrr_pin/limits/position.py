@@ -11,7 +11,7 @@ is driven back at its speed limit.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, Strict
@@ -20,8 +20,7 @@ from ..context import BuildContext
 from ..errors import InputError
 from ..native import core
 from ..robot import PositionLimits
-from ..schema import Flag, Section
-from . import Limit
+from . import LimitOptions
 
 
 def core_limits(limits: PositionLimits) -> core.PositionLimits:
@@ -40,14 +39,16 @@ class PositionLimit(core.PositionLimit):
         super().__init__(core_limits(limits), nv, gain)
         self.limits = limits  #: the finite position limits it enforces
 
-class PositionLimitOptions(Section):
-    position_limits: Flag = True
-    """Narrow the box near the URDF's joint position limits."""
-    limit_gain: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 0.5
+
+class PositionLimitOptions(LimitOptions):
+    type: Literal["position"]
+    """The URDF's joint position limits, as a box that narrows near them."""
+    gain: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 0.5
     """Share (0, 1] of the distance left to a position limit that one step may cover."""
 
-    def limit(self, context: BuildContext) -> Limit | None:
+    def build(self, context: BuildContext, key: str) -> PositionLimit | None:
+        """On the joints with finite position limits; None where the robot has none."""
         limits = context.robot.position_limits
-        if not self.position_limits or limits.q_index.size == 0:
+        if limits.q_index.size == 0:
             return None
-        return PositionLimit(limits, context.robot.nv, self.limit_gain)
+        return PositionLimit(limits, context.robot.nv, self.gain)

@@ -13,7 +13,7 @@ margin, measured in the tests: 0.1 % on case 2's energy).
 
 from __future__ import annotations
 
-from typing import Annotated, ClassVar
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, Strict
@@ -21,8 +21,7 @@ from pydantic import Field, Strict
 from ..context import BuildContext
 from ..errors import ConfigError, InputError
 from ..native import core
-from ..schema import Flag, Section
-from . import Inequality
+from . import LimitOptions
 
 
 class TorqueLimit(core.TorqueLimit):
@@ -39,19 +38,15 @@ class TorqueLimit(core.TorqueLimit):
         super().__init__(joints.tolist(), scale * effort[joints])
 
 
-class TorqueLimitOptions(Section):
-    torque_limits: Flag = False
-    """``|tau| <= torque_limit_scale`` x the URDF's effort limits."""
-    torque_limit_scale: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 1.0
-    """Share (0, 1] of the URDF's effort limits the torque limits allow."""
+class TorqueLimitOptions(LimitOptions):
+    type: Literal["torque"]
+    """``|tau| <= scale`` x the URDF's effort limits, as inequality rows."""
+    scale: Annotated[float, Strict(), Field(gt=0.0, le=1.0)] = 1.0
+    """Share (0, 1] of the URDF's effort limits allowed."""
 
-    OPT_IN: ClassVar[str] = "torque_limits"  #: the key that turns it on (analytic refuses)
-
-    def limit(self, context: BuildContext) -> Inequality | None:
-        if not self.torque_limits:
-            return None
+    def build(self, context: BuildContext, key: str) -> TorqueLimit:
         effort = context.robot.effort_limit
         if not np.isfinite(effort).any():
-            raise ConfigError(f"ik.torque_limits: {context.robot.source} declares no effort "
-                              "limit for any joint (<limit effort=...> in its URDF)")
-        return TorqueLimit(effort, self.torque_limit_scale)
+            raise ConfigError(f"{key}: {context.robot.source} declares no effort limit for any "
+                              "joint (<limit effort=...> in its URDF)")
+        return TorqueLimit(effort, self.scale)

@@ -1,6 +1,8 @@
-"""The joint velocity limits: the URDF's, or the config's own ``qdot_min``, ``qdot_max``."""
+"""The joint velocity limits: the URDF's, or the entry's own ``qdot_min``, ``qdot_max``."""
 
 from __future__ import annotations
+
+from typing import Literal
 
 import numpy as np
 from pydantic import model_validator
@@ -8,8 +10,8 @@ from pydantic import model_validator
 from ..context import BuildContext
 from ..errors import ConfigError, InputError
 from ..native import core
-from ..schema import FiniteFloat, Section
-from . import Limit
+from ..schema import FiniteFloat
+from . import LimitOptions
 
 
 class VelocityLimit(core.VelocityLimit):
@@ -22,7 +24,10 @@ class VelocityLimit(core.VelocityLimit):
             raise InputError("qdot_min must not exceed qdot_max")
         super().__init__(qdot_min, qdot_max)
 
-class VelocityLimitOptions(Section):
+
+class VelocityLimitOptions(LimitOptions):
+    type: Literal["velocity"]
+    """The joint velocity limits, the same at every step."""
     qdot_min: list[FiniteFloat] | None = None
     """Lower joint-velocity bounds, one per joint [rad/s or m/s]; both omitted: minus the
     URDF's velocity limits."""
@@ -43,11 +48,17 @@ class VelocityLimitOptions(Section):
                 raise ValueError(f"qdot_min above qdot_max at joint index {bad[0]}")
         return self
 
-    def limit(self, context: BuildContext) -> Limit:
+    def build(self, context: BuildContext, key: str) -> VelocityLimit:
         robot = context.robot
         if self.qdot_min is None or self.qdot_max is None:
+            free = [name for name, limit in zip(robot.joint_names, robot.velocity_limit,
+                                                strict=True) if not np.isfinite(limit)]
+            if free:
+                context.notes.append(f"{key}: {', '.join(free)} unbounded in speed (the URDF "
+                                     "gives no velocity limit, or 0): give qdot_min and "
+                                     "qdot_max to bound them")
             return VelocityLimit(-robot.velocity_limit, robot.velocity_limit)
         if len(self.qdot_min) != robot.nv:
-            raise ConfigError(f"ik.qdot_min: {len(self.qdot_min)} values, the robot needs "
+            raise ConfigError(f"{key}.qdot_min: {len(self.qdot_min)} values, the robot needs "
                               f"{robot.nv} (nv)")
         return VelocityLimit(np.array(self.qdot_min), np.array(self.qdot_max))

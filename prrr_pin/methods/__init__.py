@@ -16,21 +16,39 @@ c = wp g(q) for the paper's energy).
 Each is the compiled core's class (``cpp/src/methods/``), subclassed here for its config tag
 and options. A returned joint velocity is always finite. A step whose problem could not be
 solved returns zero velocity with status ``FAILED``: an unsolved iterate never reaches the
-integrator. :mod:`prrr_pin.registry` lists the methods by their config tag.
+integrator. A method is built by its options, the config's ``ik`` section chosen by its
+``method`` tag; :mod:`prrr_pin.registry` lists the built-in ones.
 
-A method of your own is a class with ``name`` (its ``ik.method`` tag), ``from_config(ik, nv,
-m, n_in)`` and ``solve(problem) -> StepResult`` (``honours_limits = False`` for one that
-ignores the limits); the compiled loop calls its ``solve`` with the step's problem.
+A method of your own is any object with ``solve(problem) -> StepResult``, built by an options
+class of its own (:class:`MethodOptions`, ``honours_limits = False`` for one that ignores the
+limits); the compiled loop calls its ``solve`` with the step's problem.
 """
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 from ..problem import StepProblem, StepResult
+from ..schema import Gain, Section, TaskWeight
 
 
 class Method(Protocol):
-    name: str  #: the config's tag (``ik.method``)
-
     def solve(self, problem: StepProblem) -> StepResult: ...
+
+
+class MethodOptions(Section):
+    """The ``ik`` section: the method, by its ``method`` tag (a Literal in each subclass),
+    with its own keys, and the defaults of the tasks that give none."""
+
+    method: str
+    """How each step's joint velocity is chosen (README: "Which method")."""
+    K: Gain = 0.0
+    """Feedback gain [1/s] of every task without its own, or one per task row."""
+    wt: TaskWeight = 300.0
+    """The soft methods' task weight, for tasks without their own."""
+
+    honours_limits: ClassVar[bool] = True  #: whether the limits shape its answer
+
+    def build(self, nv: int, m: int, n_in: int) -> Method:
+        """The method for ``nv`` joints, ``m`` task rows and ``n_in`` inequality rows."""
+        raise NotImplementedError

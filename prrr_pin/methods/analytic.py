@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import ClassVar, Literal
 
 from ..native import core
-from ..schema import PositiveFloat, Section
+from ..schema import PositiveFloat
+from . import MethodOptions
 
 
 class Analytic(core.Analytic):
@@ -20,16 +21,14 @@ class Analytic(core.Analytic):
     The velocity box is not used. ``Analytic(nv, m, singular_tol=1e-4)``.
     """
 
-    name = "analytic"
-    honours_limits = False  #: whether the box (and any limit) shapes its answer
 
-    @classmethod
-    def from_config(cls, ik: Any, nv: int, m: int, n_in: int = 0) -> Analytic:
-        """The method with the ``ik`` section's options."""
-        return cls(nv, m, ik.singular_tol, n_in)
-
-
-class AnalyticOptions(Section):
+class AnalyticOptions(MethodOptions):
+    method: Literal["analytic"]
     singular_tol: PositiveFloat = 1e-4
-    """analytic: the smallest eigenvalue of J W^-1 J^T allowed, relative to the largest;
-    below it the step is damped (DAMPED)."""
+    """The smallest eigenvalue of J W^-1 J^T allowed, relative to the largest; below it the
+    step is damped (DAMPED)."""
+
+    honours_limits: ClassVar[bool] = False
+
+    def build(self, nv: int, m: int, n_in: int) -> Analytic:
+        return Analytic(nv, m, self.singular_tol, n_in)

@@ -3,10 +3,10 @@ give whole."""
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 from ..native import core
-from ..schema import Section
+from . import MethodOptions
 
 
 class BoundedQP(core.BoundedQP):
@@ -30,15 +30,12 @@ class BoundedQP(core.BoundedQP):
     ``BoundedQP(nv, m, n_in=0, scaling="smooth")``.
     """
 
-    name = "qp"
-    honours_limits = True
 
-    @classmethod
-    def from_config(cls, ik: Any, nv: int, m: int, n_in: int = 0) -> BoundedQP:
-        return cls(nv, m, n_in, ik.scaling)
-
-
-class BoundedQPOptions(Section):
+class BoundedQPOptions(MethodOptions):
+    method: Literal["qp"]
     scaling: Literal["smooth", "exact"] = "smooth"
-    """qp: where the box cannot give v whole, "smooth" (the default) or "exact", the largest
-    share of v first (README: "qp's scaling")."""
+    """Where the box cannot give v whole, "smooth" (the default) or "exact", the largest share
+    of v first (README: "qp's scaling")."""
+
+    def build(self, nv: int, m: int, n_in: int) -> BoundedQP:
+        return BoundedQP(nv, m, n_in, self.scaling)

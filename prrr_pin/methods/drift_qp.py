@@ -3,9 +3,10 @@ terms, so the box never makes the problem infeasible."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Literal
 
 from ..native import core
+from . import MethodOptions
 
 
 class DriftQP(core.DriftQP):
@@ -23,9 +24,9 @@ class DriftQP(core.DriftQP):
     (:mod:`prrr_pin.methods.exact`). ``DriftQP(nv, m, n_in=0)``.
     """
 
-    name = "drift_qp"
-    honours_limits = True
 
-    @classmethod
-    def from_config(cls, ik: Any, nv: int, m: int, n_in: int = 0) -> DriftQP:
-        return cls(nv, m, n_in)
+class DriftQPOptions(MethodOptions):
+    method: Literal["drift_qp"]
+
+    def build(self, nv: int, m: int, n_in: int) -> DriftQP:
+        return DriftQP(nv, m, n_in)

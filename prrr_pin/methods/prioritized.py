@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Literal
 
 from ..native import core
+from . import MethodOptions
 
 
 class Prioritized(core.Prioritized):
@@ -21,9 +22,9 @@ class Prioritized(core.Prioritized):
     ``Prioritized(nv, m, n_in=0)``.
     """
 
-    name = "prioritized"
-    honours_limits = True
 
-    @classmethod
-    def from_config(cls, ik: Any, nv: int, m: int, n_in: int = 0) -> Prioritized:
-        return cls(nv, m, n_in)
+class PrioritizedOptions(MethodOptions):
+    method: Literal["prioritized"]
+
+    def build(self, nv: int, m: int, n_in: int) -> Prioritized:
+        return Prioritized(nv, m, n_in)

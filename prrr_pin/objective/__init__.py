@@ -5,7 +5,8 @@
 Each term gives its quadratic part s A (nv, nv) and its linear part r b (nv,) from the step's
 kinematic state, as a scale and an array (either may be absent), and reports its value for
 recorded joint velocities (the energy account's ``objective``). A term is built by its
-options, keys of the config's ``ik`` section; :mod:`prrr_pin.registry` lists the built-in ones.
+options, an entry of the config's ``objective`` list chosen by its ``type`` tag;
+:mod:`prrr_pin.registry` lists the built-in ones.
 """
 
 from __future__ import annotations
@@ -15,8 +16,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..context import BuildContext
 from ..errors import InputError
 from ..native import core
+from ..schema import Section
 from ..state import KinematicState
 
 
@@ -64,3 +67,14 @@ class Objective:
         for term in self.terms:
             total = total + term.value(q, qdot, kinetic, gravity)
         return total
+
+
+class TermOptions(Section):
+    """An ``objective`` entry: its ``type`` tag (a Literal in each subclass) and its keys."""
+
+    type: str
+
+    def build(self, context: BuildContext, key: str) -> ObjectiveTerm:
+        """The term on the context's robot; ``key`` is this entry's key path, for errors.
+        Raises ConfigError naming the key."""
+        raise NotImplementedError

@@ -8,10 +8,10 @@ from typing import Literal
 import numpy as np
 
 from ..context import BuildContext
-from ..errors import InputError
+from ..errors import ConfigError, InputError
 from ..native import core
-from ..schema import PositiveFloat, Section
-from . import ObjectiveTerm
+from ..schema import PositiveFloat
+from . import TermOptions
 
 Metric = Literal["identity", "mass"]
 
@@ -36,12 +36,22 @@ class Kinetic(core.Kinetic):
         return 0.5 * self.wk * quadratic
 
 
-class KineticOptions(Section):
+class KineticOptions(TermOptions):
+    type: Literal["kinetic"]
+    """The kinetic term ``wk/2 qd^T D(q) qd`` (or ``wk/2 |qd|^2``)."""
     metric: Metric = "mass"
-    """The kinetic term's metric: "mass", D(q) (the paper's case 2), or "identity" (case 1,
-    the pseudo-inverse)."""
+    """"mass", D(q) (the paper's case 2), or "identity" (case 1, the pseudo-inverse)."""
     wk: PositiveFloat = 1.0
-    """Weight wk of the kinetic term wk/2 qd^T D qd."""
+    """Weight wk of the term."""
 
-    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
+    def build(self, context: BuildContext, key: str) -> Kinetic:
+        """Raises ConfigError where the mass metric is singular at q0 (links without inertia):
+        the objective then has no minimum."""
+        if self.metric == "mass":
+            eig = np.linalg.eigvalsh(context.start.D)
+            if not eig[0] > 1e-10 * max(eig[-1], 1.0):
+                links = ", ".join(context.robot.massless_links()) or "none without mass"
+                raise ConfigError(f"{key}.metric: mass, but D(q0) is singular (smallest "
+                                  f"eigenvalue {eig[0]:.3g}; links without inertia: {links}): "
+                                  "give them an <inertial> or use metric: identity")
         return Kinetic(self.wk, self.metric)

@@ -8,6 +8,8 @@ tangent vector from q to q_ref (``pin.difference``: q_ref - q for 1-DoF joints);
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 import pinocchio as pin
 
@@ -15,8 +17,8 @@ from ..context import BuildContext
 from ..errors import ConfigError, InputError
 from ..native import core
 from ..robot import Robot
-from ..schema import FiniteFloat, NonNegativeFloat, PositiveFloat, Section
-from . import ObjectiveTerm
+from ..schema import FiniteFloat, NonNegativeFloat, PositiveFloat
+from . import TermOptions
 
 
 class Posture(core.Posture):
@@ -37,7 +39,9 @@ class Posture(core.Posture):
         return 0.5 * self.weight * np.einsum("ki,ki->k", off, off)
 
 
-class PostureKeys(Section):
+class PostureOptions(TermOptions):
+    type: Literal["posture"]
+    """A posture term that keeps the arm near q_ref."""
     weight: PositiveFloat
     """The term's weight in ``weight/2 |qd - gain (q_ref - q)|^2``."""
     gain: NonNegativeFloat = 1.0
@@ -45,22 +49,14 @@ class PostureKeys(Section):
     q_ref: list[FiniteFloat] | None = None
     """One position per joint [rad or m], as robot.q0; default: q0."""
 
-
-class PostureOptions(Section):
-    posture: PostureKeys | None = None
-    """A posture term that keeps the arm near q_ref; null: off."""
-
-    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
-        keys = self.posture
-        if keys is None:
-            return None
+    def build(self, context: BuildContext, key: str) -> Posture:
         robot = context.robot
-        if keys.q_ref is None:
+        if self.q_ref is None:
             q_ref = context.q0
-        elif len(keys.q_ref) != robot.nv:
+        elif len(self.q_ref) != robot.nv:
             names = ", ".join(robot.joint_names)
-            raise ConfigError(f"ik.posture.q_ref: {len(keys.q_ref)} values, the robot needs "
+            raise ConfigError(f"{key}.q_ref: {len(self.q_ref)} values, the robot needs "
                               f"{robot.nv} (one per joint: {names})")
         else:
-            q_ref = robot.configuration(keys.q_ref)
-        return Posture(robot, q_ref, keys.weight, keys.gain)
+            q_ref = robot.configuration(self.q_ref)
+        return Posture(robot, q_ref, self.weight, self.gain)

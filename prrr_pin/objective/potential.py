@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 
 from ..context import BuildContext
 from ..native import core
-from ..schema import NonNegativeFloat, Section
-from . import ObjectiveTerm
+from ..schema import NonNegativeFloat
+from . import TermOptions
 
 
 class Potential(core.Potential):
@@ -23,10 +25,11 @@ class Potential(core.Potential):
         return self.wp * np.einsum("ki,ki->k", gravity, qdot)
 
 
-class PotentialOptions(Section):
-    wp: NonNegativeFloat = 0.0
-    """Weight wp of the potential term wp g(q)^T qd (the rate of change of gravity's
-    potential energy); 0: off."""
+class PotentialOptions(TermOptions):
+    type: Literal["potential"]
+    """The potential term wp g(q)^T qd, the rate of change of gravity's potential energy."""
+    wp: NonNegativeFloat
+    """Weight wp of the term."""
 
-    def objective_term(self, context: BuildContext) -> ObjectiveTerm | None:
+    def build(self, context: BuildContext, key: str) -> Potential:
         return Potential(self.wp)
