@@ -150,9 +150,10 @@ def write_results(
 def save_plots(folder: Path, exp: Experiment, runs: list[tuple[str, Recording]]) -> None:
     """The figures of labelled runs of ``exp``'s robot into ``folder``."""
     from . import plots
+    from .paths import poses_along
 
-    plots.save_all(runs, exp.robot.joint_names, exp.task_axes, exp.robot.effort_limit, folder,
-                   exp.robot.positions)
+    plots.save_all(runs, exp.robot.joint_names, exp.robot.effort_limit, folder,
+                   exp.robot.positions, poses_along(exp.robot))
 
 
 def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:

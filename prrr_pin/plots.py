@@ -1,6 +1,6 @@
-"""Figures of recorded runs: joint angles, joint velocities with their bounds, the path in the
-task plane, tracking error (position, and orientation for pose tasks), energy and power, joint
-torques with their effort limits. Every figure takes a
+"""Figures of recorded runs: joint angles, joint velocities with their bounds, each point
+task's path, each task's tracking error, energy and power, joint torques with their effort
+limits. Every figure takes a
 list of labelled runs, so one run and a comparison of several are drawn by the same code."""
 
 from __future__ import annotations
@@ -11,8 +11,10 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from .paths import PosesAlong, TaskPath, task_paths
 from .recording import Recording
 from .results import write_whole
+from .schema import AXES
 from .shown import BUCKETS, envelope, evenly
 
 Run = tuple[str, Recording]  # (label, recording)
@@ -122,21 +124,26 @@ def energy(runs: Sequence[Run]):
     return fig
 
 
-def path(runs: Sequence[Run], task_axes: Sequence[str]):
-    """The frame's path against the desired one, in the plane of the two task axes along which
-    the desired path moves most."""
+def path(runs: Sequence[tuple[str, list[TaskPath]]]):
+    """Each point task's actual path, a line per run, against its desired one, dashed (the
+    first run's), in the plane of the two world axes along which the desired paths move most
+    (:mod:`prrr_pin.paths`); a task after the first named in its lines."""
     fig = Figure(figsize=(6, 6))
     ax = fig.subplots()
     first = runs[0][1]
-    a, b = (0, 0) if len(task_axes) == 1 else sorted(np.argsort(-np.ptp(first.x_des, axis=0))[:2])
-    drawn = evenly(len(first.t), 4 * BUCKETS)
-    ax.plot(first.x_des[drawn, a], first.x_des[drawn, b], "k--", lw=1.0, label="desired")
-    for label, rec in runs:
-        drawn = evenly(len(rec.t), 4 * BUCKETS)
-        ax.plot(rec.x[drawn, a], rec.x[drawn, b], lw=1.4, label=label)
-    ax.plot(first.x[0, a], first.x[0, b], "ko", ms=4, label="start")
-    ax.set_xlabel(f"{task_axes[a]} [m]")
-    ax.set_ylabel(f"{task_axes[b]} [m]")
+    spread = np.ptp(np.vstack([p.desired for p in first]), axis=0)
+    a, b = sorted(np.argsort(-spread, kind="stable")[:2])
+    for n, task in enumerate(first):
+        named = "" if len(first) == 1 else f": {task.view.name}"
+        ax.plot(task.desired[:, a], task.desired[:, b], "k--" if n == 0 else "k:", lw=1.0,
+                label=f"desired{named}")
+    for label, paths in runs:
+        for task in paths:
+            named = "" if len(paths) == 1 else f": {task.view.name}"
+            ax.plot(task.actual[:, a], task.actual[:, b], lw=1.4, label=f"{label}{named}")
+    ax.plot(first[0].actual[0, a], first[0].actual[0, b], "ko", ms=4, label="start")
+    ax.set_xlabel(f"{AXES[a]} [m]")
+    ax.set_ylabel(f"{AXES[b]} [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
@@ -167,19 +174,25 @@ def tracking_error(runs: Sequence[Run]):
 
 
 def save_all(
-    runs: Sequence[Run], joint_names: Sequence[str], task_axes: Sequence[str],
-    effort_limit: np.ndarray, out_dir: Path, positions: Positions | None = None,
+    runs: Sequence[Run], joint_names: Sequence[str], effort_limit: np.ndarray, out_dir: Path,
+    positions: Positions | None = None, along: PosesAlong | None = None,
 ) -> list[Path]:
     """Write the figures as PNG into ``out_dir``; returns their paths. The energy and torque
     figures need every run's energy account; ``positions`` turns configurations into joint
-    positions (:meth:`prrr_pin.robot.Robot.positions`; default: q as recorded)."""
+    positions (:meth:`prrr_pin.robot.Robot.positions`; default: q as recorded), ``along``
+    places the frames of the path figure (:func:`prrr_pin.paths.poses_along`; without it, or
+    without a point task, no path figure)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = {
         "joint_angles": lambda: joint_angles(runs, joint_names, positions),
         "joint_velocities": lambda: joint_velocities(runs, joint_names),
-        "path": lambda: path(runs, task_axes),
         "tracking_error": lambda: tracking_error(runs),
     }
+    if along is not None:
+        paths = [(label, task_paths(rec, along, evenly(len(rec.t), 4 * BUCKETS)))
+                 for label, rec in runs]
+        if paths[0][1]:
+            figures["path"] = lambda: path(paths)
     if all(rec.energy is not None for _, rec in runs):
         figures["energy"] = lambda: energy(runs)
         figures["torques"] = lambda: torques(runs, joint_names, effort_limit)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import base64
 import html
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,7 +24,7 @@ import zmq
 from pinocchio.visualize import MeshcatVisualizer
 
 from .errors import PrrrPinError
-from .native import core
+from .paths import PosesAlong, poses_along, task_paths
 from .recording import Recording
 from .results import write_whole
 from .robot import Robot
@@ -108,42 +108,6 @@ class _ServerWindow:
         self._socket.close()
 
 
-def poses_along(robot: Robot) -> Callable[[np.ndarray, int], tuple[np.ndarray, ...]]:
-    """The replay's poses along configurations, (q (F, nq), frame) -> ((F, njoints, 4, 4) world
-    poses of the joint frames, the universe first; (F, 4, 4) of the frame), homogeneous [m], by
-    forward kinematics in a loop in the core."""
-    dynamics = core.Dynamics(robot.model.saveToString())
-
-    def along(q: np.ndarray, frame_id: int) -> tuple[np.ndarray, ...]:
-        joints, frame = np.empty((len(q), 16 * dynamics.njoints)), np.empty((len(q), 16))
-        dynamics.poses_along(q, frame_id, joints, frame)
-        return joints.reshape(len(q), -1, 4, 4), frame.reshape(len(q), 4, 4)
-
-    return along
-
-
-#: :func:`poses_along` of a robot: (q, frame) -> poses
-PosesAlong = Callable[[np.ndarray, int], tuple[np.ndarray, ...]]
-
-
-def _paths(run: ReplayRun, along: PosesAlong) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(name, actual, desired) 3-D paths [m] of each task that is a point on world axes and
-    has a frame (:class:`~prrr_pin.recording.TaskView`): the frame's by forward kinematics of
-    q; the desired one the actual less the recorded error e = actual - desired on the task's
-    axes, the actual one on the axes it leaves free. The first is named "" (its lines are
-    ``desired`` and ``actual``), the others by their task's index."""
-    rec, steps = run.recording, evenly(len(run.recording.t), MAX_PATH_POINTS)
-    paths = []
-    for index, (view, rows) in enumerate(rec.tasks):
-        if not view.axes or view.frame_id is None:
-            continue
-        actual = along(rec.q[steps], view.frame_id)[1][:, :3, 3]
-        desired = actual.copy()
-        desired[:, list(view.axes)] -= rec.task_error[steps, rows]
-        paths.append(("" if not paths else f"_{index}", actual, desired))
-    return paths
-
-
 def _line(points: np.ndarray, color: int) -> mg.Line:
     geometry = mg.PointsGeometry(points.T.astype(np.float32))
     return mg.Line(geometry, mg.LineBasicMaterial(color=color))
@@ -203,10 +167,11 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     viz.loadViewerModel(rootNodeName=f"{root}/robot", visual_color=ghost)
     viz.display(rec.q[0])
     along = poses_along(run.robot)
-    paths = _paths(run, along)
-    for name, actual, desired in paths:
-        vis[f"{root}/desired{name}"].set_object(_line(desired, DESIRED_COLOR))
-        vis[f"{root}/actual{name}"].set_object(_line(actual, trace_color))
+    paths = task_paths(rec, along, evenly(len(rec.t), MAX_PATH_POINTS))
+    for n, path in enumerate(paths):  # the first task's lines are "desired" and "actual"
+        name = "" if n == 0 else f"_{path.index}"
+        vis[f"{root}/desired{name}"].set_object(_line(path.desired, DESIRED_COLOR))
+        vis[f"{root}/actual{name}"].set_object(_line(path.actual, trace_color))
     vis[f"{root}/ee_frame"].set_object(mg.triad(0.15))
     vis[f"{root}/ee_frame"].set_transform(run.robot.frame_pose(rec.q[0], run.frame_id))
     names = [vis.path.append(viz.getViewerNodeName(g, pin.GeometryType.VISUAL)).lower()
@@ -214,7 +179,8 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     visuals, marker, joints = _poses(run, visual, frame_steps(rec.t), along)
     poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
-    return _DrawnRun(root, poses, np.vstack([*(p for _, *pair in paths for p in pair), joints]))
+    lines = [line for path in paths for line in (path.actual, path.desired)]
+    return _DrawnRun(root, poses, np.vstack([*lines, joints]))
 
 
 def _poses(

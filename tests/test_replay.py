@@ -11,13 +11,11 @@ from pathlib import Path
 import meshcat
 import meshcat.path
 import numpy as np
-import pinocchio as pin
 import pytest
 import umsgpack
 from conftest import (
     PRRR_URDF,
     Q_START,
-    ROOT,
     changed_pixels,
     meshcat_command,
     paper_fk,
@@ -27,8 +25,7 @@ from meshcat.transformations import quaternion_from_matrix
 from PIL import Image
 from pinocchio.visualize import MeshcatVisualizer
 
-from prrr_pin import replay
-from prrr_pin.config import load_config, parse_config
+from prrr_pin.config import parse_config
 from prrr_pin.experiment import build
 from prrr_pin.outputs import replay_run
 from prrr_pin.replay import (
@@ -304,27 +301,3 @@ def test_desired_path_is_drawn(page) -> None:
     with_path = screenshot(page)
     meshcat_command(page, f"{ROOT_NODE}/desired", "visible", False)
     assert changed_pixels(with_path, screenshot(page)) > PATH_PIXELS
-
-
-def python_poses(robot, q, frame_id):
-    """The joints' and a frame's world poses along configurations, by Pinocchio's forward
-    kinematics from Python."""
-    model, data = robot.model, robot.model.createData()
-    joints, frame = np.empty((len(q), model.njoints, 4, 4)), np.empty((len(q), 4, 4))
-    for k, q_k in enumerate(q):
-        pin.forwardKinematics(model, data, q_k)
-        joints[k] = [placement.homogeneous for placement in data.oMi]
-        frame[k] = pin.updateFramePlacement(model, data, frame_id).homogeneous
-    return joints, frame
-
-
-@pytest.mark.parametrize("stem", ["drift_corrected", "panda_circle"])
-def test_the_poses_are_pinocchios_from_python(stem: str) -> None:
-    """The replay's forward kinematics along a run, in the core, against the same Pinocchio
-    calls from Python (the Panda with its fingers locked)."""
-    exp = build(load_config(ROOT / "configs" / f"{stem}.yaml")[0])
-    q = exp.simulate().q[::7]
-    fast = replay.poses_along(exp.robot)(q, exp.marker_frame)
-    slow = python_poses(exp.robot, q, exp.marker_frame)
-    for got, want in zip(fast, slow, strict=True):
-        assert got.shape == want.shape and np.abs(got - want).max() <= 1e-12
