@@ -15,6 +15,16 @@ ROOT = Path(__file__).resolve().parents[1]
 PRRR_URDF = ROOT / "urdf" / "prrr.urdf"
 LINKS = (1.0, 0.8, 0.6)  # l1, l2, l3 [m], README parameter table
 Q_START = np.array([0.0, 0.5, -1.0, 0.8])
+#: an experiment of two point tasks: the PRRR's hand on the paper's circle, its elbow (link2)
+#: held at its start height by a soft task
+ELBOW_HELD = {
+    "robot": {"urdf": str(PRRR_URDF), "q0": Q_START.tolist()},
+    "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
+              {"type": "frame_position", "frame": "link2", "axes": ["z"],
+               "reference": "start", "weight": 10.0}],
+    "ik": {"method": "drift_qp", "K": 10.0},
+    "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 1.0},
+}
 
 
 @pytest.fixture(scope="session")

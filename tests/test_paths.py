@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import PRRR_URDF, Q_START, ROOT, paper_fk
+from conftest import ELBOW_HELD, ROOT, paper_fk
 
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import build
@@ -43,16 +43,9 @@ def test_each_point_task_has_its_paths() -> None:
     path is the paper's forward kinematics of q (ERRATA eq. 14), its desired one the circle's
     own reference; the elbow's desired path holds its start height, and the pose task of
     orientation, not a point, has none."""
-    config = parse_config({
-        "robot": {"urdf": str(PRRR_URDF), "q0": Q_START.tolist()},
-        "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
-                  {"type": "frame_orientation", "frame": "ee", "weight": 1.0},
-                  {"type": "frame_position", "frame": "link2", "axes": ["z"],
-                   "reference": "start", "weight": 10.0}],
-        "ik": {"method": "drift_qp", "K": 10.0},
-        "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 1.0},
-    }, "test")
-    exp = build(config)
+    hand, elbow = ELBOW_HELD["tasks"]
+    turn = {"type": "frame_orientation", "frame": "ee", "weight": 1.0}
+    exp = build(parse_config(ELBOW_HELD | {"tasks": [hand, turn, elbow]}, "test"))
     rec = exp.run()
     steps = np.arange(0, rec.t.size, 25)
     hand, elbow = task_paths(rec, poses_along(exp.robot), steps)

@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from conftest import PRRR_URDF, Q_START
+from conftest import ELBOW_HELD
 
 from prrr_pin import plots
 from prrr_pin.config import parse_config
@@ -14,21 +14,12 @@ from prrr_pin.experiment import build
 from prrr_pin.outputs import save_plots
 from prrr_pin.paths import poses_along, task_paths
 
-TWO_POINTS = {
-    "robot": {"urdf": str(PRRR_URDF), "q0": Q_START.tolist()},
-    "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
-              {"type": "frame_position", "frame": "link2", "axes": ["z"],
-               "reference": "start", "weight": 10.0}],
-    "ik": {"method": "drift_qp", "K": 10.0},
-    "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 1.0},
-}
-
 
 def test_the_path_figure_draws_every_point_task() -> None:
     """Two point tasks, two runs: a desired line per task, an actual line per run and task,
     each the task's path (:func:`prrr_pin.paths.task_paths`) in the x-z plane where the circle
     moves."""
-    exp = build(parse_config(TWO_POINTS, "two"))
+    exp = build(parse_config(ELBOW_HELD, "two"))
     rec = exp.run()
     steps = np.arange(rec.t.size)
     paths = task_paths(rec, poses_along(exp.robot), steps)
@@ -45,7 +36,7 @@ def test_the_path_figure_draws_every_point_task() -> None:
 
 
 def test_a_run_without_a_point_task_has_no_path_figure(tmp_path: Path) -> None:
-    config = TWO_POINTS | {"tasks": [{"type": "frame_orientation", "frame": "ee"}],
+    config = ELBOW_HELD | {"tasks": [{"type": "frame_orientation", "frame": "ee"}],
                            "trajectory": {"type": "paper_circle", "duration": 0.05}}
     exp = build(parse_config(config, "turn"))
     save_plots(tmp_path, exp, [("turn", exp.run())])

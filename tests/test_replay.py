@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import umsgpack
 from conftest import (
+    ELBOW_HELD,
     PRRR_URDF,
     Q_START,
     changed_pixels,
@@ -120,15 +121,7 @@ def test_each_task_that_is_a_point_draws_its_paths(tmp_path: Path) -> None:
     """A second frame-position task (the elbow link2 held at its start height) gets its own
     desired and actual lines, named by its index; its desired line is the actual one less its
     recorded error: the start height, held."""
-    config = parse_config({
-        "robot": {"urdf": str(PRRR_URDF), "q0": Q_START.tolist()},
-        "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
-                  {"type": "frame_position", "frame": "link2", "axes": ["z"],
-                   "reference": "start", "weight": 10.0}],
-        "ik": {"method": "drift_qp", "K": 10.0},
-        "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 1.0},
-    }, "test")
-    exp = build(config)
+    exp = build(parse_config(ELBOW_HELD, "test"))
     run = replay_run("two points", exp, exp.run())
     page = tmp_path / "replay.html"
     write_html(page, [run], "two points")
