@@ -11,32 +11,43 @@ hand's height z: the step may lower it by at most ``gain`` times its height abov
     J_z qd >= -gain (z - floor) / dt
 
 so z never passes below the floor (the drift-corrected QP meets the circle as closely as the
-floor allows).
+floor allows). The script runs it twice: built in Python, then as a ``{type: floor}`` entry of
+an experiment's ``limits`` once its options class is registered (``prrr_pin.register``), the
+way a config file uses it; the two runs are the same.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from typing import Literal
 
 import numpy as np
 
 from prrr_pin import (
+    ConfigError,
     DriftQP,
     FramePosition,
     Inequality,
     KinematicState,
     Kinetic,
     Limits,
+    ModelError,
     Objective,
     PositionLimit,
     Potential,
     Robot,
     VelocityLimit,
+    build,
     paper_circle,
+    parse_config,
     prrr_urdf,
+    register,
     simulate,
 )
+from prrr_pin.context import BuildContext
+from prrr_pin.limits import LimitOptions
+from prrr_pin.schema import PositiveFloat, Text
 
 Z = 2  # the world's z among a frame's position rows
 
@@ -54,6 +65,24 @@ class Floor(Inequality):
         pose, J6 = state.frame(self.frame_id)
         self._low[0] = -self.gain * (pose.translation[Z] - self.height) / dt
         return J6[Z : Z + 1], self._low, self._high
+
+
+class FloorOptions(LimitOptions):
+    """The floor as an entry of an experiment's ``limits``."""
+
+    type: Literal["floor"]
+    frame: Text = "ee"
+    """The frame kept above the floor."""
+    below_start: PositiveFloat
+    """How far below the frame's start the floor lies [m]."""
+
+    def build(self, context: BuildContext, key: str) -> Floor:
+        try:
+            frame_id = context.robot.frame_id(self.frame)
+        except ModelError as exc:
+            raise ConfigError(f"{key}.frame: {exc}") from None
+        start = context.start.frame(frame_id)[0].translation[Z]
+        return Floor(frame_id, start - self.below_start)
 
 
 def main() -> None:
@@ -85,6 +114,18 @@ def main() -> None:
     print(f"{n_steps} steps ({statuses[0]} solved, {statuses[3]} failed); largest tracking "
           f"error {np.abs(rec.task_error).max():.3f} m (on the floor)")
     print(f"{wall_us:.1f} us a step, the floor's Python call included")
+
+    register("limits", FloorOptions)
+    experiment = build(parse_config({
+        "robot": {"urdf": str(prrr_urdf()), "q0": q0.tolist()},
+        "ik": {"method": "drift_qp", "K": 10.0, "wt": 300.0},
+        "objective": [{"type": "kinetic", "metric": "mass"}, {"type": "potential", "wp": 0.5}],
+        "limits": [{"type": "velocity"}, {"type": "position"},
+                   {"type": "floor", "below_start": depth}],
+        "trajectory": {"type": "paper_circle", "dt": dt, "duration": n_steps * dt},
+    }, "examples/own_limit.py"))
+    same = np.array_equal(experiment.simulate().q, rec.q)
+    print(f"as a limits entry of an experiment: {'the same' if same else 'another'} run")
 
 
 if __name__ == "__main__":

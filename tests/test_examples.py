@@ -50,6 +50,7 @@ def test_a_floor_of_your_own_holds_the_hand_inside_the_compiled_loop(tmp_path) -
         r"([-\d.]+) m", out).groups())
     assert dip < floor - 0.4 and floor - 1e-9 <= lowest < floor + 1e-3
     assert "6283 steps (6283 solved, 0 failed)" in out
+    assert "as a limits entry of an experiment: the same run" in out  # registered, in a config
 
 
 def test_the_panda_example_writes_a_run_that_replays(tmp_path) -> None:

@@ -15,6 +15,7 @@ from typing import Literal
 import numpy as np
 import pinocchio as pin
 import pytest
+import yaml
 
 from prrr_pin import plots, registry
 from prrr_pin.config import parse_config
@@ -214,6 +215,40 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
     T, qdot = rec.energy.kinetic_energy, rec.qdot
     expected = T + 0.5 * 0.1 * np.einsum("ki,ki->k", qdot, qdot)
     np.testing.assert_allclose(rec.energy.objective, expected, atol=1e-12)
+
+
+def test_the_new_parts_run_through_the_command_with_figures_and_replay(registered,
+                                                                       tmp_path) -> None:
+    """prrr-pin compare, in this process (where the parts are registered): one experiment
+    with the new task, term, limit and trajectory on drift_qp, one with the new method; each
+    run's files, figures and replay written, the new parts in its summary."""
+    from prrr_pin.cli import main
+
+    base = {"robot": {"urdf": str(prrr_urdf()), "q0": [0.0, 0.5, -1.0, 0.8]},
+            "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
+                      {"type": "joint_position", "joint": "q3", "weight": 10.0}],
+            "trajectory": {"type": "hold", "dt": 0.01, "duration": 0.5}}
+    (tmp_path / "parts.yaml").write_text(yaml.safe_dump(base | {
+        "ik": {"method": "drift_qp", "K": 5.0},
+        "objective": [{"type": "kinetic"}, {"type": "damping", "d": 0.1}],
+        "limits": [{"type": "velocity"}, {"type": "speed_share", "share": 0.5}]}))
+    (tmp_path / "method.yaml").write_text(yaml.safe_dump(base | {
+        "ik": {"method": "pseudo_inverse", "K": 5.0}}))
+    out = tmp_path / "out"
+    assert main(["compare", str(tmp_path / "parts.yaml"), str(tmp_path / "method.yaml"),
+                 "--out", str(out), "--quiet"]) == 0
+    for name in ("parts", "method"):
+        rec = read_run(out / name)[0]
+        assert [view.name for view, _ in rec.tasks] == ["the position of frame 'ee'",
+                                                        "joint 3"]
+        assert {"path.png", "tracking_error.png"} <= {p.name for p in (out / name / "plots")
+                                                      .iterdir()}
+        assert (out / name / "replay.html").stat().st_size > 10_000
+        assert (rec.status == Status.SOLVED).all()
+    config = read_run(out / "parts")[1]["config"]
+    assert config["objective"][1] == {"type": "damping", "d": 0.1}
+    assert config["limits"][1] == {"type": "speed_share", "share": 0.5}
+    assert (out / "replay.html").is_file() and (out / "plots" / "path.png").is_file()
 
 
 def test_a_new_method_runs_on_the_same_problem(registered) -> None:
