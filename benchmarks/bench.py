@@ -38,16 +38,16 @@ from scipy.linalg import lapack
 
 from prrr_pin import pipeline
 from prrr_pin.config import ExperimentConfig, load_config, parse_config
-from prrr_pin.energy import account
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.native import core
-from prrr_pin.objective import defines
-from prrr_pin.problem import StepProblem
-from prrr_pin.recording import PHASES, Recording
-from prrr_pin.state import KinematicState
-from prrr_pin.tasks import task_blocks
-from prrr_pin.tasks.frame_orientation import FrameOrientation
-from prrr_pin.tasks.frame_position import FramePosition
+from prrr_pin.step.energy import account
+from prrr_pin.step.objective import defines
+from prrr_pin.step.problem import StepProblem
+from prrr_pin.step.recording import PHASES, Recording
+from prrr_pin.step.state import KinematicState
+from prrr_pin.step.tasks import task_blocks
+from prrr_pin.step.tasks.frame_orientation import FrameOrientation
+from prrr_pin.step.tasks.frame_position import FramePosition
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 ROBOTS = {"prrr": "drift_corrected.yaml", "ur5": "ur5_circle.yaml", "panda": "panda_circle.yaml"}
@@ -410,7 +410,7 @@ def time_shipped(names: list[str], reps: int) -> list[dict[str, Any]]:
                 accounts.append(time.perf_counter() - start)
             start = time.perf_counter()
             subprocess.run(
-                [sys.executable, "-m", "prrr_pin.cli", "run", str(path), "--quiet",
+                [sys.executable, "-m", "prrr_pin.app.cli", "run", str(path), "--quiet",
                  "--out", str(Path(folder) / name)],
                 capture_output=True, check=True,
             )

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import yaml
 
-from prrr_pin.outputs import Products, run_experiment
-from prrr_pin.sweep import Point, cluster, load_sweep, run_sweep
+from prrr_pin.app.outputs import Products, run_experiment
+from prrr_pin.app.sweep import Point, cluster, load_sweep, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 PRODUCTS = Products(plots=False, replay=False)

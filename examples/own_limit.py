@@ -45,9 +45,9 @@ from prrr_pin import (
     register,
     simulate,
 )
-from prrr_pin.context import BuildContext
-from prrr_pin.limits import LimitOptions
 from prrr_pin.schema import PositiveFloat, Text
+from prrr_pin.step.context import BuildContext
+from prrr_pin.step.limits import LimitOptions
 
 Z = 2  # the world's z among a frame's position rows
 

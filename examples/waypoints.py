@@ -27,7 +27,7 @@ from prrr_pin import (
     prrr_urdf,
     simulate,
 )
-from prrr_pin.trajectories import minimum_jerk
+from prrr_pin.step.trajectories import minimum_jerk
 
 
 class Waypoints:

@@ -1,9 +1,11 @@
 """prrr_pin: energy-optimal inverse kinematics of redundant arms on Pinocchio and proxsuite.
 
 Data flows one way: config -> robot, tasks, objective terms, limits, method -> step loop ->
-energy account -> results, plots, replay (README.md, docs/architecture.md). The names below are
-imported on first use, so that ``import prrr_pin`` (and the ``prrr-pin`` command's start)
-stays light.
+energy account -> results, plots, replay (README.md, docs/architecture.md). Three groups: here
+the robot and the configuration (the schema, the registry of parts, the experiment that builds
+them), in ``step/`` the step, its parts and its loop, in ``app/`` the commands, files, figures,
+replay and sweeps. The names below are imported on first use, so that ``import prrr_pin`` (and
+the ``prrr-pin`` command's start) stays light.
 
     from prrr_pin import run_experiment
     rec, summary = run_experiment("prrr:drift_corrected", out_dir="results/mine")
@@ -27,28 +29,30 @@ except PackageNotFoundError:  # run from a checkout that was not installed
 
 #: public name -> the module that defines it
 _WHERE = {
-    "Robot": "robot", "KinematicState": "state",
-    "Task": "tasks", "FramePosition": "tasks.frame_position",
-    "FrameOrientation": "tasks.frame_orientation",
-    "Objective": "objective", "ObjectiveTerm": "objective", "Kinetic": "objective.kinetic",
-    "Potential": "objective.potential", "Posture": "objective.posture",
-    "Limit": "limits", "Inequality": "limits", "Limits": "limits",
-    "VelocityLimit": "limits.velocity", "PositionLimit": "limits.position",
-    "AccelerationLimit": "limits.acceleration", "TorqueLimit": "limits.torque",
-    "StepProblem": "problem", "StepResult": "problem", "Status": "problem",
-    "Method": "methods", "Analytic": "methods.analytic", "BoundedQP": "methods.bounded_qp",
-    "DriftQP": "methods.drift_qp", "Prioritized": "methods.prioritized",
-    "Circle": "trajectories.circle", "Line": "trajectories.line",
-    "Orientation": "trajectories.orientation", "paper_circle": "trajectories.circle",
-    "simulate": "loop", "pipeline": "loop", "Recording": "recording",
-    "account": "energy", "EnergyRecord": "recording", "energy_metrics": "energy",
+    "Robot": "robot", "KinematicState": "step.state",
+    "Task": "step.tasks", "FramePosition": "step.tasks.frame_position",
+    "FrameOrientation": "step.tasks.frame_orientation",
+    "Objective": "step.objective", "ObjectiveTerm": "step.objective",
+    "Kinetic": "step.objective.kinetic", "Potential": "step.objective.potential",
+    "Posture": "step.objective.posture",
+    "Limit": "step.limits", "Inequality": "step.limits", "Limits": "step.limits",
+    "VelocityLimit": "step.limits.velocity", "PositionLimit": "step.limits.position",
+    "AccelerationLimit": "step.limits.acceleration", "TorqueLimit": "step.limits.torque",
+    "StepProblem": "step.problem", "StepResult": "step.problem", "Status": "step.problem",
+    "Method": "step.methods", "Analytic": "step.methods.analytic",
+    "BoundedQP": "step.methods.bounded_qp", "DriftQP": "step.methods.drift_qp",
+    "Prioritized": "step.methods.prioritized",
+    "Circle": "step.trajectories.circle", "Line": "step.trajectories.line",
+    "Orientation": "step.trajectories.orientation", "paper_circle": "step.trajectories.circle",
+    "simulate": "step.loop", "pipeline": "step.loop", "Recording": "step.recording",
+    "account": "step.energy", "EnergyRecord": "step.recording", "energy_metrics": "step.energy",
     "ExperimentConfig": "config", "load_config": "config", "parse_config": "config",
     "Experiment": "experiment", "build": "experiment", "register": "registry",
-    "read_run": "results", "ResultsError": "results",
-    "run_experiment": "outputs", "write_results": "outputs",
+    "read_run": "app.results", "ResultsError": "app.results",
+    "run_experiment": "app.outputs", "write_results": "app.outputs",
     "PrrrPinError": "errors", "ConfigError": "errors", "ModelError": "errors",
-    "MissingExtraError": "extras", "prrr_urdf": "shipped",
-    "load_sweep": "sweep", "run_sweep": "sweep",
+    "MissingExtraError": "extras", "prrr_urdf": "app.shipped",
+    "load_sweep": "app.sweep", "run_sweep": "app.sweep",
 }
 __all__ = ["__version__", *_WHERE]
 

@@ -1,4 +1,5 @@
-"""The experiment file: a YAML schema, validated on load, every default filled in.
+"""The experiment file: a YAML schema built from the registered parts, validated on load, every
+default filled in.
 
 Checks that need the robot (lengths against nq and nv, frame names, limits) are made when the
 experiment is built (:mod:`prrr_pin.experiment`); both raise :class:`ConfigError` with a
@@ -20,17 +21,17 @@ from pydantic import BaseModel, Field, ValidationError, create_model, model_vali
 
 from . import registry
 from .errors import ConfigError
-from .limits import LimitOptions
-from .limits.position import PositionLimitOptions
-from .limits.velocity import VelocityLimitOptions
-from .methods import MethodOptions
-from .objective import TermOptions
-from .objective.kinetic import KineticOptions
 from .schema import FiniteFloat, Flag, Section, TaskAxes, Text
-from .tasks import TaskOptions
-from .tasks.frame_orientation import FrameOrientationOptions
-from .tasks.frame_position import FramePositionOptions
-from .trajectories import TrajectoryOptions
+from .step.limits import LimitOptions
+from .step.limits.position import PositionLimitOptions
+from .step.limits.velocity import VelocityLimitOptions
+from .step.methods import MethodOptions
+from .step.objective import TermOptions
+from .step.objective.kinetic import KineticOptions
+from .step.tasks import TaskOptions
+from .step.tasks.frame_orientation import FrameOrientationOptions
+from .step.tasks.frame_position import FramePositionOptions
+from .step.trajectories import TrajectoryOptions
 
 __all__ = ["ConfigError", "ExperimentConfig", "experiment_model", "load_config", "parse_config"]
 

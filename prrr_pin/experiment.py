@@ -13,18 +13,18 @@ from pathlib import Path
 import numpy as np
 
 from .config import ExperimentConfig, RobotConfig, default_limits
-from .context import BuildContext
-from .energy import account
 from .errors import ConfigError, InputError, ModelError
-from .limits import Limits
-from .loop import CHUNK, simulate
-from .methods import Method
-from .objective import Objective
-from .recording import EnergyRecord, Recording, TaskBlock, TaskView
 from .robot import Robot
 from .schema import AXES
-from .state import KinematicState
-from .tasks import Task, task_blocks
+from .step.context import BuildContext
+from .step.energy import account
+from .step.limits import Limits
+from .step.loop import CHUNK, simulate
+from .step.methods import Method
+from .step.objective import Objective
+from .step.recording import EnergyRecord, Recording, TaskBlock, TaskView
+from .step.state import KinematicState
+from .step.tasks import Task, task_blocks
 
 
 @dataclass
@@ -43,7 +43,7 @@ class Experiment:
     @property
     def path(self) -> tuple[Task, TaskBlock] | None:
         """The task whose path the results draw: the first whose rows are a point on world
-        axes (:class:`~prrr_pin.recording.TaskView`)."""
+        axes (:class:`~prrr_pin.step.recording.TaskView`)."""
         return first_task(self.tasks, is_point)
 
     @property
@@ -59,7 +59,7 @@ class Experiment:
         return [] if self.path is None else [AXES[i] for i in self.path[1][0].axes]
 
     def simulate(self, on_progress: Callable[[int], None] | None = None) -> Recording:
-        """The step loop alone (:func:`prrr_pin.loop.simulate`), with the path's desired and
+        """The step loop alone (:func:`prrr_pin.step.loop.simulate`), with the path's desired and
         actual positions and the orientation error (the first task's whose error is an angle)
         drawn from the task errors."""
         timing = self.config.trajectory

@@ -17,23 +17,23 @@ from importlib.metadata import entry_points
 from typing import Any, get_args
 
 from .errors import PrrrPinError, first_line
-from .limits.acceleration import AccelerationLimitOptions
-from .limits.position import PositionLimitOptions
-from .limits.torque import TorqueLimitOptions
-from .limits.velocity import VelocityLimitOptions
-from .methods.analytic import AnalyticOptions
-from .methods.bounded_qp import BoundedQPOptions
-from .methods.drift_qp import DriftQPOptions
-from .methods.prioritized import PrioritizedOptions
-from .objective.kinetic import KineticOptions
-from .objective.posture import PostureOptions
-from .objective.potential import PotentialOptions
 from .sources.example_robot_data import ExampleRobotData
 from .sources.urdf import URDFFile
-from .tasks.frame_orientation import FrameOrientationOptions
-from .tasks.frame_position import FramePositionOptions
-from .trajectories.circle import CircleOptions, PaperCircleOptions
-from .trajectories.line import LineOptions
+from .step.limits.acceleration import AccelerationLimitOptions
+from .step.limits.position import PositionLimitOptions
+from .step.limits.torque import TorqueLimitOptions
+from .step.limits.velocity import VelocityLimitOptions
+from .step.methods.analytic import AnalyticOptions
+from .step.methods.bounded_qp import BoundedQPOptions
+from .step.methods.drift_qp import DriftQPOptions
+from .step.methods.prioritized import PrioritizedOptions
+from .step.objective.kinetic import KineticOptions
+from .step.objective.posture import PostureOptions
+from .step.objective.potential import PotentialOptions
+from .step.tasks.frame_orientation import FrameOrientationOptions
+from .step.tasks.frame_position import FramePositionOptions
+from .step.trajectories.circle import CircleOptions, PaperCircleOptions
+from .step.trajectories.line import LineOptions
 
 #: ``ik.method``: each options model (its ``method`` tag) builds its method
 METHODS: list[Any] = [AnalyticOptions, BoundedQPOptions, DriftQPOptions, PrioritizedOptions]

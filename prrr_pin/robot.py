@@ -1,8 +1,9 @@
 """The robot: a fixed-base URDF (a file, or a robot of example-robot-data) or a Pinocchio model
 given from Python, with the limits its description declares and its joints as users write them.
 
-This module and :mod:`prrr_pin.state` are the ones that know Pinocchio's API. The per-step
-kinematic state (frames, Jacobians, D(q), g(q) at one q) is :class:`prrr_pin.state.KinematicState`.
+This module and :mod:`prrr_pin.step.state` are the ones that know Pinocchio's API. The
+per-step kinematic state (frames, Jacobians, D(q), g(q) at one q) is
+:class:`prrr_pin.step.state.KinematicState`.
 """
 
 from __future__ import annotations

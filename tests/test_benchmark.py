@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 import yourdfpy
 
-from prrr_pin.cli import BENCH, main
-from prrr_pin.recording import PHASES
+from prrr_pin.app.cli import BENCH, main
 from prrr_pin.robot import Robot
+from prrr_pin.step.recording import PHASES
 
 _spec = importlib.util.spec_from_file_location("bench", BENCH)
 benchmark = importlib.util.module_from_spec(_spec)
@@ -93,7 +93,7 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
 
 
 def test_bench_outside_a_checkout_is_one_line(monkeypatch, tmp_path: Path, capsys) -> None:
-    monkeypatch.setattr("prrr_pin.cli.BENCH", tmp_path / "benchmarks" / "bench.py")
+    monkeypatch.setattr("prrr_pin.app.cli.BENCH", tmp_path / "benchmarks" / "bench.py")
     assert main(["bench", "--steps", "10"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "bench runs from a prrr_pin checkout" in err, err

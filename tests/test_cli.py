@@ -30,10 +30,10 @@ from conftest import (
     screenshot,
 )
 
-from prrr_pin.cli import main, parser
+from prrr_pin.app.cli import main, parser
+from prrr_pin.app.results import read_run
 from prrr_pin.config import ConfigError, parse_config
 from prrr_pin.experiment import build
-from prrr_pin.results import read_run
 from prrr_pin.robot import Robot
 from prrr_pin.schema import AXES
 
@@ -699,7 +699,7 @@ def test_ctrl_c_during_start_up_prints_no_traceback() -> None:
     about a second here, then the UR5 loads): one line, exit 130. The signal goes once numpy's
     libraries are mapped, so Python is past its start and into the commands' imports."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "prrr_pin.cli", "validate",
+        [sys.executable, "-m", "prrr_pin.app.cli", "validate",
          str(ROOT / "configs" / "ur5_circle.yaml")],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
@@ -714,7 +714,7 @@ def test_ctrl_c_during_start_up_prints_no_traceback() -> None:
 
 def test_the_installed_command_reports_without_traceback(tmp_path) -> None:
     proc = subprocess.run(
-        [sys.executable, "-m", "prrr_pin.cli", "run", str(tmp_path / "absent.yaml")],
+        [sys.executable, "-m", "prrr_pin.app.cli", "run", str(tmp_path / "absent.yaml")],
         capture_output=True, text=True,
     )
     assert proc.returncode == 2
@@ -736,7 +736,7 @@ def test_a_stop_in_the_compiled_loop_keeps_the_finished_steps(tmp_path: Path, st
     config = short_copy(ROOT / "configs" / "case2_energy.yaml", tmp_path, duration=300.0)
     out = tmp_path / "out"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "prrr_pin.cli", "run", str(config), "--out", str(out),
+        [sys.executable, "-m", "prrr_pin.app.cli", "run", str(config), "--out", str(out),
          "--set", "trajectory.dt=1e-4", "--no-plots", "--no-replay"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
@@ -807,7 +807,7 @@ def replaying(tmp_path: Path, stem: str, duration: float) -> Iterator[tuple[Pope
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "prrr_pin.cli", "replay", str(out), "--port", str(port)],
+        [sys.executable, "-m", "prrr_pin.app.cli", "replay", str(out), "--port", str(port)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     try:
@@ -899,7 +899,7 @@ def test_every_command_and_flag_says_what_it_does() -> None:
 
 
 def test_help_and_validate_import_no_optional_part() -> None:
-    code = ("import sys\nfrom prrr_pin.cli import main\n"
+    code = ("import sys\nfrom prrr_pin.app.cli import main\n"
             "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
             "print(sorted(m for m in ('pinocchio', 'proxsuite', 'scipy', 'matplotlib', 'meshcat')"
             " if m in sys.modules))")

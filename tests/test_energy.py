@@ -14,12 +14,12 @@ import pytest
 from conftest import PRRR_URDF, ROOT, paper_jacobian
 from oracles import gravity, inverse_dynamics, load_robot, mass_matrix, potential_energy
 
-from prrr_pin import energy
 from prrr_pin.config import load_config, parse_config
-from prrr_pin.energy import account, energy_metrics
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.problem import Status
-from prrr_pin.recording import EnergyRecord, Recording
+from prrr_pin.step import energy
+from prrr_pin.step.energy import account, energy_metrics
+from prrr_pin.step.problem import Status
+from prrr_pin.step.recording import EnergyRecord, Recording
 
 CONFIGS = sorted((ROOT / "configs").glob("*.yaml"))
 #: the oracle robot of each shipped config

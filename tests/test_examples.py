@@ -58,7 +58,7 @@ def test_the_panda_example_writes_a_run_that_replays(tmp_path) -> None:
     position, angle = map(float, re.search(
         r"position error max ([\d.e-]+) m, orientation error max ([\d.e-]+) rad", out).groups())
     assert position < 0.01 and angle < 0.01
-    from prrr_pin.outputs import recorded
+    from prrr_pin.app.outputs import recorded
 
     assert recorded(tmp_path / "panda").robot.nv == 7
     assert (tmp_path / "panda" / "replay.html").is_file()

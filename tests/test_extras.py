@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from prrr_pin import extras, shipped
-from prrr_pin.cli import main
+from prrr_pin import extras
+from prrr_pin.app import shipped
+from prrr_pin.app.cli import main
 
 
 @pytest.fixture
@@ -85,7 +86,8 @@ def test_the_core_solves_with_no_optional_package_imported(tmp_path) -> None:
 
 def test_validate_loads_neither_scipy_nor_an_extra() -> None:
     """What keeps ``prrr-pin validate`` quick: scipy's solvers load on a method's first use."""
-    code = ("import sys\nfrom prrr_pin.cli import main\nmain(['validate', 'prrr:prioritized'])\n"
+    code = ("import sys\nfrom prrr_pin.app.cli import main\n"
+            "main(['validate', 'prrr:prioritized'])\n"
             "print([m for m in ('scipy.linalg', 'scipy.optimize', 'scipy.spatial', 'matplotlib',"
             " 'meshcat', 'yourdfpy') if type(sys.modules.get(m)).__name__ == 'module'])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -12,7 +12,7 @@ import pytest
 from conftest import ROOT
 
 import prrr_pin
-from prrr_pin.cli import main
+from prrr_pin.app.cli import main
 
 
 def test_every_public_name_resolves_to_what_its_module_defines() -> None:

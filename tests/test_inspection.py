@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from conftest import PRRR_URDF
 
-from prrr_pin.cli import main
+from prrr_pin.app.cli import main
+from prrr_pin.app.inspection import inspect
 from prrr_pin.errors import ModelError
-from prrr_pin.inspection import inspect
 
 
 def prrr_variant(tmp_path: Path, old: str, new: str) -> Path:

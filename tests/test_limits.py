@@ -10,16 +10,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prrr_pin.limits import Limit, Limits
-from prrr_pin.limits.acceleration import AccelerationLimit
-from prrr_pin.limits.position import PositionLimit
-from prrr_pin.limits.velocity import VelocityLimit
-from prrr_pin.loop import simulate
-from prrr_pin.objective import Objective
-from prrr_pin.objective.kinetic import Kinetic
-from prrr_pin.problem import Status, StepResult
 from prrr_pin.robot import PositionLimits, Robot
-from prrr_pin.tasks.frame_position import FramePosition
+from prrr_pin.step.limits import Limit, Limits
+from prrr_pin.step.limits.acceleration import AccelerationLimit
+from prrr_pin.step.limits.position import PositionLimit
+from prrr_pin.step.limits.velocity import VelocityLimit
+from prrr_pin.step.loop import simulate
+from prrr_pin.step.objective import Objective
+from prrr_pin.step.objective.kinetic import Kinetic
+from prrr_pin.step.problem import Status, StepResult
+from prrr_pin.step.tasks.frame_position import FramePosition
 
 #: limits on joints 0 (the prismatic one) and 2 of the PRRR, none on 1 and 3
 LIMITS = PositionLimits(

@@ -17,28 +17,28 @@ from oracles import PANDA_LOCKED, inverse_dynamics, load_robot
 from scipy.spatial.transform import Rotation
 from test_methods import lexicographic_by_faces
 
-from prrr_pin import loop
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.limits import Limit, Limits
-from prrr_pin.limits.position import PositionLimit
-from prrr_pin.limits.velocity import VelocityLimit
-from prrr_pin.loop import simulate
-from prrr_pin.methods.analytic import Analytic
-from prrr_pin.methods.drift_qp import DriftQP
-from prrr_pin.objective import Objective
-from prrr_pin.objective.kinetic import Kinetic
-from prrr_pin.objective.potential import Potential
-from prrr_pin.problem import Status
-from prrr_pin.recording import EnergyRecord, Recording
 from prrr_pin.robot import Robot
 from prrr_pin.sources.example_robot_data import ExampleRobotData
-from prrr_pin.state import KinematicState
-from prrr_pin.tasks.frame_orientation import FrameOrientation
-from prrr_pin.tasks.frame_position import FramePosition
-from prrr_pin.trajectories.circle import paper_circle
-from prrr_pin.trajectories.line import Line
-from prrr_pin.trajectories.orientation import Orientation
+from prrr_pin.step import loop
+from prrr_pin.step.limits import Limit, Limits
+from prrr_pin.step.limits.position import PositionLimit
+from prrr_pin.step.limits.velocity import VelocityLimit
+from prrr_pin.step.loop import simulate
+from prrr_pin.step.methods.analytic import Analytic
+from prrr_pin.step.methods.drift_qp import DriftQP
+from prrr_pin.step.objective import Objective
+from prrr_pin.step.objective.kinetic import Kinetic
+from prrr_pin.step.objective.potential import Potential
+from prrr_pin.step.problem import Status
+from prrr_pin.step.recording import EnergyRecord, Recording
+from prrr_pin.step.state import KinematicState
+from prrr_pin.step.tasks.frame_orientation import FrameOrientation
+from prrr_pin.step.tasks.frame_position import FramePosition
+from prrr_pin.step.trajectories.circle import paper_circle
+from prrr_pin.step.trajectories.line import Line
+from prrr_pin.step.trajectories.orientation import Orientation
 
 DT = 1e-3
 FREE = np.full(4, np.inf)
@@ -220,7 +220,7 @@ def test_a_scaled_steps_alpha_is_recorded() -> None:
     scaled = rec.status == Status.SCALED
     assert scaled.any() and np.all(rec.alpha[scaled] < 1.0) and np.all(rec.alpha[~scaled] == 1.0)
     task = exp.tasks[0]
-    from prrr_pin.state import KinematicState
+    from prrr_pin.step.state import KinematicState
 
     for k in np.flatnonzero(scaled)[::25]:
         state = KinematicState(exp.robot).update(rec.q[k])

@@ -16,15 +16,15 @@ from scipy.optimize import linprog, minimize
 
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import Experiment, build
-from prrr_pin.methods.analytic import Analytic
-from prrr_pin.methods.bounded_qp import BoundedQP
-from prrr_pin.methods.drift_qp import DriftQP
-from prrr_pin.methods.exact import box_least_squares
-from prrr_pin.methods.prioritized import Prioritized
-from prrr_pin.objective.kinetic import Kinetic
-from prrr_pin.problem import Status, StepProblem
 from prrr_pin.robot import Robot as RobotModel
-from prrr_pin.state import KinematicState
+from prrr_pin.step.methods.analytic import Analytic
+from prrr_pin.step.methods.bounded_qp import BoundedQP
+from prrr_pin.step.methods.drift_qp import DriftQP
+from prrr_pin.step.methods.exact import box_least_squares
+from prrr_pin.step.methods.prioritized import Prioritized
+from prrr_pin.step.objective.kinetic import Kinetic
+from prrr_pin.step.problem import Status, StepProblem
+from prrr_pin.step.state import KinematicState
 
 cvxopt.solvers.options["show_progress"] = False
 cvxopt.solvers.options["abstol"] = 1e-11

@@ -17,14 +17,14 @@ import pytest
 import yaml
 
 import prrr_pin
-from prrr_pin import shipped
-from prrr_pin.cli import main
+from prrr_pin.app import shipped
+from prrr_pin.app.cli import main
+from prrr_pin.app.outputs import recorded
+from prrr_pin.app.replay import write_html
+from prrr_pin.app.results import read_run
 from prrr_pin.config import parse_config
 from prrr_pin.errors import ModelError
-from prrr_pin.outputs import recorded
-from prrr_pin.problem import Status
-from prrr_pin.replay import write_html
-from prrr_pin.results import read_run
+from prrr_pin.step.problem import Status
 
 SHORT = {"duration": 0.2}
 

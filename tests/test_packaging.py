@@ -76,7 +76,7 @@ def test_the_package_path_is_the_package() -> None:
 
     assert all(not (Path(p) / "pyproject.toml").exists() for p in prrr_pin.__path__)
     names = {m.name for m in pkgutil.walk_packages(prrr_pin.__path__, "prrr_pin.")}
-    assert "prrr_pin.errors" in names and "prrr_pin.sweep" in names
+    assert "prrr_pin.errors" in names and "prrr_pin.app.sweep" in names
     assert not {n for n in names if n.split(".")[1] in {"prrr_pin", "tests", "scripts"}}
 
 

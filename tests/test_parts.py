@@ -17,22 +17,23 @@ import pinocchio as pin
 import pytest
 import yaml
 
-from prrr_pin import plots, registry
+from prrr_pin import registry
+from prrr_pin.app import plots
+from prrr_pin.app.results import read_run
+from prrr_pin.app.shipped import prrr_urdf
 from prrr_pin.config import parse_config
-from prrr_pin.context import BuildContext
 from prrr_pin.errors import ConfigError, ModelError, PrrrPinError
 from prrr_pin.experiment import build
-from prrr_pin.limits import Limit, LimitOptions
-from prrr_pin.methods import MethodOptions
-from prrr_pin.objective import ObjectiveTerm, TermOptions
-from prrr_pin.problem import Status, StepProblem, StepResult
-from prrr_pin.results import read_run
 from prrr_pin.robot import Robot
 from prrr_pin.schema import NonNegativeFloat, PositiveFloat, Text
-from prrr_pin.shipped import prrr_urdf
-from prrr_pin.state import KinematicState
-from prrr_pin.tasks import Task, TaskOptions
-from prrr_pin.trajectories import TrajectoryOptions
+from prrr_pin.step.context import BuildContext
+from prrr_pin.step.limits import Limit, LimitOptions
+from prrr_pin.step.methods import MethodOptions
+from prrr_pin.step.objective import ObjectiveTerm, TermOptions
+from prrr_pin.step.problem import Status, StepProblem, StepResult
+from prrr_pin.step.state import KinematicState
+from prrr_pin.step.tasks import Task, TaskOptions
+from prrr_pin.step.trajectories import TrajectoryOptions
 
 
 # -- a task: hold one joint at a position ---------------------------------------------------
@@ -222,7 +223,7 @@ def test_the_new_parts_run_through_the_command_with_figures_and_replay(registere
     """prrr-pin compare, in this process (where the parts are registered): one experiment
     with the new task, term, limit and trajectory on drift_qp, one with the new method; each
     run's files, figures and replay written, the new parts in its summary."""
-    from prrr_pin.cli import main
+    from prrr_pin.app.cli import main
 
     base = {"robot": {"urdf": str(prrr_urdf()), "q0": [0.0, 0.5, -1.0, 0.8]},
             "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
@@ -307,7 +308,7 @@ import numpy as np
 
 from typing import Literal
 
-from prrr_pin.limits import Inequality, LimitOptions
+from prrr_pin.step.limits import Inequality, LimitOptions
 
 
 class Floor(Inequality):
@@ -336,7 +337,7 @@ class FloorOptions(LimitOptions):
 
 def plugin(folder: Path, entry: str) -> dict[str, str]:
     """An installed package ``floorpart`` in ``folder`` declaring ``entry`` in group
-    prrr_pin.limits; the environment that finds it."""
+    prrr_pin.step.limits; the environment that finds it."""
     (folder / "floorpart.py").write_text(FLOOR_PLUGIN)
     info = folder / "floorpart-0.1.dist-info"
     info.mkdir()
@@ -346,7 +347,7 @@ def plugin(folder: Path, entry: str) -> dict[str, str]:
 
 
 def prrr_pin_command(*args: str, env: dict[str, str], cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "prrr_pin.cli", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "prrr_pin.app.cli", *args], capture_output=True,
                           text=True, env=env, cwd=cwd, timeout=300)
 
 

@@ -11,7 +11,7 @@ from conftest import ELBOW_HELD, ROOT, paper_fk
 
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import build
-from prrr_pin.paths import poses_along, task_paths
+from prrr_pin.step.paths import poses_along, task_paths
 
 
 def python_poses(robot, q, frame_id):

@@ -8,16 +8,16 @@ from pathlib import Path
 import numpy as np
 from conftest import ELBOW_HELD
 
-from prrr_pin import plots
+from prrr_pin.app import plots
+from prrr_pin.app.outputs import save_plots
 from prrr_pin.config import parse_config
 from prrr_pin.experiment import build
-from prrr_pin.outputs import save_plots
-from prrr_pin.paths import poses_along, task_paths
+from prrr_pin.step.paths import poses_along, task_paths
 
 
 def test_the_path_figure_draws_every_point_task() -> None:
     """Two point tasks, two runs: a desired line per task, an actual line per run and task,
-    each the task's path (:func:`prrr_pin.paths.task_paths`) in the x-z plane where the circle
+    each the task's path (:func:`prrr_pin.step.paths.task_paths`) in the x-z plane where the circle
     moves."""
     exp = build(parse_config(ELBOW_HELD, "two"))
     rec = exp.run()

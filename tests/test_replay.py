@@ -26,10 +26,8 @@ from meshcat.transformations import quaternion_from_matrix
 from PIL import Image
 from pinocchio.visualize import MeshcatVisualizer
 
-from prrr_pin.config import parse_config
-from prrr_pin.experiment import build
-from prrr_pin.outputs import replay_run
-from prrr_pin.replay import (
+from prrr_pin.app.outputs import replay_run
+from prrr_pin.app.replay import (
     FPS,
     READY_FLAG,
     CommandLog,
@@ -40,6 +38,8 @@ from prrr_pin.replay import (
     quaternions,
     write_html,
 )
+from prrr_pin.config import parse_config
+from prrr_pin.experiment import build
 
 ROOT_NODE = "/meshcat/short_run"  # node_name("short run")
 VISUALS = ("world_0", "carriage_0", "link1_0", "link2_0", "link3_0", "ee_0")

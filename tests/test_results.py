@@ -9,12 +9,12 @@ from pathlib import Path
 import pytest
 from conftest import ROOT
 
+from prrr_pin.app.outputs import run_experiment
+from prrr_pin.app.results import metrics
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import build
-from prrr_pin.outputs import run_experiment
-from prrr_pin.problem import Status
-from prrr_pin.recording import PHASES
-from prrr_pin.results import metrics
+from prrr_pin.step.problem import Status
+from prrr_pin.step.recording import PHASES
 
 
 def median(values: list[float]) -> float:
@@ -66,8 +66,8 @@ def test_a_folder_of_an_earlier_spelling_still_reads_replays_and_compares(tmp_pa
     experiment rebuilds for the replay, and it takes its row in a metrics table."""
     import json
 
-    from prrr_pin.outputs import recorded
-    from prrr_pin.results import read_run, write_metrics_table
+    from prrr_pin.app.outputs import recorded
+    from prrr_pin.app.results import read_run, write_metrics_table
 
     config, _ = load_config(ROOT / "configs" / "case2_smooth.yaml")
     config = config.model_copy(update={"trajectory": config.trajectory.model_copy(

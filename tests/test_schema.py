@@ -12,7 +12,7 @@ import pytest
 import yaml
 from conftest import ROOT
 
-from prrr_pin.cli import main
+from prrr_pin.app.cli import main
 from prrr_pin.config import ConfigError, experiment_model, parse_config, respelled
 from prrr_pin.schema import json_schema
 

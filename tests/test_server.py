@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from conftest import listening_addresses
 
-from prrr_pin.server import MeshcatServer, ServerError
+from prrr_pin.app.server import MeshcatServer, ServerError
 
 
 def gone(pid: int, timeout_s: float = 5.0) -> bool:

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 from conftest import ROOT
 
-from prrr_pin import shipped
-from prrr_pin.cli import main
+from prrr_pin.app import shipped
+from prrr_pin.app.cli import main
 from prrr_pin.config import ConfigError
 
 

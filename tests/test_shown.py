@@ -9,9 +9,9 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prrr_pin.plots import joint_velocities
-from prrr_pin.recording import Recording
-from prrr_pin.shown import envelope, evenly
+from prrr_pin.app.plots import joint_velocities
+from prrr_pin.app.shown import envelope, evenly
+from prrr_pin.step.recording import Recording
 
 
 @settings(max_examples=50, deadline=None)

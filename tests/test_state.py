@@ -9,7 +9,7 @@ from conftest import Q_START
 from oracles import Robot, gravity, mass_matrix
 
 from prrr_pin.robot import Robot as Model
-from prrr_pin.state import KinematicState
+from prrr_pin.step.state import KinematicState
 
 
 @pytest.mark.parametrize("seed", range(3))

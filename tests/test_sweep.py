@@ -18,11 +18,11 @@ import pytest
 import yaml
 from conftest import ROOT
 
-from prrr_pin.cli import main
-from prrr_pin.outputs import Products, prepare
-from prrr_pin.results import flat_metrics, read_run
-from prrr_pin.sweep import load_sweep
-from prrr_pin.sweep_table import pareto_mask
+from prrr_pin.app.cli import main
+from prrr_pin.app.outputs import Products, prepare
+from prrr_pin.app.results import flat_metrics, read_run
+from prrr_pin.app.sweep import load_sweep
+from prrr_pin.app.sweep_table import pareto_mask
 
 GRID = {"ik.wt": [100.0, 1000.0], "objective.1.wp": [0.0, 0.25, 0.5]}
 
@@ -86,7 +86,7 @@ def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path, stop) ->
     sweep = sweep_file(tmp_path, grid={"ik.wt": [30.0, 100.0, 300.0, 1000.0, 3000.0],
                                        "objective.1.wp": [0.0, 0.5]})
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "prrr_pin.cli", "sweep", str(sweep), "--out", str(out),
+    command = [sys.executable, "-m", "prrr_pin.app.cli", "sweep", str(sweep), "--out", str(out),
                "--workers", "1", "--no-plots"]
     # its own process group, which Ctrl-C at a terminal signals whole (workers included)
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -219,7 +219,7 @@ def test_a_small_sweep_s_figure_keeps_its_labels_inside(tmp_path) -> None:
     and each label lies inside the figure (the right one used to run off its edge)."""
     import warnings
 
-    from prrr_pin.sweep_table import pareto
+    from prrr_pin.app.sweep_table import pareto
 
     settings = ["ik.wt", "objective.1.wp", "ik.K", "trajectory.dt"]
     frame = pd.DataFrame({

@@ -10,12 +10,12 @@ from conftest import paper_fk, paper_jacobian, random_prrr_q
 from oracles import Robot, load_robot
 from scipy.spatial.transform import Rotation
 
-from prrr_pin.context import BuildContext
 from prrr_pin.registry import TASKS
-from prrr_pin.state import KinematicState
-from prrr_pin.tasks import Task
-from prrr_pin.tasks.frame_position import FramePositionOptions
-from prrr_pin.trajectories.circle import CircleOptions
+from prrr_pin.step.context import BuildContext
+from prrr_pin.step.state import KinematicState
+from prrr_pin.step.tasks import Task
+from prrr_pin.step.tasks.frame_position import FramePositionOptions
+from prrr_pin.step.trajectories.circle import CircleOptions
 
 #: each registered task's own keys for the harness; a new task adds its line here
 EXAMPLES = {"frame_position": {"axes": ["x", "y", "z"]}, "frame_orientation": {}}

@@ -7,9 +7,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from prrr_pin.trajectories.circle import Circle, paper_circle
-from prrr_pin.trajectories.line import Line
-from prrr_pin.trajectories.orientation import Orientation, rpy_matrix
+from prrr_pin.step.trajectories.circle import Circle, paper_circle
+from prrr_pin.step.trajectories.line import Line
+from prrr_pin.step.trajectories.orientation import Orientation, rpy_matrix
 
 START = np.array([2.15, 0.27])
 

@@ -1,2 +1,2 @@
 """The PRRR arm's URDF, installed as package data ``prrr_pin.urdf``
-(:mod:`prrr_pin.shipped` reads it)."""
+(:mod:`prrr_pin.app.shipped` reads it)."""

@@ -67,9 +67,9 @@ std::optional<VectorXd> vector_or_none(const nb::object& found) {
   return nb::cast<VectorXd>(found);
 }
 
-// the exact routes where proxsuite stops short, the functions of prrr_pin.methods.exact (scipy)
+// the exact routes where proxsuite stops short, the functions of prrr_pin.step.methods.exact (scipy)
 Exact exact_routes() {
-  nb::module_ routes = nb::module_::import_("prrr_pin.methods.exact");
+  nb::module_ routes = nb::module_::import_("prrr_pin.step.methods.exact");
   Exact exact;
   nb::object box = routes.attr("box_least_squares"), active = routes.attr("active_set_qp"),
              largest = routes.attr("largest_scale"), closest = routes.attr("closest_in_box");

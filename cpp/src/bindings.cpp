@@ -202,21 +202,21 @@ NB_MODULE(_core, m) {
            [](Builder& b, nb::object task, int n_rows, VectorXd gain, double weight) {
              b.tasks.push_back(python_task(std::move(task), n_rows, std::move(gain), weight));
            },
-           "a task written in Python (prrr_pin.tasks.Task), called from the compiled step")
+           "a task written in Python (prrr_pin.step.tasks.Task), called from the compiled step")
       .def("python_term",
            [](Builder& b, nb::object term, bool quadratic, bool linear) {
              b.terms.push_back(python_term(std::move(term), quadratic, linear, b.model.nv));
            },
-           "an objective term written in Python (prrr_pin.objective.ObjectiveTerm), with the "
+           "an objective term written in Python (prrr_pin.step.objective.ObjectiveTerm), with the "
            "parts it defines")
       .def("python_limit",
            [](Builder& b, nb::object limit) { b.boxes.push_back(python_limit(std::move(limit))); },
-           "a box limit written in Python (prrr_pin.limits.Limit)")
+           "a box limit written in Python (prrr_pin.step.limits.Limit)")
       .def("python_inequality",
            [](Builder& b, nb::object limit, int n_rows) {
              b.rows.push_back(python_inequality(std::move(limit), n_rows));
            },
-           "an inequality limit written in Python (prrr_pin.limits.Inequality)")
+           "an inequality limit written in Python (prrr_pin.step.limits.Inequality)")
       .def("method", &fresh<Analytic>,
            "a built-in method (one of the same options that has solved nothing)")
       .def("method", &fresh<DriftQP>)
@@ -226,7 +226,7 @@ NB_MODULE(_core, m) {
            [](Builder& b, nb::object method) {
              b.method = python_method(std::move(method), b.model.nv, b.m(), b.n_in());
            },
-           "a method written in Python (prrr_pin.methods.Method), for the parts added so far")
+           "a method written in Python (prrr_pin.step.methods.Method), for the parts added so far")
       .def("build", &Builder::build, "the pipeline of the parts and the method");
 
 }

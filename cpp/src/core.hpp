@@ -29,7 +29,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // model.cpp: the model of Pinocchio's text archive ``archive`` (pin.Model.saveToString)
 pinocchio::Model load_model(const std::string& archive);
 
-// dynamics.cpp: the energy account's dynamics (prrr_pin.energy.motion_dynamics), row k of
+// dynamics.cpp: the energy account's dynamics (prrr_pin.step.energy.motion_dynamics), row k of
 // each array a recorded step: T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
 class Dynamics {
  public:
@@ -38,7 +38,7 @@ class Dynamics {
              const Eigen::Ref<const RowMatrix>& velocity,
              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
              Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau);
-  // the replay's poses (prrr_pin.replay.poses_along): row k of joints (njoints 4x4 matrices)
+  // the poses along a run (prrr_pin.step.paths.poses_along): row k of joints (njoints 4x4 matrices)
   // and frame (one)
   void poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
                    Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame);
@@ -73,7 +73,7 @@ class State {
   long updates_ = 0;
 };
 
-// tasks.cpp: prrr_pin.tasks; rows J_e qd = ff - K e, e = actual - desired. A task reads sample
+// tasks.cpp: prrr_pin.step.tasks; rows J_e qd = ff - K e, e = actual - desired. A task reads sample
 // ``i`` of its reference, two tables with a row per sample
 class Task {
  public:
@@ -125,7 +125,7 @@ class FrameOrientation : public TableTask {
   const int frame_id;
 };
 
-// objective.cpp: prrr_pin.objective; a term's part of W as s A and of c as r b
+// objective.cpp: prrr_pin.step.objective; a term's part of W as s A and of c as r b
 class Term {
  public:
   virtual ~Term() = default;
@@ -163,7 +163,7 @@ class Posture : public Term {
   VectorXd back_;
 };
 
-class Objective {  // prrr_pin.objective.Objective.fill
+class Objective {  // the sum of prrr_pin.step.objective.Objective
  public:
   explicit Objective(std::vector<std::unique_ptr<Term>> terms);
   void fill(State& state, MatrixXd& W, VectorXd& c);
@@ -171,7 +171,7 @@ class Objective {  // prrr_pin.objective.Objective.fill
   std::vector<std::unique_ptr<Term>> terms_;
 };
 
-// limits.cpp: prrr_pin.limits; box limits combine in order, row limits stack
+// limits.cpp: prrr_pin.step.limits; box limits combine in order, row limits stack
 class BoxLimit {
  public:
   virtual ~BoxLimit() = default;
@@ -262,7 +262,7 @@ struct StepResult {
 };
 
 // the exact routes a method takes where proxsuite stops short, called back in Python (scipy,
-// prrr_pin.methods.exact); each returns nothing where it finds no solution
+// prrr_pin.step.methods.exact); each returns nothing where it finds no solution
 struct Exact {
   // box_least_squares(W, c, J, v, weights, lower, upper): the drift QP as BVLS
   std::function<std::optional<VectorXd>(const MatrixXd&, const VectorXd&, const MatrixXd&,
@@ -299,7 +299,7 @@ class Method {
   StepResult result;
 };
 
-// loop.cpp: the step loop (prrr_pin.loop.simulate drives it)
+// loop.cpp: the step loop (prrr_pin.step.loop.simulate drives it)
 struct Run {
   RowMatrix q, qdot, qdot_min, qdot_max, task_error, step_time;
   Eigen::VectorXi status, iterations;

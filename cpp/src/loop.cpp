@@ -1,4 +1,4 @@
-// The step loop (prrr_pin.loop drives it): from q0, choose qd_k, integrate, record, N times.
+// The step loop (prrr_pin.step.loop drives it): from q0, choose qd_k, integrate, record, N times.
 #include <stdexcept>
 #include <string>
 

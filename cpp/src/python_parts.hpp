@@ -1,5 +1,5 @@
 // A part written in Python, run inside the compiled step: a task, objective term, box limit,
-// inequality limit or method of prrr_pin's Python protocols (prrr_pin.tasks.Task, ...), called
+// inequality limit or method of prrr_pin's Python protocols (prrr_pin.step.tasks.Task, ...), called
 // through these adapters with the step's State, bound as prrr_pin.KinematicState (q, D, g,
 // frame(id), nonlinear_effects(v)), or its Problem (prrr_pin.StepProblem). Only its own call
 // costs Python time.

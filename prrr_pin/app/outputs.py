@@ -1,0 +1,237 @@
+"""What a run leaves behind, as ``prrr-pin run`` writes it: the summary (the resolved config,
+the versions and the metrics), the files, the figures and the replay, in one folder written as
+one unit. :func:`run_experiment` is that whole pipeline for a script."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import yaml
+
+from .. import __version__, interrupts
+from ..config import ExperimentConfig, load_config, parse_config, with_settings
+from ..errors import ModelError
+from ..experiment import Experiment, build
+from ..extras import require
+from ..step.energy import energy_metrics
+from ..step.recording import Recording
+from ..step.tasks import task_blocks
+from . import shipped
+from .results import (
+    URDF_COPY,
+    OutputFolder,
+    ResultsError,
+    metrics,
+    read_run,
+    task_entry,
+    write_run,
+    write_summary,
+)
+
+if TYPE_CHECKING:
+    from .replay import ReplayRun
+
+#: the packages whose versions summary.json records, besides prrr_pin
+RECORDED_VERSIONS = ("pin", "proxsuite", "numpy", "scipy")
+
+
+@dataclass(frozen=True)
+class Products:
+    """What a run writes besides its arrays and summary: the figures, the browser replay."""
+
+    plots: bool = True
+    replay: bool = True
+
+    def check(self, exp: Experiment) -> None:
+        """Raise PrrrPinError now if a product cannot be made: its extra is not installed, or
+        (the replay) the robot's visuals do not load."""
+        require("viz", [("figures", "matplotlib", "--no-plots")] * self.plots
+                + [("replay", "meshcat", "--no-replay")] * self.replay)
+        if self.replay:
+            try:
+                exp.robot.visual_model()
+            except ModelError as exc:
+                raise ModelError(f"replay: {exc} (without the replay: --no-replay)") from None
+
+
+#: the figures and the replay, as ``prrr-pin run`` writes them by default
+EVERYTHING = Products()
+
+
+def prepare(config: ExperimentConfig | str | Path, products: Products = EVERYTHING,
+            settings: Mapping[str, Any] | None = None) -> tuple[Experiment, str, str]:
+    """(experiment, the config's text, its label) of a file (or ``prrr:NAME``, a shipped
+    one) or a config, with ``settings`` (dotted key -> value, as ``--set``) applied, every
+    check made before anything runs, ``products`` included. Raises PrrrPinError."""
+    if isinstance(config, ExperimentConfig):
+        data = with_settings(config.model_dump(mode="json"), settings or {})
+        text, label = yaml.safe_dump(data, sort_keys=False), "run"
+        exp = build(parse_config(data, "config") if settings else config)
+    else:
+        path = shipped.config_path(config)
+        parsed, text = load_config(path, settings)
+        label = path.stem
+        exp = build(parsed, source=str(config))
+    products.check(exp)
+    return exp, text, label
+
+
+def versions() -> dict[str, str | None]:
+    """The versions of prrr_pin and of the packages its results depend on (None: not
+    installed)."""
+    found: dict[str, str | None] = {"prrr_pin": __version__}
+    for package in RECORDED_VERSIONS:
+        try:
+            found[package] = version(package)
+        except PackageNotFoundError:
+            found[package] = None
+    return found
+
+
+def summarize(exp: Experiment, rec: Recording, wall_time: float,
+              settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """summary.json: the resolved config and the ``settings`` it was made with, the joints
+    and task axes, and the metrics (energy among them) of a run that took ``wall_time``
+    seconds. A stop signal meanwhile is held off until they are computed, and marks the
+    summary interrupted (:func:`write_results` then writes the run without its figures)."""
+    names, dt = exp.robot.joint_names, exp.config.trajectory.dt
+    with interrupts.deferred() as stop:
+        figures = metrics(rec, wall_time)
+        figures["energy"] = (
+            None if rec.energy is None else energy_metrics(rec, dt, names, exp.robot.effort_limit)
+        )
+    return {
+        "name": exp.config.name,
+        "config": exp.config.model_dump(mode="json"),
+        "settings": dict(settings or {}),
+        "joint_names": names,
+        "task_axes": exp.task_axes,
+        "tasks": [task_entry(block) for block in rec.tasks],
+        "interrupted": rec.interrupted or stop.requested,
+        "steps_planned": exp.config.trajectory.n_steps,
+        "versions": versions(),
+        "metrics": figures,
+    }
+
+
+def write_results(
+    folder: Path, exp: Experiment, rec: Recording, summary: dict[str, Any], config_text: str,
+    label: str, products: Products = EVERYTHING,
+) -> int:
+    """A run's files into ``folder``: arrays, summary, the robot's URDF, and the ``products``
+    (the replay's size [bytes] returned; 0 without). A stop signal while the arrays and
+    summary are written is held off until they are whole; then, or while the products are
+    made, it marks the run interrupted (figures or replay missing) and raises
+    KeyboardInterrupt, as does a summary marked interrupted after the loop."""
+    with interrupts.deferred() as stop:
+        write_run(folder, rec, summary, config_text, exp.robot.urdf)
+    try:
+        if stop.requested or (summary["interrupted"] and not rec.interrupted):
+            raise KeyboardInterrupt  # the stop came after the loop: no figures, no replay
+        if products.plots:
+            save_plots(folder / "plots", exp, [(label, rec)])
+        if not products.replay:
+            return 0
+        from .replay import write_html
+
+        return write_html(folder / "replay.html", [replay_run(label, exp, rec)],
+                          exp.config.name or label)
+    except KeyboardInterrupt:
+        summary["interrupted"] = True
+        write_summary(folder, summary)
+        raise
+
+
+def save_plots(folder: Path, exp: Experiment, runs: list[tuple[str, Recording]]) -> None:
+    """The figures of labelled runs of ``exp``'s robot into ``folder``."""
+    from ..step.paths import poses_along
+    from . import plots
+
+    plots.save_all(runs, exp.robot.joint_names, exp.robot.effort_limit, folder,
+                   exp.robot.positions, poses_along(exp.robot))
+
+
+def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:
+    """A run to replay: its robot, arrays (its tasks' views among them) and marked frame."""
+    from .replay import ReplayRun
+
+    return ReplayRun(label, exp.robot, rec, exp.marker_frame)
+
+
+def recorded(run_dir: str | Path) -> ReplayRun:
+    """A run folder, to replay: its recording and its experiment rebuilt from the summary's
+    config. The robot is its URDF as recorded; where that file is gone or changed since (a
+    folder moved to another machine), the run's own copy, ``robot.urdf``. Raises
+    PrrrPinError."""
+    run_dir = Path(run_dir)
+    rec, summary = read_run(run_dir)
+    source = str(run_dir / "summary.json")
+    config = parse_config(summary.get("config"), source)
+    original, copy = config.robot.urdf, run_dir / URDF_COPY
+    if original is not None and copy.is_file() and not _same_file(original, copy):
+        config = config.model_copy(
+            update={"robot": config.robot.model_copy(update={"urdf": copy.resolve()})})
+    exp = build(config, source)
+    if not rec.tasks:  # a folder written before summary.json listed them
+        rec.tasks = task_blocks(exp.tasks)
+    return replay_run(run_dir.resolve().name, exp, rec)
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    return a.is_file() and a.read_bytes() == b.read_bytes()
+
+
+@contextmanager
+def staged(output: OutputFolder) -> Iterator[Path]:
+    """The staging folder of ``output``, swapped in when the block ends. Ctrl-C keeps what was
+    written whole; a failed write leaves the old content as it was and raises ResultsError
+    naming the file where it would have been."""
+    folder = output.open()
+    try:
+        yield folder
+    except KeyboardInterrupt:
+        output.salvage()
+        raise
+    except ResultsError as exc:
+        output.discard()
+        raise ResultsError(output.shown(str(exc))) from None
+    except OSError as exc:
+        output.discard()
+        where = output.shown(str(exc.filename or output.target))
+        raise ResultsError(f"{where}: cannot write ({exc.strerror or exc})") from None
+    except BaseException:
+        output.discard()
+        raise
+    output.commit()
+
+
+def run_experiment(
+    config: ExperimentConfig | str | Path, out_dir: str | Path | None = None,
+    plots: bool = True, replay: bool = True, on_progress: Callable[[int], None] | None = None,
+    settings: Mapping[str, Any] | None = None, extra: Mapping[str, Any] | None = None,
+) -> tuple[Recording, dict[str, Any]]:
+    """Run an experiment (a YAML file, ``prrr:NAME`` or a config, with ``settings`` applied:
+    dotted key -> value, as ``--set``) and, given ``out_dir``, write exactly what
+    ``prrr-pin run`` writes there (figures and replay unless turned off), ``extra`` keys added
+    to the summary; returns (recording, summary). The output folder is checked before the
+    run. Raises PrrrPinError (bad input, a folder that cannot take the results, a missing
+    extra)."""
+    writes = out_dir is not None
+    products = Products(plots and writes, replay and writes)
+    exp, text, label = prepare(config, products, settings)
+    output = None if out_dir is None else OutputFolder(Path(out_dir).expanduser())
+    if output is not None:
+        output.check()
+    start = time.perf_counter()
+    rec = exp.run(on_progress)
+    summary = summarize(exp, rec, time.perf_counter() - start, settings) | dict(extra or {})
+    if output is not None:
+        with staged(output) as folder:
+            write_results(folder, exp, rec, summary, text, label, products)
+    return rec, summary

@@ -1,0 +1,332 @@
+"""Browser replay with meshcat: the robot's URDF visuals, the desired path, the end effector's
+actual trace and a frame marker at the end effector, animated at real-time speed.
+
+One scene serves two viewers: :func:`write_html` keeps meshcat's commands and writes them into a
+standalone page that opens from disk; :func:`show` sends them to a running meshcat server
+(:mod:`prrr_pin.app.server`). Either page has meshcat's animation controls (play, pause, scrub).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import meshcat
+import meshcat.geometry as mg
+import numpy as np
+import pinocchio as pin
+import umsgpack
+import zmq
+from pinocchio.visualize import MeshcatVisualizer
+
+from ..errors import PrrrPinError
+from ..robot import Robot
+from ..schema import AXES
+from ..step.paths import PosesAlong, poses_along, task_paths
+from ..step.recording import Recording
+from .results import write_whole
+from .shown import evenly
+
+FPS = 30  #: animation frames per second of motion
+MAX_PATH_POINTS = 2000  #: points of each drawn path line
+TRACE_COLORS = (0xE67E22, 0x8E44AD, 0x16A085, 0xC0392B)  #: actual trace of run 0, 1, ...
+DESIRED_COLOR = 0x222222
+GHOST_OPACITY = 0.35  #: robots after the first one are drawn translucent
+FOV_DEG = 75.0  #: vertical field of view of meshcat's default camera
+READY_FLAG = "replayReady"  #: ``window.replayReady`` is true once the page has run every command
+
+
+class ReplayError(PrrrPinError, RuntimeError):
+    """A scene that cannot be sent or written; the message is one line for the user."""
+
+
+@dataclass
+class ReplayRun:
+    """One recorded run to show: its label, its robot and its arrays."""
+
+    label: str
+    robot: Robot
+    recording: Recording
+    frame_id: int  #: the frame marked
+
+    @property
+    def task_axes(self) -> set[str]:
+        """The world axes of its tasks that are points (the camera looks across them)."""
+        return {AXES[i] for view, _ in self.recording.tasks for i in view.axes}
+
+
+def frame_steps(t: np.ndarray, fps: float = FPS) -> np.ndarray:
+    """Indices into ``t`` [s] of the samples shown at ``fps`` frames per second, the last
+    sample always included."""
+    times = np.arange(0.0, t[-1] - t[0], 1.0 / fps) + t[0]
+    steps = np.minimum(np.searchsorted(t, times - 1e-9), len(t) - 1)
+    return np.unique(np.append(steps, len(t) - 1))
+
+
+def node_name(label: str) -> str:
+    """A meshcat path element for a run label (no slashes, no spaces)."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", label) or "run"
+
+
+class CommandLog:
+    """Stands in for meshcat's viewer window: keeps each command, packed, instead of sending."""
+
+    def __init__(self) -> None:
+        self.commands: list[bytes] = []
+
+    def send(self, command: object) -> None:
+        self.commands.append(umsgpack.packb(command.lower()))  # type: ignore[attr-defined]
+
+
+class _ServerWindow:
+    """meshcat's viewer window for a server that is known to run: each request times out
+    instead of hanging (meshcat's own window waits forever for a server that is gone)."""
+
+    def __init__(self, zmq_url: str, timeout_s: float):
+        self._socket = zmq.Context.instance().socket(zmq.REQ)
+        self._socket.setsockopt(zmq.LINGER, 0)
+        self._socket.setsockopt(zmq.RCVTIMEO, int(timeout_s * 1000))
+        self._socket.setsockopt(zmq.SNDTIMEO, int(timeout_s * 1000))
+        self._socket.connect(zmq_url)
+        self.zmq_url = zmq_url
+
+    def send(self, command: object) -> None:
+        data = command.lower()  # type: ignore[attr-defined]
+        try:
+            self._socket.send_multipart(
+                [data["type"].encode(), data["path"].encode(), umsgpack.packb(data)]
+            )
+            self._socket.recv()
+        except zmq.Again:
+            raise ReplayError(f"meshcat server at {self.zmq_url} does not answer") from None
+
+    def close(self) -> None:
+        self._socket.close()
+
+
+def _line(points: np.ndarray, color: int) -> mg.Line:
+    geometry = mg.PointsGeometry(points.T.astype(np.float32))
+    return mg.Line(geometry, mg.LineBasicMaterial(color=color))
+
+
+def _view_direction(task_axes: set[str]) -> np.ndarray:
+    """Unit vector from the scene's centre towards the camera: normal to a planar task's plane
+    (tilted up a little so the floor grid reads), an oblique view otherwise."""
+    free = [a for a in ("x", "y", "z") if a not in task_axes]
+    if len(free) == 1:
+        normal = -np.eye(3)[("x", "y", "z").index(free[0])]
+        tilt = np.array([0.0, -0.4, 0.0]) if free == ["z"] else np.array([0.0, 0.0, 0.4])
+        u = normal + tilt
+    else:
+        u = np.array([1.0, -1.2, 0.8])
+    return u / np.linalg.norm(u)
+
+
+def _set_camera(vis: meshcat.Visualizer, points: np.ndarray, task_axes: set[str]) -> None:
+    """Frame the bounding box of ``points`` (n, 3) [m] in meshcat's default camera.
+
+    meshcat 0.3.2's orbit controls always look at the world origin (Pinocchio's camera setters
+    fail against it), so the scene, its grid and its axes move to put the box's centre there.
+    The camera's position is a property of ``/Cameras/default/rotated/<object>``, whose frame is
+    meshcat's world turned y-up: world (x, y, z) is (x, -z, y) there."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    radius = max(float(np.max(high - low)) / 2.0, 0.25)
+    shift = np.eye(4)
+    shift[:3, 3] = -(low + high) / 2.0
+    for node in ("", "/Grid", "/Axes"):  # "" is /meshcat, the root of everything drawn
+        (vis[node] if node else vis).set_transform(shift)
+    distance = 1.2 * radius / np.tan(np.radians(FOV_DEG / 2)) + 0.5  # fits with a margin
+    u = _view_direction(task_axes) * distance
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [u[0], u[2], -u[1]])
+
+
+@dataclass
+class _DrawnRun:
+    root: str  #: the run's node under /meshcat
+    #: (frames, 4, 4) world pose of each animated node, by its path, one frame per shown sample
+    poses: dict[str, np.ndarray]
+    points: np.ndarray  #: (n, 3) what the camera must frame: paths and joint origins [m]
+
+
+def _rgb(color: int) -> list[float]:
+    return [((color >> shift) & 0xFF) / 255 for shift in (16, 8, 0)]
+
+
+def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
+    """Run ``i``'s robot at its start, its paths and its frame marker."""
+    root, rec = node_name(run.label), run.recording
+    trace_color = TRACE_COLORS[i % len(TRACE_COLORS)]
+    visual = run.robot.visual_model()
+    viz = MeshcatVisualizer(run.robot.model, None, visual)
+    viz.initViewer(viewer=vis)
+    ghost = None if i == 0 else [*_rgb(trace_color), GHOST_OPACITY]
+    viz.loadViewerModel(rootNodeName=f"{root}/robot", visual_color=ghost)
+    viz.display(rec.q[0])
+    along = poses_along(run.robot)
+    paths = task_paths(rec, along, evenly(len(rec.t), MAX_PATH_POINTS))
+    for n, path in enumerate(paths):  # the first task's lines are "desired" and "actual"
+        name = "" if n == 0 else f"_{path.index}"
+        vis[f"{root}/desired{name}"].set_object(_line(path.desired, DESIRED_COLOR))
+        vis[f"{root}/actual{name}"].set_object(_line(path.actual, trace_color))
+    vis[f"{root}/ee_frame"].set_object(mg.triad(0.15))
+    vis[f"{root}/ee_frame"].set_transform(run.robot.frame_pose(rec.q[0], run.frame_id))
+    names = [vis.path.append(viz.getViewerNodeName(g, pin.GeometryType.VISUAL)).lower()
+             for g in visual.geometryObjects]
+    visuals, marker, joints = _poses(run, visual, frame_steps(rec.t), along)
+    poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
+    poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
+    lines = [line for path in paths for line in (path.actual, path.desired)]
+    return _DrawnRun(root, poses, np.vstack([*lines, joints]))
+
+
+def _poses(
+    run: ReplayRun, visual: pin.GeometryModel, steps: np.ndarray, along: PosesAlong
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """World poses at the recorded samples ``steps`` (F of them), one forward kinematics each
+    (``along``):
+    (F, G, 4, 4) of the G visuals, each its joint's pose times its own placement (the rotation
+    and position Pinocchio's MeshcatVisualizer.display sets: the tracks carry no scale, the
+    mesh scale set with the first pose stays); (F, 4, 4) of the task frame; (F * joints, 3)
+    joint origins [m]."""
+    geometry = visual.geometryObjects
+    joints, marker = along(run.recording.q[steps], run.frame_id)
+    placements = np.stack([g.placement.homogeneous for g in geometry])
+    visuals = joints[:, [g.parentJoint for g in geometry]] @ placements
+    return visuals, marker, joints[:, :, :3, 3].reshape(-1, 3)
+
+
+def quaternions(M: np.ndarray) -> np.ndarray:
+    """(F, 4) quaternions [x, y, z, w] of (F, 4, 4) transforms, as meshcat's
+    ``quaternion_from_matrix`` gives them one at a time: the eigenvector of its K matrix with
+    the largest eigenvalue, w >= 0 (so a scaled mesh's matrix is handled as meshcat handles it)."""
+    m00, m01, m02 = M[:, 0, 0], M[:, 0, 1], M[:, 0, 2]
+    m10, m11, m12 = M[:, 1, 0], M[:, 1, 1], M[:, 1, 2]
+    m20, m21, m22 = M[:, 2, 0], M[:, 2, 1], M[:, 2, 2]
+    K = np.zeros((len(M), 4, 4))
+    K[:, 0, 0], K[:, 1, 1], K[:, 2, 2] = m00 - m11 - m22, m11 - m00 - m22, m22 - m00 - m11
+    K[:, 3, 3] = m00 + m11 + m22
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = m01 + m10, m02 + m20, m12 + m21
+    K[:, 3, 0], K[:, 3, 1], K[:, 3, 2] = m21 - m12, m02 - m20, m10 - m01
+    w, V = np.linalg.eigh(K / 3.0)  # the lower triangle, as meshcat reads it
+    q = V[np.arange(len(M)), :, np.argmax(w, axis=1)][:, [3, 0, 1, 2]]  # (w, x, y, z)
+    q[q[:, 0] < 0.0] *= -1.0
+    return q[:, [1, 2, 3, 0]]
+
+
+def _track(name: str, kind: str, values: np.ndarray) -> dict[str, object]:
+    """A three.js keyframe track of one value per frame, as flat float32 arrays (what
+    three.js keeps anyway): one packed buffer each, where meshcat's Animation packs a
+    dictionary per key (0.5 ms a frame for the PRRR's seven nodes)."""
+    times = np.arange(len(values), dtype=np.float32)
+    return {"name": f".{name}", "type": kind, "times": umsgpack.Ext(0x17, times.tobytes()),
+            "values": umsgpack.Ext(0x17, values.astype(np.float32).tobytes())}
+
+
+class _Animation:
+    """The runs' animation as meshcat's set_animation command takes it: per node, a clip of
+    position and quaternion tracks, frame k at k / FPS seconds."""
+
+    def __init__(self, poses: dict[str, np.ndarray]):
+        self.poses = poses  #: (frames, 4, 4) per node path
+
+    def lower(self) -> list[dict[str, object]]:
+        clips = []
+        for path, M in self.poses.items():
+            tracks = [_track("position", "vector3", M[:, :3, 3]),
+                      _track("quaternion", "quaternion", quaternions(M))]
+            clips.append({"path": path, "clip": {"fps": FPS, "name": "default",
+                                                 "tracks": tracks}})
+        return clips
+
+
+def _animation(drawn: list[_DrawnRun]) -> _Animation:
+    """The runs' animation, frame k at k / FPS seconds; a run that ends first holds its last
+    pose."""
+    frames = max(len(M) for d in drawn for M in d.poses.values())
+    return _Animation({path: np.concatenate([M, np.repeat(M[-1:], frames - len(M), axis=0)])
+                       for d in drawn for path, M in d.poses.items()})
+
+
+def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = False) -> None:
+    """Draw the runs into ``vis`` and give it their animation, which starts playing at once
+    (once, or over and over with ``loop``).
+
+    Per run, under ``/meshcat/<label>/``: ``robot`` (Pinocchio's MeshcatVisualizer of the URDF
+    visuals; translucent after the first run), ``desired`` and ``actual`` path lines of each
+    task that is a point on world axes (``desired_<i>`` for task i after the first) and
+    ``ee_frame``, a triad at the marked frame."""
+    drawn = [_draw_run(vis, i, run) for i, run in enumerate(runs)]
+    task_axes = set().union(*(run.task_axes for run in runs))
+    _set_camera(vis, np.vstack([d.points for d in drawn]), task_axes)
+    vis.set_animation(_animation(drawn), play=True, repetitions=np.inf if loop else 1)
+
+
+def show(zmq_url: str, runs: Sequence[ReplayRun], loop: bool, timeout_s: float = 10.0) -> None:
+    """Send the scene of ``runs`` to the meshcat server at ``zmq_url``."""
+    window = _ServerWindow(zmq_url, timeout_s)
+    try:
+        load_scene(meshcat.Visualizer(window=window), runs, loop)
+    finally:
+        window.close()
+
+
+def write_html(path: str | Path, runs: Sequence[ReplayRun], title: str) -> int:
+    """Write the scene of ``runs`` as one standalone HTML page; returns its size [bytes].
+
+    The page sets ``window.replayReady`` after it has applied every command, so a test (or a
+    script) can tell when the scene is complete."""
+    log = CommandLog()
+    load_scene(meshcat.Visualizer(window=log), runs)
+    text = _page(title, runs, log.commands)
+    write_whole(Path(path), lambda f: f.write(text.encode()))
+    return len(text.encode())
+
+
+def _legend(runs: Sequence[ReplayRun]) -> str:
+    rows = [f'<span style="color:#{DESIRED_COLOR:06x}">&#9473;</span> desired path']
+    for i, run in enumerate(runs):
+        color = TRACE_COLORS[i % len(TRACE_COLORS)]
+        robot = "" if i == 0 else " (translucent arm)"
+        rows.append(
+            f'<span style="color:#{color:06x}">&#9473;</span>'
+            f" {html.escape(run.label)}: end-effector trace{robot}"
+        )
+    return "<br>".join(rows)
+
+
+def _page(title: str, runs: Sequence[ReplayRun], commands: list[bytes]) -> str:
+    viewer_js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+    packed = ",\n".join(f'"{base64.b64encode(c).decode()}"' for c in commands)
+    return f"""<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{html.escape(title)}</title>
+<style>
+body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#caption {{ position: absolute; left: 8px; top: 8px; padding: 6px 10px; font: 13px sans-serif;
+  background: rgba(255, 255, 255, 0.85); border-radius: 4px; }}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="caption"><b>{html.escape(title)}</b><br>{_legend(runs)}</div>
+<script>{viewer_js}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+const commands = [
+{packed}
+];
+for (const c of commands) {{
+  viewer.handle_command_bytearray(Uint8Array.from(atob(c), ch => ch.charCodeAt(0)));
+}}
+window.{READY_FLAG} = true;
+</script>
+</body>
+</html>
+"""

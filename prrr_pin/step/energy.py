@@ -1,0 +1,119 @@
+"""What a recorded run cost: kinetic and potential energy, the method's objective, joint
+torques, power and work, from the recorded motion alone (no re-simulation).
+
+Per step k = 0..N-1 (qd_k acts on [t_k, t_k+1]; the arm is at rest before t_0, ``qd_-1 = 0``)::
+
+    T_k   = 1/2 qd_k^T D(q_k) qd_k                    kinetic energy [J]
+    obj_k = wk/2 qd_k^T W qd_k + wp g(q_k)^T qd_k     the objective each step minimised (eq. 1)
+    v_k   = (qd_k-1 + qd_k) / 2,   a_k = (qd_k - qd_k-1) / dt
+    tau_k = D(q_k) a_k + C(q_k, v_k) v_k + g(q_k)     joint torques, by RNEA [N m or N]
+    P_k   = tau_k^T v_k                               mechanical power [W]
+
+and per sample U(q_k) [J]. On the recorded motion the work sum_k P_k dt equals T at the end
+plus the change of U, to within the discretisation (the tests check it on every shipped
+config).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+import numpy as np
+
+from ..native import core
+from ..robot import Robot
+from .loop import CHUNK
+from .objective import Objective
+from .recording import EnergyRecord, Recording
+
+
+def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]]:
+    """The energy account's dynamics along recorded steps, (q, qdot, v, a) -> (T, U, g, tau),
+    row k a step: T_k = 1/2 qd_k^T D(q_k) qd_k [J], U(q_k) [J], g(q_k), tau_k = rnea(q_k, v_k,
+    a_k) [N m or N]; its loop over the steps in the core (1.5 us a step against 4.0 us for the
+    same Pinocchio calls from Python on the PRRR)."""
+    dynamics = core.Dynamics(robot.model.saveToString())
+
+    def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
+              ) -> tuple[np.ndarray, ...]:
+        n, nv = qdot.shape
+        T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, nv)), np.empty((n, nv))
+        dynamics.along(q, qdot, velocity, acceleration, T, U, g, tau)
+        return T, U, g, tau
+
+    return along
+
+
+def step_velocities(
+    qdot: np.ndarray, dt: float
+) -> Iterator[tuple[slice, np.ndarray, np.ndarray]]:
+    """(steps, v_k, a_k) for the steps of a run, CHUNK steps at a time (its temporaries stay
+    small however long the run): v_k the mean of qd_k-1 and qd_k, a_k their difference over
+    dt, with ``qd_-1 = 0`` (the arm starts at rest)."""
+    n = qdot.shape[0]
+    previous = np.zeros(qdot.shape[1])
+    for k in range(0, n, CHUNK):
+        steps = slice(k, min(k + CHUNK, n))
+        now = qdot[steps]
+        before = np.empty_like(now)
+        before[0] = previous
+        before[1:] = now[:-1]
+        previous = now[-1]
+        yield steps, 0.5 * (before + now), (now - before) / dt
+
+
+def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> EnergyRecord:
+    """The energy account of ``rec``, run on ``robot`` with ``objective`` and steps of ``dt``
+    seconds."""
+    n, nv = rec.n_steps, robot.nv
+    along = motion_dynamics(robot)
+    out = EnergyRecord(
+        kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
+        power=np.empty(n), potential_energy=np.empty(n + 1),
+    )
+    for steps, v, a in step_velocities(rec.qdot, dt):
+        qdot = rec.qdot[steps]
+        T, U, g, tau = along(rec.q[steps], qdot, v, a)
+        out.kinetic_energy[steps] = T
+        out.potential_energy[steps] = U
+        out.torque[steps] = tau
+        out.objective[steps] = objective.value(rec.q[steps], qdot, T, g)
+        out.power[steps] = np.einsum("ki,ki->k", tau, v)
+    out.potential_energy[n] = robot.potential_energy(rec.q[n])
+    return out
+
+
+def energy_metrics(
+    rec: Recording, dt: float, joint_names: Sequence[str], effort_limit: np.ndarray
+) -> dict[str, Any]:
+    """A run's energy figures, from its account ``rec.energy``:
+
+    kinetic_integral [J s] sum T dt; kinetic_peak, kinetic_final [J] (T of the last step);
+    potential_change [J] U at the end minus U at the start; work [J] sum P dt; positive_work
+    [J] sum over joints and steps of max(tau_i v_i, 0) dt, what actuators that cannot recover
+    energy draw; torque_peak per joint [N m or N]; effort_ratio_peak, the largest
+    ``|tau_i|`` / effort limit over the joints with one (None if none has); start_velocity_jump,
+    the largest ``|qd_0|`` component, the jump from rest commanded at t = 0."""
+    record = rec.energy
+    assert record is not None, "the run has no energy account"
+    n = rec.n_steps
+    positive = 0.0
+    for steps, v, _ in step_velocities(rec.qdot, dt):
+        positive += float(np.maximum(record.torque[steps] * v, 0.0).sum()) * dt
+    peak = (np.maximum(record.torque.max(axis=0), -record.torque.min(axis=0)) if n
+            else np.zeros(len(joint_names)))
+    limited = np.isfinite(effort_limit)
+    T, U = record.kinetic_energy, record.potential_energy
+    return {
+        "kinetic_integral": float(T.sum() * dt),
+        "kinetic_peak": float(T.max()) if n else 0.0,
+        "kinetic_final": float(T[-1]) if n else 0.0,
+        "potential_change": float(U[-1] - U[0]),
+        "work": float(record.power.sum() * dt),
+        "positive_work": positive,
+        "torque_peak": dict(zip(joint_names, peak.tolist(), strict=True)),
+        "effort_ratio_peak": float((peak[limited] / effort_limit[limited]).max())
+        if limited.any() else None,
+        "start_velocity_jump": float(np.abs(rec.qdot[0]).max()) if n else 0.0,
+    }

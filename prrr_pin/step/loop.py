@@ -1,0 +1,151 @@
+"""The step loop: from q0, choose qd_k, integrate, record, N times, in the compiled core
+(``cpp/src/loop.cpp``). Each step k at t_k = k dt fills one
+:class:`~prrr_pin.step.problem.StepProblem`::
+
+    state    = kinematic state at q_k                 one Pinocchio pass: frames, J, D, g
+    J, v     = each task's rows: J_e, ff - K e         e = actual - desired at t_k
+    W, c     = the objective terms at q_k              each term's parts, summed
+    box, C   = the limits at (q_k, qd_k-1, dt)         qd_-1 = 0: the run starts at rest;
+                                                      each box clipped into the one so far
+    qd_k     = method.solve(problem)                  qdot, status, alpha, iterations
+    q_k+1    = q_k (+) qd_k dt                         pin.integrate
+
+q[k] and task_error[k] belong to t[k]; qdot[k] acts on [t[k], t[k+1]].
+
+The built-in tasks, objective terms, limits and methods are the core's classes, copied into a
+:func:`pipeline`; a part of your own, written in Python, is called from the compiled step
+(only its own call costs Python time). A pipeline runs a whole experiment (:func:`simulate`)
+or one step at a time in your own loop::
+
+    core = loop.pipeline(robot, [task], objective, limits, method)
+    core.set_reference(0, x_des[None], xdot_des[None])  # task 0's desired sample(s)
+    result = core.step(q, qdot_previous, dt, 0)         # at sample 0: qdot, status, ...
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from .. import interrupts
+from ..native import core
+from ..robot import Robot
+from .limits import Inequality, Limits
+from .methods import Method
+from .objective import Objective, ObjectiveTerm, defines
+from .recording import Recording
+from .tasks import Task, task_blocks
+
+#: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
+#: long the run (cpp/src/constants.hpp)
+CHUNK: int = core.CHUNK
+
+
+#: each kind of the core's parts: how a pipeline takes one (a copy), and the Python methods
+#: that compute it (a Python subclass overriding one is called as a part of your own)
+_KINDS: tuple[tuple[type, str, tuple[str, ...]], ...] = (
+    (core.Task, "task", ("compute",)),
+    (core.Term, "term", ("quadratic", "linear")),
+    (core.BoxLimit, "limit", ("bounds",)),
+    (core.RowLimit, "inequality", ("rows",)),
+    (core.Method, "method", ("solve",)),
+)
+
+
+def in_core(part: Any) -> str | None:
+    """The Builder method that copies ``part`` into a pipeline, where the core computes it
+    whole (a built-in part, or a subclass that overrides none of its computation); None
+    where Python must be called."""
+    for base, add, computes in _KINDS:
+        if isinstance(part, base):
+            own = next(c for c in type(part).__mro__ if c.__module__ == core.__name__)
+            same = all(getattr(type(part), name, None) is getattr(own, name, None)
+                       for name in computes)
+            return add if same else None
+    return None
+
+
+def _python_part(builder: Any, part: Any) -> None:
+    """A part of your own (or a subclass of a built-in one that computes in Python), called
+    from the compiled step with the step's :class:`~prrr_pin.step.state.KinematicState` (a method:
+    with the step's :class:`~prrr_pin.step.problem.StepProblem`)."""
+    if isinstance(part, Task):
+        builder.python_task(part, part.n_rows, part.gain, part.weight)
+    elif isinstance(part, ObjectiveTerm):
+        builder.python_term(part, defines(part, "quadratic"), defines(part, "linear"))
+    elif isinstance(part, Inequality):
+        builder.python_inequality(part, part.n_rows)
+    elif hasattr(part, "solve"):
+        builder.python_method(part)
+    else:
+        builder.python_limit(part)
+
+
+def pipeline(
+    robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits, method: Method
+) -> Any:
+    """The core's pipeline of these parts, on the robot's own model (Pinocchio's archive of
+    it: any model crosses, once per pipeline). The method comes last: a method of your own is
+    built for the parts before it."""
+    builder = core.Builder(robot.model.saveToString())
+    for part in (*tasks, *objective.terms, *limits.limits, method):
+        add = in_core(part)
+        if add is None:
+            _python_part(builder, part)
+        else:
+            getattr(builder, add)(part)
+    return builder.build()
+
+
+def _nothing(k: int) -> None:
+    pass
+
+
+def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits,
+             method: Method, q0: np.ndarray, dt: float, n: int,
+             on_progress: Callable[[int], None] | None = None) -> Recording:
+    """Run ``n`` steps of ``dt`` seconds from ``q0``. The path and orientation arrays of the
+    recording are left empty (:meth:`prrr_pin.experiment.Experiment.simulate` fills them).
+
+    ``on_progress(k)`` is called about a hundred times in a run. Ctrl-C (KeyboardInterrupt,
+    or SIGTERM and SIGHUP: :mod:`prrr_pin.interrupts`) ends the run at the core's next report
+    and returns the steps done so far, with ``interrupted`` set."""
+    t = np.arange(n + 1, dtype=float) * dt
+    core_run = pipeline(robot, tasks, objective, limits, method)
+    copied = [in_core(task) is not None for task in tasks]  # as the pipeline took them
+
+    def references(k0: int, k1: int) -> list[Any]:
+        """Each task's reference at samples [k0, k1): a built-in one's as tables with a row
+        per sample, a Python task's as its ``reference`` gives it."""
+        tables = []
+        for task, as_tables in zip(tasks, copied, strict=True):
+            reference = task.reference(t[k0:k1])
+            if as_tables:
+                reference = [np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
+                             for a in reference]
+            tables.append(reference)
+        return tables
+
+    progress = on_progress or _nothing
+    with interrupts.deferred() as stop:  # Ctrl-C: the core stops at its next report
+
+        def report(k: int) -> bool:
+            try:
+                progress(k)
+            except KeyboardInterrupt:  # raised by the callback itself
+                stop.requested = True
+            return stop.requested
+
+        run = core_run.run(q0, dt, n, references, report)
+    done = run.done
+    empty = np.zeros((done + 1, 0))
+    return Recording(
+        t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1], x=empty,
+        x_des=empty, xdot_des=empty, orientation_error=empty,
+        qdot=run.qdot[:done],
+        qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
+        status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],
+        iterations=run.iterations[:done].astype(np.int32), step_time=run.step_time[:done],
+        interrupted=done < n, tasks=task_blocks(tasks))

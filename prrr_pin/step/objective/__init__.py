@@ -1,0 +1,80 @@
+"""The objective each step minimises, as a sum of terms (paper eq. 1 and beyond):
+
+    min  1/2 qd^T W qd + c^T qd,   W = sum_i s_i A_i(q),   c = sum_i r_i b_i(q)
+
+Each term gives its quadratic part s A (nv, nv) and its linear part r b (nv,) from the step's
+kinematic state, as a scale and an array (either may be absent), and reports its value for
+recorded joint velocities (the energy account's ``objective``). A term is built by its
+options, an entry of the config's ``objective`` list chosen by its ``type`` tag;
+:mod:`prrr_pin.registry` lists the built-in ones.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+
+import numpy as np
+
+from ...errors import InputError
+from ...native import core
+from ...schema import Section
+from ..context import BuildContext
+from ..state import KinematicState
+
+
+class ObjectiveTerm(ABC):
+    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        """Its part of W as (s, A (nv, nv) symmetric); a term without one does not define it."""
+        raise NotImplementedError
+
+    def linear(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        """Its part of c as (r, b (nv,)); a term without one does not define it."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
+        """The term's value at recorded steps (N,), from their configurations (N, nq), joint
+        velocities (N, nv), kinetic energies 1/2 qd^T D qd (N,) [J] and generalized gravity
+        g(q) (N, nv)."""
+
+
+#: the core's terms (the built-in ones) are objective terms too
+ObjectiveTerm.register(core.Term)
+
+
+def defines(term: ObjectiveTerm, part: str) -> bool:
+    """Whether ``term`` has a ``part``: "quadratic" or "linear"."""
+    return getattr(type(term), part, None) not in (None, getattr(ObjectiveTerm, part))
+
+
+class Objective:
+    """The sum of ``terms`` (the core sums their parts each step: the first part of W and of c
+    written, the others added)."""
+
+    def __init__(self, terms: Sequence[ObjectiveTerm]):
+        self.terms = tuple(terms)
+        if not any(defines(term, "quadratic") for term in self.terms):
+            raise InputError("an objective needs a term with a quadratic part (W > 0)")
+
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
+        """1/2 qd^T W qd + c^T qd at recorded steps (N,) (see :meth:`ObjectiveTerm.value`)."""
+        total = np.zeros(qdot.shape[0])
+        for term in self.terms:
+            total = total + term.value(q, qdot, kinetic, gravity)
+        return total
+
+
+class TermOptions(Section):
+    """An ``objective`` entry: its ``type`` tag (a Literal in each subclass) and its keys."""
+
+    type: str
+
+    def build(self, context: BuildContext, key: str) -> ObjectiveTerm:
+        """The term on the context's robot; ``key`` is this entry's key path, for errors.
+        Raises ConfigError naming the key."""
+        raise NotImplementedError

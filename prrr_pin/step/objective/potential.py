@@ -1,0 +1,35 @@
+"""The gravity potential's rate wp g(q)^T qd = wp dU/dt (paper eq. 1)."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from ...native import core
+from ...schema import NonNegativeFloat
+from ..context import BuildContext
+from . import TermOptions
+
+
+class Potential(core.Potential):
+    """c part wp g(q), computed by the core (cpp/src/objective.cpp); ``linear(state)`` gives
+    it as (wp, g)."""
+
+    def __init__(self, wp: float = 0.0):
+        super().__init__(wp)
+
+    def value(
+        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
+    ) -> np.ndarray:
+        return self.wp * np.einsum("ki,ki->k", gravity, qdot)
+
+
+class PotentialOptions(TermOptions):
+    type: Literal["potential"]
+    """The potential term wp g(q)^T qd, the rate of change of gravity's potential energy."""
+    wp: NonNegativeFloat
+    """Weight wp of the term."""
+
+    def build(self, context: BuildContext, key: str) -> Potential:
+        return Potential(self.wp)
