@@ -124,7 +124,7 @@ def _missing(model: Robot, joints: list[JointInfo], urdf: yourdfpy.URDF) -> list
         if info.velocity <= 0:
             found.append(
                 f"joint {info.name}: no velocity limit (the bounded methods leave it unbounded "
-                "unless ik.qdot_min and ik.qdot_max bound it)"
+                "unless the velocity limits entry gives qdot_min and qdot_max)"
             )
     try:
         model.visual_model()
