@@ -22,14 +22,17 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
 list(APPEND CMAKE_PREFIX_PATH "${CMEEL_PREFIX}")
 find_package(pinocchio CONFIG REQUIRED)
 find_package(proxsuite CONFIG REQUIRED COMPONENTS proxsuite)
-# model.cpp holds Pinocchio's serialization, the one heavy translation unit: an edit elsewhere
-# recompiles only its own file
+# a built-in part is one file of its kind's folder, found here; model.cpp holds Pinocchio's
+# serialization, the one heavy translation unit: an edit elsewhere recompiles only its own file
+file(GLOB PARTS CONFIGURE_DEPENDS src/tasks/*.cpp src/objective/*.cpp src/limits/*.cpp
+     src/methods/*.cpp)
 nanobind_add_module(_core NOMINSIZE
-  src/model.cpp src/dynamics.cpp src/state.cpp src/tasks.cpp src/objective.cpp src/limits.cpp src/proxqp.cpp
-  src/methods/analytic.cpp src/methods/drift_qp.cpp src/methods/bounded_qp.cpp
-  src/methods/prioritized.cpp src/loop.cpp src/python_parts.cpp src/bind_objective.cpp src/bind_limits.cpp
-  src/bind_tasks.cpp src/bind_state.cpp src/bind_methods.cpp src/bindings.cpp)
+  src/model.cpp src/dynamics.cpp src/state.cpp src/kinds.cpp src/proxqp.cpp src/loop.cpp
+  src/python_parts.cpp src/bind_state.cpp src/bind_kinds.cpp src/bindings.cpp ${PARTS})
 target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
+# the headers every file reads (Eigen, Pinocchio's model, nanobind), parsed once: a part's file
+# then compiles in a few seconds
+target_precompile_headers(_core PRIVATE src/bindings.hpp)
 # beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _core LIBRARY DESTINATION prrr_pin)

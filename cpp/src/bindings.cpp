@@ -1,6 +1,7 @@
 // The Python face of the core (prrr_pin._core): the constants, a Builder that takes the parts of
 // an experiment one by one, and the Pipeline it builds, which runs a whole experiment or one
-// step; each kind of part is bound in a file of its own (bindings.hpp).
+// step; the kinds of part and each built-in part are bound in files of their own
+// (bindings.hpp).
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/function.h>
@@ -10,7 +11,6 @@
 #include <nanobind/stl/vector.h>
 
 #include "bindings.hpp"
-#include "methods.hpp"
 #include "python_parts.hpp"
 
 namespace nb = nanobind;
@@ -54,18 +54,6 @@ struct Builder {
   std::unique_ptr<Method> method;
 };
 
-// a built-in part, copied into the builder's ``list`` of its kind
-template <class T, auto list>
-void add(Builder& b, const T& part) {
-  (b.*list).push_back(std::make_unique<T>(part));
-}
-
-// a built-in method, one of the same options that has solved nothing, as the builder's
-template <class T>
-void fresh(Builder& b, const T& method) {
-  b.method = method.fresh();
-}
-
 // a built-in task, whose reference is two tables
 TableTask& table_task(Task& task) {
   auto* table = dynamic_cast<TableTask*>(&task);
@@ -100,10 +88,8 @@ NB_MODULE(_core, m) {
 #undef PRRR_BIND
   m.attr("QP_SETTINGS") = settings;
   bind_state(m);
-  bind_objective(m);
-  bind_limits(m);
-  bind_tasks(m);
-  bind_methods(m);
+  bind_kinds(m);
+  for (Binder bind : binders()) bind(m);  // the built-in parts, each in a file of its own
   nb::class_<Run>(m, "Run")
       .def_ro("q", &Run::q)
       .def_ro("qdot", &Run::qdot)
@@ -188,16 +174,15 @@ NB_MODULE(_core, m) {
       .def_prop_ro("nq", [](const Builder& b) { return b.model.nq; })
       .def_prop_ro("nv", [](const Builder& b) { return b.model.nv; })
       .def_prop_ro("nframes", [](const Builder& b) { return static_cast<int>(b.model.nframes); })
-      .def("task", &add<FramePosition, &Builder::tasks>, "a built-in task (a copy of it)")
-      .def("task", &add<FrameOrientation, &Builder::tasks>)
-      .def("term", &add<Kinetic, &Builder::terms>, "a built-in term (a copy of it)")
-      .def("term", &add<Potential, &Builder::terms>)
-      .def("term", &add<Posture, &Builder::terms>)
-      .def("limit", &add<VelocityLimit, &Builder::boxes>, "a built-in box limit (a copy of it)")
-      .def("limit", &add<PositionLimit, &Builder::boxes>)
-      .def("limit", &add<AccelerationLimit, &Builder::boxes>)
-      .def("inequality", &add<TorqueLimit, &Builder::rows>,
-           "a built-in inequality limit (a copy of it)")
+      .def("task", [](Builder& b, const Task& task) { b.tasks.push_back(task.copy()); },
+           nb::arg("task"), "a built-in task (a copy of it)")
+      .def("term", [](Builder& b, const Term& term) { b.terms.push_back(term.copy()); },
+           nb::arg("term"), "a built-in objective term (a copy of it)")
+      .def("limit", [](Builder& b, const BoxLimit& limit) { b.boxes.push_back(limit.copy()); },
+           nb::arg("limit"), "a built-in box limit (a copy of it)")
+      .def("inequality",
+           [](Builder& b, const RowLimit& limit) { b.rows.push_back(limit.copy()); },
+           nb::arg("limit"), "a built-in inequality limit (a copy of it)")
       .def("python_task",
            [](Builder& b, nb::object task, int n_rows, VectorXd gain, double weight) {
              b.tasks.push_back(python_task(std::move(task), n_rows, std::move(gain), weight));
@@ -217,11 +202,9 @@ NB_MODULE(_core, m) {
              b.rows.push_back(python_inequality(std::move(limit), n_rows));
            },
            "an inequality limit written in Python (prrr_pin.step.limits.Inequality)")
-      .def("method", &fresh<Analytic>,
+      .def("method", [](Builder& b, const Method& method) { b.method = method.fresh(); },
+           nb::arg("method"),
            "a built-in method (one of the same options that has solved nothing)")
-      .def("method", &fresh<DriftQP>)
-      .def("method", &fresh<BoundedQP>)
-      .def("method", &fresh<Prioritized>)
       .def("python_method",
            [](Builder& b, nb::object method) {
              b.method = python_method(std::move(method), b.model.nv, b.m(), b.n_in());

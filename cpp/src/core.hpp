@@ -1,7 +1,6 @@
-// prrr_pin's compiled core: the parts of a step and the step loop, implemented here alone and
-// bound under their Python names: the kinematic state, the tasks, the objective terms, the
-// limits, the step problem, the methods' base (the methods themselves: methods.hpp) and the
-// pipeline that runs them.
+// prrr_pin's compiled core: what every part of a step builds on, implemented here alone and
+// bound under its Python name: the kinematic state, the kinds of part (each built-in part a
+// file of its kind's folder), the step problem and the pipeline that runs a step.
 #pragma once
 
 #include <functional>
@@ -9,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -65,6 +65,7 @@ class State {
   pinocchio::Data data;
   VectorXd q, g;  // g(q) = dU/dq [N or N m]
   MatrixXd D;     // joint-space inertia, both triangles
+  const MatrixXd identity;  // I (nv, nv)
  private:
   void place(int frame);
   std::shared_ptr<const pinocchio::Model> owned_;  // the model, where the state holds it
@@ -73,12 +74,18 @@ class State {
   long updates_ = 0;
 };
 
-// tasks.cpp: prrr_pin.step.tasks; rows J_e qd = ff - K e, e = actual - desired. A task reads sample
-// ``i`` of its reference, two tables with a row per sample
+// The kinds of part: a task, an objective term, a box limit, a row limit and (below) a
+// method. Each built-in part is one file of its kind's folder (tasks/, objective/, limits/,
+// methods/) that holds its class, its computation and its Python face (parts.hpp); copy() makes
+// another of its own type, the pipeline's copy (Copyable).
+
+// prrr_pin.step.tasks: rows J_e qd = ff - K e, e = actual - desired
 class Task {
  public:
   Task(int n_rows, VectorXd gain, double weight);
   virtual ~Task() = default;
+  virtual std::unique_ptr<Task> copy() const = 0;
+  // its rows at sample ``i`` of its reference
   virtual void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
                        Eigen::Ref<VectorXd> ff) = 0;
 
@@ -104,63 +111,13 @@ class TableTask : public Task {
   RowMatrix first_, second_;
 };
 
-// the built-in tasks, bound under their Python names (prrr_pin.FramePosition, ...):
-// e = x(q) - x_d on world axes ``axes``, J_e = the frame Jacobian's linear rows, ff = xd_d;
-// a sample is x_d (rows) [m] and xd_d [m/s]
-class FramePosition : public TableTask {
- public:
-  FramePosition(int frame_id, std::vector<int> axes, VectorXd gain, double weight);
-  void compute_at(State& state, Row first, Row second, Eigen::Ref<VectorXd> e,
-                  Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) override;
-  const int frame_id;
-  const std::vector<int> axes;
-};
-// e = log3(R_d^T R), J_e = Jlog3(R_d^T R) R^T J_w, ff = Jlog3(R_d^T R) R^T R_d w_d; a sample is
-// R_d (9, row-major) and w_d (3) [rad/s] in R_d's axes
-class FrameOrientation : public TableTask {
- public:
-  FrameOrientation(int frame_id, VectorXd gain, double weight);
-  void compute_at(State& state, Row first, Row second, Eigen::Ref<VectorXd> e,
-                  Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) override;
-  const int frame_id;
-};
-
-// objective.cpp: prrr_pin.step.objective; a term's part of W as s A and of c as r b
+// prrr_pin.step.objective: a term's part of W as s A and of c as r b, where it has one
 class Term {
  public:
   virtual ~Term() = default;
+  virtual std::unique_ptr<Term> copy() const = 0;
   virtual bool quadratic(State&, double& s, const MatrixXd*& A) { return false; }
   virtual bool linear(State&, double& r, const VectorXd*& b) { return false; }
-};
-// the built-in terms, bound under their Python names (prrr_pin.Kinetic, ...): the kinetic
-// term wk/2 qd^T D(q) qd (paper eq. 1), W part wk D(q), or wk I with the identity metric
-class Kinetic : public Term {
- public:
-  Kinetic(double wk, bool mass_metric);
-  bool quadratic(State& state, double& s, const MatrixXd*& A) override;
-  const double wk;
-  const bool mass_metric;
- private:
-  MatrixXd identity_;
-};
-// the gravity potential's rate wp g(q)^T qd = wp dU/dt (paper eq. 1): c part wp g(q)
-class Potential : public Term {
- public:
-  explicit Potential(double wp) : wp(wp) {}
-  bool linear(State& state, double& r, const VectorXd*& b) override;
-  const double wp;
-};
-// weight/2 |qd - gain (q_ref (-) q)|^2: W part weight I, c part -weight gain (q_ref (-) q)
-class Posture : public Term {
- public:
-  Posture(VectorXd q_ref, double weight, double gain);
-  bool quadratic(State& state, double& s, const MatrixXd*& A) override;
-  bool linear(State& state, double& r, const VectorXd*& b) override;
-  const VectorXd q_ref;
-  const double weight, gain;
- private:
-  MatrixXd identity_;
-  VectorXd back_;
 };
 
 class Objective {  // the sum of prrr_pin.step.objective.Objective
@@ -171,10 +128,13 @@ class Objective {  // the sum of prrr_pin.step.objective.Objective
   std::vector<std::unique_ptr<Term>> terms_;
 };
 
-// limits.cpp: prrr_pin.step.limits; box limits combine in order, row limits stack
+// prrr_pin.step.limits: box limits combine in order, row limits stack
 class BoxLimit {
  public:
   virtual ~BoxLimit() = default;
+  virtual std::unique_ptr<BoxLimit> copy() const = 0;
+  // its box for the step from q after qdot_previous, written whole into lo and hi (the
+  // pipeline clips it into the box of the limits before it)
   virtual void bounds(const VectorXd& q, const VectorXd& qdot_previous, double dt,
                       VectorXd& lo, VectorXd& hi) = 0;
 };
@@ -182,6 +142,7 @@ class RowLimit {
  public:
   explicit RowLimit(int n) : n_rows(n) {}
   virtual ~RowLimit() = default;
+  virtual std::unique_ptr<RowLimit> copy() const = 0;
   virtual void rows(State& state, const VectorXd& qdot_previous, double dt,
                     Eigen::Ref<MatrixXd> C, Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) = 0;
   const int n_rows;
@@ -191,49 +152,15 @@ struct PositionLimits {
   std::vector<int> q_index, v_index;
   VectorXd lower, upper;
 };
-// the built-in limits, bound under their Python names (prrr_pin.VelocityLimit, ...):
-// qd_min <= qd <= qd_max, the same every step [m/s or rad/s]
-class VelocityLimit : public BoxLimit {
+
+// a part of kind Base whose copy() is a copy of itself: class P : public Copyable<P, Task>
+template <class Self, class Base>
+class Copyable : public Base {
  public:
-  VelocityLimit(VectorXd qdot_min, VectorXd qdot_max);
-  void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
-              VectorXd& hi) override;
-  const VectorXd qdot_min, qdot_max;
-};
-// gain (q_lo - q) / dt <= qd <= gain (q_hi - q) / dt on the rows with finite position limits
-class PositionLimit : public BoxLimit {
- public:
-  PositionLimit(PositionLimits limits, int nv, double gain);
-  void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
-              VectorXd& hi) override;
-  const PositionLimits limits;
-  const double gain;
- private:
-  void scale(double dt);  // gain/dt times the limits, for steps of dt
-  std::vector<int> q_of_row_;
-  double dt_ = 0.0, scale_ = 0.0;
-  VectorXd scaled_lower_, scaled_upper_, scaled_q_;
-};
-// |qd - qd_prev| <= qddot_max dt, and the braking bound toward the enforced position limits
-class AccelerationLimit : public BoxLimit {
- public:
-  AccelerationLimit(VectorXd qddot_max, PositionLimits limits, double position_gain);
-  void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
-              VectorXd& hi) override;
-  const VectorXd qddot_max;
-  const PositionLimits limits;
-  const double position_gain;
- private:
-  const double margin_steps_;
-};
-// -1 <= tau_i / bound_i <= 1 with tau = D (qd - qd_prev) / dt + h(q, qd_prev), a row per joint
-class TorqueLimit : public RowLimit {
- public:
-  TorqueLimit(std::vector<int> joints, VectorXd bound);
-  void rows(State& state, const VectorXd& previous, double dt, Eigen::Ref<MatrixXd> C,
-            Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override;
-  const std::vector<int> joints;  // the rows' joints
-  const VectorXd bound;           // [N m or N]
+  using Base::Base;
+  auto copy() const -> decltype(std::declval<const Base&>().copy()) override {
+    return std::make_unique<Self>(static_cast<const Self&>(*this));
+  }
 };
 
 // the problem of one step (prrr_pin.StepProblem) and a method's answer (prrr_pin.StepResult)
@@ -281,13 +208,15 @@ struct Exact {
                                         const VectorXd&)> closest_in_box;
 };
 
-// a method (methods.hpp): its answer to one step's problem, for nv joints, m task rows and
+// a method (methods/): its answer to one step's problem, for nv joints, m task rows and
 // n_in inequality rows
 class Method {
  public:
   Method(int nv, int m, int n_in) : nv(nv), m(m), n_in(n_in) { result.qdot = VectorXd::Zero(nv); }
   virtual ~Method() = default;
   virtual const StepResult& solve(const Problem& problem) = 0;
+  // a method of the same options that has solved nothing: a pipeline's own
+  virtual std::unique_ptr<Method> fresh() const = 0;
   // "the method was built for nv joints, m task rows and n_in inequality rows", for messages
   std::string built_for() const {
     return "the method was built for " + std::to_string(nv) + " joints, " + std::to_string(m) +

@@ -282,11 +282,4 @@ std::optional<VectorXd> EqualityQP::solve(const MatrixXd& W, const VectorXd& c, 
   return qp.x();
 }
 
-const StepResult& Method::failed() {
-  result.qdot.setZero();
-  result.status = FAILED;
-  result.alpha = 1.0;
-  return result;
-}
-
 }  // namespace prrr

@@ -160,7 +160,7 @@ std::optional<VectorXd> least_energy_on_face(const MatrixXd& W, const VectorXd& 
                                              const VectorXd& start, const Mask& forced_lower,
                                              const Mask& forced_upper);
 
-// the closed form of Analytic (methods.hpp), undamped where asked through singular_tol
+// the closed form of Analytic (methods/analytic.cpp), undamped where asked through singular_tol
 struct ClosedForm {
   ClosedForm(int nv, int m, double singular_tol = 1e-4);
   // qd (nothing where W is not positive definite or a term not finite), its status

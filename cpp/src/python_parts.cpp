@@ -26,10 +26,10 @@ Matrix sized(const nb::handle& part, const char* call, const char* name, nb::han
   return found;
 }
 
-class PythonTask : public Task {
+class PythonTask : public Copyable<PythonTask, Task> {
  public:
   PythonTask(nb::object task, int n, VectorXd gain, double weight)
-      : Task(n, std::move(gain), weight), task_(std::move(task)) {}
+      : Copyable(n, std::move(gain), weight), task_(std::move(task)) {}
 
   void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
                Eigen::Ref<VectorXd> ff) override {
@@ -44,7 +44,7 @@ class PythonTask : public Task {
   nb::object task_;
 };
 
-class PythonTerm : public Term {
+class PythonTerm : public Copyable<PythonTerm, Term> {
  public:
   PythonTerm(nb::object term, bool quadratic, bool linear, int nv)
       : term_(std::move(term)), quadratic_(quadratic), linear_(linear), A_(nv, nv), b_(nv) {}
@@ -73,7 +73,7 @@ class PythonTerm : public Term {
   VectorXd b_;
 };
 
-class PythonLimit : public BoxLimit {
+class PythonLimit : public Copyable<PythonLimit, BoxLimit> {
  public:
   explicit PythonLimit(nb::object limit) : limit_(std::move(limit)) {}
   void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
@@ -88,9 +88,9 @@ class PythonLimit : public BoxLimit {
   nb::object limit_;
 };
 
-class PythonInequality : public RowLimit {
+class PythonInequality : public Copyable<PythonInequality, RowLimit> {
  public:
-  PythonInequality(nb::object limit, int n) : RowLimit(n), limit_(std::move(limit)) {}
+  PythonInequality(nb::object limit, int n) : Copyable(n), limit_(std::move(limit)) {}
   void rows(State& state, const VectorXd& previous, double dt, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
     nb::object rows = limit_.attr("rows")(state_of(state), previous, dt);
@@ -107,6 +107,9 @@ class PythonMethod : public Method {
  public:
   PythonMethod(nb::object method, int nv, int m, int n_in)
       : Method(nv, m, n_in), method_(std::move(method)) {}
+  std::unique_ptr<Method> fresh() const override {
+    return std::make_unique<PythonMethod>(method_, nv, m, n_in);
+  }
   const StepResult& solve(const Problem& p) override {
     // the step's problem itself, read in place (the method may not keep it past the call)
     nb::object answer = method_.attr("solve")(nb::cast(&p, nb::rv_policy::reference));

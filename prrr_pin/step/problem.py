@@ -8,7 +8,7 @@
 
 The parts fill one preallocated problem in place each step; a method returns a
 :class:`StepResult` (the same object every call: copy what you keep). All three are the
-compiled core's (cpp/src/core.hpp, bound in cpp/src/bind_methods.cpp): a problem's arrays
+compiled core's (cpp/src/core.hpp, bound in cpp/src/bind_kinds.cpp): a problem's arrays
 are read in place and set whole, to their shapes.
 """
 

@@ -1,4 +1,4 @@
-// BoundedQP (methods.hpp): min 1/2 qd^T W qd + c^T qd s.t. J qd = v, lower <= qd <= upper
+// BoundedQP: min 1/2 qd^T W qd + c^T qd s.t. J qd = v, lower <= qd <= upper
 // (eq. 28-32, ERRATA). Where no qd in the box gives J qd = v (proxsuite reports it), the command
 // is scaled along its own direction and the step reports SCALED with the alpha applied: the
 // task direction is kept and the arm slows down. Two policies:
@@ -9,9 +9,54 @@
 //   bounded circle it switches faces of the box from step to step, README: measured).
 // Where proxsuite stops short on the smooth QP the exact route settles that step, so a step
 // reports FAILED only when no alpha has a solution in the box.
-#include "../methods.hpp"
+#include <nanobind/stl/string.h>
+
+#include "../bindings.hpp"
+#include "../proxqp.hpp"
 
 namespace prrr {
+namespace {
+
+// bounded_qp's scaling QP in z = (qd, alpha),
+//   max alpha - eps (1/2 qd^T W qd + c^T qd)  s.t.  J qd = alpha v,  box,  0 <= alpha <= 1
+class LargestScale {
+ public:
+  LargestScale(int nv, int m, int n_in, double eps = 1e-3);
+  std::optional<std::pair<VectorXd, double>> solve(const MatrixXd& W, const VectorXd& c,
+                                                   const MatrixXd& J, const VectorXd& v,
+                                                   const VectorXd& lower, const VectorXd& upper,
+                                                   const Rows* rows);
+  ProxQP qp;
+
+ private:
+  const double eps_;
+  MatrixXd H_;
+  VectorXd g_;
+  MatrixXd A_;
+  VectorXd b_, lower_, upper_;
+  MatrixXd C_;
+};
+
+// J qd = v in the box (eq. 28-32, ERRATA); where the box cannot give v whole, v scaled along
+// its own direction (``smooth``: one QP weighing the share of v against the energy; else the
+// largest share first, by a linear program)
+class BoundedQP : public Method {
+ public:
+  BoundedQP(int nv, int m, int n_in, bool smooth, Exact exact);
+  const StepResult& solve(const Problem& p) override;
+  std::unique_ptr<Method> fresh() const override;
+  // whether the last step's optimum without the box lay inside it (proxsuite skipped)
+  bool inside_box() const { return qp_.qp.inside_box; }
+  const bool smooth;
+
+ private:
+  std::optional<std::pair<VectorXd, double>> exact_scaling(const Problem& p, const Rows* rows);
+  EqualityQP qp_;
+  LargestScale scaling_;
+  Exact exact_;
+  // whether the scaling QP stopped short since the last step solved as posed
+  bool scaling_stalls_ = false;
+};
 
 // The energy term must not be too small: at eps = 1e-6 the solver hopped between equally good
 // box corners from one step to the next (joint-velocity total variation 1995 on the paper's
@@ -101,7 +146,8 @@ const StepResult& BoundedQP::solve(const Problem& p) {
   return result;
 }
 
-std::optional<std::pair<VectorXd, double>> BoundedQP::exact_scaling(const Problem& p, const Rows* rows) {
+std::optional<std::pair<VectorXd, double>> BoundedQP::exact_scaling(const Problem& p,
+                                                                   const Rows* rows) {
   if (!finite(p.W) || !finite(p.c) || !finite(p.J) || !finite(p.v)) return std::nullopt;
   const auto start = std::chrono::steady_clock::now();
   auto found = exact_.largest_scale(p.J, p.v, p.lower, p.upper, rows);
@@ -113,4 +159,21 @@ std::optional<std::pair<VectorXd, double>> BoundedQP::exact_scaling(const Proble
   return found;
 }
 
+const Bound python_face([](nb::module_& m) {
+  nb::class_<BoundedQP, Method>(m, "BoundedQP", "J qd = v in the box, scaled where the box "
+                                                "cannot give v whole (eq. 28-32, ERRATA)")
+      .def("__init__",
+           [](BoundedQP* method, int nv, int m_, int n_in, const std::string& scaling) {
+             if (scaling != "smooth" && scaling != "exact")
+               throw std::invalid_argument("scaling must be 'smooth' or 'exact', got '" +
+                                           scaling + "'");
+             new (method) BoundedQP(nv, m_, n_in, scaling == "smooth", exact_routes());
+           },
+           nb::arg("nv"), nb::arg("m"), nb::arg("n_in") = 0, nb::arg("scaling") = "smooth")
+      .def_prop_ro("scaling",
+                   [](const BoundedQP& method) { return method.smooth ? "smooth" : "exact"; })
+      .def_prop_ro("inside_box", &BoundedQP::inside_box, kInsideBox);
+});
+
+}  // namespace
 }  // namespace prrr

@@ -1,4 +1,4 @@
-// DriftQP (methods.hpp): the tasks as least-squares terms, row r weighted by w_r (its task's
+// DriftQP: the tasks as least-squares terms, row r weighted by w_r (its task's
 // weight), i.e. the objective plus sum_r w_r/2 (J_r qd - v_r)^2 (eq. 33-38, ERRATA). The weight
 // sets how hard tracking is pushed against the objective terms: too small and gravity wins (the
 // arm sags off the path), too large and the problem is stiff near singular configurations (the
@@ -8,9 +8,30 @@
 // circle, no step in 6283). In the box alone the problem always has a solution: where
 // proxsuite stops short on it (a stiff H), bounded least squares (Exact) finds it; with general
 // inequality rows, which may leave none, SLSQP is that route.
-#include "../methods.hpp"
+#include "../bindings.hpp"
+#include "../proxqp.hpp"
 
 namespace prrr {
+namespace {
+
+// the tasks as weighted least-squares terms (eq. 33-38, ERRATA),
+//   min 1/2 qd^T (W + J^T diag(w) J) qd + (c - J^T diag(w) v)^T qd  s.t.  box (and rows)
+class DriftQP : public Method {
+ public:
+  DriftQP(int nv, int m, int n_in, Exact exact);
+  const StepResult& solve(const Problem& p) override;
+  std::unique_ptr<Method> fresh() const override;
+  // whether the last step's optimum without the box lay inside it (proxsuite skipped)
+  bool inside_box() const { return qp_.inside_box; }
+
+ private:
+  const StepResult& answer();
+  ProxQP qp_;
+  FaceGuess guess_;
+  Exact exact_;
+  MatrixXd H_;
+  VectorXd g_;
+};
 
 DriftQP::DriftQP(int nv, int m, int n_in, Exact exact)
     : Method(nv, m, n_in), qp_(nv, 0, n_in, true, true), guess_(nv), exact_(std::move(exact)),
@@ -69,4 +90,16 @@ const StepResult& DriftQP::answer() {
   return result;
 }
 
+const Bound python_face([](nb::module_& m) {
+  nb::class_<DriftQP, Method>(m, "DriftQP", "the tasks as weighted least squares in the box "
+                                            "(eq. 33-38, ERRATA)")
+      .def("__init__",
+           [](DriftQP* method, int nv, int m_, int n_in) {
+             new (method) DriftQP(nv, m_, n_in, exact_routes());
+           },
+           nb::arg("nv"), nb::arg("m"), nb::arg("n_in") = 0)
+      .def_prop_ro("inside_box", &DriftQP::inside_box, kInsideBox);
+});
+
+}  // namespace
 }  // namespace prrr

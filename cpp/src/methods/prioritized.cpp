@@ -1,4 +1,4 @@
-// Prioritized (methods.hpp): lexicographic, the task as closely as the box allows, then the
+// Prioritized: lexicographic, the task as closely as the box allows, then the
 // least energy, with no weight to tune:
 //   stage 1:  w = J qd1,  qd1 in argmin |J qd - v|^2  s.t.  lower <= qd <= upper
 //   stage 2:  min 1/2 qd^T W qd + c^T qd  s.t.  J qd = w,  lower <= qd <= upper
@@ -15,9 +15,28 @@
 // them, stage 1's exact route is SLSQP too, and the solvers' answers stand.
 #include <cmath>
 
-#include "../methods.hpp"
+#include "../bindings.hpp"
+#include "../proxqp.hpp"
 
 namespace prrr {
+namespace {
+
+// the task as closely as the box allows (stage 1), then the least energy there (stage 2)
+class Prioritized : public Method {
+ public:
+  Prioritized(int nv, int m, int n_in, Exact exact);
+  const StepResult& solve(const Problem& p) override;
+  std::unique_ptr<Method> fresh() const override;
+
+ private:
+  std::optional<VectorXd> closest_velocity(const Problem& p, const Rows* rows);
+  EqualityQP energy_;
+  ProxQP closest_;
+  EqualityQP second_;
+  Exact exact_;
+  MatrixXd H_;
+  VectorXd g_;
+};
 
 namespace {
 
@@ -132,4 +151,15 @@ std::optional<VectorXd> Prioritized::closest_velocity(const Problem& p, const Ro
   return found->cwiseMax(p.lower).cwiseMin(p.upper);
 }
 
+const Bound python_face([](nb::module_& m) {
+  nb::class_<Prioritized, Method>(m, "Prioritized", "the task as closely as the box allows, "
+                                                    "then the least energy")
+      .def("__init__",
+           [](Prioritized* method, int nv, int m_, int n_in) {
+             new (method) Prioritized(nv, m_, n_in, exact_routes());
+           },
+           nb::arg("nv"), nb::arg("m"), nb::arg("n_in") = 0);
+});
+
+}  // namespace
 }  // namespace prrr

@@ -36,7 +36,7 @@ from .position import PositionLimit, core_limits
 class AccelerationLimit(core.AccelerationLimit):
     """Bounds from ``qddot_max`` (nv,) [rad/s^2 or m/s^2] and the robot's finite position
     limits ``limits``, enforced with gain ``position_gain``; computed by the core
-    (cpp/src/limits.cpp)."""
+    (cpp/src/limits/acceleration.cpp)."""
 
     def __init__(self, qddot_max: np.ndarray, limits: PositionLimits,
                  position_gain: float = 0.5):

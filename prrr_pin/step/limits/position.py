@@ -31,7 +31,7 @@ def core_limits(limits: PositionLimits) -> core.PositionLimits:
 
 class PositionLimit(core.PositionLimit):
     """Bounds from the finite position limits ``limits`` of a robot with ``nv`` joints;
-    computed by the core (cpp/src/limits.cpp)."""
+    computed by the core (cpp/src/limits/position.cpp)."""
 
     def __init__(self, limits: PositionLimits, nv: int, gain: float = 0.5):
         if not 0.0 < gain <= 1.0:

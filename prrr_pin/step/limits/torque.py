@@ -28,7 +28,7 @@ class TorqueLimit(core.TorqueLimit):
     """``|tau_i| <= scale effort_i`` [N m or N] for the joints with a finite ``effort`` (nv,), a
     row each, divided by its bound so that it reads -1 <= tau_i / bound_i <= 1 (the rows of
     D / dt are orders of magnitude above the box's: unscaled, they made the solvers stop short
-    on feasible steps, docs/benchmarks.md); computed by the core (cpp/src/limits.cpp)."""
+    on feasible steps, docs/benchmarks.md); computed by the core (cpp/src/limits/torque.cpp)."""
 
     def __init__(self, effort: np.ndarray, scale: float = 1.0):
         if not 0.0 < scale <= 1.0:

@@ -16,7 +16,7 @@ from . import LimitOptions
 
 class VelocityLimit(core.VelocityLimit):
     """qd_min <= qd <= qd_max, the same every step [m/s or rad/s]; computed by the core
-    (cpp/src/limits.cpp)."""
+    (cpp/src/limits/velocity.cpp)."""
 
     def __init__(self, qdot_min: np.ndarray, qdot_max: np.ndarray):
         qdot_min, qdot_max = np.array(qdot_min, dtype=float), np.array(qdot_max, dtype=float)

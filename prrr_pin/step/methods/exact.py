@@ -1,6 +1,6 @@
 """The exact routes the methods take where proxsuite stops short (rare: a stiff problem, a face
 proxsuite's tolerance cannot settle), on scipy's solvers; the compiled methods call them
-(cpp/src/bind_methods.cpp), each returning None where it finds no solution, so a step reports
+(cpp/src/bind_kinds.cpp), each returning None where it finds no solution, so a step reports
 FAILED only where none exists."""
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ Metric = Literal["identity", "mass"]
 
 class Kinetic(core.Kinetic):
     """W part wk D(q) (``metric="mass"``) or wk I (``metric="identity"``), computed by the
-    core (cpp/src/objective.cpp); ``quadratic(state)`` gives it as (wk, A)."""
+    core (cpp/src/objective/kinetic.cpp); ``quadratic(state)`` gives it as (wk, A)."""
 
     def __init__(self, wk: float = 1.0, metric: Metric = "mass"):
         if not wk > 0.0:

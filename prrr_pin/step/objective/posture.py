@@ -23,7 +23,7 @@ from . import TermOptions
 
 class Posture(core.Posture):
     """weight [in the objective's units per (rad/s)^2], gain [1/s], q_ref (nq,) on ``robot``;
-    its parts computed by the core (cpp/src/objective.cpp)."""
+    its parts computed by the core (cpp/src/objective/posture.cpp)."""
 
     def __init__(self, robot: Robot, q_ref: np.ndarray, weight: float, gain: float = 1.0):
         if not weight > 0.0 or not gain >= 0.0:

@@ -13,8 +13,8 @@ from . import TermOptions
 
 
 class Potential(core.Potential):
-    """c part wp g(q), computed by the core (cpp/src/objective.cpp); ``linear(state)`` gives
-    it as (wp, g)."""
+    """c part wp g(q), computed by the core (cpp/src/objective/potential.cpp);
+    ``linear(state)`` gives it as (wp, g)."""
 
     def __init__(self, wp: float = 0.0):
         super().__init__(wp)

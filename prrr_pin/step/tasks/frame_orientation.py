@@ -24,7 +24,7 @@ from . import Task, TaskOptions, TaskView, row_gains, task_weight
 
 class FrameOrientation(core.FrameOrientation):
     """The orientation of frame ``frame_id`` following ``orientation``; its rows computed by
-    the core (cpp/src/tasks.cpp), ``compute(state, reference, i)``."""
+    the core (cpp/src/tasks/frame_orientation.cpp), ``compute(state, reference, i)``."""
 
     def __init__(
         self, frame: str, frame_id: int, orientation: Orientation, gain: np.ndarray | float = 0.0,

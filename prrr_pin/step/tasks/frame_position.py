@@ -24,8 +24,8 @@ from . import Task, TaskOptions, TaskView, row_gains, task_weight
 
 class FramePosition(core.FramePosition):
     """The position of frame ``frame_id`` on ``axes`` (indices into x, y, z) following
-    ``trajectory`` [m]; its rows computed by the core (cpp/src/tasks.cpp), ``compute(state,
-    reference, i)``."""
+    ``trajectory`` [m]; its rows computed by the core (cpp/src/tasks/frame_position.cpp),
+    ``compute(state, reference, i)``."""
 
     def __init__(
         self, frame: str, frame_id: int, axes: list[int], trajectory: Trajectory,

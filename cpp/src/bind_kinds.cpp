@@ -1,20 +1,50 @@
-// The methods' Python face: the step problem (prrr_pin.StepProblem), a method's answer
-// (prrr_pin.StepResult) and each built-in method bound under its Python name, solvable one
-// problem at a time from Python.
+// The kinds' Python face: the base of each kind of part (prrr_pin._core.Task, Term, BoxLimit,
+// RowLimit, Method) with the computation every part of that kind has, callable from Python (the
+// tests and your own code call it), the step problem (prrr_pin.StepProblem) and a method's
+// answer (prrr_pin.StepResult).
 #include <string>
 
-#include <nanobind/eigen/dense.h>
-#include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
 
 #include "bindings.hpp"
-#include "methods.hpp"
 
 namespace prrr {
 
+std::vector<Binder>& binders() {
+  static std::vector<Binder> all;  // filled by the parts' files as the module loads
+  return all;
+}
+
 namespace {
+
+using Table = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
+
+// sample i of a reference table (a row per sample, any shape after it), without a copy
+Eigen::Map<const Eigen::RowVectorXd> sample(const Table& table, int i) {
+  const Eigen::Index samples = table.ndim() ? static_cast<Eigen::Index>(table.shape(0)) : 0;
+  if (i < 0 || i >= samples)
+    throw nb::index_error(("sample " + std::to_string(i) + " of a reference with " +
+                           std::to_string(samples)).c_str());
+  const Eigen::Index width = static_cast<Eigen::Index>(table.size()) / samples;
+  return {table.data() + i * width, width};
+}
+
+// (e (n_rows,), J_e (n_rows, nv), ff (n_rows,)) at the state's q and sample i of the
+// reference (first, second), new arrays
+nb::tuple rows_at(TableTask& task, State& state, nb::tuple reference, int i) {
+  const Table first = nb::cast<Table>(reference[0]), second = nb::cast<Table>(reference[1]);
+  VectorXd e(task.n_rows), ff(task.n_rows);
+  MatrixXd J(task.n_rows, state.model.nv);
+  task.compute_at(state, sample(first, i), sample(second, i), e, J, ff);
+  return nb::make_tuple(e, J, ff);
+}
+
+constexpr const char* kCompute =
+    "(e, J_e, ff) at the state's q and sample i of ``reference`` (as ``reference(t)`` gives "
+    "it), new arrays: the rows J_e qd = ff - K e";
 
 std::string shape(Eigen::Index rows, Eigen::Index cols, bool matrix) {
   return "(" + std::to_string(rows) + (matrix ? ", " + std::to_string(cols) : "") + ")";
@@ -67,7 +97,25 @@ std::optional<VectorXd> vector_or_none(const nb::object& found) {
   return nb::cast<VectorXd>(found);
 }
 
-// the exact routes where proxsuite stops short, the functions of prrr_pin.step.methods.exact (scipy)
+// (lo, hi) (nv,) for the step from q after qdot_previous, new arrays
+nb::tuple bounds_of(BoxLimit& limit, const VectorXd& q, const VectorXd& previous, double dt) {
+  VectorXd lo(previous.size()), hi(previous.size());
+  limit.bounds(q, previous, dt, lo, hi);
+  return nb::make_tuple(lo, hi);
+}
+
+// (C (n_rows, nv), l, u (n_rows,)) for the step from the state's q after qdot_previous
+nb::tuple rows_of_limit(RowLimit& limit, State& state, const VectorXd& previous, double dt) {
+  MatrixXd C(limit.n_rows, previous.size());
+  VectorXd l(limit.n_rows), u(limit.n_rows);
+  limit.rows(state, previous, dt, C, l, u);
+  return nb::make_tuple(C, l, u);
+}
+
+constexpr const char* kSizes = "nv joints, m task rows, n_in general inequality rows";
+
+}  // namespace
+
 Exact exact_routes() {
   nb::module_ routes = nb::module_::import_("prrr_pin.step.methods.exact");
   Exact exact;
@@ -99,13 +147,36 @@ Exact exact_routes() {
   return exact;
 }
 
-constexpr const char* kInsideBox =
-    "whether the last step's optimum without the box lay inside it (proxsuite skipped)";
-constexpr const char* kSizes = "nv joints, m task rows, n_in general inequality rows";
+void bind_kinds(nb::module_& m) {
+  nb::class_<Task>(m, "Task", "a task the core computes: rows J_e qd = ff - K e")
+      .def_ro("n_rows", &Task::n_rows)
+      .def_ro("gain", &Task::gain, "(n_rows,) the feedback gain K of each row [1/s]")
+      .def_ro("weight", &Task::weight, "the soft methods' weight of its rows");
+  nb::class_<TableTask, Task>(m, "TableTask", "a task whose reference is two tables")
+      .def("compute", &rows_at, nb::arg("state"), nb::arg("reference"), nb::arg("i"), kCompute);
 
-}  // namespace
+  nb::class_<Term>(m, "Term", "an objective term the core computes");
 
-void bind_methods(nb::module_& m) {
+  nb::class_<PositionLimits>(m, "PositionLimits",
+                            "finite position limits: velocity row v_index[i] limits q entry "
+                            "q_index[i] to [lower[i], upper[i]]")
+      .def("__init__",
+           [](PositionLimits* limits, std::vector<int> q_index, std::vector<int> v_index,
+              VectorXd lower, VectorXd upper) {
+             new (limits) PositionLimits{std::move(q_index), std::move(v_index),
+                                         std::move(lower), std::move(upper)};
+           },
+           nb::arg("q_index"), nb::arg("v_index"), nb::arg("lower"), nb::arg("upper"));
+  nb::class_<BoxLimit>(m, "BoxLimit", "a box limit the core computes")
+      .def("bounds", &bounds_of, nb::arg("q"), nb::arg("qdot_previous"), nb::arg("dt"),
+           "(lo, hi) (nv,) for the step from q after qdot_previous (zero before the first "
+           "step) [m/s or rad/s], new arrays");
+  nb::class_<RowLimit>(m, "RowLimit", "an inequality limit the core computes")
+      .def_ro("n_rows", &RowLimit::n_rows)
+      .def("rows", &rows_of_limit, nb::arg("state"), nb::arg("qdot_previous"), nb::arg("dt"),
+           "(C (n_rows, nv), l, u (n_rows,)) for the step from the state's q after "
+           "qdot_previous, new arrays");
+
   nb::class_<Problem> problem(
       m, "StepProblem",
       "the problem every method solves at one step, filled in place each step:\n"
@@ -148,39 +219,6 @@ void bind_methods(nb::module_& m) {
       .def_ro("n_in", &Method::n_in)
       .def("solve", &solve, nb::arg("problem"), nb::rv_policy::reference_internal,
            "its answer to the problem (the same StepResult every call: copy what you keep)");
-  nb::class_<Analytic, Method>(m, "Analytic", "the closed form (eq. 8-10, ERRATA), no limits")
-      .def(nb::init<int, int, double, int>(), nb::arg("nv"), nb::arg("m"),
-           nb::arg("singular_tol") = 1e-4, nb::arg("n_in") = 0)
-      .def_ro("singular_tol", &Analytic::singular_tol,
-              "the smallest eigenvalue of J W^-1 J^T allowed, relative to the largest");
-  nb::class_<DriftQP, Method>(m, "DriftQP", "the tasks as weighted least squares in the box "
-                                            "(eq. 33-38, ERRATA)")
-      .def("__init__",
-           [](DriftQP* method, int nv, int m_, int n_in) {
-             new (method) DriftQP(nv, m_, n_in, exact_routes());
-           },
-           nb::arg("nv"), nb::arg("m"), nb::arg("n_in") = 0)
-      .def_prop_ro("inside_box", &DriftQP::inside_box, kInsideBox);
-  nb::class_<BoundedQP, Method>(m, "BoundedQP", "J qd = v in the box, scaled where the box "
-                                                "cannot give v whole (eq. 28-32, ERRATA)")
-      .def("__init__",
-           [](BoundedQP* method, int nv, int m_, int n_in, const std::string& scaling) {
-             if (scaling != "smooth" && scaling != "exact")
-               throw std::invalid_argument("scaling must be 'smooth' or 'exact', got '" +
-                                           scaling + "'");
-             new (method) BoundedQP(nv, m_, n_in, scaling == "smooth", exact_routes());
-           },
-           nb::arg("nv"), nb::arg("m"), nb::arg("n_in") = 0, nb::arg("scaling") = "smooth")
-      .def_prop_ro("scaling",
-                   [](const BoundedQP& method) { return method.smooth ? "smooth" : "exact"; })
-      .def_prop_ro("inside_box", &BoundedQP::inside_box, kInsideBox);
-  nb::class_<Prioritized, Method>(m, "Prioritized", "the task as closely as the box allows, "
-                                                    "then the least energy")
-      .def("__init__",
-           [](Prioritized* method, int nv, int m_, int n_in) {
-             new (method) Prioritized(nv, m_, n_in, exact_routes());
-           },
-           nb::arg("nv"), nb::arg("m"), nb::arg("n_in") = 0);
 }
 
 }  // namespace prrr
