@@ -33,6 +33,8 @@ target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
 # the headers every file reads (Eigen, Pinocchio's model, nanobind), parsed once: a part's file
 # then compiles in a few seconds
 target_precompile_headers(_core PRIVATE src/bindings.hpp)
+# its serialization headers come first, in their own order (model.cpp)
+set_source_files_properties(src/model.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # beside the package, finding the wheels' libraries in site-packages/cmeel.prefix/lib
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _core LIBRARY DESTINATION prrr_pin)
