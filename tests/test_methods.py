@@ -17,6 +17,7 @@ from scipy.optimize import linprog, minimize
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.robot import Robot as RobotModel
+from prrr_pin.step.methods import exact
 from prrr_pin.step.methods.analytic import Analytic
 from prrr_pin.step.methods.bounded_qp import BoundedQP
 from prrr_pin.step.methods.drift_qp import DriftQP
@@ -699,3 +700,31 @@ def test_smooth_scalings_shortfall_is_within_its_bound_at_every_scaled_step() ->
         worst = max(worst, best - alpha)
         count += 1
     assert count > 1000 and 0.0 < worst < 0.009
+
+
+@pytest.mark.parametrize("offset, taken", [(0.0, True), (1e-3, False)])
+def test_slsqp_stopping_at_its_precision_is_taken_where_its_point_meets_the_rows(
+        monkeypatch, offset: float, taken: bool) -> None:
+    """SLSQP's exit mode 8 (no descent left at its precision) keeps its point where that point
+    meets the box and the rows, and only there. Against a second solver: cvxopt's optimum of
+    min 1/2 |x - (1, 1)|^2 s.t. x0 + x1 <= 1 in the box [-2, 2]^2."""
+    H, g = np.eye(2), -np.ones(2)
+    rows = (np.array([[1.0, 1.0]]), np.array([-np.inf]), np.array([1.0]))
+    lower, upper = -2 * np.ones(2), 2 * np.ones(2)
+    optimum = np.array(cvxopt.solvers.qp(
+        cvxopt.matrix(H), cvxopt.matrix(g), cvxopt.matrix(np.vstack([rows[0], np.eye(2),
+                                                                     -np.eye(2)])),
+        cvxopt.matrix(np.array([1.0, 2, 2, 2, 2])), options={"show_progress": False})["x"]).ravel()
+    real = exact.optimize.minimize
+
+    def stops_at_precision(*args, **kwargs):
+        result = real(*args, **kwargs)
+        result.success, result.status, result.x = False, 8, result.x + offset
+        return result
+
+    monkeypatch.setattr(exact.optimize, "minimize", stops_at_precision)
+    found = exact.active_set_qp(H, g, lower, upper, np.zeros(2), None, rows)
+    if taken:
+        np.testing.assert_allclose(found, optimum, atol=1e-6)
+    else:
+        assert found is None  # 2e-3 over the row: refused

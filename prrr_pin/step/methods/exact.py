@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from ...deferred import deferred
+from ...native import core
 
 linalg = deferred("scipy.linalg")
 optimize = deferred("scipy.optimize")
@@ -80,9 +81,30 @@ def active_set_qp(
         jac=lambda x: H @ x + g, method="SLSQP", bounds=list(zip(lower, upper, strict=True)),
         constraints=constraints, options={"ftol": 1e-14, "maxiter": 300},
     )
-    if not result.success or not np.all(np.isfinite(result.x)):
+    x = result.x
+    if not np.all(np.isfinite(x)):
         return None
-    return np.clip(result.x, lower, upper)
+    # exit mode 8, "positive directional derivative for linesearch": no descent left at the
+    # precision of ftol, where it stops on an optimum more often than not (a step of the
+    # collision limit, 2e-7 from proxsuite's answer); a point that meets every constraint to
+    # the margin a bound counts as active within is taken, any other is not
+    if not (result.success or (result.status == 8 and _meets(x, lower, upper, equality, rows))):
+        return None
+    return np.clip(x, lower, upper)
+
+
+def _meets(x: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+           equality: tuple[np.ndarray, np.ndarray] | None, rows: Rows | None,
+           tol: float = core.MARGIN) -> bool:
+    """Whether x meets the box, A x = b and the rows, each to ``tol`` [m/s or rad/s]."""
+    inside = bool(np.all(x >= lower - tol) and np.all(x <= upper + tol))
+    if equality is not None:
+        A, b = equality
+        inside = inside and bool(np.all(np.abs(A @ x - b) <= tol))
+    if rows is not None:
+        G, h = one_sided(rows)
+        inside = inside and bool(np.all(G @ x <= h + tol))
+    return inside
 
 
 def feasible_point(
