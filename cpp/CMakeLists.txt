@@ -22,6 +22,7 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
 list(APPEND CMAKE_PREFIX_PATH "${CMEEL_PREFIX}")
 find_package(pinocchio CONFIG REQUIRED)
 find_package(proxsuite CONFIG REQUIRED COMPONENTS proxsuite)
+find_package(coal CONFIG REQUIRED)
 # a built-in part is one file of its kind's folder, found here; model.cpp holds Pinocchio's
 # serialization, the one heavy translation unit: an edit elsewhere recompiles only its own file
 file(GLOB PARTS CONFIGURE_DEPENDS src/tasks/*.cpp src/objective/*.cpp src/limits/*.cpp
@@ -29,7 +30,7 @@ file(GLOB PARTS CONFIGURE_DEPENDS src/tasks/*.cpp src/objective/*.cpp src/limits
 nanobind_add_module(_core NOMINSIZE
   src/model.cpp src/dynamics.cpp src/state.cpp src/kinds.cpp src/proxqp.cpp src/loop.cpp
   src/python_parts.cpp src/bind_state.cpp src/bind_kinds.cpp src/bindings.cpp ${PARTS})
-target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite)
+target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite coal::coal)
 # the headers every file reads (Eigen, Pinocchio's model, nanobind), parsed once: a part's file
 # then compiles in a few seconds
 target_precompile_headers(_core PRIVATE src/bindings.hpp)

@@ -38,6 +38,7 @@ _WHERE = {
     "Limit": "step.limits", "Inequality": "step.limits", "Limits": "step.limits",
     "VelocityLimit": "step.limits.velocity", "PositionLimit": "step.limits.position",
     "AccelerationLimit": "step.limits.acceleration", "TorqueLimit": "step.limits.torque",
+    "CollisionLimit": "step.limits.collision",
     "StepProblem": "step.problem", "StepResult": "step.problem", "Status": "step.problem",
     "Method": "step.methods", "Analytic": "step.methods.analytic",
     "BoundedQP": "step.methods.bounded_qp", "DriftQP": "step.methods.drift_qp",

@@ -20,6 +20,7 @@ from .errors import PrrrPinError, first_line
 from .sources.example_robot_data import ExampleRobotData
 from .sources.urdf import URDFFile
 from .step.limits.acceleration import AccelerationLimitOptions
+from .step.limits.collision import CollisionLimitOptions
 from .step.limits.position import PositionLimitOptions
 from .step.limits.torque import TorqueLimitOptions
 from .step.limits.velocity import VelocityLimitOptions
@@ -43,7 +44,7 @@ TASKS: list[Any] = [FramePositionOptions, FrameOrientationOptions]
 OBJECTIVE_TERMS: list[Any] = [KineticOptions, PotentialOptions, PostureOptions]
 #: ``limits[i].type``: each options model builds its limit
 LIMITS: list[Any] = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
-                     TorqueLimitOptions]
+                     TorqueLimitOptions, CollisionLimitOptions]
 #: ``trajectory.type``: each options model builds its trajectory
 TRAJECTORIES: list[Any] = [PaperCircleOptions, CircleOptions, LineOptions]
 #: ``robot.<key>``: where a robot comes from (``inspect`` asks them in this order)

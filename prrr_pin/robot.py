@@ -76,11 +76,11 @@ class Robot:
         self.model = model
         self.data = model.createData()  #: for the post-run kinematics here, not the step's
         self.source = source
-        self.urdf = urdf  #: the URDF file the model was read from, for its visuals
+        self.urdf = urdf  #: the URDF file the model was read from, for its geometry
         self._reduction = reduction
         #: the URDF's mimic joints: name -> the joint it follows (:func:`mimic_joints`)
         self.mimics = dict(mimics or {})
-        self._visuals: pin.GeometryModel | None = None
+        self._geometry: dict[pin.GeometryType, pin.GeometryModel] = {}
         #: (nv,) joint speed limits from the URDF [m/s or rad/s]; inf where none is given
         self.velocity_limit = _declared(model.velocityLimit)
         #: (nv,) joint effort limits from the URDF [N m or N]; inf where none is given
@@ -257,23 +257,27 @@ class Robot:
         return pin.updateFramePlacement(self.model, self.data, frame_id).homogeneous
 
     def visual_model(self) -> pin.GeometryModel:
-        """The URDF's visual geometry, ``package://`` meshes resolved from its folder up
-        (read once)."""
-        if self._visuals is None:
-            self._visuals = self._read_visuals()
-        return self._visuals
+        """The URDF's visual geometry (:meth:`geometry_model`)."""
+        return self.geometry_model(pin.GeometryType.VISUAL)
 
-    def _read_visuals(self) -> pin.GeometryModel:
+    def geometry_model(self, kind: pin.GeometryType) -> pin.GeometryModel:
+        """The URDF's visual or collision geometry, ``package://`` meshes resolved from its
+        folder up (read once). Raises ModelError."""
+        if kind not in self._geometry:
+            self._geometry[kind] = self._read_geometry(kind)
+        return self._geometry[kind]
+
+    def _read_geometry(self, kind: pin.GeometryType) -> pin.GeometryModel:
+        what = "visuals" if kind == pin.GeometryType.VISUAL else "collision geometry"
         if self.urdf is None:
-            raise ModelError(f"{self.source}: no URDF file to read visuals from")
+            raise ModelError(f"{self.source}: no URDF file to read {what} from")
         package_dirs = [str(d) for d in self.urdf.resolve().parents]
         full = self.model if self._reduction is None else self._reduction.full
         try:
-            geometry = pin.buildGeomFromUrdf(
-                full, str(self.urdf), pin.GeometryType.VISUAL, package_dirs=package_dirs
-            )
+            geometry = pin.buildGeomFromUrdf(full, str(self.urdf), kind,
+                                             package_dirs=package_dirs)
         except (RuntimeError, ValueError) as exc:
-            raise ModelError(f"{self.urdf}: visuals not loadable "
+            raise ModelError(f"{self.urdf}: {what} not loadable "
                              f"({first_line(exc, 'load error')})") from None
         if self._reduction is not None:
             r = self._reduction

@@ -7,7 +7,8 @@
   gravity acts along -z. Turning about -y makes a positive angle lift the link, so the
   paper's (x, y) is this file's (x, z) with the same joint signs.
 
-  Links are uniform bars 5 cm square: centre of mass at mid-length, inertia of a solid box.
+  Links are uniform bars 5 cm square: centre of mass at mid-length, inertia of a solid box;
+  each moving link collides as its visual box (the collision limit, prrr_pin.step.limits).
   The end-effector frame is the link "ee" at the tip of link3.
 -->
 <robot name="prrr">
@@ -45,6 +46,10 @@
       <geometry><box size="0.3 0.2 0.1"/></geometry>
       <material name="carriage"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.3 0.2 0.1"/></geometry>
+    </collision>
   </link>
 
   <joint name="q1" type="revolute">
@@ -66,6 +71,10 @@
       <geometry><box size="1.0 0.05 0.05"/></geometry>
       <material name="link1"/>
     </visual>
+    <collision>
+      <origin xyz="0.5 0 0" rpy="0 0 0"/>
+      <geometry><box size="1.0 0.05 0.05"/></geometry>
+    </collision>
   </link>
 
   <joint name="q2" type="revolute">
@@ -87,6 +96,10 @@
       <geometry><box size="0.8 0.05 0.05"/></geometry>
       <material name="link2"/>
     </visual>
+    <collision>
+      <origin xyz="0.4 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.8 0.05 0.05"/></geometry>
+    </collision>
   </link>
 
   <joint name="q3" type="revolute">
@@ -108,6 +121,10 @@
       <geometry><box size="0.6 0.05 0.05"/></geometry>
       <material name="link3"/>
     </visual>
+    <collision>
+      <origin xyz="0.3 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.6 0.05 0.05"/></geometry>
+    </collision>
   </link>
 
   <joint name="ee_joint" type="fixed">

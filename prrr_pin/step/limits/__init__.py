@@ -8,7 +8,9 @@ box so far,
 
 so a later limit narrows the box as far as the earlier ones allow and never empties it, and
 the first (the velocity limits) always holds. The previous qd is an argument, never state kept
-between steps. A limit that is linear in qd but not a box (torque limits) gives general
+between steps (but for the collision limit's memory of each pair's earlier witness point,
+cleared in each pipeline's copy). A limit that is linear in qd but not a box (torque and
+collision limits) gives general
 inequality rows l <= C qd <= u instead (:class:`Inequality`), stacked in order into the
 step problem's C, l, u. A limit is built by its options, an entry of the config's ``limits``
 list chosen by its ``type`` tag, in the list's order (the order they combine in);

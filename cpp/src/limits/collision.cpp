@@ -1,0 +1,268 @@
+// Collision avoidance as inequality rows (prrr_pin.CollisionLimit), the velocity damper of
+// Faverjon and Tournassoud: for each pair (a, b) of bodies nearer than the influence distance
+// d_i, at distance d with witness points p_a, p_b and unit normal n from a to b (coal),
+//   n^T (J_b(p_b) - J_a(p_a)) qd >= -xi (d - d_s) / (d_i - d_s),
+// J the point Jacobians in world-aligned axes: the distance may shrink at xi [m/s] at most at
+// d_i, not at all at the safety distance d_s, and must grow inside it (penetration included:
+// coal's distance is then negative), at no more than xi or half what the joints' speed limits
+// allow along the row. Two rows a pair: its witness now, and the latest other point of a that
+// was its witness. A pair at d_i or farther has free rows (0 in [-inf, inf]).
+#include <coal/distance.h>
+#include <coal/shape/geometric_shapes.h>
+#include <nanobind/stl/pair.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+#include <pinocchio/algorithm/jacobian.hpp>
+
+#include <algorithm>
+#include <optional>
+#include <stdexcept>
+
+#include "../bindings.hpp"
+
+namespace prrr {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+constexpr double kSamePoint = 1e-6;  // [m] two witnesses this close are one point
+
+// a body: a coal shape on joint ``joint`` (0: fixed in the world) at ``placement`` in that
+// joint's frame
+struct Body {
+  std::shared_ptr<const coal::CollisionGeometry> shape;
+  int joint;
+  pinocchio::SE3 placement;
+};
+
+// the shape of ``kind`` from its parameters [m]: sphere (r), box (x, y, z: its sides), capsule
+// and cylinder (r, length along z), halfspace (n, d: the solid n.x <= d), convex (the hull of
+// the points, x y z each)
+std::shared_ptr<const coal::CollisionGeometry> shape(const std::string& kind,
+                                                     const VectorXd& p) {
+  auto needs = [&](Eigen::Index n) {
+    if (p.size() != n)
+      throw std::invalid_argument("a " + kind + " takes " + std::to_string(n) +
+                                  " parameters, got " + std::to_string(p.size()));
+  };
+  if (kind == "sphere") {
+    needs(1);
+    return std::make_shared<coal::Sphere>(p[0]);
+  }
+  if (kind == "box") {
+    needs(3);
+    return std::make_shared<coal::Box>(p[0], p[1], p[2]);
+  }
+  if (kind == "capsule") {
+    needs(2);
+    return std::make_shared<coal::Capsule>(p[0], p[1]);
+  }
+  if (kind == "cylinder") {
+    needs(2);
+    return std::make_shared<coal::Cylinder>(p[0], p[1]);
+  }
+  if (kind == "halfspace") {
+    needs(4);
+    return std::make_shared<coal::Halfspace>(Vec3(p[0], p[1], p[2]), p[3]);
+  }
+  if (kind == "convex") {
+    if (p.size() < 12 || p.size() % 3)
+      throw std::invalid_argument("a convex takes 4 points or more, x y z each");
+    auto points = std::make_shared<std::vector<coal::Vec3s>>();
+    for (Eigen::Index i = 0; i < p.size(); i += 3)
+      points->emplace_back(p[i], p[i + 1], p[i + 2]);
+    const auto n = static_cast<unsigned int>(points->size());
+    return std::shared_ptr<const coal::CollisionGeometry>(
+        coal::ConvexBase::convexHull(points, n, false, ""));
+  }
+  throw std::invalid_argument("no shape '" + kind +
+                              "' (sphere, box, capsule, cylinder, halfspace, convex)");
+}
+
+class CollisionLimit : public RowLimit {
+ public:
+  CollisionLimit(std::vector<Body> bodies, std::vector<std::pair<int, int>> pairs,
+                 VectorXd qdot_max, double influence_, double safety_, double gain_)
+      : RowLimit(2 * static_cast<int>(pairs.size())), influence(influence_), safety(safety_),
+        gain(gain_), bodies_(std::move(bodies)), pairs_(std::move(pairs)),
+        qdot_max_(std::move(qdot_max)), distance_(VectorXd::Zero(pairs_.size())),
+        last_(pairs_.size()), other_(pairs_.size()), point_(std::make_shared<coal::Sphere>(0.0)) {
+    if (!(safety < influence))
+      throw std::invalid_argument("the safety distance must be below the influence distance");
+    for (const auto& [a, b] : pairs_)
+      if (a < 0 || b < 0 || a >= static_cast<int>(bodies_.size()) ||
+          b >= static_cast<int>(bodies_.size()) || a == b)
+        throw std::invalid_argument("a pair names two different bodies of the list");
+    request_.enable_signed_distance = true;
+  }
+  // a copy that has seen no step (a pipeline's own)
+  std::unique_ptr<RowLimit> copy() const override {
+    auto fresh = std::make_unique<CollisionLimit>(*this);
+    for (auto& last : fresh->last_) last.reset();
+    for (auto& other : fresh->other_) other.reset();
+    return fresh;
+  }
+
+  struct Witness {
+    double d;
+    Vec3 p_a, p_b, n;
+  };
+
+  // rows 2k and 2k + 1 for pair k: its witness now, and the latest point of body a elsewhere
+  // that was its witness (two ends of a bar along a floor take turns as the witness: held one
+  // at a time, the other would sink a step each turn)
+  void rows(State& state, const VectorXd&, double, Eigen::Ref<MatrixXd> C,
+            Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
+    const int nv = state.model.nv;
+    if (J_a_.cols() != nv) J_a_ = J_b_ = Matrix6x::Zero(6, nv);
+    for (size_t k = 0; k < pairs_.size(); ++k) {
+      const auto [a, b] = pairs_[k];
+      const Witness now = witness(state, a, b);
+      distance_[k] = now.d;
+      damper(state, a, b, now, C.row(2 * k), l[2 * k], u[2 * k]);
+      const Vec3 here = placement(state, a).actInv(now.p_a);
+      if (last_[k] && !same(*last_[k], here)) other_[k] = last_[k];
+      last_[k] = here;
+      // the same point twice would be a repeated row, which the solvers take badly
+      if (other_[k] && !same(*other_[k], here)) {
+        const Vec3 point = placement(state, a).act(*other_[k]);
+        damper(state, a, b, witness_of(point, state, b), C.row(2 * k + 1), l[2 * k + 1],
+               u[2 * k + 1]);
+      } else {
+        free_row(C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
+      }
+    }
+  }
+
+  // the pair's distance [m], witness points and normal from a to b at the state's q
+  Witness witness(State& state, int a, int b) {
+    result_.clear();
+    const double d = coal::distance(bodies_[a].shape.get(), transform(placement(state, a)),
+                                    bodies_[b].shape.get(), transform(placement(state, b)),
+                                    request_, result_);
+    return {d, result_.nearest_points[0], result_.nearest_points[1], result_.normal};
+  }
+
+  const double influence, safety, gain;  // d_i, d_s [m], xi [m/s]
+  const std::vector<std::pair<int, int>>& pairs() const { return pairs_; }
+  const VectorXd& distance() const { return distance_; }  // at the last rows, per pair [m]
+
+ private:
+  static bool same(const Vec3& p, const Vec3& q) { return (p - q).norm() <= kSamePoint; }
+  // the world point ``point`` [m] against body b
+  Witness witness_of(const Vec3& point, State& state, int b) {
+    result_.clear();
+    const double d = coal::distance(point_.get(), coal::Transform3s(Eigen::Matrix3d::Identity(),
+                                                                    point),
+                                    bodies_[b].shape.get(), transform(placement(state, b)),
+                                    request_, result_);
+    return {d, point, result_.nearest_points[1], result_.normal};
+  }
+  // the damper's row for a pair at witness w: free beyond d_i; inside d_s the pair separates
+  // at half the speed the joints' velocity limits allow along it at most, or at xi if less
+  // (a start deep inside would otherwise ask more than the joints can give)
+  template <class Row>
+  void damper(State& state, int a, int b, const Witness& w, Row row, double& low, double& high) {
+    if (w.d >= influence) return free_row(row, low, high);
+    row = w.n.transpose() *
+          (point_jacobian(state, b, w.p_b, J_b_) - point_jacobian(state, a, w.p_a, J_a_));
+    const double reach = 0.5 * row.cwiseAbs().dot(qdot_max_);
+    low = std::min(-gain * (w.d - safety) / (influence - safety), std::min(gain, reach));
+    high = kInf;
+  }
+  template <class Row>
+  static void free_row(Row row, double& low, double& high) {
+    row.setZero();
+    low = -kInf;
+    high = kInf;
+  }
+  pinocchio::SE3 placement(State& state, int body) const {
+    const Body& it = bodies_[body];
+    return it.joint ? state.data.oMi[it.joint] * it.placement : it.placement;
+  }
+  static coal::Transform3s transform(const pinocchio::SE3& M) {
+    return coal::Transform3s(M.rotation(), M.translation());
+  }
+  // (3, nv) the world velocity of point p [m] carried by the body's joint: v_j + w_j x (p - o_j)
+  Eigen::Matrix<double, 3, Eigen::Dynamic> point_jacobian(State& state, int body, const Vec3& p,
+                                                          Matrix6x& J) const {
+    const int joint = bodies_[body].joint;
+    if (!joint) return Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, J.cols());
+    J.setZero();
+    pinocchio::getJointJacobian(state.model, state.data, joint, pinocchio::LOCAL_WORLD_ALIGNED,
+                                J);
+    const Vec3 r = p - state.data.oMi[joint].translation();
+    Eigen::Matrix<double, 3, Eigen::Dynamic> Jp = J.topRows<3>();
+    for (int k = 0; k < J.cols(); ++k) Jp.col(k) -= r.cross(J.col(k).tail<3>());
+    return Jp;
+  }
+
+  std::vector<Body> bodies_;
+  std::vector<std::pair<int, int>> pairs_;
+  VectorXd qdot_max_;  // (nv,) the joints' speed limits [m/s or rad/s], inf where none
+  VectorXd distance_;
+  // each pair's witness on a at the last step and the latest one before that elsewhere on a,
+  // in a's frame
+  std::vector<std::optional<Vec3>> last_, other_;
+  std::shared_ptr<const coal::Sphere> point_;
+  coal::DistanceRequest request_;
+  coal::DistanceResult result_;
+  Matrix6x J_a_, J_b_;
+};
+
+const Bound python_face([](nb::module_& m) {
+  nb::class_<CollisionLimit, RowLimit>(
+      m, "CollisionLimit",
+      "a row per pair of bodies: n^T (J_b(p_b) - J_a(p_a)) qd >= -gain (d - safety) / "
+      "(influence - safety) where the pair is nearer than ``influence`` [m]")
+      .def("__init__",
+           [](CollisionLimit* limit, const std::vector<std::string>& kinds,
+              const std::vector<VectorXd>& parameters, const std::vector<int>& joints,
+              const std::vector<Eigen::Matrix4d>& placements,
+              std::vector<std::pair<int, int>> pairs, VectorXd qdot_max, double influence,
+              double safety, double gain) {
+             const size_t n = kinds.size();
+             if (parameters.size() != n || joints.size() != n || placements.size() != n)
+               throw std::invalid_argument("a body needs a kind, parameters, a joint and a "
+                                           "placement");
+             std::vector<Body> bodies;
+             for (size_t i = 0; i < n; ++i)
+               bodies.push_back({shape(kinds[i], parameters[i]), joints[i],
+                                 pinocchio::SE3(placements[i])});
+             new (limit) CollisionLimit(std::move(bodies), std::move(pairs),
+                                        std::move(qdot_max), influence, safety, gain);
+           },
+           nb::arg("kinds"), nb::arg("parameters"), nb::arg("joints"), nb::arg("placements"),
+           nb::arg("pairs"), nb::arg("qdot_max"), nb::arg("influence"), nb::arg("safety"),
+           nb::arg("gain"),
+           "bodies i (a shape ``kinds[i]`` of ``parameters[i]`` on joint ``joints[i]``, 0 the "
+           "world, at the (4, 4) ``placements[i]`` in its frame) and the ``pairs`` of them kept "
+           "apart; ``qdot_max`` (nv,) the joints' speed limits, inf where none")
+      .def_ro("influence", &CollisionLimit::influence, "d_i [m]")
+      .def_ro("safety", &CollisionLimit::safety, "d_s [m]")
+      .def_ro("gain", &CollisionLimit::gain, "xi [m/s]")
+      .def_prop_ro("pairs", &CollisionLimit::pairs)
+      .def_prop_ro("distance",
+                   [](const CollisionLimit& c) { return VectorXd(c.distance()); },
+                   "(pairs,) each pair's distance at the last rows computed [m]")
+      .def(
+          "witnesses",
+          [](CollisionLimit& c, State& state) {
+            const int n = static_cast<int>(c.pairs().size());
+            VectorXd d(n);
+            RowMatrix p_a(n, 3), p_b(n, 3), normal(n, 3);
+            for (int r = 0; r < n; ++r) {
+              const auto w = c.witness(state, c.pairs()[r].first, c.pairs()[r].second);
+              d[r] = w.d;
+              p_a.row(r) = w.p_a;
+              p_b.row(r) = w.p_b;
+              normal.row(r) = w.n;
+            }
+            return nb::make_tuple(d, p_a, p_b, normal);
+          },
+          nb::arg("state"),
+          "(d (pairs,) [m], p_a, p_b (pairs, 3) [m], n (pairs, 3)) at the state's q: each "
+          "pair's signed distance, its witness points and the unit normal from a to b");
+});
+
+}  // namespace
+}  // namespace prrr

@@ -1,0 +1,215 @@
+"""The collision limit: coal's distances and witness points against closed forms of the PRRR's
+planar kinematics, each row against finite differences of its pair's distance, a run kept off
+a floor that the same run without the limit goes through, a start in penetration that moves
+out, and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import LINKS, PRRR_URDF, Q_START, paper_fk, random_prrr_q
+
+import prrr_pin
+from prrr_pin.config import parse_config
+from prrr_pin.errors import ConfigError, InputError
+from prrr_pin.experiment import build
+from prrr_pin.step.limits.collision import (
+    Body,
+    CapsuleObstacle,
+    CollisionLimit,
+    HalfspaceObstacle,
+    SphereObstacle,
+    obstacle_body,
+    robot_bodies,
+)
+from prrr_pin.step.state import KinematicState
+
+HALF = 0.025  # the PRRR's links are bars 5 cm square
+FLOOR = -1.4  # [m] a floor the links go through on the paper's circle without the limit
+VMAX = np.array([0.5, 1.0, 1.0, 1.0])  # the PRRR's speed limits [m/s, rad/s]
+
+
+def lowest_corner(q: np.ndarray, link: int) -> float:
+    """The least height [m] of link ``link`` (1 to 3) of the PRRR, from its planar kinematics:
+    each link a bar from its joint along the angle q1 + ... + qi (x-z plane), 5 cm across."""
+    origin, angle = np.array([q[0], 0.0]), 0.0
+    for i in range(link):
+        angle += q[i + 1]
+        if i < link - 1:
+            origin = origin + LINKS[i] * np.array([np.cos(angle), np.sin(angle)])
+    along, across = np.array([np.cos(angle), np.sin(angle)]), np.array([-np.sin(angle),
+                                                                         np.cos(angle)])
+    return min((origin + s * along + w * across)[1]
+               for s in (0.0, LINKS[link - 1]) for w in (-HALF, HALF))
+
+
+@pytest.fixture(scope="module")
+def floor_limit(prrr) -> CollisionLimit:
+    bodies = robot_bodies(prrr)
+    floor = obstacle_body(HalfspaceObstacle(type="halfspace", offset=FLOOR), 0)
+    return CollisionLimit([*bodies, floor], [(i, len(bodies)) for i in (1, 2, 3)], VMAX, 0.1,
+                          0.02, 0.5)
+
+
+def test_the_prrr_collides_as_its_three_bars_and_its_carriage(prrr) -> None:
+    bodies = robot_bodies(prrr)
+    assert [(b.kind, b.joint) for b in bodies] == [("box", 1), ("box", 2), ("box", 3), ("box", 4)]
+    np.testing.assert_allclose(bodies[1].parameters, [1.0, 0.05, 0.05])
+
+
+def test_distances_to_a_floor_are_the_lowest_corners_height(prrr, floor_limit) -> None:
+    state, rng = KinematicState(prrr), np.random.default_rng(1)
+    for _ in range(30):
+        q = random_prrr_q(rng)
+        state.update(q)
+        d, p_a, p_b, n = floor_limit.witnesses(state)
+        expected = [lowest_corner(q, link) - FLOOR for link in (1, 2, 3)]
+        np.testing.assert_allclose(d, expected, atol=1e-9)
+        np.testing.assert_allclose(p_a[:, 2] - p_b[:, 2], d, atol=1e-9)  # straight down
+        np.testing.assert_allclose(n, np.tile([0.0, 0.0, -1.0], (3, 1)), atol=1e-9)
+
+
+def test_distance_between_the_hand_and_a_ball_is_the_centres_less_the_radii(prrr) -> None:
+    tip = np.eye(4)
+    tip[0, 3] = LINKS[2]  # the hand, at the end of link3 (joint 4)
+    hand = Body("hand", "sphere", np.array([0.05]), 4, tip)
+    ball = obstacle_body(SphereObstacle(type="sphere", radius=0.1, position=(1.2, 0.0, -0.4)), 0)
+    limit = CollisionLimit([hand, ball], [(0, 1)], VMAX, 0.1, 0.02, 0.5)
+    state, rng = KinematicState(prrr), np.random.default_rng(2)
+    for _ in range(20):
+        q = random_prrr_q(rng)
+        state.update(q)
+        d, p_a, p_b, n = limit.witnesses(state)
+        hand_xz, ball_xz = paper_fk(q), np.array([1.2, -0.4])
+        gap = np.linalg.norm(ball_xz - hand_xz)
+        np.testing.assert_allclose(d[0], gap - 0.15, atol=1e-8)
+        unit = (ball_xz - hand_xz) / gap
+        np.testing.assert_allclose(n[0][[0, 2]], unit, atol=1e-8)
+        np.testing.assert_allclose(p_a[0][[0, 2]], hand_xz + 0.05 * unit, atol=1e-8)
+        np.testing.assert_allclose(p_b[0][[0, 2]], ball_xz - 0.1 * unit, atol=1e-8)
+
+
+def test_each_row_is_its_pairs_distance_rate(prrr) -> None:
+    """n^T (J_b - J_a) qd against the central difference of coal's distance along qd, for
+    boxes against a floor, a ball and a tilted box."""
+    bodies = robot_bodies(prrr)
+    scene = [obstacle_body(HalfspaceObstacle(type="halfspace", offset=FLOOR), 0),
+             obstacle_body(SphereObstacle(type="sphere", radius=0.2, position=(1.0, 0, -0.8)), 1),
+             obstacle_body(prrr_pin.step.limits.collision.BoxObstacle(
+                 type="box", size=(0.3, 0.3, 0.3), position=(0.5, 0, -1.0), rpy=(0, 0.3, 0)), 2)]
+    pairs = [(i, len(bodies) + k) for i in (1, 2, 3) for k in range(3)]
+    limit = CollisionLimit([*bodies, *scene], pairs, VMAX, 10.0, 0.02, 0.5)  # every pair near
+    state, rng, h = KinematicState(prrr), np.random.default_rng(3), 1e-6
+    for _ in range(20):
+        q, qd = random_prrr_q(rng), rng.normal(size=4)
+        state.update(q)
+        C, _, high = limit.rows(state, np.zeros(4), 0.001)
+        C = C[0::2]  # the witness rows (the odd ones hold the last call's witnesses)
+        state.update(q + h * qd)
+        ahead = limit.witnesses(state)[0]
+        state.update(q - h * qd)
+        behind = limit.witnesses(state)[0]
+        np.testing.assert_allclose(C @ qd, (ahead - behind) / (2 * h), atol=1e-6)
+        assert np.all(np.isinf(high))
+
+
+def test_a_pair_beyond_the_influence_distance_has_a_free_row(prrr, floor_limit) -> None:
+    state = KinematicState(prrr)
+    state.update(np.array([0.0, 1.0, 0.0, 0.0]))  # the arm raised: every link far above
+    C, low, high = floor_limit.rows(state, np.zeros(4), 0.001)
+    assert np.all(C == 0.0) and np.all(np.isneginf(low)) and np.all(np.isposinf(high))
+
+
+def floor_run(limit: bool, q0: list[float] | None = None, duration: float = 6.283185307179586):
+    limits = [{"type": "velocity"}, {"type": "position"}]
+    if limit:
+        limits.append({"type": "collision", "influence": 0.1, "safety": 0.02, "gain": 0.5,
+                       "obstacles": [{"type": "halfspace", "offset": FLOOR, "name": "floor"}]})
+    config = parse_config({
+        "robot": {"urdf": str(PRRR_URDF), "q0": q0 or Q_START.tolist()},
+        "ik": {"method": "drift_qp", "K": 10.0, "wt": 300.0},
+        "objective": [{"type": "kinetic"}, {"type": "potential", "wp": 0.5}],
+        "limits": limits,
+        "trajectory": {"type": "paper_circle", "dt": 0.001, "duration": duration},
+    }, "test")
+    return build(config).simulate()
+
+
+def least_height(q: np.ndarray) -> np.ndarray:
+    """(steps,) the lowest corner of the three links above the floor [m]."""
+    return np.array([min(lowest_corner(qk, link) for link in (1, 2, 3)) for qk in q]) - FLOOR
+
+
+def test_the_limit_keeps_the_paper_circle_off_a_floor_it_otherwise_goes_through() -> None:
+    free, kept = floor_run(limit=False), floor_run(limit=True)
+    assert least_height(free.q).min() < -0.2  # without the limit the links go 0.25 m through
+    assert np.all(kept.status == 0)
+    # d_s = 20 mm, met to the measured 0.02 mm margin of one step's linearisation (it held
+    # 20.016 mm at the least with both ends of a bar held, 5.5 mm with the witness alone)
+    assert least_height(kept.q).min() > 0.02 - 2e-5
+
+
+def test_a_start_in_penetration_moves_out() -> None:
+    # the arm straight down at 80 deg: links 2 and 3 through the floor
+    run = floor_run(limit=True, q0=[0.0, -1.4, 0.0, 0.0], duration=1.0)
+    heights = least_height(run.q)
+    assert heights[0] < 0.0 and heights[-1] > heights[0]
+    assert np.all(np.diff(heights) > -1e-4)  # never deeper than the witness switching allows
+
+
+@pytest.mark.parametrize("entry, message", [
+    ({"safety": 0.2, "influence": 0.1}, "safety 0.2 must be below influence 0.1"),
+    ({"obstacles": [{"type": "cone"}]}, "limits[2].obstacles[0].type: Input tag 'cone'"),
+    ({"obstacles": [], "self_collision": False}, "nothing to keep apart"),
+    ({"links": ["link9"], "obstacles": [{"type": "sphere", "radius": 0.1}]},
+     "limits[2].links: "),
+])
+def test_bad_entries_are_one_line_naming_the_key(entry: dict, message: str) -> None:
+    data = {"robot": {"urdf": str(PRRR_URDF)}, "ik": {"method": "qp"},
+            "limits": [{"type": "velocity"}, {"type": "position"}, {"type": "collision", **entry}],
+            "trajectory": {"type": "paper_circle", "duration": 0.1}}
+    with pytest.raises(ConfigError) as caught:
+        build(parse_config(data, "test"))
+    assert message in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_analytic_refuses_the_collision_limit() -> None:
+    data = {"robot": {"urdf": str(PRRR_URDF)}, "ik": {"method": "analytic"},
+            "limits": [{"type": "velocity"}, {"type": "collision",
+                                              "obstacles": [{"type": "sphere", "radius": 0.1}]}],
+            "trajectory": {"type": "paper_circle", "duration": 0.1}}
+    with pytest.raises(ConfigError, match="collision"):
+        build(parse_config(data, "test"))
+
+
+def test_the_safety_distance_is_below_the_influence_distance() -> None:
+    with pytest.raises(InputError, match="safety"):
+        CollisionLimit([], [], VMAX, 0.1, 0.1, 0.5)
+
+
+def test_self_collision_pairs_the_bodies_that_are_not_neighbours() -> None:
+    data = {"robot": {"urdf": str(PRRR_URDF)}, "ik": {"method": "qp"},
+            "limits": [{"type": "velocity"}, {"type": "collision", "self_collision": True}],
+            "trajectory": {"type": "paper_circle", "duration": 0.1}}
+    limit = build(parse_config(data, "test")).limits.limits[-1]
+    assert limit.pair_names() == ["carriage_0 - link2_0", "carriage_0 - link3_0",
+                                  "link1_0 - link3_0"]
+    assert limit.n_rows == 6  # two a pair
+
+
+def test_distance_between_the_hand_and_a_capsule_is_to_its_segment_less_the_radii(prrr) -> None:
+    tip = np.eye(4)
+    tip[0, 3] = LINKS[2]
+    hand = Body("hand", "sphere", np.array([0.05]), 4, tip)
+    # its axis turned from z onto x by a pitch of 90 deg: the segment x in [0.75, 1.25], z -0.5
+    bar = obstacle_body(CapsuleObstacle(type="capsule", radius=0.1, length=0.5,
+                                        position=(1.0, 0.0, -0.5), rpy=(0.0, np.pi / 2, 0.0)), 0)
+    limit = CollisionLimit([hand, bar], [(0, 1)], VMAX, 0.1, 0.02, 0.5)
+    state, rng = KinematicState(prrr), np.random.default_rng(4)
+    for _ in range(20):
+        q = random_prrr_q(rng)
+        state.update(q)
+        hand_xz = paper_fk(q)
+        nearest = np.array([np.clip(hand_xz[0], 0.75, 1.25), -0.5])
+        expected = np.linalg.norm(hand_xz - nearest) - 0.15
+        np.testing.assert_allclose(limit.witnesses(state)[0][0], expected, atol=1e-8)
