@@ -47,5 +47,5 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION prrr_pin)
 # the releases it links: the wheels' shared libraries carry no version in their names, so
 # prrr_pin loads the core only beside these (prrr_pin/native.py)
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/_core_build.txt"
-     "pin ${pinocchio_VERSION}\nproxsuite ${proxsuite_VERSION}\n")
+     "pin ${pinocchio_VERSION}\nproxsuite ${proxsuite_VERSION}\ncoal ${coal_VERSION}\n")
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core_build.txt" DESTINATION prrr_pin)

@@ -1,7 +1,7 @@
-"""The wheel's pin and proxsuite requirements (a scikit-build-core dynamic-metadata provider):
-exactly the releases of the build environment, whose headers and libraries the core is compiled
-and linked against. Their shared libraries carry no version in their names, so a core beside
-other releases would load and misbehave; pip keeps the pair together instead."""
+"""The wheel's pin, proxsuite and coal requirements (a scikit-build-core dynamic-metadata
+provider): exactly the releases of the build environment, whose headers and libraries the core
+is compiled and linked against. Their shared libraries carry no version in their names, so a
+core beside other releases would load and misbehave; pip keeps them together instead."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from collections.abc import Mapping
 from importlib.metadata import version
 from typing import Any
 
-LINKED = ("pin", "proxsuite")
+LINKED = ("pin", "proxsuite", "coal")
 
 
 def dynamic_metadata(settings: Mapping[str, Any], project: Mapping[str, Any]) -> dict[str, Any]:

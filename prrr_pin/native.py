@@ -1,8 +1,8 @@
 """The compiled core, ``prrr_pin._core`` (``cpp/``, built with the package), loaded once: the
 C++ parts and step loop, and the constants, statuses and solver settings they are defined with
-(Python reads them from here). The pin and proxsuite releases it was built against are checked
-first: their shared libraries carry no version in their names, so beside other releases the
-core would load and misbehave."""
+(Python reads them from here). The pin, proxsuite and coal releases it was built against are
+checked first: their shared libraries carry no version in their names, so beside other
+releases the core would load and misbehave."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ REINSTALL = "pip install --force-reinstall --no-deps --no-build-isolation prrr_p
 
 
 def built_for() -> dict[str, str] | None:
-    """The pin and proxsuite releases the core was built against, read beside it without
+    """The pin, proxsuite and coal releases the core was built against, read beside it without
     loading it (None: no core built)."""
     spec = find_spec(f"{__package__}._core")
     if spec is None or spec.origin is None:

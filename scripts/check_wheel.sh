@@ -22,14 +22,14 @@ trap 'rm -rf "$work"' EXIT
     --wheel-dir "$work/dist" .
 wheel=$(ls "$work"/dist/prrr_pin-*.whl)
 echo "built $(basename "$wheel")"
-for linked in pin proxsuite; do
+for linked in pin proxsuite coal; do
     want="Requires-Dist: $linked==$(grep -i "^$linked==" "$lock" | cut -d= -f3)"
     if ! unzip -p "$wheel" '*.dist-info/METADATA' | grep -qx "$want"; then
         echo "the wheel should declare the release its core is built against: $want" >&2
         exit 1
     fi
 done
-echo "it requires the pin and proxsuite it is built against"
+echo "it requires the pin, proxsuite and coal it is built against"
 # in a build folder of its own: the checkout's remembers the compiler it found
 if CXX=/nonexistent/c++ "$work/build/bin/python" -m pip wheel --no-deps --no-build-isolation \
     -C build-dir="$work/plain-build" --wheel-dir "$work/plain" . > "$work/plain.log" 2>&1; then

@@ -19,7 +19,7 @@ else:  # the oldest Python declared
     import tomli as tomllib
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
-LINKED = ("pin", "proxsuite")  # the core's headers and libraries
+LINKED = ("pin", "proxsuite", "coal")  # the core's headers and libraries
 
 
 def test_the_package_and_its_data_are_mapped() -> None:
