@@ -194,8 +194,8 @@ def _adjacent(robot: Robot, a: Body, b: Body) -> bool:
 class CollisionLimitOptions(LimitOptions):
     type: Literal["collision"]
     """The robot's collision geometry kept out of the obstacles (and out of itself with
-    ``self: true``), as velocity-damper rows; the qp, drift_qp and prioritized methods honour
-    it."""
+    ``self_collision: true``), as velocity-damper rows; the qp, drift_qp and prioritized
+    methods honour it."""
     influence: PositiveFloat = 0.10
     """d_i: a pair nearer than this gets a row [m]."""
     safety: NonNegativeFloat = 0.02
