@@ -84,8 +84,8 @@ class CollisionLimit : public RowLimit {
                  VectorXd qdot_max, double influence_, double safety_, double gain_)
       : RowLimit(2 * static_cast<int>(pairs.size())), influence(influence_), safety(safety_),
         gain(gain_), bodies_(std::move(bodies)), pairs_(std::move(pairs)),
-        qdot_max_(std::move(qdot_max)), distance_(VectorXd::Zero(pairs_.size())),
-        last_(pairs_.size()), other_(pairs_.size()), point_(std::make_shared<coal::Sphere>(0.0)) {
+        qdot_max_(std::move(qdot_max)), last_(pairs_.size()), other_(pairs_.size()),
+        point_(std::make_shared<coal::Sphere>(0.0)) {
     if (!(safety < influence))
       throw std::invalid_argument("the safety distance must be below the influence distance");
     for (const auto& [a, b] : pairs_)
@@ -113,20 +113,23 @@ class CollisionLimit : public RowLimit {
   void rows(State& state, const VectorXd&, double, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
     const int nv = state.model.nv;
-    if (J_a_.cols() != nv) J_a_ = J_b_ = Matrix6x::Zero(6, nv);
+    if (J6_.cols() != nv) {
+      J6_ = Matrix6x::Zero(6, nv);
+      J_a_ = J_b_ = PointJacobian::Zero(3, nv);
+    }
     for (size_t k = 0; k < pairs_.size(); ++k) {
       const auto [a, b] = pairs_[k];
-      const Witness now = witness(state, a, b);
-      distance_[k] = now.d;
+      const pinocchio::SE3 on_a = placement(state, a), on_b = placement(state, b);
+      const Witness now = witness(*bodies_[a].shape, on_a, b, on_b);
       damper(state, a, b, now, C.row(2 * k), l[2 * k], u[2 * k]);
-      const Vec3 here = placement(state, a).actInv(now.p_a);
+      const Vec3 here = on_a.actInv(now.p_a);
       if (last_[k] && !same(*last_[k], here)) other_[k] = last_[k];
       last_[k] = here;
       // the same point twice would be a repeated row, which the solvers take badly
       if (other_[k] && !same(*other_[k], here)) {
-        const Vec3 point = placement(state, a).act(*other_[k]);
-        damper(state, a, b, witness_of(point, state, b), C.row(2 * k + 1), l[2 * k + 1],
-               u[2 * k + 1]);
+        const pinocchio::SE3 at_point(Eigen::Matrix3d::Identity(), on_a.act(*other_[k]));
+        damper(state, a, b, witness(*point_, at_point, b, on_b), C.row(2 * k + 1),
+               l[2 * k + 1], u[2 * k + 1]);
       } else {
         free_row(C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
       }
@@ -135,27 +138,23 @@ class CollisionLimit : public RowLimit {
 
   // the pair's distance [m], witness points and normal from a to b at the state's q
   Witness witness(State& state, int a, int b) {
-    result_.clear();
-    const double d = coal::distance(bodies_[a].shape.get(), transform(placement(state, a)),
-                                    bodies_[b].shape.get(), transform(placement(state, b)),
-                                    request_, result_);
-    return {d, result_.nearest_points[0], result_.nearest_points[1], result_.normal};
+    return witness(*bodies_[a].shape, placement(state, a), b, placement(state, b));
   }
 
   const double influence, safety, gain;  // d_i, d_s [m], xi [m/s]
   const std::vector<std::pair<int, int>>& pairs() const { return pairs_; }
-  const VectorXd& distance() const { return distance_; }  // at the last rows, per pair [m]
 
  private:
+  using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic>;
   static bool same(const Vec3& p, const Vec3& q) { return (p - q).norm() <= kSamePoint; }
-  // the world point ``point`` [m] against body b
-  Witness witness_of(const Vec3& point, State& state, int b) {
+  // ``shape`` at ``pose`` against body b at ``on_b``: the distance [m], the witness points and
+  // the normal from the shape to b
+  Witness witness(const coal::CollisionGeometry& shape, const pinocchio::SE3& pose, int b,
+                  const pinocchio::SE3& on_b) {
     result_.clear();
-    const double d = coal::distance(point_.get(), coal::Transform3s(Eigen::Matrix3d::Identity(),
-                                                                    point),
-                                    bodies_[b].shape.get(), transform(placement(state, b)),
-                                    request_, result_);
-    return {d, point, result_.nearest_points[1], result_.normal};
+    const double d = coal::distance(&shape, transform(pose), bodies_[b].shape.get(),
+                                    transform(on_b), request_, result_);
+    return {d, result_.nearest_points[0], result_.nearest_points[1], result_.normal};
   }
   // the damper's row for a pair at witness w: free beyond d_i; inside d_s the pair separates
   // at half the speed the joints' velocity limits allow along it at most, or at xi if less
@@ -163,8 +162,9 @@ class CollisionLimit : public RowLimit {
   template <class Row>
   void damper(State& state, int a, int b, const Witness& w, Row row, double& low, double& high) {
     if (w.d >= influence) return free_row(row, low, high);
-    row = w.n.transpose() *
-          (point_jacobian(state, b, w.p_b, J_b_) - point_jacobian(state, a, w.p_a, J_a_));
+    point_jacobian(state, a, w.p_a, J_a_);
+    point_jacobian(state, b, w.p_b, J_b_);
+    row.noalias() = w.n.transpose() * (J_b_ - J_a_);
     const double reach = 0.5 * row.cwiseAbs().dot(qdot_max_);
     low = std::min(-gain * (w.d - safety) / (influence - safety), std::min(gain, reach));
     high = kInf;
@@ -182,31 +182,33 @@ class CollisionLimit : public RowLimit {
   static coal::Transform3s transform(const pinocchio::SE3& M) {
     return coal::Transform3s(M.rotation(), M.translation());
   }
-  // (3, nv) the world velocity of point p [m] carried by the body's joint: v_j + w_j x (p - o_j)
-  Eigen::Matrix<double, 3, Eigen::Dynamic> point_jacobian(State& state, int body, const Vec3& p,
-                                                          Matrix6x& J) const {
+  // into Jp (3, nv): the world velocity of point p [m] carried by the body's joint,
+  // v_j + w_j x (p - o_j)
+  void point_jacobian(State& state, int body, const Vec3& p, PointJacobian& Jp) {
     const int joint = bodies_[body].joint;
-    if (!joint) return Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, J.cols());
-    J.setZero();
+    if (!joint) {
+      Jp.setZero();
+      return;
+    }
+    J6_.setZero();
     pinocchio::getJointJacobian(state.model, state.data, joint, pinocchio::LOCAL_WORLD_ALIGNED,
-                                J);
+                                J6_);
     const Vec3 r = p - state.data.oMi[joint].translation();
-    Eigen::Matrix<double, 3, Eigen::Dynamic> Jp = J.topRows<3>();
-    for (int k = 0; k < J.cols(); ++k) Jp.col(k) -= r.cross(J.col(k).tail<3>());
-    return Jp;
+    Jp = J6_.topRows<3>();
+    for (int k = 0; k < J6_.cols(); ++k) Jp.col(k) -= r.cross(J6_.col(k).tail<3>());
   }
 
   std::vector<Body> bodies_;
   std::vector<std::pair<int, int>> pairs_;
   VectorXd qdot_max_;  // (nv,) the joints' speed limits [m/s or rad/s], inf where none
-  VectorXd distance_;
   // each pair's witness on a at the last step and the latest one before that elsewhere on a,
   // in a's frame
   std::vector<std::optional<Vec3>> last_, other_;
-  std::shared_ptr<const coal::Sphere> point_;
+  std::shared_ptr<const coal::Sphere> point_;  // a point, as coal's shape
   coal::DistanceRequest request_;
   coal::DistanceResult result_;
-  Matrix6x J_a_, J_b_;
+  Matrix6x J6_;
+  PointJacobian J_a_, J_b_;
 };
 
 const Bound python_face([](nb::module_& m) {
@@ -241,9 +243,6 @@ const Bound python_face([](nb::module_& m) {
       .def_ro("safety", &CollisionLimit::safety, "d_s [m]")
       .def_ro("gain", &CollisionLimit::gain, "xi [m/s]")
       .def_prop_ro("pairs", &CollisionLimit::pairs)
-      .def_prop_ro("distance",
-                   [](const CollisionLimit& c) { return VectorXd(c.distance()); },
-                   "(pairs,) each pair's distance at the last rows computed [m]")
       .def(
           "witnesses",
           [](CollisionLimit& c, State& state) {
