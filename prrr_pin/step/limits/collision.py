@@ -102,13 +102,16 @@ def _pose(position: Sequence[float], rpy: Sequence[float]) -> np.ndarray:
     return pose
 
 
-class _Placed(Section):
+class _Obstacle(Section):
+    name: Text | None = None
+    """Its name in messages and in the summary; default: its type and its index."""
+
+
+class _Placed(_Obstacle):
     position: Vector3 = (0.0, 0.0, 0.0)
     """Its centre in the world [m]."""
     rpy: Vector3 = (0.0, 0.0, 0.0)
     """Its orientation in the world: roll, pitch, yaw [rad] (URDF's order)."""
-    name: Text | None = None
-    """Its name in messages and in the summary; default: its type and its index."""
 
 
 class SphereObstacle(_Placed):
@@ -151,15 +154,13 @@ class CylinderObstacle(_Round):
     """A cylinder, its axis along its own z."""
 
 
-class HalfspaceObstacle(Section):
+class HalfspaceObstacle(_Obstacle):
     type: Literal["halfspace"]
     """Everything on one side of a plane: a floor, a wall."""
     normal: Vector3 = (0.0, 0.0, 1.0)
     """The plane's normal, pointing out of the solid (default: up, a floor)."""
     offset: FiniteFloat = 0.0
     """The solid is normal . x <= offset, normal made unit [m] (a floor at height h: h)."""
-    name: Text | None = None
-    """Its name in messages and in the summary; default: its type and its index."""
 
     @model_validator(mode="after")
     def _normal_not_zero(self) -> HalfspaceObstacle:
