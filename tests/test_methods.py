@@ -655,6 +655,27 @@ def test_general_inequality_rows_are_met_and_the_answer_is_cvxopts(make, seed: i
     assert np.all(result.qdot >= lower - 1e-9) and np.all(result.qdot <= upper + 1e-9)
 
 
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("make", [BoundedQP, DriftQP, Prioritized])
+def test_rows_without_a_bound_leave_the_answer_as_it_is(make, seed: int) -> None:
+    """Rows with l = -inf and u = inf (a far pair's) stay out of proxsuite: each step's answer
+    is the one of the problem without them, whichever rows are free from step to step."""
+    terms, v, lower, upper, (C, low, high) = with_rows(seed)
+    rng = np.random.default_rng(seed)
+    wide, narrow = make(4, 2, n_in=4), make(4, 2, n_in=2)
+    for free in ([False, False], [True, False], [False, True], [True, True], [False, False]):
+        bounded = ~np.array(free)
+        step = problem(terms, v, lower, upper, n_in=4)
+        step.C = np.vstack([C, rng.standard_normal((2, 4))])
+        step.l = np.r_[np.where(bounded, low, -np.inf), -np.inf, -np.inf]
+        step.u = np.r_[np.where(bounded, high, np.inf), np.inf, np.inf]
+        alone = problem(terms, v, lower, upper, n_in=2)
+        alone.C, alone.l, alone.u = step.C[:2], step.l[:2], step.u[:2]
+        ours, theirs = wide.solve(step), narrow.solve(alone)
+        assert ours.status == theirs.status
+        np.testing.assert_allclose(ours.qdot, theirs.qdot, atol=1e-9)
+
+
 def scaled_steps(scaling: str):
     """bounded_qp with the given scaling policy: per SCALED step (J, v, box, qdot, alpha,
     W, c), from the recorded arrays."""

@@ -1,6 +1,7 @@
 #include "proxqp.hpp"
 
 #include <cmath>
+#include <map>
 
 #include <Eigen/SVD>
 #include <proxsuite/proxqp/dense/dense.hpp>
@@ -29,9 +30,34 @@ double seconds_since(clock_type::time_point start) {
   return std::chrono::duration<double>(clock_type::now() - start).count();
 }
 
+// proxsuite's dense problems, one for each number of bounded rows met: a row limit's row
+// without a bound (a far pair of the collision limit) stays out of proxsuite, whose cost grows
+// with its rows. The problem of one count is built on its first step and updated after.
 struct ProxQP::Impl {
-  Impl(int n, int n_eq, int n_in) : qp(n, n_eq, n_in, true) {}
-  pq::dense::QP<double> qp;
+  Impl(int n_, int n_eq_, int n_in) : n(n_), n_eq(n_eq_), C(n_in, n_), l(n_in), u(n_in) {}
+  // the problem of n_rows bounded rows, made with prrr_pin's settings on its first step (its
+  // dense backend proxsuite's choice for its size)
+  pq::dense::QP<double>& of(int n_rows) {
+    auto& qp = problems[n_rows];
+    if (!qp) {
+      qp = std::make_unique<pq::dense::QP<double>>(n, n_eq, n_rows, true);
+      auto& s = qp->settings;
+#define PRRR_SET(setting, value) s.setting = value;
+      PRRR_QP_SETTINGS(PRRR_SET)
+#undef PRRR_SET
+    }
+    return *qp;
+  }
+  const int n, n_eq;
+  // the settings a method changes, kept for every problem
+  double eps_primal_inf = 0.0;
+  bool check_duality_gap = true;
+  int max_iter = 0;
+  std::map<int, std::unique_ptr<pq::dense::QP<double>>> problems;
+  std::map<int, bool> ready;
+  pq::dense::QP<double>* last = nullptr;  // the problem of the last solve
+  MatrixXd C;  // the bounded rows, first
+  VectorXd l, u;
 };
 
 ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack, bool guesses_active_set)
@@ -39,26 +65,20 @@ ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack, bool guesses_ac
       at_upper(Mask::Constant(n, false)),
       impl_(std::make_unique<Impl>(n, n_eq, n_in)), skips_when_slack_(skips_when_slack),
       guesses_(guesses_active_set) {
-  auto& s = impl_->qp.settings;
-  default_primal_inf_ = s.eps_primal_inf;
-#define PRRR_SET(setting, value) s.setting = value;
-  PRRR_QP_SETTINGS(PRRR_SET)
-#undef PRRR_SET
+  auto& im = *impl_;
+  im.last = &im.of(n_in);
+  const auto& s = im.last->settings;
+  default_primal_inf_ = im.eps_primal_inf = s.eps_primal_inf;
+  im.check_duality_gap = s.check_duality_gap;
+  im.max_iter = static_cast<int>(s.max_iter);
 }
 
 ProxQP::~ProxQP() = default;
 
-const VectorXd& ProxQP::x() const { return impl_->qp.results.x; }
-void ProxQP::set_primal_infeasibility(double eps) { impl_->qp.settings.eps_primal_inf = eps; }
-void ProxQP::set_duality_gap_check(bool on) { impl_->qp.settings.check_duality_gap = on; }
-void ProxQP::set_max_iter(int n) { impl_->qp.settings.max_iter = n; }
-
-void ProxQP::start_next(bool warm) {
-  if (warm == warm_) return;
-  warm_ = warm;
-  impl_->qp.settings.initial_guess = warm ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
-                                          : pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
-}
+const VectorXd& ProxQP::x() const { return impl_->last->results.x; }
+void ProxQP::set_primal_infeasibility(double eps) { impl_->eps_primal_inf = eps; }
+void ProxQP::set_duality_gap_check(bool on) { impl_->check_duality_gap = on; }
+void ProxQP::set_max_iter(int n) { impl_->max_iter = n; }
 
 bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, const VectorXd* b,
                    const VectorXd& lower, const VectorXd& upper, const Rows* rows) {
@@ -69,26 +89,49 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
     try_unbounded = false;
     return false;
   }
-  auto& qp = impl_->qp;
+  auto& im = *impl_;
+  int n_rows = 0;  // the rows with a bound, in order
+  if (rows) {
+    for (Eigen::Index r = 0; r < rows->C.rows(); ++r) {
+      if (rows->l[r] == -kInf && rows->u[r] == kInf) continue;
+      im.C.row(n_rows) = rows->C.row(r);
+      im.l[n_rows] = rows->l[r];
+      im.u[n_rows] = rows->u[r];
+      ++n_rows;
+    }
+  }
+  auto& qp = im.of(n_rows);
+  // a warm start from the previous answer where it was solved on the same rows
+  const bool warm = warm_ && &qp == im.last;
+  auto& settings = qp.settings;
+  settings.eps_primal_inf = im.eps_primal_inf;
+  settings.check_duality_gap = im.check_duality_gap;
+  settings.max_iter = im.max_iter;
+  settings.initial_guess = warm ? pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT
+                                : pq::InitialGuessStatus::EQUALITY_CONSTRAINED_INITIAL_GUESS;
   using Mat = std::optional<Eigen::Ref<const MatrixXd>>;
   using Vec = std::optional<Eigen::Ref<const VectorXd>>;
-  const Mat A_ = A ? Mat(*A) : std::nullopt, C_ = rows ? Mat(rows->C) : std::nullopt;
-  const Vec b_ = b ? Vec(*b) : std::nullopt, l_ = rows ? Vec(rows->l) : std::nullopt,
-            u_ = rows ? Vec(rows->u) : std::nullopt;
+  const auto top = [&](const auto& a) { return a.topRows(n_rows); };
+  const Mat A_ = A ? Mat(*A) : std::nullopt;
+  const Vec b_ = b ? Vec(*b) : std::nullopt;
+  const Mat C_ = n_rows ? Mat(top(im.C)) : std::nullopt;
+  const Vec l_ = n_rows ? Vec(im.l.head(n_rows)) : std::nullopt,
+            u_ = n_rows ? Vec(im.u.head(n_rows)) : std::nullopt;
   const auto start = clock_type::now();
-  if (ready_) {
+  if (im.ready[n_rows]) {
     qp.update(H, g, A_, b_, C_, l_, u_, lower, upper);
   } else {
     qp.init(H, g, A_, b_, C_, l_, u_, lower, upper);
-    ready_ = true;
+    im.ready[n_rows] = true;
   }
   qp.solve();
   solver_time += seconds_since(start);
+  im.last = &qp;
   const auto& x = qp.results.x;
   iterations += static_cast<int>(qp.results.info.iter);
   const bool solved = qp.results.info.status == pq::QPSolverOutput::PROXQP_SOLVED &&
                       std::isfinite(x.squaredNorm());
-  start_next(solved);
+  warm_ = solved;
   if (guesses_ && !rows) {  // the bounds this answer lies on, for the next step's guess
     mark_held(x, lower, upper, at_lower, at_upper);
     try_unbounded = solved;
@@ -104,7 +147,7 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
 bool ProxQP::bypassed(bool found, const VectorXd& x, const VectorXd& lower,
                       const VectorXd& upper, const Rows* rows) {
   inside_box = found && within(x, lower, upper) && (!rows || within(rows->C * x, rows->l, rows->u));
-  if (inside_box) start_next(false);
+  if (inside_box) warm_ = false;
   return inside_box;
 }
 

@@ -60,11 +60,10 @@ class ProxQP {
   double solver_time = 0.0;
 
  private:
-  void start_next(bool warm);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   const bool skips_when_slack_, guesses_;
-  bool ready_ = false, warm_ = false;
+  bool warm_ = false;  // the next solve warm-starts (on the same rows)
   double default_primal_inf_;
 };
 
