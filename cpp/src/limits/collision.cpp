@@ -6,7 +6,9 @@
 // d_i, not at all at the safety distance d_s, and must grow inside it (penetration included:
 // coal's distance is then negative), at no more than xi or half what the joints' speed limits
 // allow along the row. Two rows a pair: its witness now, and the latest other point of a that
-// was its witness. A pair at d_i or farther has free rows (0 in [-inf, inf]).
+// was its witness while the pair was within d_i. A pair at d_i or farther has free rows (0 in
+// [-inf, inf]); the broadphase finds most such pairs without a distance query, from the
+// bodies' bounding spheres, and the rows are the same with it or without.
 #include <coal/distance.h>
 #include <coal/shape/geometric_shapes.h>
 #include <nanobind/stl/pair.h>
@@ -15,6 +17,8 @@
 #include <pinocchio/algorithm/jacobian.hpp>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 
@@ -34,11 +38,26 @@ struct Body {
   pinocchio::SE3 placement;
 };
 
+// what the broadphase knows of a body: its box (coal's local AABB: centre, half sides) and the
+// sphere about that centre that holds the shape, in its own frame; or its plane where it is a
+// half-space
+struct Envelope {
+  bool plane;
+  Vec3 centre, half;  // or the plane's unit normal, and nothing
+  double radius;      // [m], or the plane's offset: the solid is n.x <= offset
+};
+
+Envelope envelope(const coal::CollisionGeometry& shape) {
+  if (const auto* half = dynamic_cast<const coal::Halfspace*>(&shape))
+    return {true, half->n, Vec3::Zero(), half->d};
+  const coal::AABB& box = shape.aabb_local;
+  return {false, shape.aabb_center, 0.5 * (box.max_ - box.min_), shape.aabb_radius};
+}
+
 // the shape of ``kind`` from its parameters [m]: sphere (r), box (x, y, z: its sides), capsule
 // and cylinder (r, length along z), halfspace (n, d: the solid n.x <= d), convex (the hull of
 // the points, x y z each)
-std::shared_ptr<const coal::CollisionGeometry> shape(const std::string& kind,
-                                                     const VectorXd& p) {
+std::shared_ptr<coal::CollisionGeometry> make_shape(const std::string& kind, const VectorXd& p) {
   auto needs = [&](Eigen::Index n) {
     if (p.size() != n)
       throw std::invalid_argument("a " + kind + " takes " + std::to_string(n) +
@@ -71,12 +90,26 @@ std::shared_ptr<const coal::CollisionGeometry> shape(const std::string& kind,
     for (Eigen::Index i = 0; i < p.size(); i += 3)
       points->emplace_back(p[i], p[i + 1], p[i + 2]);
     const auto n = static_cast<unsigned int>(points->size());
-    return std::shared_ptr<const coal::CollisionGeometry>(
+    return std::shared_ptr<coal::CollisionGeometry>(
         coal::ConvexBase::convexHull(points, n, false, ""));
   }
   throw std::invalid_argument("no shape '" + kind +
                               "' (sphere, box, capsule, cylinder, halfspace, convex)");
 }
+
+// the shape, with its bounding sphere for the broadphase
+std::shared_ptr<const coal::CollisionGeometry> shape(const std::string& kind,
+                                                     const VectorXd& p) {
+  auto made = make_shape(kind, p);
+  made->computeLocalAABB();
+  return made;
+}
+
+// where GJK starts a pair's query: where its last one ended (coal's defaults before the first)
+struct Guess {
+  coal::Vec3s direction = coal::Vec3s(1, 0, 0);
+  coal::support_func_guess_t support = coal::support_func_guess_t::Zero();
+};
 
 class CollisionLimit : public RowLimit {
  public:
@@ -85,7 +118,11 @@ class CollisionLimit : public RowLimit {
       : RowLimit(2 * static_cast<int>(pairs.size())), influence(influence_), safety(safety_),
         gain(gain_), bodies_(std::move(bodies)), pairs_(std::move(pairs)),
         qdot_max_(std::move(qdot_max)), last_(pairs_.size()), other_(pairs_.size()),
+        known_(pairs_.size()), guesses_(pairs_.size()),
         point_(std::make_shared<coal::Sphere>(0.0)) {
+    for (const Body& body : bodies_) envelopes_.push_back(envelope(*body.shape));
+    poses_.resize(bodies_.size());
+    centres_.resize(bodies_.size());
     if (!(safety < influence))
       throw std::invalid_argument("the safety distance must be below the influence distance");
     for (const auto& [a, b] : pairs_)
@@ -93,12 +130,18 @@ class CollisionLimit : public RowLimit {
           b >= static_cast<int>(bodies_.size()) || a == b)
         throw std::invalid_argument("a pair names two different bodies of the list");
     request_.enable_signed_distance = true;
+    request_.gjk_initial_guess = coal::GJKInitialGuess::CachedGuess;
+    // the witness points, and so the rows, are as exact as the distance only to a tolerance
+    // well below coal's default 1e-6, whatever GJK starts from (docs/benchmarks.md)
+    request_.gjk_tolerance = 1e-9;
   }
   // a copy that has seen no step (a pipeline's own)
   std::unique_ptr<RowLimit> copy() const override {
     auto fresh = std::make_unique<CollisionLimit>(*this);
     for (auto& last : fresh->last_) last.reset();
     for (auto& other : fresh->other_) other.reset();
+    for (auto& known : fresh->known_) known.reset();
+    for (auto& guess : fresh->guesses_) guess = {};
     return fresh;
   }
 
@@ -109,7 +152,8 @@ class CollisionLimit : public RowLimit {
 
   // rows 2k and 2k + 1 for pair k: its witness now, and the latest point of body a elsewhere
   // that was its witness (two ends of a bar along a floor take turns as the witness: held one
-  // at a time, the other would sink a step each turn)
+  // at a time, the other would sink a step each turn); a pair's memory of its witnesses lasts
+  // while it is within d_i
   void rows(State& state, const VectorXd&, double, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
     const int nv = state.model.nv;
@@ -117,10 +161,24 @@ class CollisionLimit : public RowLimit {
       J6_ = Matrix6x::Zero(6, nv);
       J_a_ = J_b_ = PointJacobian::Zero(3, nv);
     }
+    for (size_t i = 0; i < bodies_.size(); ++i) {
+      poses_[i] = placement(state, static_cast<int>(i));
+      centres_[i] = poses_[i].act(envelopes_[i].centre);
+    }
     for (size_t k = 0; k < pairs_.size(); ++k) {
       const auto [a, b] = pairs_[k];
-      const pinocchio::SE3 on_a = placement(state, a), on_b = placement(state, b);
-      const Witness now = witness(*bodies_[a].shape, on_a, b, on_b);
+      const pinocchio::SE3 &on_a = poses_[a], &on_b = poses_[b];
+      const bool far = broadphase && surely_far(k);
+      const Witness now =
+          far ? Witness{} : witness(*bodies_[a].shape, on_a, b, on_b, guesses_[k][0]);
+      if (!far) known_[k] = Known{now.d, centres_[a], centres_[b], on_a.rotation(), on_b.rotation()};
+      if (far || now.d >= influence) {
+        last_[k].reset();
+        other_[k].reset();
+        free_row(C.row(2 * k), l[2 * k], u[2 * k]);
+        free_row(C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
+        continue;
+      }
       damper(state, a, b, now, C.row(2 * k), l[2 * k], u[2 * k]);
       const Vec3 here = on_a.actInv(now.p_a);
       if (last_[k] && !same(*last_[k], here)) other_[k] = last_[k];
@@ -128,7 +186,8 @@ class CollisionLimit : public RowLimit {
       // the same point twice would be a repeated row, which the solvers take badly
       if (other_[k] && !same(*other_[k], here)) {
         const pinocchio::SE3 at_point(Eigen::Matrix3d::Identity(), on_a.act(*other_[k]));
-        damper(state, a, b, witness(*point_, at_point, b, on_b), C.row(2 * k + 1),
+        damper(state, a, b, witness(*point_, at_point, b, on_b, guesses_[k][1]),
+               C.row(2 * k + 1),
                l[2 * k + 1], u[2 * k + 1]);
       } else {
         free_row(C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
@@ -138,22 +197,101 @@ class CollisionLimit : public RowLimit {
 
   // the pair's distance [m], witness points and normal from a to b at the state's q
   Witness witness(State& state, int a, int b) {
-    return witness(*bodies_[a].shape, placement(state, a), b, placement(state, b));
+    Guess fresh;
+    return witness(*bodies_[a].shape, placement(state, a), b, placement(state, b), fresh);
   }
 
   const double influence, safety, gain;  // d_i, d_s [m], xi [m/s]
+  bool broadphase = true;  // skip the distance query of a pair its bounding spheres keep apart
   const std::vector<std::pair<int, int>>& pairs() const { return pairs_; }
+
+  // along recorded configurations q (N+1, nq), as the step saw them, from a copy that has
+  // seen no step: per sample the least distance [m] over the pairs and that pair's index, and
+  // per step (the first N samples) the rows with a bound
+  void along(State& state, const Eigen::Ref<const RowMatrix>& q, Eigen::Ref<VectorXd> least,
+             Eigen::Ref<Eigen::VectorXi> closest, Eigen::Ref<Eigen::VectorXi> active) const {
+    auto fresh = copy();
+    MatrixXd C(n_rows, state.model.nv);
+    VectorXd l(n_rows), u(n_rows);
+    for (Eigen::Index k = 0; k < q.rows(); ++k) {
+      state.update(q.row(k).transpose());
+      if (k < active.size()) {
+        fresh->rows(state, state.q, 0.0, C, l, u);
+        active[k] = static_cast<int>((l.array() > -kInf).count());
+      }
+      least[k] = kInf;
+      closest[k] = -1;
+      for (size_t r = 0; r < pairs_.size(); ++r) {
+        const double d = static_cast<CollisionLimit&>(*fresh)
+                             .witness(state, pairs_[r].first, pairs_[r].second).d;
+        if (d < least[k]) {
+          least[k] = d;
+          closest[k] = static_cast<int>(r);
+        }
+      }
+    }
+  }
 
  private:
   using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic>;
   static bool same(const Vec3& p, const Vec3& q) { return (p - q).norm() <= kSamePoint; }
+  // whether pair k is at d_i or farther for sure, at this step's poses_ and centres_: its
+  // envelopes' spheres lie that far apart, or the distance last queried less how far any point
+  // of either body has moved since is that far, or their boxes lie that far apart along the
+  // plane's normal or one of the boxes' six axes (cheapest first)
+  bool surely_far(size_t k) const {
+    const auto [a, b] = pairs_[k];
+    const Envelope &ea = envelopes_[a], &eb = envelopes_[b];
+    if (ea.plane && eb.plane) return false;
+    const pinocchio::SE3 &on_a = poses_[a], &on_b = poses_[b];
+    // the half-width of a box (half sides h, axes the columns of R) along the unit axis L
+    auto reach = [](const Eigen::Matrix3d& R, const Vec3& h, const Vec3& L) {
+      return (R.transpose() * L).cwiseAbs().dot(h);
+    };
+    if (ea.plane || eb.plane) {
+      const auto& [plane, on_plane, box, on_box, centre] =
+          ea.plane ? std::tie(ea, on_a, eb, on_b, centres_[b])
+                   : std::tie(eb, on_b, ea, on_a, centres_[a]);
+      const Vec3 n = on_plane.rotation() * plane.centre;
+      const double offset = plane.radius + n.dot(on_plane.translation());
+      return n.dot(centre) - offset - reach(on_box.rotation(), box.half, n) >= influence;
+    }
+    const Vec3 gap = centres_[b] - centres_[a];
+    if (gap.norm() - ea.radius - eb.radius >= influence) return true;
+    if (known_[k]) {
+      const Known& known = *known_[k];
+      if (known.d - moved(a, known.c_a, known.R_a) - moved(b, known.c_b, known.R_b) >= influence)
+        return true;
+    }
+    const Eigen::Matrix3d &Ra = on_a.rotation(), &Rb = on_b.rotation();
+    for (int i = 0; i < 3; ++i) {
+      for (const Vec3& L : {Vec3(Ra.col(i)), Vec3(Rb.col(i))})
+        if (std::abs(L.dot(gap)) - reach(Ra, ea.half, L) - reach(Rb, eb.half, L) >= influence)
+          return true;
+    }
+    return false;
+  }
+  // how far any point of body i (not a half-space) has moved since its envelope's centre was
+  // at c0 and its rotation R0 [m] at most: the centre's path plus the sphere's radius times
+  // |R - R0| (the 2-norm: 2 sin(angle / 2))
+  double moved(int i, const Vec3& c0, const Eigen::Matrix3d& R0) const {
+    const Envelope& e = envelopes_[i];
+    const Eigen::Matrix3d& R = poses_[i].rotation();
+    const double trace = R0.cwiseProduct(R).sum();  // of R0^T R
+    return (centres_[i] - c0).norm() + e.radius * std::sqrt(std::max(3.0 - trace, 0.0));
+  }
   // ``shape`` at ``pose`` against body b at ``on_b``: the distance [m], the witness points and
   // the normal from the shape to b
+  // the normal from the shape to b; GJK starts from ``guess`` and leaves its end there (a
+  // pair's answer moves little from one step to the next)
   Witness witness(const coal::CollisionGeometry& shape, const pinocchio::SE3& pose, int b,
-                  const pinocchio::SE3& on_b) {
+                  const pinocchio::SE3& on_b, Guess& guess) {
     result_.clear();
+    request_.cached_gjk_guess = guess.direction;
+    request_.cached_support_func_guess = guess.support;
     const double d = coal::distance(&shape, transform(pose), bodies_[b].shape.get(),
                                     transform(on_b), request_, result_);
+    guess = {result_.cached_gjk_guess, result_.cached_support_func_guess};
     return {d, result_.nearest_points[0], result_.nearest_points[1], result_.normal};
   }
   // the damper's row for a pair at witness w: free beyond d_i; inside d_s the pair separates
@@ -199,11 +337,21 @@ class CollisionLimit : public RowLimit {
   }
 
   std::vector<Body> bodies_;
+  std::vector<Envelope> envelopes_;  // bodies_'s, for the broadphase
   std::vector<std::pair<int, int>> pairs_;
   VectorXd qdot_max_;  // (nv,) the joints' speed limits [m/s or rad/s], inf where none
   // each pair's witness on a at the last step and the latest one before that elsewhere on a,
   // in a's frame
   std::vector<std::optional<Vec3>> last_, other_;
+  struct Known {  // a pair's distance [m] last queried, its envelopes' centres and rotations then
+    double d;
+    Vec3 c_a, c_b;
+    Eigen::Matrix3d R_a, R_b;
+  };
+  std::vector<std::optional<Known>> known_;
+  std::vector<std::array<Guess, 2>> guesses_;  // each pair's, for its two rows
+  std::vector<pinocchio::SE3> poses_;  // each body's pose at this step
+  std::vector<Vec3> centres_;          // its envelope's centre in the world
   std::shared_ptr<const coal::Sphere> point_;  // a point, as coal's shape
   coal::DistanceRequest request_;
   coal::DistanceResult result_;
@@ -243,6 +391,27 @@ const Bound python_face([](nb::module_& m) {
       .def_ro("safety", &CollisionLimit::safety, "d_s [m]")
       .def_ro("gain", &CollisionLimit::gain, "xi [m/s]")
       .def_prop_ro("pairs", &CollisionLimit::pairs)
+      .def_rw("broadphase", &CollisionLimit::broadphase,
+              "skip the distance query of a pair its bounding spheres keep beyond the influence "
+              "distance (the rows are the same either way)")
+      .def(
+          "along",
+          [](const CollisionLimit& c, State& state, const Eigen::Ref<const RowMatrix>& q) {
+            const Eigen::Index n = q.rows();
+            if (n < 1 || q.cols() != state.model.nq)
+              throw nb::value_error("q must be (N+1, nq), N+1 >= 1");
+            VectorXd least(n);
+            Eigen::VectorXi closest(n), active(n - 1);
+            {
+              nb::gil_scoped_release free;
+              c.along(state, q, least, closest, active);
+            }
+            return nb::make_tuple(least, closest, active);
+          },
+          nb::arg("state"), nb::arg("q"),
+          "(least (N+1,) [m], closest (N+1,), active_rows (N,)) along recorded configurations q "
+          "(N+1, nq) from a limit that has seen no step: per sample the least distance over "
+          "the pairs and that pair's index, per step the rows with a bound")
       .def(
           "witnesses",
           [](CollisionLimit& c, State& state) {
