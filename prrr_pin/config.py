@@ -54,6 +54,10 @@ class RobotConfig(Section):
     q0: list[FiniteFloat] | None = None
     """Start, one position per joint [rad or m] (an angle for a continuous joint); default: the
     source's (the SRDF's reference posture, or the neutral configuration)."""
+    srdf: Path | None = None
+    """An SRDF file whose ``disable_collisions`` pairs a self-collision limit skips, relative to
+    the experiment file's folder; default: example-robot-data's own for its robots, none for a
+    URDF file."""
 
     @model_validator(mode="after")
     def _one_source(self) -> RobotConfig:
@@ -302,8 +306,12 @@ def load_config(path: str | Path, settings: Mapping[str, Any] | None = None
         text = f"# {path} {given}\n" + yaml.safe_dump(data, sort_keys=False)
     config = parse_config(data, str(path))
     source, value = config.robot.source()
-    robot = config.robot.model_copy(update={source.key: source.resolved(value, path.parent)})
-    return config.model_copy(update={"robot": robot}), text
+    resolved = {source.key: source.resolved(value, path.parent)}
+    if config.robot.srdf is not None:
+        resolved["srdf"] = (path.parent / config.robot.srdf.expanduser()).resolve()
+    robot = config.robot.model_copy(update=resolved)
+    limits = [options.resolved(path.parent) for options in config.limits]
+    return config.model_copy(update={"robot": robot, "limits": limits}), text
 
 
 def parse_config(data: object, source: str) -> ExperimentConfig:

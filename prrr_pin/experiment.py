@@ -19,10 +19,11 @@ from .schema import AXES
 from .step.context import BuildContext
 from .step.energy import account
 from .step.limits import Limits
+from .step.limits.collision import CollisionLimit, clearance
 from .step.loop import CHUNK, simulate
 from .step.methods import Method
 from .step.objective import Objective
-from .step.recording import EnergyRecord, Recording, TaskBlock, TaskView
+from .step.recording import ClearanceRecord, EnergyRecord, Recording, TaskBlock, TaskView
 from .step.state import KinematicState
 from .step.tasks import Task, task_blocks
 
@@ -54,6 +55,12 @@ class Experiment:
         return self.robot.model.nframes - 1 if marked is None else marked[1][0].frame_id
 
     @property
+    def collision(self) -> CollisionLimit | None:
+        """The run's collision limit, if it has one (its clearance is recorded)."""
+        return next((limit for limit in self.limits.limits if isinstance(limit, CollisionLimit)),
+                    None)
+
+    @property
     def task_axes(self) -> list[str]:
         """The path's axes (none without a path)."""
         return [] if self.path is None else [AXES[i] for i in self.path[1][0].axes]
@@ -79,11 +86,14 @@ class Experiment:
         return rec
 
     def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
-        """The step loop, then the energy account of the recorded motion. Ctrl-C during the
-        account keeps the run, marked interrupted, without one."""
+        """The step loop, then the energy account of the recorded motion and, with a collision
+        limit, its clearance. Ctrl-C during them keeps the run, marked interrupted, without
+        what was not finished."""
         rec = self.simulate(on_progress)
         try:
             rec.energy = account(self.robot, rec, self.objective, self.config.trajectory.dt)
+            if self.collision is not None:
+                rec.clearance = clearance(self.collision, self.robot, rec.q)
         except KeyboardInterrupt:
             rec.interrupted = True
         return rec
@@ -132,6 +142,13 @@ def load_robot(robot: RobotConfig) -> tuple[Robot, np.ndarray]:
         loaded, q_default = source.load(value, robot.locked_joints)
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
+    if robot.srdf is not None:
+        if not robot.srdf.is_file():
+            raise ConfigError(f"robot.srdf: {robot.srdf}: no such file")
+        try:
+            loaded.use_srdf(robot.srdf)
+        except ModelError as exc:
+            raise ConfigError(f"robot.srdf: {exc}") from None
     # Pinocchio would move a mimic joint on its own, breaking the coupling the URDF declares
     for name, leader in loaded.mimics.items():
         if name not in robot.locked_joints or leader not in robot.locked_joints:
@@ -184,8 +201,10 @@ def _build(config: ExperimentConfig) -> Experiment:
                           "(robot.orientation: true, or a frame_orientation task)")
     shapes = Recording.row_shapes(nq, nv, m, 0 if point is None else len(point[1][0].axes),
                                   0 if angle is None else angle[0].n_rows)
-    _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes,
-                                                       EnergyRecord.row_bytes(nv)))
+    more = EnergyRecord.row_bytes(nv)
+    if any(options.type == "collision" for options in config.limits):
+        more = tuple(a + b for a, b in zip(more, ClearanceRecord.ROW_BYTES, strict=True))
+    _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes, more))
     terms = [options.build(context, f"objective[{i}]")
              for i, options in enumerate(config.objective)]
     try:
@@ -201,6 +220,10 @@ def _build(config: ExperimentConfig) -> Experiment:
             raise ConfigError(f"{key}: {ik.method} knows no limits (give {options.type} limits "
                               "to a QP method: qp, drift_qp or prioritized)")
         limit = options.build(replace(noted, limits=tuple(limits)), key)
+        if isinstance(limit, CollisionLimit) and any(isinstance(it, CollisionLimit)
+                                                     for it in limits):
+            raise ConfigError(f"{key}: a second collision limit: give one, its obstacles and "
+                              "self_collision together")
         if limit is not None:
             limits.append(limit)
     try:

@@ -87,6 +87,10 @@ class Robot:
         self.effort_limit = _declared(model.effortLimit)
         #: finite position limits of the revolute and prismatic joints
         self.position_limits = self._position_limits()
+        #: the SRDF its disabled collision pairs come from (:meth:`use_srdf`), if any
+        self.srdf: Path | None = None
+        #: the link pairs that SRDF says never collide, or need not be checked
+        self.disabled_collisions: frozenset[frozenset[str]] = frozenset()
 
     @classmethod
     def from_urdf(
@@ -115,6 +119,14 @@ class Robot:
             reduction = _lock(model, locked_joints, q_reference, str(path))
             model = pin.buildReducedModel(model, reduction.joint_ids, reduction.q_full)
         return cls(model, source, path, reduction, mimic_joints(root))
+
+    def use_srdf(self, path: Path, strict: bool = True) -> None:
+        """Take the link pairs of the SRDF at ``path`` (its ``disable_collisions`` elements) as
+        the pairs a self-collision limit skips; a pair naming a link the robot lacks is
+        refused, or with ``strict`` false left out (a shipped robot whose SRDF is its whole
+        family's). Raises ModelError for a file that does not read or a link refused."""
+        self.disabled_collisions = read_srdf(path, {f.name for f in self.model.frames}, strict)
+        self.srdf = path
 
     def frame_id(self, frame: str) -> int:
         """The index of the frame named ``frame``. Raises ModelError listing the frames."""
@@ -321,6 +333,28 @@ def mimic_joints(root: ET.Element) -> dict[str, str]:
         for joint in root.iter("joint")
         if (mimic := joint.find("mimic")) is not None and joint.get("type") != "fixed"
     }
+
+
+def read_srdf(path: Path, links: set[str], strict: bool = True) -> frozenset[frozenset[str]]:
+    """The link pairs an SRDF file's ``disable_collisions`` elements name, each of two links
+    of ``links``; a pair naming another link raises ModelError naming the file and that link,
+    or with ``strict`` false is left out."""
+    try:
+        root = ET.parse(path).getroot()
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read the SRDF ({exc.strerror or exc})") from None
+    except ET.ParseError as exc:
+        raise ModelError(f"{path}: not an SRDF ({exc})") from None
+    pairs = set()
+    for element in root.iter("disable_collisions"):
+        pair = (element.get("link1", ""), element.get("link2", ""))
+        lacking = [link for link in pair if link not in links]
+        if lacking and strict:
+            raise ModelError(f"{path}: disable_collisions names link '{lacking[0]}', which the "
+                             "robot lacks")
+        if not lacking:
+            pairs.add(frozenset(pair))
+    return frozenset(pairs)
 
 
 #: the numbers of a URDF, by element and attribute: (what may be given, what must hold)

@@ -50,6 +50,23 @@ def paper_fk(q: np.ndarray) -> np.ndarray:
     ])
 
 
+HALF = 0.025  # the PRRR's links are bars 5 cm square
+
+
+def lowest_corner(q: np.ndarray, link: int) -> float:
+    """The least height [m] of link ``link`` (1 to 3) of the PRRR, from its planar kinematics:
+    each link a bar from its joint along the angle q1 + ... + qi (x-z plane), 5 cm across."""
+    origin, angle = np.array([q[0], 0.0]), 0.0
+    for i in range(link):
+        angle += q[i + 1]
+        if i < link - 1:
+            origin = origin + LINKS[i] * np.array([np.cos(angle), np.sin(angle)])
+    along, across = np.array([np.cos(angle), np.sin(angle)]), np.array([-np.sin(angle),
+                                                                         np.cos(angle)])
+    return min((origin + s * along + w * across)[1]
+               for s in (0.0, LINKS[link - 1]) for w in (-HALF, HALF))
+
+
 def paper_jacobian(q: np.ndarray) -> np.ndarray:
     """ERRATA eq. 15 with the indices corrected."""
     l1, l2, l3 = LINKS

@@ -253,6 +253,14 @@ def edited_prrr(folder: Path, name: str, *edits: tuple[str, str]) -> Path:
 Q3_LIMIT = '<limit lower="-2.6" upper="2.6" velocity="1.0" effort="30"/>'
 
 
+def srdf(folder: Path, link1: str, link2: str) -> Path:
+    """An SRDF file that disables the collisions of two links."""
+    path = folder / f"{link1}_{link2}.srdf"
+    path.write_text(f'<robot name="prrr"><disable_collisions link1="{link1}" link2="{link2}" '
+                    'reason="Never"/></robot>')
+    return path
+
+
 def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
     base = yaml.safe_load((ROOT / "configs" / "bounded_qp.yaml").read_text())
     base["robot"]["urdf"] = str(ROOT / "urdf" / "prrr.urdf")
@@ -421,6 +429,26 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             "not match any of the expected tags: 'velocity', 'position', 'acceleration', 'torque'"
         ),
         "no limits": (variant(["limits"], []), "limits: List should have at least 1 item"),
+        "a negative safety distance": (
+            limited({"type": "collision", "safety": -0.01,
+                     "obstacles": [{"type": "sphere", "radius": 0.1}]}), "limits[2].safety"
+        ),
+        "a mesh obstacle's file missing": (
+            limited({"type": "collision",
+                     "obstacles": [{"type": "mesh", "file": str(tmp / "none.stl")}]}),
+            f"limits[2].obstacles[0].file: {tmp / 'none.stl'}: no such mesh file"
+        ),
+        "two collision limits": (
+            variant(["limits"], [{"type": "velocity"}, *[{"type": "collision", "obstacles": [
+                {"type": "sphere", "radius": 0.1}]}] * 2]),
+            "limits[2]: a second collision limit"
+        ),
+        "an srdf missing": (variant(["robot", "srdf"], str(tmp / "none.srdf")),
+                            f"robot.srdf: {tmp / 'none.srdf'}: no such file"),
+        "an srdf naming a link the robot lacks": (
+            variant(["robot", "srdf"], str(srdf(tmp, "link1", "gripper"))),
+            "disable_collisions names link 'gripper', which the robot lacks"
+        ),
         "no box limit": (variant(["limits"], [{"type": "torque"}]),
                          "limits: give at least one box limit (the velocity limits)"),
         "no quadratic term": (variant(["objective"], [{"type": "potential", "wp": 0.5}]),

@@ -1,16 +1,21 @@
 """The collision limit: coal's distances and witness points against closed forms of the PRRR's
-planar kinematics, each row against finite differences of its pair's distance, a run kept off
-a floor that the same run without the limit goes through, a start in penetration that moves
-out, and one-line errors for bad input."""
+planar kinematics and, for meshes and the Panda's hulls, against trimesh on yourdfpy's link
+poses; each row against finite differences of its pair's distance; the broadphase against no
+broadphase; the shipped collision runs kept at the safety distance that the same runs without
+the limit go through; a start in penetration that moves out; one-line errors for bad input."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
-from conftest import LINKS, PRRR_URDF, Q_START, paper_fk, random_prrr_q
+import trimesh
+from conftest import LINKS, PRRR_URDF, Q_START, ROOT, lowest_corner, paper_fk, random_prrr_q
+from oracles import load_robot
 
 import prrr_pin
-from prrr_pin.config import parse_config
+from prrr_pin.config import load_config, parse_config
 from prrr_pin.errors import ConfigError, InputError
 from prrr_pin.experiment import build
 from prrr_pin.step.limits.collision import (
@@ -18,29 +23,16 @@ from prrr_pin.step.limits.collision import (
     CapsuleObstacle,
     CollisionLimit,
     HalfspaceObstacle,
+    MeshObstacle,
     SphereObstacle,
+    clearance,
     obstacle_body,
     robot_bodies,
 )
 from prrr_pin.step.state import KinematicState
 
-HALF = 0.025  # the PRRR's links are bars 5 cm square
 FLOOR = -1.4  # [m] a floor the links go through on the paper's circle without the limit
 VMAX = np.array([0.5, 1.0, 1.0, 1.0])  # the PRRR's speed limits [m/s, rad/s]
-
-
-def lowest_corner(q: np.ndarray, link: int) -> float:
-    """The least height [m] of link ``link`` (1 to 3) of the PRRR, from its planar kinematics:
-    each link a bar from its joint along the angle q1 + ... + qi (x-z plane), 5 cm across."""
-    origin, angle = np.array([q[0], 0.0]), 0.0
-    for i in range(link):
-        angle += q[i + 1]
-        if i < link - 1:
-            origin = origin + LINKS[i] * np.array([np.cos(angle), np.sin(angle)])
-    along, across = np.array([np.cos(angle), np.sin(angle)]), np.array([-np.sin(angle),
-                                                                         np.cos(angle)])
-    return min((origin + s * along + w * across)[1]
-               for s in (0.0, LINKS[link - 1]) for w in (-HALF, HALF))
 
 
 @pytest.fixture(scope="module")
@@ -213,3 +205,158 @@ def test_distance_between_the_hand_and_a_capsule_is_to_its_segment_less_the_radi
         nearest = np.array([np.clip(hand_xz[0], 0.75, 1.25), -0.5])
         expected = np.linalg.norm(hand_xz - nearest) - 0.15
         np.testing.assert_allclose(limit.witnesses(state)[0][0], expected, atol=1e-8)
+
+
+def hull_distance(points: np.ndarray, pose: np.ndarray, centre: np.ndarray) -> float:
+    """trimesh's distance [m] from ``centre`` to the convex hull of ``points`` (n, 3) placed at
+    ``pose`` (4, 4), negative inside."""
+    hull = trimesh.convex.convex_hull(points)
+    hull.apply_transform(pose)
+    return -float(trimesh.proximity.signed_distance(hull, centre[None])[0])
+
+
+def test_the_pandas_hulls_are_as_far_from_a_ball_as_trimesh_finds() -> None:
+    """Each link's hull (coal, qhull) at yourdfpy's link pose against a ball: coal's distance
+    is trimesh's distance from the ball's centre to the hull of the same vertices, less the
+    radius, on sampled configurations."""
+    panda = load_robot("panda")
+    bodies = [b for b in robot_bodies(panda.model) if b.kind == "convex" and b.joint]
+    rng, state = np.random.default_rng(5), KinematicState(panda.model)
+    for _ in range(4):
+        q = panda.random_q(rng)
+        state.update(q)
+        panda.urdf.update_cfg(panda.cfg(q))
+        centre = rng.uniform([-0.5, -0.5, 0.0], [0.5, 0.5, 1.0])
+        ball = obstacle_body(SphereObstacle(type="sphere", radius=0.05,
+                                            position=tuple(centre)), 0)
+        limit = CollisionLimit([*bodies, ball], [(i, len(bodies)) for i in range(len(bodies))],
+                               np.ones(panda.model.nv), 0.1, 0.02, 0.5)
+        d = limit.witnesses(state)[0]
+        for body, got in zip(bodies, d, strict=True):
+            link = panda.urdf.link_map[body.link]
+            origin = link.collisions[0].origin
+            pose = panda.urdf.get_transform(body.link) @ (np.eye(4) if origin is None
+                                                          else origin)
+            expected = hull_distance(body.parameters.reshape(-1, 3), pose, centre) - 0.05
+            assert got == pytest.approx(expected, abs=1e-5), body.name
+
+
+def test_a_mesh_obstacle_is_kept_apart_as_its_hull(prrr) -> None:
+    """A mesh file (the Panda's link 5, twice its size, turned and placed) against a ball on
+    the PRRR's hand: coal's distance is trimesh's to the hull of the file's vertices."""
+    mesh = Path(load_robot("panda").model.urdf).parents[1] / "meshes" / "collision" / "link5.stl"
+    obstacle = MeshObstacle(type="mesh", file=mesh, scale=(2.0, 2.0, 2.0),
+                            position=(1.2, 0.0, -0.6), rpy=(0.3, -0.2, 0.5))
+    body = obstacle_body(obstacle, 0)
+    assert body.kind == "convex"
+    tip = np.eye(4)
+    tip[0, 3] = LINKS[2]
+    hand = Body("hand", "sphere", np.array([0.05]), 4, tip)
+    limit = CollisionLimit([hand, body], [(0, 1)], VMAX, 0.1, 0.02, 0.5)
+    vertices = 2.0 * trimesh.load(mesh, force="mesh").vertices
+    state, rng = KinematicState(prrr), np.random.default_rng(6)
+    for _ in range(10):
+        q = random_prrr_q(rng)
+        state.update(q)
+        x, z = paper_fk(q)
+        expected = hull_distance(vertices, body.placement, np.array([x, 0.0, z])) - 0.05
+        assert limit.witnesses(state)[0][0] == pytest.approx(expected, abs=1e-5)
+
+
+def test_the_broadphase_changes_no_row() -> None:
+    """Along a random walk of the Panda among panda_box.yaml's obstacles, its pairs with the
+    SRDF's skipped: the rows with the broadphase are those without it, the same rows bounded
+    and the bounds equal, the rows to 1e-5 (where a pair's nearest features are parallel its
+    witness points are a set, and the query's start, older for a pair the broadphase
+    skipped, picks one)."""
+    exp = build(load_config(ROOT / "configs" / "panda_box.yaml")[0])
+    ours = exp.collision
+    theirs = build(load_config(ROOT / "configs" / "panda_box.yaml")[0]).collision
+    theirs.broadphase = False
+    state, rng = KinematicState(exp.robot), np.random.default_rng(7)
+    q, zero = exp.q0.copy(), np.zeros(exp.robot.nv)
+    bounded = 0
+    for _ in range(300):
+        q = q + rng.normal(scale=0.02, size=q.size)
+        state.update(q)
+        C, low, _ = ours.rows(state, zero, 0.002)
+        C_all, low_all, _ = theirs.rows(state, zero, 0.002)
+        np.testing.assert_array_equal(np.isfinite(low), np.isfinite(low_all))
+        np.testing.assert_allclose(C, C_all, atol=1e-5)
+        np.testing.assert_allclose(low, low_all, atol=1e-9)
+        bounded += int(np.isfinite(low).sum())
+    assert bounded > 300  # the walk brought pairs within the influence distance
+
+
+def shipped_with_and_without(name: str):
+    """A shipped collision experiment's recording, its clearance, and the same pairs' least
+    distance along the run without the limit."""
+    config = load_config(ROOT / "configs" / f"{name}.yaml")[0]
+    exp = build(config)
+    rec = exp.run()
+    data = config.model_dump(mode="json")
+    data["limits"] = [entry for entry in data["limits"] if entry["type"] != "collision"]
+    free = build(parse_config(data, name)).simulate()
+    return exp, rec, clearance(exp.collision, exp.robot, free.q)
+
+
+@pytest.mark.parametrize("name", ["floor_circle", "panda_box", "panda_self"])
+def test_the_shipped_collision_runs_keep_the_safety_distance_the_free_runs_go_through(
+        name: str) -> None:
+    """Every recorded sample at d_s or above to the measured margin of one step's
+    linearisation (0.012 mm at most on these runs; 2e-5 m allowed); without the limit the
+    same path puts a pair in penetration."""
+    exp, rec, free = shipped_with_and_without(name)
+    near = rec.clearance
+    assert np.all(rec.status == 0)
+    assert near.least_distance.min() > exp.collision.safety - 2e-5
+    assert free.least_distance.min() < 0.0
+    # the recorded least distance is each sample's least over the pairs, at the recorded q
+    state = KinematicState(exp.robot)
+    for k in np.linspace(0, rec.n_steps, 7).astype(int):
+        d = exp.collision.witnesses(state.update(rec.q[k]))[0]
+        assert near.least_distance[k] == pytest.approx(d.min(), abs=1e-9)
+        assert near.closest_pair[k] == int(np.argmin(d))
+
+
+def test_the_pandas_self_pairs_skip_its_srdfs_and_neighbours() -> None:
+    exp = build(load_config(ROOT / "configs" / "panda_self.yaml")[0])
+    robot, names = exp.robot, exp.collision.pair_names()
+    links = {b.name: b.link for b in exp.collision.bodies}
+    for pair in names:
+        a, b = pair.split(" - ")
+        assert frozenset((links[a], links[b])) not in robot.disabled_collisions
+    assert "panda_link0_0 - panda_link5_0" in names
+    assert "panda_link0_0 - panda_link1_0" not in names  # a joint and its parent
+    assert "panda_link5_0 - panda_link7_0" not in names  # the SRDF's
+    assert frozenset(("panda_link5", "panda_link7")) in robot.disabled_collisions
+
+
+def test_an_srdf_given_for_a_urdf_removes_its_pairs(tmp_path: Path) -> None:
+    srdf = tmp_path / "prrr.srdf"
+    srdf.write_text('<robot name="prrr"><disable_collisions link1="link1" link2="link3" '
+                    'reason="Never"/></robot>')
+    data = {"robot": {"urdf": str(PRRR_URDF), "srdf": str(srdf)}, "ik": {"method": "qp"},
+            "limits": [{"type": "velocity"}, {"type": "collision", "self_collision": True}],
+            "trajectory": {"type": "paper_circle", "duration": 0.1}}
+    limit = build(parse_config(data, "test")).collision
+    assert limit.pair_names() == ["carriage_0 - link2_0", "carriage_0 - link3_0"]
+
+
+def test_files_are_read_relative_to_the_experiment_file(tmp_path: Path) -> None:
+    mesh = Path(load_robot("panda").model.urdf).parents[1] / "meshes" / "collision" / "link5.stl"
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "part.stl").write_bytes(mesh.read_bytes())
+    (tmp_path / "prrr.srdf").write_text('<robot name="prrr"/>')
+    (tmp_path / "run.yaml").write_text(f"""
+robot: {{urdf: {PRRR_URDF}, srdf: prrr.srdf}}
+ik: {{method: qp}}
+limits:
+  - {{type: velocity}}
+  - {{type: collision, obstacles: [{{type: mesh, file: meshes/part.stl, position: [2, 0, 0]}}]}}
+trajectory: {{type: paper_circle, duration: 0.1}}
+""")
+    config = load_config(tmp_path / "run.yaml")[0]
+    assert config.robot.srdf == tmp_path / "prrr.srdf"
+    assert config.limits[1].obstacles[0].file == tmp_path / "meshes" / "part.stl"
+    assert build(config).collision.obstacles()[0].kind == "convex"

@@ -18,6 +18,7 @@ from conftest import (
     PRRR_URDF,
     Q_START,
     changed_pixels,
+    lowest_corner,
     meshcat_command,
     paper_fk,
     screenshot,
@@ -294,3 +295,34 @@ def test_desired_path_is_drawn(page) -> None:
     with_path = screenshot(page)
     meshcat_command(page, f"{ROOT_NODE}/desired", "visible", False)
     assert changed_pixels(with_path, screenshot(page)) > PATH_PIXELS
+
+
+def test_a_collision_run_draws_its_obstacles_and_the_closest_pairs_segment(tmp_path) -> None:
+    """A start through a floor: the floor is drawn, and the segment between the closest pair's
+    witness points runs, frame by frame, from the lowest corner of the links (planar
+    kinematics) straight down to the floor: its length that corner's depth."""
+    floor = -1.4
+    config = parse_config({
+        "robot": {"urdf": str(PRRR_URDF), "q0": [0.0, -1.4, 0.0, 0.0]},
+        "ik": {"method": "drift_qp"},
+        "limits": [{"type": "velocity"}, {"type": "collision", "obstacles": [
+            {"type": "halfspace", "offset": floor, "name": "floor"}]}],
+        "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 1.0},
+    }, "test")
+    exp = build(config)
+    run = replay_run("through the floor", exp, exp.run())
+    page = tmp_path / "replay.html"
+    write_html(page, [run], "through the floor")
+    cmds = commands(page)
+    root = "/meshcat/through_the_floor"
+    objects = {c["path"] for c in cmds if c["type"] == "set_object"}
+    assert {f"{root}/obstacles/floor", f"{root}/closest_pair"} <= objects
+    (anim,) = [c for c in cmds if c["type"] == "set_animation"]
+    clips = {a["path"]: a["clip"] for a in anim["animations"]}
+    tracks = {t["name"]: floats(t["values"]) for t in clips[f"{root}/closest_pair"]["tracks"]}
+    middle, scale = tracks[".position"].reshape(-1, 3), tracks[".scale"].reshape(-1, 3)
+    steps = frame_steps(run.recording.t)
+    for frame, k in enumerate(steps):
+        depth = min(lowest_corner(run.recording.q[k], link) for link in (1, 2, 3)) - floor
+        assert scale[frame, 1] == pytest.approx(abs(depth), abs=1e-6)
+        np.testing.assert_allclose(middle[frame, 2], floor + 0.5 * depth, atol=1e-6)

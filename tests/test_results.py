@@ -10,7 +10,7 @@ import pytest
 from conftest import ROOT
 
 from prrr_pin.app.outputs import run_experiment
-from prrr_pin.app.results import metrics
+from prrr_pin.app.results import metrics, read_run
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import build
 from prrr_pin.step.problem import Status
@@ -87,3 +87,28 @@ def test_a_folder_of_an_earlier_spelling_still_reads_replays_and_compares(tmp_pa
     assert recorded(tmp_path / "old").recording.n_steps == 50
     write_metrics_table(tmp_path, [("old", read)])
     assert "| old | prioritized | mass | 0.5 |" in (tmp_path / "metrics.md").read_text()
+
+
+def test_a_collision_runs_clearance_is_written_read_back_and_summarised(tmp_path: Path) -> None:
+    """floor_circle over its first 4.5 s (down to the floor and along it): the clearance's
+    arrays round-trip through trajectory.npz, and its summary figures are those of the arrays
+    counted here one sample at a time."""
+    rec, summary = run_experiment("prrr:floor_circle", tmp_path / "run", plots=False,
+                                  replay=False, settings={"trajectory.duration": 4.5})
+    back, _ = read_run(tmp_path / "run")
+    near, read = rec.clearance, back.clearance
+    for name in ("least_distance", "closest_pair", "active_rows", "pair_names"):
+        assert (getattr(read, name) == getattr(near, name)).all(), name
+    assert (read.safety_distance, read.influence_distance) == (0.02, 0.1)
+    got = summary["metrics"]["collision"]
+    least = near.least_distance.tolist()
+    k = least.index(min(least))
+    assert got["least_distance"] == least[k]
+    assert got["closest_pair"] == near.pair_names[near.closest_pair[k]] == "link3_0 - floor"
+    assert got["least_distance_time"] == rec.t[k]
+    assert got["start_distance"] == least[0]
+    assert got["steps_within_safety"] == sum(d < 0.02 for d in least[1:])
+    assert got["steps_in_penetration"] == sum(d < 0.0 for d in least[1:]) == 0
+    assert got["active_rows_max"] == max(near.active_rows.tolist()) > 0
+    assert got["pairs"] == 4
+    assert not any("convex hulls" in note for note in summary["notes"])  # boxes, no mesh

@@ -97,9 +97,10 @@ def versions() -> dict[str, str | None]:
 def summarize(exp: Experiment, rec: Recording, wall_time: float,
               settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """summary.json: the resolved config and the ``settings`` it was made with, the joints
-    and task axes, and the metrics (energy among them) of a run that took ``wall_time``
-    seconds. A stop signal meanwhile is held off until they are computed, and marks the
-    summary interrupted (:func:`write_results` then writes the run without its figures)."""
+    and task axes, the build's notes (a mesh replaced by its hull, ...), and the metrics
+    (energy among them) of a run that took ``wall_time`` seconds. A stop signal meanwhile is
+    held off until they are computed, and marks the summary interrupted
+    (:func:`write_results` then writes the run without its figures)."""
     names, dt = exp.robot.joint_names, exp.config.trajectory.dt
     with interrupts.deferred() as stop:
         figures = metrics(rec, wall_time)
@@ -113,6 +114,7 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float,
         "joint_names": names,
         "task_axes": exp.task_axes,
         "tasks": [task_entry(block) for block in rec.tasks],
+        "notes": list(exp.notes),  # what the run did that its config does not say
         "interrupted": rec.interrupted or stop.requested,
         "steps_planned": exp.config.trajectory.n_steps,
         "versions": versions(),
@@ -161,7 +163,7 @@ def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:
     """A run to replay: its robot, arrays (its tasks' views among them) and marked frame."""
     from .replay import ReplayRun
 
-    return ReplayRun(label, exp.robot, rec, exp.marker_frame)
+    return ReplayRun(label, exp.robot, rec, exp.marker_frame, exp.collision)
 
 
 def recorded(run_dir: str | Path) -> ReplayRun:

@@ -1,6 +1,6 @@
 """Figures of recorded runs: joint angles, joint velocities with their bounds, each point
 task's path, each task's tracking error, energy and power, joint torques with their effort
-limits. Every figure takes a
+limits, and the collision limit's least distance. Every figure takes a
 list of labelled runs, so one run and a comparison of several are drawn by the same code."""
 
 from __future__ import annotations
@@ -173,6 +173,27 @@ def tracking_error(runs: Sequence[Run]):
     return fig
 
 
+def clearance(runs: Sequence[Run]):
+    """The least distance over the collision limit's pairs against time, a line per run, with
+    the first run's safety distance d_s and influence distance d_i, and contact (0)."""
+    fig = Figure(figsize=(8, 3.6))
+    ax = fig.subplots()
+    for label, rec in runs:
+        ax.plot(*envelope(rec.t, rec.clearance.least_distance), lw=1.3, label=label)
+    near = runs[0][1].clearance
+    ax.axhline(near.influence_distance, color="0.5", lw=0.8, ls=":",
+               label=f"influence d_i = {near.influence_distance:g} m")
+    ax.axhline(near.safety_distance, color="k", lw=0.8, ls="--",
+               label=f"safety d_s = {near.safety_distance:g} m")
+    ax.axhline(0.0, color="r", lw=0.8, label="contact")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("least distance [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
 def save_all(
     runs: Sequence[Run], joint_names: Sequence[str], effort_limit: np.ndarray, out_dir: Path,
     positions: Positions | None = None, along: PosesAlong | None = None,
@@ -181,7 +202,7 @@ def save_all(
     figures need every run's energy account; ``positions`` turns configurations into joint
     positions (:meth:`prrr_pin.robot.Robot.positions`; default: q as recorded), ``along``
     places the frames of the path figure (:func:`prrr_pin.step.paths.poses_along`; without it, or
-    without a point task, no path figure)."""
+    without a point task, no path figure); the clearance figure needs every run's clearance."""
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = {
         "joint_angles": lambda: joint_angles(runs, joint_names, positions),
@@ -193,6 +214,8 @@ def save_all(
                  for label, rec in runs]
         if paths[0][1]:
             figures["path"] = lambda: path(paths)
+    if all(rec.clearance is not None for _, rec in runs):
+        figures["clearance"] = lambda: clearance(runs)
     if all(rec.energy is not None for _, rec in runs):
         figures["energy"] = lambda: energy(runs)
         figures["torques"] = lambda: torques(runs, joint_names, effort_limit)

@@ -1,5 +1,6 @@
 """Browser replay with meshcat: the robot's URDF visuals, the desired path, the end effector's
-actual trace and a frame marker at the end effector, animated at real-time speed.
+actual trace and a frame marker at the end effector, animated at real-time speed; with a
+collision limit, its obstacles and the segment between the closest pair's witness points.
 
 One scene serves two viewers: :func:`write_html` keeps meshcat's commands and writes them into a
 standalone page that opens from disk; :func:`show` sends them to a running meshcat server
@@ -12,7 +13,7 @@ import base64
 import html
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import meshcat
@@ -26,8 +27,10 @@ from pinocchio.visualize import MeshcatVisualizer
 from ..errors import PrrrPinError
 from ..robot import Robot
 from ..schema import AXES
+from ..step.limits.collision import Body, CollisionLimit
 from ..step.paths import PosesAlong, poses_along, task_paths
 from ..step.recording import Recording
+from ..step.state import KinematicState
 from .results import write_whole
 from .shown import evenly
 
@@ -36,6 +39,9 @@ MAX_PATH_POINTS = 2000  #: points of each drawn path line
 TRACE_COLORS = (0xE67E22, 0x8E44AD, 0x16A085, 0xC0392B)  #: actual trace of run 0, 1, ...
 DESIRED_COLOR = 0x222222
 GHOST_OPACITY = 0.35  #: robots after the first one are drawn translucent
+OBSTACLE_COLOR, OBSTACLE_OPACITY = 0x7F8C8D, 0.55
+CLOSEST_COLOR = 0xE74C3C  #: the closest pair's segment
+PLANE_SIZE = 3.0  #: [m] the side of the square drawn for a half-space
 FOV_DEG = 75.0  #: vertical field of view of meshcat's default camera
 READY_FLAG = "replayReady"  #: ``window.replayReady`` is true once the page has run every command
 
@@ -52,6 +58,7 @@ class ReplayRun:
     robot: Robot
     recording: Recording
     frame_id: int  #: the frame marked
+    collision: CollisionLimit | None = None  #: its obstacles and closest pair are drawn
 
     @property
     def task_axes(self) -> set[str]:
@@ -150,6 +157,72 @@ class _DrawnRun:
     #: (frames, 4, 4) world pose of each animated node, by its path, one frame per shown sample
     poses: dict[str, np.ndarray]
     points: np.ndarray  #: (n, 3) what the camera must frame: paths and joint origins [m]
+    #: (frames, 3) the scale of the nodes that have one, by path
+    scales: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def _material() -> mg.MeshLambertMaterial:
+    return mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=OBSTACLE_OPACITY,
+                                  transparent=True)
+
+
+def _along_y_to_z(pose: np.ndarray) -> np.ndarray:
+    """``pose`` with meshcat's cylinder axis (y) turned onto the shape's own z."""
+    turn = np.eye(4)
+    turn[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]
+    return pose @ turn
+
+
+def _draw_obstacle(vis: meshcat.Visualizer, node: str, body: Body) -> None:
+    """An obstacle of the scene as meshcat draws it, at its pose: a half-space as a square of
+    its plane (PLANE_SIZE across, about its point nearest the world's origin), a convex body
+    as its hull."""
+    p, pose = body.parameters, body.placement
+    if body.kind == "sphere":
+        vis[node].set_object(mg.Sphere(p[0]), _material())
+    elif body.kind == "box":
+        vis[node].set_object(mg.Box(p), _material())
+    elif body.kind in ("cylinder", "capsule"):
+        vis[node].set_object(mg.Cylinder(p[1], p[0]), _material())
+        if body.kind == "capsule":
+            for end, z in (("top", 0.5 * p[1]), ("bottom", -0.5 * p[1])):
+                shift = np.eye(4)
+                shift[2, 3] = z
+                vis[f"{node}_{end}"].set_object(mg.Sphere(p[0]), _material())
+                vis[f"{node}_{end}"].set_transform(pose @ shift)
+        pose = _along_y_to_z(pose)
+    elif body.kind == "halfspace":
+        n = p[:3]
+        vis[node].set_object(mg.Box([PLANE_SIZE, PLANE_SIZE, 0.002]), _material())
+        pose = np.eye(4)
+        pose[:3, :3] = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), n).matrix()
+        pose[:3, 3] = p[3] * n
+    else:  # convex: its hull
+        from scipy.spatial import ConvexHull
+
+        points = p.reshape(-1, 3)
+        hull = ConvexHull(points)
+        vis[node].set_object(mg.TriangularMeshGeometry(points, hull.simplices), _material())
+    vis[node].set_transform(pose)
+
+
+def _closest_segment(run: ReplayRun, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """((F, 4, 4) poses, (F, 3) scales) of a unit cylinder along y drawn from the closest
+    pair's witness point on a to the one on b at the shown samples ``steps``."""
+    assert run.collision is not None
+    state = KinematicState(run.robot)
+    poses, scales = np.tile(np.eye(4), (len(steps), 1, 1)), np.ones((len(steps), 3))
+    y = np.array([0.0, 1.0, 0.0])
+    for f, k in enumerate(steps):
+        d, p_a, p_b, _ = run.collision.witnesses(state.update(run.recording.q[k]))
+        r = int(np.argmin(d))
+        gap = p_b[r] - p_a[r]
+        length = float(np.linalg.norm(gap))
+        if length > 1e-9:
+            poses[f, :3, :3] = pin.Quaternion.FromTwoVectors(y, gap / length).matrix()
+        poses[f, :3, 3] = 0.5 * (p_a[r] + p_b[r])
+        scales[f, 1] = max(length, 1e-6)
+    return poses, scales
 
 
 def _rgb(color: int) -> list[float]:
@@ -180,7 +253,16 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
     lines = [line for path in paths for line in (path.actual, path.desired)]
-    return _DrawnRun(root, poses, np.vstack([*lines, joints]))
+    scales = {}
+    if run.collision is not None:
+        for body in run.collision.obstacles():
+            _draw_obstacle(vis, f"{root}/obstacles/{node_name(body.name)}", body)
+        segment = f"{root}/closest_pair"
+        vis[segment].set_object(mg.Cylinder(1.0, 0.004),
+                                mg.MeshLambertMaterial(color=CLOSEST_COLOR))
+        path = vis.path.append(segment).lower()
+        poses[path], scales[path] = _closest_segment(run, frame_steps(rec.t))
+    return _DrawnRun(root, poses, np.vstack([*lines, joints]), scales)
 
 
 def _poses(
@@ -230,14 +312,17 @@ class _Animation:
     """The runs' animation as meshcat's set_animation command takes it: per node, a clip of
     position and quaternion tracks, frame k at k / FPS seconds."""
 
-    def __init__(self, poses: dict[str, np.ndarray]):
+    def __init__(self, poses: dict[str, np.ndarray], scales: dict[str, np.ndarray]):
         self.poses = poses  #: (frames, 4, 4) per node path
+        self.scales = scales  #: (frames, 3) per node path that has a scale track
 
     def lower(self) -> list[dict[str, object]]:
         clips = []
         for path, M in self.poses.items():
             tracks = [_track("position", "vector3", M[:, :3, 3]),
                       _track("quaternion", "quaternion", quaternions(M))]
+            if path in self.scales:
+                tracks.append(_track("scale", "vector3", self.scales[path]))
             clips.append({"path": path, "clip": {"fps": FPS, "name": "default",
                                                  "tracks": tracks}})
         return clips
@@ -247,8 +332,12 @@ def _animation(drawn: list[_DrawnRun]) -> _Animation:
     """The runs' animation, frame k at k / FPS seconds; a run that ends first holds its last
     pose."""
     frames = max(len(M) for d in drawn for M in d.poses.values())
-    return _Animation({path: np.concatenate([M, np.repeat(M[-1:], frames - len(M), axis=0)])
-                       for d in drawn for path, M in d.poses.items()})
+
+    def held(M: np.ndarray) -> np.ndarray:
+        return np.concatenate([M, np.repeat(M[-1:], frames - len(M), axis=0)])
+
+    return _Animation({path: held(M) for d in drawn for path, M in d.poses.items()},
+                      {path: held(S) for d in drawn for path, S in d.scales.items()})
 
 
 def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = False) -> None:
@@ -257,8 +346,10 @@ def load_scene(vis: meshcat.Visualizer, runs: Sequence[ReplayRun], loop: bool = 
 
     Per run, under ``/meshcat/<label>/``: ``robot`` (Pinocchio's MeshcatVisualizer of the URDF
     visuals; translucent after the first run), ``desired`` and ``actual`` path lines of each
-    task that is a point on world axes (``desired_<i>`` for task i after the first) and
-    ``ee_frame``, a triad at the marked frame."""
+    task that is a point on world axes (``desired_<i>`` for task i after the first),
+    ``ee_frame``, a triad at the marked frame, and with a collision limit ``obstacles/<name>``
+    and ``closest_pair``, the segment between the closest pair's witness points (meshcat's
+    scene controls hide either)."""
     drawn = [_draw_run(vis, i, run) for i, run in enumerate(runs)]
     task_axes = set().union(*(run.task_axes for run in runs))
     _set_camera(vis, np.vstack([d.points for d in drawn]), task_axes)
@@ -295,6 +386,9 @@ def _legend(runs: Sequence[ReplayRun]) -> str:
             f'<span style="color:#{color:06x}">&#9473;</span>'
             f" {html.escape(run.label)}: end-effector trace{robot}"
         )
+    if any(run.collision is not None for run in runs):
+        rows.append(f'<span style="color:#{CLOSEST_COLOR:06x}">&#9473;</span> closest pair '
+                    f'(obstacles grey)')
     return "<br>".join(rows)
 
 

@@ -1,8 +1,9 @@
-"""A recorded run on disk: ``trajectory.npz`` (arrays, the energy account's among them, and the
-names of the joints and of the step statuses), ``summary.json`` (config, versions and metrics),
-``config.yaml`` (the file as given), ``robot.urdf`` (the URDF the run used); and the table of
-several runs' metrics that ``compare`` writes (``metrics.csv``, ``metrics.md``). Each file is
-written whole: to a temporary name, then renamed, so a reader never sees half a file."""
+"""A recorded run on disk: ``trajectory.npz`` (arrays, the energy account's and the clearance's
+among them, and the names of the joints and of the step statuses), ``summary.json`` (config,
+versions and metrics), ``config.yaml`` (the file as given), ``robot.urdf`` (the URDF the run
+used); and the table of several runs' metrics that ``compare`` writes (``metrics.csv``,
+``metrics.md``). Each file is written whole: to a temporary name, then renamed, so a reader
+never sees half a file."""
 
 from __future__ import annotations
 
@@ -25,10 +26,18 @@ from ..errors import PrrrPinError
 from ..interrupts import STOPS
 from ..schema import AXES
 from ..step.problem import Status
-from ..step.recording import PHASES, EnergyRecord, Recording, TaskBlock, TaskView
+from ..step.recording import (
+    PHASES,
+    ClearanceRecord,
+    EnergyRecord,
+    Recording,
+    TaskBlock,
+    TaskView,
+)
 
 ARRAYS = Recording.PER_SAMPLE + Recording.PER_STEP
 ENERGY_ARRAYS = EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP
+CLEARANCE_ARRAYS = ClearanceRecord.PER_SAMPLE + ClearanceRecord.PER_STEP + ClearanceRecord.CONSTANT
 
 
 class ResultsError(PrrrPinError, ValueError):
@@ -62,11 +71,34 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
         },
         "wall_time_s": wall_time,
     }
+    if rec.clearance is not None:
+        summary["collision"] = clearance_metrics(rec.clearance, rec.t)
     if rec.orientation_error.shape[1]:  # a pose task
         angle = np.linalg.norm(rec.orientation_error, axis=1)
         summary["orientation_error_max"] = float(angle.max())
         summary["orientation_error_final"] = float(angle[-1])
     return summary
+
+
+def clearance_metrics(near: ClearanceRecord, t: np.ndarray) -> dict[str, Any]:
+    """How near a run's collision limit let its pairs come: the least distance [m] over the
+    run, its pair and when [s]; the distance at the start; the steps that ended within the
+    safety distance and in penetration (distance below zero); the most rows with a bound in
+    a step; the pairs, d_s and d_i [m]."""
+    k = int(np.argmin(near.least_distance))
+    after = near.least_distance[1:]
+    return {
+        "least_distance": float(near.least_distance[k]),
+        "closest_pair": str(near.pair_names[near.closest_pair[k]]),
+        "least_distance_time": float(t[k]),
+        "start_distance": float(near.least_distance[0]),
+        "steps_within_safety": int((after < near.safety_distance).sum()),
+        "steps_in_penetration": int((after < 0.0).sum()),
+        "active_rows_max": int(near.active_rows.max(initial=0)),
+        "pairs": len(near.pair_names),
+        "safety": near.safety_distance,
+        "influence": near.influence_distance,
+    }
 
 
 def write_whole(path: Path, write: Callable[[BinaryIO], object]) -> None:
@@ -102,6 +134,8 @@ def write_run(
     arrays = {name: getattr(rec, name) for name in ARRAYS}
     if rec.energy is not None:
         arrays |= {name: getattr(rec.energy, name) for name in ENERGY_ARRAYS}
+    if rec.clearance is not None:
+        arrays |= {name: getattr(rec.clearance, name) for name in CLEARANCE_ARRAYS}
     arrays["joint_names"] = np.array(summary["joint_names"], dtype=str)
     arrays["status_names"] = np.array([s.name for s in sorted(Status)], dtype=str)
     write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
@@ -317,6 +351,9 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
             # a run without its energy account (one interrupted during it) still reads
             accounted = all(name in data for name in ENERGY_ARRAYS)
             record = EnergyRecord(**{n: data[n] for n in ENERGY_ARRAYS}) if accounted else None
+            cleared = all(name in data for name in CLEARANCE_ARRAYS)
+            near = ClearanceRecord(**{n: data[n] if data[n].ndim else float(data[n])
+                                      for n in CLEARANCE_ARRAYS}) if cleared else None
     except KeyError as exc:
         raise ResultsError(f"{npz}: no array {exc} (not a run prrr_pin wrote)") from None
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
@@ -328,9 +365,10 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
     per_step = [arrays[name] for name in Recording.PER_STEP]
     per_sample = [arrays[name] for name in Recording.PER_SAMPLE]
-    if record is not None:
-        per_step += [getattr(record, name) for name in EnergyRecord.PER_STEP]
-        per_sample += [getattr(record, name) for name in EnergyRecord.PER_SAMPLE]
+    for kind, found in ((EnergyRecord, record), (ClearanceRecord, near)):
+        if found is not None:
+            per_step += [getattr(found, name) for name in kind.PER_STEP]
+            per_sample += [getattr(found, name) for name in kind.PER_SAMPLE]
     if (
         n < 0
         or any(a.shape[:1] != (n,) for a in per_step)
@@ -345,7 +383,8 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
         tasks = tuple(task_block(entry) for entry in summary.get("tasks", []))
     except (KeyError, TypeError, ValueError):
         raise ResultsError(f"{summary_file}: its tasks are not prrr_pin's") from None
-    return Recording(**arrays, interrupted=interrupted, energy=record, tasks=tasks), summary
+    return Recording(**arrays, interrupted=interrupted, energy=record, clearance=near,
+                     tasks=tasks), summary
 
 
 def task_entry(block: TaskBlock) -> dict[str, Any]:
@@ -395,6 +434,7 @@ TABLE = (
     ("U change [J]", "energy.potential_change"),
     ("peak torque / effort limit", "energy.effort_ratio_peak"),
     ("start jump [rad/s or m/s]", "energy.start_velocity_jump"),
+    ("least distance [m]", "collision.least_distance"),
 )
 
 
@@ -410,11 +450,13 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
     writer.writeheader()
     writer.writerows(rows)  # a float as its shortest exact repr, None as an empty field
     write_whole(out_dir / "metrics.csv", lambda f: f.write(text.getvalue().encode()))
-    headings = ["run", "method", "metric", "wp", *(h for h, _ in TABLE)]
+    # a column no run has (the collision limit's, in runs without one) is left out
+    shown = [(h, key) for h, key in TABLE if key is None or any(key in row for row in rows)]
+    headings = ["run", "method", "metric", "wp", *(h for h, _ in shown)]
     lines = ["| " + " | ".join(headings) + " |", "|" + "---|" * len(headings)]
     for row in rows:
         cells = [row["run"], row["method"], row["metric"], _cell(row["wp"])]
-        for _, key in TABLE:
+        for _, key in shown:
             if key is None:
                 counts = [row.get(f"status_counts.{name}", 0) for name in ("FAILED", "SCALED",
                                                                             "LIMITED")]

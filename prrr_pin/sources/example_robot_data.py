@@ -17,8 +17,9 @@ from ..schema import Text
 
 
 @functools.cache
-def _shipped(name: str) -> tuple[pin.Model, np.ndarray, str]:
-    """(model, SRDF reference posture, URDF path) of a robot the package ships, read once per
+def _shipped(name: str) -> tuple[pin.Model, np.ndarray, str, str]:
+    """(model, SRDF reference posture, URDF path, SRDF path) of a robot the package ships, read
+    once per
     process: its loader also builds every geometry, 0.4 s for the UR5, and a sweep checks each
     point's robot. Raises ModelError."""
     import example_robot_data  # the loaders package; slow to import, so only when asked
@@ -27,14 +28,14 @@ def _shipped(name: str) -> tuple[pin.Model, np.ndarray, str]:
         raise ModelError(f"example_robot_data '{name}': an SDF model, and pin {pin.__version__} "
                          "reads URDF only (built without SDFormat)")
     try:
-        loaded, q_reference, urdf, _ = example_robot_data.load_full(name)
+        loaded, q_reference, urdf, srdf = example_robot_data.load_full(name)
     except ValueError as exc:  # an unknown name: the message lists the known ones
         raise ModelError(f"example_robot_data: {exc}") from None
     except Exception as exc:  # the loaders raise what their files and parsers raise
         raise ModelError(f"example_robot_data '{name}': its loader failed "
                          f"({first_line(exc)})") from None
     q_reference.flags.writeable = False  # shared by every caller
-    return loaded.model, q_reference, urdf
+    return loaded.model, q_reference, urdf, srdf
 
 
 class ExampleRobotData:
@@ -43,12 +44,15 @@ class ExampleRobotData:
     description = "A robot of example-robot-data by its name (ur5, panda, ...)."
 
     def load(self, value: str, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
-        """The robot and its reference posture (without the locked joints)."""
+        """The robot, its SRDF's disabled collision pairs taken, and its reference posture
+        (without the locked joints)."""
         require("robots", [(f"robot.example_robot_data '{value}'", "example_robot_data", "")])
-        model, q_reference, urdf = _shipped(value)
+        model, q_reference, urdf, srdf = _shipped(value)
         source = f"example_robot_data '{value}'"
         refuse_floating_base(model, source)  # its URDF alone would read as fixed-base
         robot = Robot.from_urdf(urdf, locked_joints, q_reference, source)
+        if srdf:  # some robots share their family's SRDF, which names links they lack
+            robot.use_srdf(Path(srdf).resolve(), strict=False)
         return robot, robot.reduce(q_reference)
 
     def claims(self, target: str) -> bool:

@@ -1,7 +1,7 @@
-"""What a run records: the step loop's arrays (:class:`Recording`) and its energy account's
-(:class:`EnergyRecord`), each with the rows it has per sample and per step, as the result files
-name them, and each task's block of the stacked task error with what a run shows of it
-(:class:`TaskView`)."""
+"""What a run records: the step loop's arrays (:class:`Recording`), its energy account's
+(:class:`EnergyRecord`) and, with a collision limit, its clearance (:class:`ClearanceRecord`),
+each with the rows it has per sample and per step, as the result files name them, and each
+task's block of the stacked task error with what a run shows of it (:class:`TaskView`)."""
 
 from __future__ import annotations
 
@@ -57,6 +57,25 @@ class EnergyRecord:
 
 
 @dataclass
+class ClearanceRecord:
+    """How near a run's collision limit let its pairs come, over N steps."""
+
+    least_distance: np.ndarray  #: (N+1,) the least signed distance over the pairs [m]
+    closest_pair: np.ndarray  #: (N+1,) that pair's index into ``pair_names``
+    active_rows: np.ndarray  #: (N,) the limit's rows with a bound at each step
+    pair_names: np.ndarray  #: (pairs,) each pair as "a - b"
+    safety_distance: float  #: d_s [m]
+    influence_distance: float  #: d_i [m]
+
+    #: its arrays with a row per sample (N+1) and per step (N), and those of neither (its
+    #: scalars and names), as trajectory.npz names them
+    PER_SAMPLE: ClassVar = ("least_distance", "closest_pair")
+    PER_STEP: ClassVar = ("active_rows",)
+    CONSTANT: ClassVar = ("pair_names", "safety_distance", "influence_distance")
+    ROW_BYTES: ClassVar = (8 + 4, 4)  #: its memory [bytes] per sample and per step
+
+
+@dataclass
 class Recording:
     """A run's arrays; N steps (fewer if the run was interrupted)."""
 
@@ -82,6 +101,9 @@ class Recording:
     interrupted: bool = False
     #: what the motion cost (:func:`prrr_pin.step.energy.account`); None until accounted
     energy: EnergyRecord | None = None
+    #: how near its collision limit let the pairs come
+    #: (:func:`prrr_pin.step.limits.collision.clearance`); None without one
+    clearance: ClearanceRecord | None = None
     #: each task's block of task_error, in task order
     tasks: tuple[TaskBlock, ...] = ()
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -81,3 +82,8 @@ class LimitOptions(Section):
         where it has nothing to bound on that robot; ``key`` is this entry's key path, for
         errors. Raises ConfigError naming the key."""
         raise NotImplementedError
+
+    def resolved(self, folder: Path) -> LimitOptions:
+        """The entry read from an experiment file in ``folder``: the files it names made
+        absolute (a run's recorded config replays from anywhere); itself where it names none."""
+        return self

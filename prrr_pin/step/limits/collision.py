@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Annotated, Literal
 
 import coal
@@ -25,11 +26,13 @@ import numpy as np
 import pinocchio as pin
 from pydantic import Field, model_validator
 
-from ...errors import ConfigError, InputError, ModelError
+from ...errors import ConfigError, InputError, ModelError, first_line
 from ...native import core
 from ...robot import Robot
 from ...schema import FiniteFloat, Flag, NonNegativeFloat, PositiveFloat, Section, Text
 from ..context import BuildContext
+from ..recording import ClearanceRecord
+from ..state import KinematicState
 from . import LimitOptions
 
 Vector3 = tuple[FiniteFloat, FiniteFloat, FiniteFloat]
@@ -38,13 +41,15 @@ Vector3 = tuple[FiniteFloat, FiniteFloat, FiniteFloat]
 @dataclass(frozen=True)
 class Body:
     """A shape kept apart: ``kind`` and ``parameters`` as the core takes them [m], on joint
-    ``joint`` (0: fixed in the world) at ``placement`` (4, 4) in that joint's frame."""
+    ``joint`` (0: fixed in the world) at ``placement`` (4, 4) in that joint's frame; ``link``
+    the robot's link it is part of, None for an obstacle of the scene."""
 
     name: str
     kind: str
     parameters: np.ndarray
     joint: int
     placement: np.ndarray
+    link: str | None = None
 
 
 class CollisionLimit(core.CollisionLimit):
@@ -69,6 +74,20 @@ class CollisionLimit(core.CollisionLimit):
         """Each pair as "a - b", by the bodies' names."""
         return [f"{self.bodies[a].name} - {self.bodies[b].name}" for a, b in self.pairs]
 
+    def obstacles(self) -> list[Body]:
+        """The scene's bodies."""
+        return [body for body in self.bodies if body.link is None]
+
+
+def clearance(limit: CollisionLimit, robot: Robot, q: np.ndarray) -> ClearanceRecord:
+    """How near the pairs of ``limit`` came along a run's configurations ``q`` (N+1, nq): per
+    sample the least distance and its pair, per step the rows with a bound, replayed by the
+    core from a copy of the limit that has seen no step (its rows at each step are those the
+    run's step had)."""
+    least, closest, active = limit.along(KinematicState(robot), q)
+    return ClearanceRecord(least, closest, active, np.array(limit.pair_names(), dtype=str),
+                           limit.safety, limit.influence)
+
 
 def robot_bodies(robot: Robot) -> list[Body]:
     """The robot's collision geometry as bodies, a mesh as its convex hull. Raises ModelError
@@ -90,7 +109,8 @@ def robot_bodies(robot: Robot) -> list[Body]:
                              f"{type(geometry).__name__}, which the collision limit does not "
                              "take (sphere, box, capsule, cylinder or mesh)")
         bodies.append(Body(obj.name, kind, np.asarray(parameters, dtype=float),
-                           int(obj.parentJoint), obj.placement.homogeneous))
+                           int(obj.parentJoint), obj.placement.homogeneous,
+                           robot.model.frames[obj.parentFrame].name))
     return bodies
 
 
@@ -154,6 +174,28 @@ class CylinderObstacle(_Round):
     """A cylinder, its axis along its own z."""
 
 
+class MeshObstacle(_Placed):
+    type: Literal["mesh"]
+    """A mesh file (STL, OBJ, DAE, ... as coal reads them), kept apart as its convex hull."""
+    file: Path
+    """The mesh, relative to the experiment file's folder."""
+    scale: tuple[PositiveFloat, PositiveFloat, PositiveFloat] = (1.0, 1.0, 1.0)
+    """Its scale along its own x, y, z (a mesh in millimetres: 0.001 each)."""
+
+    def shape(self) -> tuple[str, list[float]]:
+        if not self.file.is_file():
+            raise InputError(f"file: {self.file}: no such mesh file")
+        try:
+            mesh = coal.MeshLoader().load(str(self.file), np.asarray(self.scale, dtype=float))
+        except Exception as exc:  # coal raises what its importer (assimp) reports
+            raise InputError(f"file: {self.file}: not a mesh coal reads "
+                             f"({first_line(exc, 'load error')})") from None
+        vertices = np.asarray(mesh.vertices(), dtype=float)
+        if len(vertices) < 4:
+            raise InputError(f"file: {self.file}: {len(vertices)} vertices, a hull needs 4")
+        return "convex", vertices.ravel().tolist()
+
+
 class HalfspaceObstacle(_Obstacle):
     type: Literal["halfspace"]
     """Everything on one side of a plane: a floor, a wall."""
@@ -174,7 +216,7 @@ class HalfspaceObstacle(_Obstacle):
 
 
 Obstacle = Annotated[SphereObstacle | BoxObstacle | CapsuleObstacle | CylinderObstacle
-                     | HalfspaceObstacle, Field(discriminator="type")]
+                     | MeshObstacle | HalfspaceObstacle, Field(discriminator="type")]
 
 
 def obstacle_body(obstacle: Obstacle, index: int) -> Body:
@@ -204,13 +246,20 @@ class CollisionLimitOptions(LimitOptions):
     gain: PositiveFloat = 0.5
     """xi: the speed at which a pair may close at the influence distance [m/s]."""
     obstacles: list[Obstacle] = Field(default_factory=list)
-    """The scene: boxes, spheres, capsules, cylinders and half-spaces fixed in the world."""
+    """The scene: boxes, spheres, capsules, cylinders, meshes and half-spaces fixed in the
+    world."""
     self_collision: Flag = False
     """Also keep the robot's bodies apart from one another, but for those on one joint or on
-    a joint and its parent."""
+    a joint and its parent and the link pairs its SRDF disables (robot.srdf)."""
     links: list[Text] | None = None
     """The robot's collision bodies kept apart, by their geometry names; default: all of
     them."""
+
+    def resolved(self, folder: Path) -> CollisionLimitOptions:
+        """The mesh obstacles' files made absolute."""
+        obstacles = [o.model_copy(update={"file": (folder / o.file.expanduser()).resolve()})
+                     if isinstance(o, MeshObstacle) else o for o in self.obstacles]
+        return self.model_copy(update={"obstacles": obstacles})
 
     @model_validator(mode="after")
     def _safety_below_influence(self) -> CollisionLimitOptions:
@@ -235,16 +284,23 @@ class CollisionLimitOptions(LimitOptions):
         if not moving:
             raise ConfigError(f"{key}: {robot.source} has no collision geometry on a moving "
                               "link (<collision> in its URDF)")
-        scene = [obstacle_body(o, i) for i, o in enumerate(self.obstacles)]
+        scene = []
+        for i, obstacle in enumerate(self.obstacles):
+            try:
+                scene.append(obstacle_body(obstacle, i))
+            except InputError as exc:
+                raise ConfigError(f"{key}.obstacles[{i}].{exc}") from None
         pairs = [(i, len(bodies) + k) for i in moving for k in range(len(scene))]
         if self.self_collision:
             pairs += [(i, j) for i in range(len(bodies)) for j in range(i + 1, len(bodies))
                       if (i in moving or j in moving)
-                      and not _adjacent(robot, bodies[i], bodies[j])]
+                      and not _adjacent(robot, bodies[i], bodies[j])
+                      and frozenset((bodies[i].link, bodies[j].link))
+                      not in robot.disabled_collisions]
         if not pairs:
             raise ConfigError(f"{key}: nothing to keep apart: give obstacles, or "
                               "self_collision: true")
-        if any(b.kind == "convex" for b in bodies):
-            context.notes.append(f"{key}: the robot's meshes are replaced by their convex hulls")
+        if any(b.kind == "convex" for b in [*bodies, *scene]):
+            context.notes.append(f"{key}: meshes are replaced by their convex hulls")
         return CollisionLimit([*bodies, *scene], pairs, robot.velocity_limit, self.influence,
                               self.safety, self.gain)
