@@ -5,10 +5,11 @@
 // J the point Jacobians in world-aligned axes: the distance may shrink at xi [m/s] at most at
 // d_i, not at all at the safety distance d_s, and must grow inside it (penetration included:
 // coal's distance is then negative), at no more than xi or half what the joints' speed limits
-// allow along the row. Two rows a pair: its witness now, and the latest other point of a that
-// was its witness while the pair was within d_i. A pair at d_i or farther has free rows (0 in
-// [-inf, inf]); the broadphase finds most such pairs without a distance query, from the
-// bodies' bounding spheres, and the rows are the same with it or without.
+// allow along the row. Two rows a pair: its witness now, and the latest point of a that was its
+// witness, kApart or more from it, while the pair was within d_i. A pair at d_i or farther has
+// free rows (0 in [-inf, inf]); the broadphase finds most such pairs without a distance query,
+// from the bodies' envelopes and the distance last queried, and the rows are the same with it
+// or without.
 #include <coal/distance.h>
 #include <coal/shape/geometric_shapes.h>
 #include <nanobind/stl/pair.h>
@@ -28,7 +29,10 @@ namespace prrr {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
-constexpr double kSamePoint = 1e-6;  // [m] two witnesses this close are one point
+// [m] a pair's witness that moves less than this from one step to the next slides along its
+// body, its row holding the old point to first order; one that jumps farther (to the other end
+// of a bar) leaves the old point a row of its own
+constexpr double kApart = 0.01;
 
 // a body: a coal shape on joint ``joint`` (0: fixed in the world) at ``placement`` in that
 // joint's frame
@@ -150,10 +154,10 @@ class CollisionLimit : public RowLimit {
     Vec3 p_a, p_b, n;
   };
 
-  // rows 2k and 2k + 1 for pair k: its witness now, and the latest point of body a elsewhere
-  // that was its witness (two ends of a bar along a floor take turns as the witness: held one
-  // at a time, the other would sink a step each turn); a pair's memory of its witnesses lasts
-  // while it is within d_i
+  // rows 2k and 2k + 1 for pair k: its witness now, and the latest point of body a kApart or
+  // more from it that was its witness (two ends of a bar along a floor take turns as the
+  // witness: held one at a time, the other would sink a step each turn); a pair's memory of its
+  // witnesses lasts while it is within d_i
   void rows(State& state, const VectorXd&, double, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
     const int nv = state.model.nv;
@@ -171,7 +175,8 @@ class CollisionLimit : public RowLimit {
       const bool far = broadphase && surely_far(k);
       const Witness now =
           far ? Witness{} : witness(*bodies_[a].shape, on_a, b, on_b, guesses_[k][0]);
-      if (!far) known_[k] = Known{now.d, centres_[a], centres_[b], on_a.rotation(), on_b.rotation()};
+      if (!far)
+        known_[k] = Known{now.d, centres_[a], centres_[b], on_a.rotation(), on_b.rotation()};
       if (far || now.d >= influence) {
         last_[k].reset();
         other_[k].reset();
@@ -181,14 +186,13 @@ class CollisionLimit : public RowLimit {
       }
       damper(state, a, b, now, C.row(2 * k), l[2 * k], u[2 * k]);
       const Vec3 here = on_a.actInv(now.p_a);
-      if (last_[k] && !same(*last_[k], here)) other_[k] = last_[k];
+      if (last_[k] && !near(*last_[k], here)) other_[k] = last_[k];
       last_[k] = here;
-      // the same point twice would be a repeated row, which the solvers take badly
-      if (other_[k] && !same(*other_[k], here)) {
+      // a point near the witness would be a row near its row, which the solvers take badly
+      if (other_[k] && !near(*other_[k], here)) {
         const pinocchio::SE3 at_point(Eigen::Matrix3d::Identity(), on_a.act(*other_[k]));
         damper(state, a, b, witness(*point_, at_point, b, on_b, guesses_[k][1]),
-               C.row(2 * k + 1),
-               l[2 * k + 1], u[2 * k + 1]);
+               C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
       } else {
         free_row(C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
       }
@@ -234,7 +238,7 @@ class CollisionLimit : public RowLimit {
 
  private:
   using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic>;
-  static bool same(const Vec3& p, const Vec3& q) { return (p - q).norm() <= kSamePoint; }
+  static bool near(const Vec3& p, const Vec3& q) { return (p - q).norm() <= kApart; }
   // whether pair k is at d_i or farther for sure, at this step's poses_ and centres_: its
   // envelopes' spheres lie that far apart, or the distance last queried less how far any point
   // of either body has moved since is that far, or their boxes lie that far apart along the
