@@ -14,7 +14,9 @@ The floor is the same run's Pinocchio calls and proxsuite update-and-solve with 
 code between them; ``floor_no_box`` the same with one LAPACK Cholesky solve in place of
 proxsuite, the bare cost of a step where no bound is active (prrr_pin then skips proxsuite).
 The energy account that every run makes after its loop is timed on its own, and against the
-loop and the whole command of each shipped config.
+loop and the whole command of each shipped config. The collision rows are ``panda_box.yaml``
+(the Panda, its SRDF's self pairs and three obstacles) with its limit, without its broadphase
+and without the limit, against pink's SelfCollisionBarrier on the same bodies and pairs.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from prrr_pin.config import ExperimentConfig, load_config, parse_config
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.native import core
 from prrr_pin.step.energy import account
+from prrr_pin.step.limits.collision import clearance
 from prrr_pin.step.objective import defines
 from prrr_pin.step.problem import StepProblem
 from prrr_pin.step.recording import PHASES, Recording
@@ -281,6 +284,112 @@ def time_floor(exp: Experiment, rec: Recording) -> dict[str, dict[str, Any]]:
             "floor_no_box": _summary(without.sum(axis=1), without)}
 
 
+# -- collision -------------------------------------------------------------------------------
+COLLISION = "panda_box.yaml"  #: the Panda among three obstacles, its SRDF's self pairs
+#: the collision row's target: its step [us] at most, and how many times faster than pink
+TARGET_COLLISION_US, TARGET_COLLISION_PINK = 20.0, 10.0
+
+
+def collision_config(n_steps: int, limit: bool = True) -> ExperimentConfig:
+    """panda_box.yaml over ``n_steps`` steps, with its collision limit or without it."""
+    config, _ = load_config(CONFIGS / COLLISION)
+    data = config.model_dump()
+    data["trajectory"]["duration"] = n_steps * config.trajectory.dt
+    if not limit:
+        data["limits"] = [entry for entry in data["limits"] if entry["type"] != "collision"]
+    return parse_config(data, COLLISION)
+
+
+def time_collision(n_steps: int) -> dict[str, dict[str, Any]]:
+    """panda_box.yaml's run with its collision limit (``collision``), with the limit's
+    broadphase off (``no broadphase``), and without the limit (``no limit``), each with the
+    pairs and the most rows with a bound in a step."""
+    out = {}
+    for name, limit, broadphase in (("collision", True, True), ("no broadphase", True, False),
+                                    ("no limit", False, True)):
+        exp = build(collision_config(n_steps, limit))
+        if exp.collision is not None:
+            exp.collision.broadphase = broadphase
+        rec = exp.simulate()
+        out[name] = _summary(rec.step_time.sum(axis=1), rec.step_time)
+        if exp.collision is not None:
+            near = clearance(exp.collision, exp.robot, rec.q)
+            out[name] |= {"pairs": len(exp.collision.pairs),
+                          "active_rows_max": int(near.active_rows.max()),
+                          "least_distance": float(near.least_distance.min())}
+    return out
+
+
+def pink_geometry(exp: Experiment) -> pin.GeometryModel:
+    """The collision limit's bodies (the robot's hulls and the obstacles, as coal shapes) and
+    its pairs, as Pinocchio's geometry model: what pink's SelfCollisionBarrier reads."""
+    import coal
+
+    def shape(kind: str, p: np.ndarray) -> Any:
+        if kind == "convex":
+            points = coal.StdVec_Vec3s()
+            for vertex in p.reshape(-1, 3):
+                points.append(vertex)
+            return coal.ConvexBase.convexHull(points, False, "")
+        made = {"sphere": coal.Sphere, "box": coal.Box, "capsule": coal.Capsule,
+                "cylinder": coal.Cylinder}
+        return (coal.Halfspace(p[:3], p[3]) if kind == "halfspace" else made[kind](*p))
+
+    limit, geometry = exp.collision, pin.GeometryModel()
+    for body in limit.bodies:
+        geometry.addGeometryObject(pin.GeometryObject(
+            body.name, body.joint, pin.SE3(body.placement), shape(body.kind, body.parameters)))
+    for a, b in limit.pairs:
+        geometry.addCollisionPair(pin.CollisionPair(a, b))
+    return geometry
+
+
+def time_pink_collision(exp: Experiment, n_steps: int, solver: str) -> dict[str, Any] | None:
+    """pink on panda_box.yaml's robot, start and pose path, its SelfCollisionBarrier on the
+    same bodies and pairs (d_min the limit's safety distance), its QP solved by ``solver``;
+    None when pin-pink or the solver is absent; where its QP finds no answer, the step it
+    stopped at."""
+    try:
+        import pink
+        import qpsolvers
+        from pink.barriers import SelfCollisionBarrier
+        from pink.exceptions import NoSolutionFound
+        from pink.tasks import FrameTask
+    except ImportError:
+        return None
+    if solver not in qpsolvers.available_solvers:
+        return None
+    path, turn = first(exp, FramePosition), first(exp, FrameOrientation)
+    model, dt, limit = exp.robot.model, exp.config.trajectory.dt, exp.collision
+    t = np.arange(n_steps + 1) * dt
+    x_des, R_des = path.reference(t)[0], turn.reference(t)[0]
+    geometry = pink_geometry(exp)
+    q = exp.q0.copy()
+    configuration = pink.Configuration(model, model.createData(), q, collision_model=geometry,
+                                       collision_data=geometry.createData())
+    task = FrameTask(path.frame, 1.0, 1.0)
+    barrier = SelfCollisionBarrier(n_collision_pairs=len(limit.pairs), d_min=limit.safety)
+    target = configuration.get_transform_frame_to_world(path.frame).copy()
+    per_step, least = np.empty(n_steps), np.inf
+    for k in range(n_steps):
+        start = time.perf_counter()
+        configuration.update(q)
+        target.translation[:] = x_des[k + 1]
+        target.rotation = R_des[k + 1]
+        task.set_target(target)
+        try:
+            v = pink.solve_ik(configuration, [task], dt, solver=solver, barriers=[barrier],
+                              damping=1e-12)
+        except NoSolutionFound:
+            done = _summary(per_step[:k]) if k else {"median_us": np.nan, "p95_us": np.nan}
+            return done | {"stopped_at": k}
+        q = pin.integrate(model, q, v * dt)
+        per_step[k] = time.perf_counter() - start
+        least = min(least, min(r.min_distance for r in configuration.collision_data
+                               .distanceResults))
+    return _summary(per_step) | {"least_distance": least}
+
+
 # -- scaling ---------------------------------------------------------------------------------
 def _memory_mb(field: str) -> float:
     """VmRSS (resident now) or VmHWM (peak since the last reset) of this process [MB]."""
@@ -437,6 +546,7 @@ def run(
         "steps": n_steps, "repetitions": reps, "phases": list(PHASES), "robots": {},
     }
     samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
+    collisions: dict[str, list[dict[str, Any] | None]] = defaultdict(list)
     for _ in range(reps):
         for robot in ROBOTS:
             for method in METHODS:
@@ -451,8 +561,14 @@ def run(
                 samples[robot, PINK_SOLVERS[solver]].append(time_pink(exp, n_steps, solver))
             for name, timed in time_floor(exp, rec).items():
                 samples[robot, name].append(timed)
+        for name, timed in time_collision(n_steps).items():
+            collisions[name].append(timed)
+        exp = build(collision_config(n_steps))
+        for solver in PINK_SOLVERS:
+            collisions[PINK_SOLVERS[solver]].append(time_pink_collision(exp, n_steps, solver))
     for (robot, name), row in _medians(samples).items():
         report["robots"].setdefault(robot, {})[name] = row
+    report["collision"] = _medians(collisions)
     report["limits"] = time_limits(n_steps, reps)
     report["lengths"] = time_lengths(lengths)
     report["dofs"] = time_dofs(dofs, n_steps, reps)
@@ -506,7 +622,9 @@ def table(report: dict[str, Any]) -> str:
         lines.append(f"{robot:<6} " + ", ".join(
             f"{m} {row[m]['account_us']:.1f} ({row[m]['account_us'] / row[m]['median_us']:.0%})"
             for m in METHODS))
-    lines += ["", "PRRR, limits beyond the velocity and position ones [us per step, median / p95]:",
+    lines += ["", f"collision: {COLLISION} (drift_qp) [us per step]", *collision_table(
+        report["collision"]), "",
+        "PRRR, limits beyond the velocity and position ones [us per step, median / p95]:",
               f"{'method':<12} " + " ".join(f"{name:>18}" for name in LIMIT_SETS)]
     for method, row in report["limits"].items():
         lines.append(f"{method:<12} " + " ".join(
@@ -531,6 +649,44 @@ def table(report: dict[str, Any]) -> str:
                      f"{r['account_s']:>12.3f} {r['account_s'] / r['loop_s']:>8.0%} "
                      f"{r['command_s']:>12.2f} {r['account_s'] / r['command_s']:>11.1%}")
     return "\n".join(lines)
+
+
+def collision_table(rows: dict[str, dict[str, Any] | None]) -> list[str]:
+    """The collision rows: each run's step (median, p95, phases) and what it met, the rows'
+    cost per pair and the broadphase's share of it, and the targets."""
+    lines = [f"{'run':<14} {'median':>8} {'p95':>8}   phases / notes"]
+    for name, r in rows.items():
+        if r is None:
+            lines.append(f"{name:<14} (pin-pink or daqp not installed: pip install -e "
+                         "'.[bench]')")
+            continue
+        phases = " / ".join(f"{v:.1f}" for v in r.get("phases_us", []))
+        notes = []
+        if "pairs" in r:
+            notes.append(f"{r['pairs']} pairs, {r['active_rows_max']} rows bounded at most")
+        if "least_distance" in r:
+            notes.append(f"least distance {1e3 * r['least_distance']:.2f} mm")
+        if "stopped_at" in r:
+            notes.append(f"its QP found no answer at step {r['stopped_at']}: the steps before")
+        lines.append(f"{name:<14} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {phases}  "
+                     f"({'; '.join(notes)})")
+    ours, free = rows["collision"], rows["no limit"]
+    assembly = PHASES.index("assembly")
+    rows_us = ours["phases_us"][assembly] - free["phases_us"][assembly]
+    without = rows["no broadphase"]["phases_us"][assembly] - free["phases_us"][assembly]
+    lines.append(f"the rows: {rows_us:.1f} us a step, {1e3 * rows_us / ours['pairs']:.0f} ns a "
+                 f"pair ({without:.1f} us without the broadphase: it saves "
+                 f"{1 - rows_us / without:.0%})")
+    checks = [(f"step <= {TARGET_COLLISION_US:g} us", ours["median_us"],
+               ours["median_us"] <= TARGET_COLLISION_US, "us")]
+    for peer in PINK_SOLVERS.values():
+        if rows.get(peer) is not None and "stopped_at" not in rows[peer]:
+            ratio = rows[peer]["median_us"] / ours["median_us"]
+            checks.append((f">= {TARGET_COLLISION_PINK:g}x faster than {peer}", ratio,
+                           ratio >= TARGET_COLLISION_PINK, "x"))
+    for what, value, met, unit in checks:
+        lines.append(f"  {what}: {value:.1f} {unit} ({'met' if met else 'missed'})")
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Install prrr_pin into .venv (created if missing), at the versions of requirements/, and run
 # all of the paper's experiments into
-# results/: one folder per experiment (arrays, energy account, summary, plots, replay), five
+# results/: one folder per experiment (arrays, energy account, summary, plots, replay), seven
 # comparisons, and a sweep of the energy weights.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +25,11 @@ done
     configs/case2_energy.yaml configs/bounded_qp.yaml configs/drift_corrected.yaml \
     configs/prioritized.yaml configs/case2_smooth.yaml \
     --out results/compare_energy --quiet --no-replay
+# the collision limit: the same paths without it and with it
+"$run" compare configs/drift_corrected.yaml configs/floor_circle.yaml \
+    --out results/compare_floor --quiet
+"$run" compare configs/panda_circle.yaml configs/panda_box.yaml \
+    --out results/compare_panda_box --quiet --no-replay
 # the weights' trade-off: drift_qp's wp x wt on the paper's circle, as a sweep on Dask
 "$run" sweep configs/sweeps/energy_weights.yaml --out results/sweep_energy_weights --quiet
 echo "results/: one folder per experiment (open its replay.html in a browser);"

@@ -9,12 +9,15 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 import yourdfpy
 
 from prrr_pin.app.cli import BENCH, main
+from prrr_pin.experiment import build
 from prrr_pin.robot import Robot
 from prrr_pin.step.recording import PHASES
+from prrr_pin.step.state import KinematicState
 
 _spec = importlib.util.spec_from_file_location("bench", BENCH)
 benchmark = importlib.util.module_from_spec(_spec)
@@ -97,3 +100,19 @@ def test_bench_outside_a_checkout_is_one_line(monkeypatch, tmp_path: Path, capsy
     assert main(["bench", "--steps", "10"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "bench runs from a prrr_pin checkout" in err, err
+
+
+def test_pinks_collision_geometry_is_the_limits_bodies_and_pairs() -> None:
+    """The bodies and pairs pink's barrier is given: Pinocchio's computeDistances on them
+    gives the limit's distances at sampled configurations."""
+    exp = build(benchmark.collision_config(10))
+    geometry, model = benchmark.pink_geometry(exp), exp.robot.model
+    data, geometry_data = model.createData(), geometry.createData()
+    state, rng = KinematicState(exp.robot), np.random.default_rng(8)
+    assert len(geometry.collisionPairs) == len(exp.collision.pairs) == 92
+    for _ in range(3):
+        q = exp.q0 + rng.normal(scale=0.3, size=exp.q0.size)
+        pin.computeDistances(model, data, geometry, geometry_data, q)
+        theirs = [result.min_distance for result in geometry_data.distanceResults]
+        np.testing.assert_allclose(exp.collision.witnesses(state.update(q))[0], theirs,
+                                   atol=1e-6)

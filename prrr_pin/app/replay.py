@@ -41,7 +41,7 @@ DESIRED_COLOR = 0x222222
 GHOST_OPACITY = 0.35  #: robots after the first one are drawn translucent
 OBSTACLE_COLOR, OBSTACLE_OPACITY = 0x7F8C8D, 0.55
 CLOSEST_COLOR = 0xE74C3C  #: the closest pair's segment
-PLANE_SIZE = 3.0  #: [m] the side of the square drawn for a half-space
+PLANE_SIZE, PLANE_OPACITY = 1.5, 0.2  #: [m] the side of the square drawn for a half-space
 FOV_DEG = 75.0  #: vertical field of view of meshcat's default camera
 READY_FLAG = "replayReady"  #: ``window.replayReady`` is true once the page has run every command
 
@@ -161,9 +161,8 @@ class _DrawnRun:
     scales: dict[str, np.ndarray] = field(default_factory=dict)
 
 
-def _material() -> mg.MeshLambertMaterial:
-    return mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=OBSTACLE_OPACITY,
-                                  transparent=True)
+def _material(opacity: float = OBSTACLE_OPACITY) -> mg.MeshLambertMaterial:
+    return mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=opacity, transparent=True)
 
 
 def _along_y_to_z(pose: np.ndarray) -> np.ndarray:
@@ -193,7 +192,7 @@ def _draw_obstacle(vis: meshcat.Visualizer, node: str, body: Body) -> None:
         pose = _along_y_to_z(pose)
     elif body.kind == "halfspace":
         n = p[:3]
-        vis[node].set_object(mg.Box([PLANE_SIZE, PLANE_SIZE, 0.002]), _material())
+        vis[node].set_object(mg.Box([PLANE_SIZE, PLANE_SIZE, 0.002]), _material(PLANE_OPACITY))
         pose = np.eye(4)
         pose[:3, :3] = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), n).matrix()
         pose[:3, 3] = p[3] * n
@@ -258,7 +257,7 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
         for body in run.collision.obstacles():
             _draw_obstacle(vis, f"{root}/obstacles/{node_name(body.name)}", body)
         segment = f"{root}/closest_pair"
-        vis[segment].set_object(mg.Cylinder(1.0, 0.004),
+        vis[segment].set_object(mg.Cylinder(1.0, 0.006),
                                 mg.MeshLambertMaterial(color=CLOSEST_COLOR))
         path = vis.path.append(segment).lower()
         poses[path], scales[path] = _closest_segment(run, frame_steps(rec.t))
