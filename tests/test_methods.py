@@ -655,6 +655,31 @@ def test_general_inequality_rows_are_met_and_the_answer_is_cvxopts(make, seed: i
     assert np.all(result.qdot >= lower - 1e-9) and np.all(result.qdot <= upper + 1e-9)
 
 
+@pytest.mark.parametrize("seed", range(12))
+def test_a_step_like_the_last_is_solved_on_its_active_set_and_is_cvxopts(seed: int) -> None:
+    """The drift QP along slowly changing problems with rows: after a solved step the next
+    is first solved with the last answer's active rows and bounds held (proxsuite runs only
+    where that answer fails its checks), and every answer is cvxopt's."""
+    terms, v, lower, upper, rows = with_rows(seed)
+    method, (C, low, high) = DriftQP(4, 2, n_in=2), rows
+    skipped = held = 0  # steps with a row or a bound active; those proxsuite did not solve
+    for k in range(20):
+        moved = v + 0.002 * k * np.array([1.0, -0.5])
+        step = problem(terms, moved, lower, upper, n_in=2)
+        step.C, step.l, step.u = rows
+        result = method.solve(step)
+        sol = cvxopt_with_rows(*drift_problem(terms, moved, 300.0), lower, upper, rows)
+        assert result.status == Status.SOLVED and sol["status"] == "optimal"
+        np.testing.assert_allclose(result.qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+        x = result.qdot
+        active = (np.abs(np.r_[C @ x - low, C @ x - high, x - lower, x - upper]) < 1e-7).any()
+        held += bool(active)
+        skipped += bool(active and result.iterations == 0)
+    # proxsuite on the first step and where the active set changed (ten of the twelve seeds
+    # hold a row or a bound on every step, two none)
+    assert skipped >= held - 3
+
+
 @pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("make", [BoundedQP, DriftQP, Prioritized])
 def test_rows_without_a_bound_leave_the_answer_as_it_is(make, seed: int) -> None:

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <map>
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
@@ -75,7 +76,7 @@ ProxQP::ProxQP(int n, int n_eq, int n_in, bool skips_when_slack, bool guesses_ac
 
 ProxQP::~ProxQP() = default;
 
-const VectorXd& ProxQP::x() const { return impl_->last->results.x; }
+const VectorXd& ProxQP::x() const { return guessed_ ? guess_ : impl_->last->results.x; }
 void ProxQP::set_primal_infeasibility(double eps) { impl_->eps_primal_inf = eps; }
 void ProxQP::set_duality_gap_check(bool on) { impl_->check_duality_gap = on; }
 void ProxQP::set_max_iter(int n) { impl_->max_iter = n; }
@@ -88,6 +89,21 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
       (rows && !finite(rows->C))) {
     try_unbounded = false;
     return false;
+  }
+  guessed_ = false;
+  if (rows && active_known_) {  // a step like the last: its active set, solved exactly
+    const auto start = clock_type::now();
+    guessed_ = on_last_active_set(H, g, A, b, lower, upper, *rows);
+    solver_time += seconds_since(start);
+    if (guessed_) {
+      warm_ = false;  // proxsuite's last result is older than this answer
+      at_lower.setConstant(false);
+      at_upper.setConstant(false);
+      try_unbounded = skips_when_slack_ && within(guess_, lower, upper, kMargin) &&
+                      within(rows->C * guess_, rows->l, rows->u, kMargin);
+      mark_active(guess_, lower, upper, rows);
+      return true;
+    }
   }
   auto& im = *impl_;
   int n_rows = 0;  // the rows with a bound, in order
@@ -141,7 +157,69 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
   at_upper.setConstant(false);
   try_unbounded = solved && skips_when_slack_ && within(x, lower, upper, kMargin) &&
                   (!rows || within(rows->C * x, rows->l, rows->u, kMargin));
+  active_known_ = false;
+  if (solved) mark_active(x, lower, upper, rows);
   return solved;
+}
+
+void ProxQP::mark_active(const VectorXd& x, const VectorXd& lower, const VectorXd& upper,
+                         const Rows* rows) {
+  active_known_ = rows != nullptr;
+  if (!rows) return;
+  mark_held(x, lower, upper, box_low_, box_up_);
+  mark_held(rows->C * x, rows->l, rows->u, row_low_, row_up_);
+}
+
+bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const MatrixXd* A,
+                                const VectorXd* b, const VectorXd& lower, const VectorXd& upper,
+                                const Rows& rows) {
+  const Eigen::Index n = H.rows(), m = A ? A->rows() : 0;
+  if (row_low_.size() != rows.C.rows() || box_low_.size() != n) return false;
+  const Indices held_rows = where(row_low_ || row_up_), held_box = where(box_low_ || box_up_);
+  const Eigen::Index k = held_rows.size() + held_box.size(), size = n + m + k;
+  if (m + k > n) return false;  // more equalities than unknowns: degenerate, proxsuite decides
+  kkt_.setZero(size, size);
+  kkt_rhs_.setZero(size);
+  kkt_.topLeftCorner(n, n) = H;
+  kkt_rhs_.head(n) = -g;
+  if (m) {
+    kkt_.block(n, 0, m, n) = *A;
+    kkt_.block(0, n, n, m) = A->transpose();
+    kkt_rhs_.segment(n, m) = *b;
+  }
+  for (Eigen::Index j = 0; j < held_rows.size(); ++j) {
+    const Eigen::Index r = held_rows(j), at = n + m + j;
+    kkt_.block(at, 0, 1, n) = rows.C.row(r);
+    kkt_.block(0, at, n, 1) = rows.C.row(r).transpose();
+    kkt_rhs_(at) = row_low_(r) ? rows.l(r) : rows.u(r);
+  }
+  for (Eigen::Index j = 0; j < held_box.size(); ++j) {
+    const Eigen::Index i = held_box(j), at = n + m + held_rows.size() + j;
+    kkt_(at, i) = kkt_(i, at) = 1.0;
+    kkt_rhs_(at) = box_low_(i) ? lower(i) : upper(i);
+  }
+  if (!finite(kkt_rhs_)) return false;
+  const Eigen::FullPivLU<MatrixXd> lu(kkt_);
+  if (!lu.isInvertible()) return false;
+  const VectorXd solution = lu.solve(kkt_rhs_);
+  guess_ = solution.head(n);
+  // met to proxsuite's own tolerance, the multipliers' signs to kFaceTol of the terms' size
+  const double met = 1e-9, size_of = kFaceTol * (1.0 + H.cwiseAbs().maxCoeff() *
+                                                    guess_.cwiseAbs().maxCoeff() +
+                                                    g.cwiseAbs().maxCoeff());
+  if (!finite(guess_) || !within(guess_, lower, upper, -met) ||
+      !within(rows.C * guess_, rows.l, rows.u, -met))
+    return false;
+  // l <= c x held at l: its multiplier (of +mu c in H x + g + ... = 0) is <= 0; at u, >= 0
+  for (Eigen::Index j = 0; j < held_rows.size(); ++j) {
+    const double mu = solution(n + m + j);
+    if (row_low_(held_rows(j)) ? mu > size_of : mu < -size_of) return false;
+  }
+  for (Eigen::Index j = 0; j < held_box.size(); ++j) {
+    const double mu = solution(n + m + held_rows.size() + j);
+    if (box_low_(held_box(j)) ? mu > size_of : mu < -size_of) return false;
+  }
+  return true;
 }
 
 bool ProxQP::bypassed(bool found, const VectorXd& x, const VectorXd& lower,

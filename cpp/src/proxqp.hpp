@@ -47,7 +47,7 @@ class ProxQP {
   // lies in the box and meets the rows
   bool bypassed(bool found, const VectorXd& x, const VectorXd& lower, const VectorXd& upper,
                 const Rows* rows);
-  const VectorXd& x() const;  // the last solution
+  const VectorXd& x() const;  // the last solution (proxsuite's, or the guessed one)
   double default_primal_infeasibility() const { return default_primal_inf_; }
   void set_primal_infeasibility(double eps);
   void set_duality_gap_check(bool on);
@@ -60,11 +60,24 @@ class ProxQP {
   double solver_time = 0.0;
 
  private:
+  // the answer on the last answer's active rows and bounds held as equalities, where it meets
+  // every row and bound and its multipliers have their signs (then it is the optimum)
+  bool on_last_active_set(const MatrixXd& H, const VectorXd& g, const MatrixXd* A,
+                          const VectorXd* b, const VectorXd& lower, const VectorXd& upper,
+                          const Rows& rows);
+  void mark_active(const VectorXd& x, const VectorXd& lower, const VectorXd& upper,
+                   const Rows* rows);
   struct Impl;
   std::unique_ptr<Impl> impl_;
   const bool skips_when_slack_, guesses_;
   bool warm_ = false;  // the next solve warm-starts (on the same rows)
   double default_primal_inf_;
+  // the last answer's active rows and bounds (at l or u, at lower or upper), where it had rows
+  Mask row_low_, row_up_, box_low_, box_up_;
+  bool active_known_ = false, guessed_ = false;
+  VectorXd guess_;  // the guessed answer
+  MatrixXd kkt_;
+  VectorXd kkt_rhs_;
 };
 
 // the buffers of settled, sized once: a step on the guess's path allocates nothing in it
