@@ -161,10 +161,7 @@ class CollisionLimit : public RowLimit {
   void rows(State& state, const VectorXd&, double, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
     const int nv = state.model.nv;
-    if (J6_.cols() != nv) {
-      J6_ = Matrix6x::Zero(6, nv);
-      J_a_ = J_b_ = PointJacobian::Zero(3, nv);
-    }
+    if (J_a_.cols() != nv) J_a_ = J_b_ = PointJacobian::Zero(3, nv);
     for (size_t i = 0; i < bodies_.size(); ++i) {
       poses_[i] = placement(state, static_cast<int>(i));
       centres_[i] = poses_[i].act(envelopes_[i].centre);
@@ -325,19 +322,19 @@ class CollisionLimit : public RowLimit {
     return coal::Transform3s(M.rotation(), M.translation());
   }
   // into Jp (3, nv): the world velocity of point p [m] carried by the body's joint,
-  // v_j + w_j x (p - o_j)
+  // v_0 + w x p for each column of the joints that move it (Pinocchio's world-frame joint
+  // Jacobians, data.J: v_0 the velocity of the point at the world's origin); zero elsewhere
   void point_jacobian(State& state, int body, const Vec3& p, PointJacobian& Jp) {
+    Jp.setZero();
     const int joint = bodies_[body].joint;
-    if (!joint) {
-      Jp.setZero();
-      return;
+    if (!joint) return;
+    for (const auto support : state.model.supports[joint]) {
+      const int first = state.model.idx_vs[support];
+      for (int c = first; c < first + state.model.nvs[support]; ++c) {
+        const auto column = state.data.J.col(c);
+        Jp.col(c) = column.head<3>() + column.tail<3>().cross(p);
+      }
     }
-    J6_.setZero();
-    pinocchio::getJointJacobian(state.model, state.data, joint, pinocchio::LOCAL_WORLD_ALIGNED,
-                                J6_);
-    const Vec3 r = p - state.data.oMi[joint].translation();
-    Jp = J6_.topRows<3>();
-    for (int k = 0; k < J6_.cols(); ++k) Jp.col(k) -= r.cross(J6_.col(k).tail<3>());
   }
 
   std::vector<Body> bodies_;
@@ -359,7 +356,6 @@ class CollisionLimit : public RowLimit {
   std::shared_ptr<const coal::Sphere> point_;  // a point, as coal's shape
   coal::DistanceRequest request_;
   coal::DistanceResult result_;
-  Matrix6x J6_;
   PointJacobian J_a_, J_b_;
 };
 
