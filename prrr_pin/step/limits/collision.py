@@ -10,8 +10,11 @@ at most where it is d_i, not at all at d_s, and must grow below d_s (at xi at mo
 a deep start asks no more than the joints can give), so a start inside d_s or in penetration
 (coal's distance then negative) moves out. The row is the distance's
 first-order change: over a step of dt the distance can fall below d_s by the linearisation
-error, O(dt^2). The robot's meshes are replaced by their convex hulls (coal, qhull): a pair of
-hulls costs about a microsecond, a pair of meshes a hundred (docs/benchmarks.md).
+error, O(dt^2). The robot's meshes, and a mesh obstacle's, are replaced by their convex hulls
+(coal, qhull): a pair of hulls costs about a microsecond, a pair of meshes a hundred
+(docs/benchmarks.md). The self pairs leave out the bodies on one joint or on a joint and its
+parent, and the link pairs the robot's SRDF disables. After a run, :func:`clearance` replays
+the limit along the recorded configurations for the least distance at each sample.
 """
 
 from __future__ import annotations
