@@ -133,6 +133,10 @@ class CollisionLimit : public RowLimit {
       if (a < 0 || b < 0 || a >= static_cast<int>(bodies_.size()) ||
           b >= static_cast<int>(bodies_.size()) || a == b)
         throw std::invalid_argument("a pair names two different bodies of the list");
+    for (const auto& [a, b] : pairs_) {
+      queries_.emplace_back(bodies_[a].shape.get(), bodies_[b].shape.get());
+      point_queries_.emplace_back(point_.get(), bodies_[b].shape.get());
+    }
     request_.enable_signed_distance = true;
     request_.gjk_initial_guess = coal::GJKInitialGuess::CachedGuess;
     // the witness points, and so the rows, are as exact as the distance only to a tolerance
@@ -170,8 +174,7 @@ class CollisionLimit : public RowLimit {
       const auto [a, b] = pairs_[k];
       const pinocchio::SE3 &on_a = poses_[a], &on_b = poses_[b];
       const bool far = broadphase && surely_far(k);
-      const Witness now =
-          far ? Witness{} : witness(*bodies_[a].shape, on_a, b, on_b, guesses_[k][0]);
+      const Witness now = far ? Witness{} : witness(queries_[k], on_a, on_b, guesses_[k][0]);
       if (!far)
         known_[k] = Known{now.d, centres_[a], centres_[b], on_a.rotation(), on_b.rotation()};
       if (far || now.d >= influence) {
@@ -188,7 +191,7 @@ class CollisionLimit : public RowLimit {
       // a point near the witness would be a row near its row, which the solvers take badly
       if (other_[k] && !near(*other_[k], here)) {
         const pinocchio::SE3 at_point(Eigen::Matrix3d::Identity(), on_a.act(*other_[k]));
-        damper(state, a, b, witness(*point_, at_point, b, on_b, guesses_[k][1]),
+        damper(state, a, b, witness(point_queries_[k], at_point, on_b, guesses_[k][1]),
                C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
       } else {
         free_row(C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
@@ -197,9 +200,10 @@ class CollisionLimit : public RowLimit {
   }
 
   // the pair's distance [m], witness points and normal from a to b at the state's q
-  Witness witness(State& state, int a, int b) {
+  Witness witness(State& state, size_t k) {
     Guess fresh;
-    return witness(*bodies_[a].shape, placement(state, a), b, placement(state, b), fresh);
+    const auto [a, b] = pairs_[k];
+    return witness(queries_[k], placement(state, a), placement(state, b), fresh);
   }
 
   const double influence, safety, gain;  // d_i, d_s [m], xi [m/s]
@@ -224,7 +228,7 @@ class CollisionLimit : public RowLimit {
       closest[k] = -1;
       for (size_t r = 0; r < pairs_.size(); ++r) {
         const double d = static_cast<CollisionLimit&>(*fresh)
-                             .witness(state, pairs_[r].first, pairs_[r].second).d;
+                             .witness(state, r).d;
         if (d < least[k]) {
           least[k] = d;
           closest[k] = static_cast<int>(r);
@@ -281,17 +285,16 @@ class CollisionLimit : public RowLimit {
     const double trace = R0.cwiseProduct(R).sum();  // of R0^T R
     return (centres_[i] - c0).norm() + e.radius * std::sqrt(std::max(3.0 - trace, 0.0));
   }
-  // ``shape`` at ``pose`` against body b at ``on_b``: the distance [m], the witness points and
-  // the normal from the shape to b
-  // the normal from the shape to b; GJK starts from ``guess`` and leaves its end there (a
-  // pair's answer moves little from one step to the next)
-  Witness witness(const coal::CollisionGeometry& shape, const pinocchio::SE3& pose, int b,
-                  const pinocchio::SE3& on_b, Guess& guess) {
+  // a pair's query (its two shapes, coal's solver for them kept) at the placements of its
+  // first and second shape: the distance [m], the witness points and the normal from the first
+  // to the second; GJK starts from ``guess`` and leaves its end there (a pair's answer moves
+  // little from one step to the next)
+  Witness witness(const coal::ComputeDistance& query, const pinocchio::SE3& on_first,
+                  const pinocchio::SE3& on_second, Guess& guess) {
     result_.clear();
     request_.cached_gjk_guess = guess.direction;
     request_.cached_support_func_guess = guess.support;
-    const double d = coal::distance(&shape, transform(pose), bodies_[b].shape.get(),
-                                    transform(on_b), request_, result_);
+    const double d = query(transform(on_first), transform(on_second), request_, result_);
     guess = {result_.cached_gjk_guess, result_.cached_support_func_guess};
     return {d, result_.nearest_points[0], result_.nearest_points[1], result_.normal};
   }
@@ -351,6 +354,9 @@ class CollisionLimit : public RowLimit {
   };
   std::vector<std::optional<Known>> known_;
   std::vector<std::array<Guess, 2>> guesses_;  // each pair's, for its two rows
+  // each pair's queries, of a against b and of a point against b (a solver made once each:
+  // coal::distance makes one a call)
+  std::vector<coal::ComputeDistance> queries_, point_queries_;
   std::vector<pinocchio::SE3> poses_;  // each body's pose at this step
   std::vector<Vec3> centres_;          // its envelope's centre in the world
   std::shared_ptr<const coal::Sphere> point_;  // a point, as coal's shape
@@ -419,7 +425,7 @@ const Bound python_face([](nb::module_& m) {
             VectorXd d(n);
             RowMatrix p_a(n, 3), p_b(n, 3), normal(n, 3);
             for (int r = 0; r < n; ++r) {
-              const auto w = c.witness(state, c.pairs()[r].first, c.pairs()[r].second);
+              const auto w = c.witness(state, static_cast<size_t>(r));
               d[r] = w.d;
               p_a.row(r) = w.p_a;
               p_b.row(r) = w.p_b;
