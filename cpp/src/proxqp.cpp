@@ -100,7 +100,7 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
       at_lower.setConstant(false);
       at_upper.setConstant(false);
       try_unbounded = skips_when_slack_ && within(guess_, lower, upper, kMargin) &&
-                      within(rows->C * guess_, rows->l, rows->u, kMargin);
+                      within(Cx_, rows->l, rows->u, kMargin);  // Cx_: C guess_
       mark_active(guess_, lower, upper, rows);
       return true;
     }
@@ -155,8 +155,9 @@ bool ProxQP::solve(const MatrixXd& H, const VectorXd& g, const MatrixXd* A, cons
   }
   at_lower.setConstant(false);
   at_upper.setConstant(false);
+  if (rows) Cx_.noalias() = rows->C * x;
   try_unbounded = solved && skips_when_slack_ && within(x, lower, upper, kMargin) &&
-                  (!rows || within(rows->C * x, rows->l, rows->u, kMargin));
+                  (!rows || within(Cx_, rows->l, rows->u, kMargin));
   active_known_ = false;
   if (solved) mark_active(x, lower, upper, rows);
   return solved;
@@ -167,7 +168,8 @@ void ProxQP::mark_active(const VectorXd& x, const VectorXd& lower, const VectorX
   active_known_ = rows != nullptr;
   if (!rows) return;
   mark_held(x, lower, upper, box_low_, box_up_);
-  mark_held(rows->C * x, rows->l, rows->u, row_low_, row_up_);
+  Cx_.noalias() = rows->C * x;
+  mark_held(Cx_, rows->l, rows->u, row_low_, row_up_);
 }
 
 bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const MatrixXd* A,
@@ -199,17 +201,18 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
     kkt_rhs_(at) = box_low_(i) ? lower(i) : upper(i);
   }
   if (!finite(kkt_rhs_)) return false;
-  const Eigen::FullPivLU<MatrixXd> lu(kkt_);
-  if (!lu.isInvertible()) return false;
-  const VectorXd solution = lu.solve(kkt_rhs_);
+  lu_.compute(kkt_);
+  if (!lu_.isInvertible()) return false;
+  VectorXd& solution = kkt_solution_;
+  solution.noalias() = lu_.solve(kkt_rhs_);
   guess_ = solution.head(n);
   // met to proxsuite's own tolerance, the multipliers' signs to kFaceTol of the terms' size
   const double met = 1e-9, size_of = kFaceTol * (1.0 + H.cwiseAbs().maxCoeff() *
                                                     guess_.cwiseAbs().maxCoeff() +
                                                     g.cwiseAbs().maxCoeff());
-  if (!finite(guess_) || !within(guess_, lower, upper, -met) ||
-      !within(rows.C * guess_, rows.l, rows.u, -met))
-    return false;
+  if (!finite(guess_) || !within(guess_, lower, upper, -met)) return false;
+  Cx_.noalias() = rows.C * guess_;
+  if (!within(Cx_, rows.l, rows.u, -met)) return false;
   // l <= c x held at l: its multiplier (of +mu c in H x + g + ... = 0) is <= 0; at u, >= 0
   for (Eigen::Index j = 0; j < held_rows.size(); ++j) {
     const double mu = solution(n + m + j);

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <optional>
 
+#include <Eigen/LU>
+
 #include "core.hpp"
 
 namespace prrr {
@@ -76,8 +78,10 @@ class ProxQP {
   Mask row_low_, row_up_, box_low_, box_up_;
   bool active_known_ = false, guessed_ = false;
   VectorXd guess_;  // the guessed answer
+  VectorXd Cx_;     // C x of the last answer (or guess) checked
   MatrixXd kkt_;
-  VectorXd kkt_rhs_;
+  VectorXd kkt_rhs_, kkt_solution_;
+  Eigen::FullPivLU<MatrixXd> lu_;
 };
 
 // the buffers of settled, sized once: a step on the guess's path allocates nothing in it
