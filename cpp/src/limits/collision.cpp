@@ -207,7 +207,7 @@ class CollisionLimit : public RowLimit {
   }
 
   const double influence, safety, gain;  // d_i, d_s [m], xi [m/s]
-  bool broadphase = true;  // skip the distance query of a pair its bounding spheres keep apart
+  bool broadphase = true;  // skip the query of a pair surely at d_i or farther (surely_far)
   const std::vector<std::pair<int, int>>& pairs() const { return pairs_; }
 
   // along recorded configurations q (N+1, nq), as the step saw them, from a copy that has
@@ -227,8 +227,7 @@ class CollisionLimit : public RowLimit {
       least[k] = kInf;
       closest[k] = -1;
       for (size_t r = 0; r < pairs_.size(); ++r) {
-        const double d = static_cast<CollisionLimit&>(*fresh)
-                             .witness(state, r).d;
+        const double d = static_cast<CollisionLimit&>(*fresh).witness(state, r).d;
         if (d < least[k]) {
           least[k] = d;
           closest[k] = static_cast<int>(r);
@@ -398,8 +397,9 @@ const Bound python_face([](nb::module_& m) {
       .def_ro("gain", &CollisionLimit::gain, "xi [m/s]")
       .def_prop_ro("pairs", &CollisionLimit::pairs)
       .def_rw("broadphase", &CollisionLimit::broadphase,
-              "skip the distance query of a pair its bounding spheres keep beyond the influence "
-              "distance (the rows are the same either way)")
+              "skip the distance query of a pair surely at the influence distance or farther "
+              "(its bounding spheres and boxes, or its last distance less the motion since; "
+              "the rows are the same either way)")
       .def(
           "along",
           [](const CollisionLimit& c, State& state, const Eigen::Ref<const RowMatrix>& q) {
