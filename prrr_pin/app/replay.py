@@ -156,7 +156,8 @@ class _DrawnRun:
     root: str  #: the run's node under /meshcat
     #: (frames, 4, 4) world pose of each animated node, by its path, one frame per shown sample
     poses: dict[str, np.ndarray]
-    points: np.ndarray  #: (n, 3) what the camera must frame: paths and joint origins [m]
+    #: (n, 3) what the camera must frame: paths, joint origins and obstacles' centres [m]
+    points: np.ndarray
     #: (frames, 3) the scale of the nodes that have one, by path
     scales: dict[str, np.ndarray] = field(default_factory=dict)
 
@@ -252,16 +253,18 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
     lines = [line for path in paths for line in (path.actual, path.desired)]
-    scales = {}
+    scales, framed = {}, [*lines, joints]
     if run.collision is not None:
         for body in run.collision.obstacles():
             _draw_obstacle(vis, f"{root}/obstacles/{node_name(body.name)}", body)
+            if body.kind != "halfspace":  # the camera frames the bodies of the scene too
+                framed.append(body.placement[None, :3, 3])
         segment = f"{root}/closest_pair"
         vis[segment].set_object(mg.Cylinder(1.0, 0.006),
                                 mg.MeshLambertMaterial(color=CLOSEST_COLOR))
         path = vis.path.append(segment).lower()
         poses[path], scales[path] = _closest_segment(run, frame_steps(rec.t))
-    return _DrawnRun(root, poses, np.vstack([*lines, joints]), scales)
+    return _DrawnRun(root, poses, np.vstack(framed), scales)
 
 
 def _poses(
