@@ -21,7 +21,7 @@ from pydantic import BaseModel, Field, ValidationError, create_model, model_vali
 
 from . import registry
 from .errors import ConfigError
-from .schema import FiniteFloat, Flag, Section, TaskAxes, Text
+from .schema import FiniteFloat, Flag, Section, TaskAxes, Text, file_in
 from .step.limits import LimitOptions
 from .step.limits.position import PositionLimitOptions
 from .step.limits.velocity import VelocityLimitOptions
@@ -308,7 +308,7 @@ def load_config(path: str | Path, settings: Mapping[str, Any] | None = None
     source, value = config.robot.source()
     resolved = {source.key: source.resolved(value, path.parent)}
     if config.robot.srdf is not None:
-        resolved["srdf"] = (path.parent / config.robot.srdf.expanduser()).resolve()
+        resolved["srdf"] = file_in(path.parent, config.robot.srdf)
     robot = config.robot.model_copy(update=resolved)
     limits = [options.resolved(path.parent) for options in config.limits]
     return config.model_copy(update={"robot": robot, "limits": limits}), text

@@ -143,8 +143,6 @@ def load_robot(robot: RobotConfig) -> tuple[Robot, np.ndarray]:
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
     if robot.srdf is not None:
-        if not robot.srdf.is_file():
-            raise ConfigError(f"robot.srdf: {robot.srdf}: no such file")
         try:
             loaded.use_srdf(robot.srdf)
         except ModelError as exc:

@@ -339,6 +339,8 @@ def read_srdf(path: Path, links: set[str], strict: bool = True) -> frozenset[fro
     """The link pairs an SRDF file's ``disable_collisions`` elements name, each of two links
     of ``links``; a pair naming another link raises ModelError naming the file and that link,
     or with ``strict`` false is left out."""
+    if not path.is_file():
+        raise ModelError(f"{path}: no such file")
     try:
         root = ET.parse(path).getroot()
     except OSError as exc:

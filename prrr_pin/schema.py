@@ -14,12 +14,19 @@ import math
 import textwrap
 from collections.abc import Iterator
 from itertools import pairwise
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, Strict
 
 Axis = Literal["x", "y", "z"]
 AXES: tuple[Axis, ...] = ("x", "y", "z")
+
+
+def file_in(folder: Path, path: Path) -> Path:
+    """A file an experiment file in ``folder`` names, made absolute (``~`` expanded): a run's
+    recorded config then replays from anywhere."""
+    return (folder / path.expanduser()).resolve()
 
 
 def _distinct(axes: list[Axis]) -> list[Axis]:

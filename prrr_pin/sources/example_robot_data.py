@@ -19,9 +19,8 @@ from ..schema import Text
 @functools.cache
 def _shipped(name: str) -> tuple[pin.Model, np.ndarray, str, str]:
     """(model, SRDF reference posture, URDF path, SRDF path) of a robot the package ships, read
-    once per
-    process: its loader also builds every geometry, 0.4 s for the UR5, and a sweep checks each
-    point's robot. Raises ModelError."""
+    once per process: its loader also builds every geometry, 0.4 s for the UR5, and a sweep
+    checks each point's robot. Raises ModelError."""
     import example_robot_data  # the loaders package; slow to import, so only when asked
 
     if getattr(example_robot_data.ROBOTS.get(name), "sdf_filename", ""):

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..robot import Robot
+from ..schema import file_in
 
 
 class URDFFile:
@@ -25,4 +26,4 @@ class URDFFile:
 
     def resolved(self, value: Path, folder: Path) -> Path:
         """Absolute: a run's recorded config replays from anywhere."""
-        return (folder / value.expanduser()).resolve()
+        return file_in(folder, value)

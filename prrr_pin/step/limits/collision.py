@@ -32,7 +32,15 @@ from pydantic import Field, model_validator
 from ...errors import ConfigError, InputError, ModelError, first_line
 from ...native import core
 from ...robot import Robot
-from ...schema import FiniteFloat, Flag, NonNegativeFloat, PositiveFloat, Section, Text
+from ...schema import (
+    FiniteFloat,
+    Flag,
+    NonNegativeFloat,
+    PositiveFloat,
+    Section,
+    Text,
+    file_in,
+)
 from ..context import BuildContext
 from ..recording import ClearanceRecord
 from ..state import KinematicState
@@ -260,7 +268,7 @@ class CollisionLimitOptions(LimitOptions):
 
     def resolved(self, folder: Path) -> CollisionLimitOptions:
         """The mesh obstacles' files made absolute."""
-        obstacles = [o.model_copy(update={"file": (folder / o.file.expanduser()).resolve()})
+        obstacles = [o.model_copy(update={"file": file_in(folder, o.file)})
                      if isinstance(o, MeshObstacle) else o for o in self.obstacles]
         return self.model_copy(update={"obstacles": obstacles})
 
