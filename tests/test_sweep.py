@@ -5,6 +5,7 @@ resumes with only the missing points, and the Pareto front is the non-dominated 
 from __future__ import annotations
 
 import json
+import logging
 import os
 import signal
 import subprocess
@@ -21,7 +22,7 @@ from conftest import ROOT
 from prrr_pin.app.cli import main
 from prrr_pin.app.outputs import Products, prepare
 from prrr_pin.app.results import flat_metrics, read_run
-from prrr_pin.app.sweep import load_sweep
+from prrr_pin.app.sweep import _not_scheduler_gone, load_sweep
 from prrr_pin.app.sweep_table import pareto_mask
 
 GRID = {"ik.wt": [100.0, 1000.0], "objective.1.wp": [0.0, 0.25, 0.5]}
@@ -242,3 +243,18 @@ def test_a_small_sweep_s_figure_keeps_its_labels_inside(tmp_path) -> None:
     for text in texts:
         extent = text.get_window_extent(renderer)
         assert box.x0 <= extent.x0 and extent.x1 <= box.x1, text.get_text()
+
+
+def test_a_local_worker_keeps_quiet_about_the_scheduler_the_client_stops() -> None:
+    """A worker's heartbeat to a scheduler already gone (the client stopping) is dropped from
+    the terminal; its other records are kept."""
+    from distributed.comm.core import CommClosedError
+
+    def record(exc: BaseException | None) -> logging.LogRecord:
+        info = (type(exc), exc, None) if exc is not None else None
+        return logging.LogRecord("distributed.worker", logging.ERROR, __file__, 1,
+                                 "heartbeat", None, info)
+
+    assert not _not_scheduler_gone(record(CommClosedError("Stream is closed")))
+    assert _not_scheduler_gone(record(ValueError("a bug")))
+    assert _not_scheduler_gone(record(None))

@@ -256,6 +256,14 @@ def dask_setup(worker: Any) -> None:
     Ctrl-C at a terminal reaches every process of the group, and the client alone stops a
     sweep (a worker's KeyboardInterrupt would print a traceback and cut its run short)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    logging.getLogger("distributed.worker").addFilter(_not_scheduler_gone)
+
+
+def _not_scheduler_gone(record: logging.LogRecord) -> bool:
+    """False for a local worker's report that the scheduler cannot be reached (an OSError,
+    logged with its traceback): that scheduler runs in the client's process, so it is gone
+    only while the client stops the sweep, and a worker still busy with a point says so."""
+    return not (record.exc_info and isinstance(record.exc_info[1], OSError))
 
 
 @dataclass
