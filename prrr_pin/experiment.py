@@ -72,6 +72,12 @@ class Experiment:
         timing = self.config.trajectory
         rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method, self.q0,
                        timing.dt, timing.n_steps, on_progress)
+        self.record_paths(rec)
+        return rec
+
+    def record_paths(self, rec: Recording) -> None:
+        """Fill the path's desired and actual positions and the orientation error of ``rec``
+        from its task errors (the first task's whose error is an angle)."""
         if self.path is not None:
             task, block = self.path
             n, p = rec.t.size, len(block[0].axes)
@@ -83,13 +89,16 @@ class Experiment:
         turn = first_task(self.tasks, is_angle)
         if turn is not None:
             rec.orientation_error = rec.error_of(turn[1]).copy()
-        return rec
 
     def run(self, on_progress: Callable[[int], None] | None = None) -> Recording:
         """The step loop, then the energy account of the recorded motion and, with a collision
         limit, its clearance. Ctrl-C during them keeps the run, marked interrupted, without
         what was not finished."""
-        rec = self.simulate(on_progress)
+        return self.accounted(self.simulate(on_progress))
+
+    def accounted(self, rec: Recording) -> Recording:
+        """``rec`` with the energy account of its motion and, with a collision limit, its
+        clearance; Ctrl-C during them marks it interrupted, without what was not finished."""
         try:
             rec.energy = account(self.robot, rec, self.objective, self.config.trajectory.dt)
             if self.collision is not None:

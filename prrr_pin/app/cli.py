@@ -32,6 +32,16 @@ def _count(text: str) -> int:
     return int(text)
 
 
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not 0.0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number > 0")
+    return value
+
+
 def _seconds(text: str) -> float:
     try:
         seconds = float(text)
@@ -84,10 +94,30 @@ def parser() -> argparse.ArgumentParser:
                              description="Run several experiments on one robot into DIR/<name>"
                              " each, and overlay their figures, metrics and replay in DIR.")
     compare.add_argument("configs", nargs="+", type=_path, metavar="CONFIG",
-                         help=_config_help("experiments"))
+                         help=_config_help("experiments") + ", or run folders already "
+                         "written (prrr-pin run or optimal: copied as they are, --set aside)")
     compare.add_argument("--out", required=True, type=_path, metavar="DIR",
                          help="output folder")
     _run_flags(compare)
+    optimal = sub.add_parser("optimal", help="the least-energy motion of a file's path",
+                             description="Solve the whole path of an experiment as one optimal "
+                             "control problem (crocoddyl: torques as controls, the tasks held "
+                             "by tracking costs, the URDF's limits), the reference every method "
+                             "is measured against, and write its results folder as run does. "
+                             "Needs the [optimal] extra.")
+    optimal.add_argument("config", type=_path, help=_config_help("experiment"))
+    optimal.add_argument("--out", type=_path, metavar="DIR",
+                         help="output folder (default: results/<config name>_optimal)")
+    optimal.add_argument("--energy", metavar="NAME",
+                         help="the energy minimised: joule (the default), sum (tau_i / "
+                         "effort_i)^2 dt, the losses of motors sized to their efforts; or "
+                         "torque, sum tau^T tau dt")
+    optimal.add_argument("--tracking-weight", type=_positive, metavar="W",
+                         help="weight of each task's squared error per second (the default "
+                         "holds the paper's circle within 1 cm)")
+    optimal.add_argument("--max-iterations", type=_count, metavar="N",
+                         help="solver iterations at most")
+    _run_flags(optimal)
     validate = sub.add_parser("validate", help="check a file without running it",
                               description="Check an experiment against its robot; run nothing.")
     validate.add_argument("config", type=_path, help=_config_help("experiment"))

@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +30,9 @@ from .outputs import (
     Products,
     prepare,
     recorded,
+    recorded_run,
     replay_run,
+    run_optimum,
     save_plots,
     staged,
     summarize,
@@ -134,6 +138,36 @@ def cmd_run(args: argparse.Namespace) -> int:
     return _exit_code(rec.interrupted, _failed(where, summary))
 
 
+def cmd_optimal(args: argparse.Namespace) -> int:
+    from ..optimum import DEFAULTS
+
+    given = {"energy": args.energy, "tracking_weight": args.tracking_weight,
+             "max_iterations": args.max_iterations}
+    options = replace(DEFAULTS, **{k: v for k, v in given.items() if v is not None})
+    label = shipped.config_path(args.config).stem
+    out = Path(args.out) if args.out else Path("results") / f"{label}_optimal"
+    visible = not args.quiet and sys.stderr.isatty()
+    with tqdm(total=options.max_iterations, desc=f"{label}: optimum", unit="iteration",
+              delay=1.0, disable=not visible, leave=False) as bar:
+
+        def notes(lines: list[str]) -> None:
+            for line in [] if args.quiet else lines:
+                bar.write(f"prrr-pin: note: {line}", file=sys.stderr)
+
+        optimum, summary = run_optimum(
+            args.config, out, options, not args.no_plots, not args.no_replay, _settings(args),
+            on_iteration=lambda i: bar.update(i - bar.n), on_notes=notes)
+    convergence = optimum.convergence
+    if not args.quiet:
+        print(f"{out}: {convergence.line()}")
+        print(_report(out, summary))
+    if convergence.converged:
+        return 0
+    print(f"prrr-pin: {out}: the optimum did not converge in {convergence.iterations} "
+          "iterations (--max-iterations): its motion is the last iterate", file=sys.stderr)
+    return EXIT_FAILED_STEPS
+
+
 def _replay_note(size: int) -> str:
     return f"; replay.html {size / 1e6:.1f} MB" if size else ""
 
@@ -151,26 +185,43 @@ def _labels(paths: list[str]) -> list[str]:
     return labels
 
 
+def _compared(path: str, products: Products, settings: dict[str, Any]
+              ) -> tuple[Experiment, str | None, Recording | None, dict[str, Any] | None]:
+    """What compare puts side by side: an experiment to run (its config's text), or a run
+    folder already written (``prrr-pin run`` or ``optimal``: its recording and summary)."""
+    if Path(path).is_dir():
+        run, exp, summary = recorded_run(path)
+        return exp, None, run.recording, summary
+    exp, text, _ = prepare(path, products, settings)
+    return exp, text, None, None
+
+
 def cmd_compare(args: argparse.Namespace) -> int:
     # every file and the output folder checked before any run
     products, settings = _products(args), _settings(args)
-    prepared = [prepare(path, products, settings)[:2] for path in args.configs]
-    joints = {tuple(exp.robot.joint_names) for exp, _ in prepared}
+    prepared = [_compared(path, products, settings) for path in args.configs]
+    joints = {tuple(exp.robot.joint_names) for exp, *_ in prepared}
     if len(joints) > 1:
         raise ConfigError("compare: the configs use robots with different joints")
     output = _checked(OutputFolder(Path(args.out)), args.quiet)
     runs, summaries, interrupted, failed = [], [], False, 0
     with _kept(output) as folder:
-        for label, (exp, text) in zip(_labels(args.configs), prepared, strict=True):
-            rec, wall = _execute(exp, label, args.quiet)
-            summary = summarize(exp, rec, wall, settings)
-            size = write_results(folder / label, exp, rec, summary, text, label, products)
+        for label, path, (exp, text, rec, summary) in zip(
+                _labels(args.configs), args.configs, prepared, strict=True):
+            if rec is None or summary is None:
+                rec, wall = _execute(exp, label, args.quiet)
+                summary = summarize(exp, rec, wall, settings)
+                assert text is not None
+                size = write_results(folder / label, exp, rec, summary, text, label, products)
+            else:  # a run folder: copied as it is
+                shutil.copytree(path, folder / label)
+                size = 0
             if not args.quiet:
                 print(_report(output.target / label, summary) + _replay_note(size))
             failed += _failed(output.target / label, summary)
             runs.append(replay_run(label, exp, rec))
             summaries.append((label, summary))
-            interrupted |= rec.interrupted
+            interrupted |= rec.interrupted and text is not None  # this run, stopped
             if interrupted:
                 break
         if products.plots:

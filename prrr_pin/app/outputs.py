@@ -7,7 +7,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -19,6 +19,15 @@ from ..config import ExperimentConfig, load_config, parse_config, with_settings
 from ..errors import ModelError
 from ..experiment import Experiment, build
 from ..extras import require
+from ..optimum import (
+    DEFAULTS,
+    Optimum,
+    OptimumOptions,
+    check_crocoddyl,
+    check_posable,
+    limit_notes,
+    solve_optimum,
+)
 from ..step.energy import energy_metrics
 from ..step.recording import Recording
 from ..step.tasks import task_blocks
@@ -167,10 +176,15 @@ def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:
 
 
 def recorded(run_dir: str | Path) -> ReplayRun:
-    """A run folder, to replay: its recording and its experiment rebuilt from the summary's
-    config. The robot is its URDF as recorded; where that file is gone or changed since (a
-    folder moved to another machine), the run's own copy, ``robot.urdf``. Raises
-    PrrrPinError."""
+    """A run folder, to replay (:func:`recorded_run`)."""
+    return recorded_run(run_dir)[0]
+
+
+def recorded_run(run_dir: str | Path) -> tuple[ReplayRun, Experiment, dict[str, Any]]:
+    """A run folder: its replay (its recording and its experiment rebuilt from the summary's
+    config), that experiment and the summary. The robot is its URDF as recorded; where that
+    file is gone or changed since (a folder moved to another machine), the run's own copy,
+    ``robot.urdf``. Raises PrrrPinError."""
     run_dir = Path(run_dir)
     rec, summary = read_run(run_dir)
     source = str(run_dir / "summary.json")
@@ -182,7 +196,7 @@ def recorded(run_dir: str | Path) -> ReplayRun:
     exp = build(config, source)
     if not rec.tasks:  # a folder written before summary.json listed them
         rec.tasks = task_blocks(exp.tasks)
-    return replay_run(run_dir.resolve().name, exp, rec)
+    return replay_run(run_dir.resolve().name, exp, rec), exp, summary
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -237,3 +251,47 @@ def run_experiment(
         with staged(output) as folder:
             write_results(folder, exp, rec, summary, text, label, products)
     return rec, summary
+
+
+def summarize_optimum(exp: Experiment, optimum: Optimum, wall_time: float,
+                      settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """summary.json of the least-energy motion of ``exp``'s path (:func:`summarize`), with
+    ``optimal``: how its solve ended, the options it was posed with."""
+    summary = summarize(exp, optimum.recording, wall_time, settings)
+    summary["name"] = (f"Least-energy motion, {optimum.convergence.options['energy']} "
+                       f"(the path of {exp.config.name or 'run'})")
+    summary["notes"] += limit_notes(exp)
+    summary["optimal"] = asdict(optimum.convergence)
+    return summary
+
+
+def run_optimum(
+    config: ExperimentConfig | str | Path, out_dir: str | Path | None = None,
+    options: OptimumOptions = DEFAULTS, plots: bool = True, replay: bool = True,
+    settings: Mapping[str, Any] | None = None,
+    on_iteration: Callable[[int], None] | None = None,
+    on_notes: Callable[[list[str]], None] | None = None,
+) -> tuple[Optimum, dict[str, Any]]:
+    """The least-energy motion of an experiment's path (:mod:`prrr_pin.optimum`) and, given
+    ``out_dir``, its run folder as ``prrr-pin run`` writes one; returns (optimum, summary).
+    Everything is checked before the solve (crocoddyl beside this pin included), and
+    ``on_notes`` hears what the optimum does that the config does not say. Raises
+    PrrrPinError. Ctrl-C during the solve raises KeyboardInterrupt with nothing written."""
+    writes = out_dir is not None
+    products = Products(plots and writes, replay and writes)
+    exp, text, label = prepare(config, products, settings)
+    check_posable(exp, options)
+    check_crocoddyl()
+    if on_notes is not None:
+        on_notes([*exp.notes, *limit_notes(exp)])
+    output = None if out_dir is None else OutputFolder(Path(out_dir).expanduser())
+    if output is not None:
+        output.check()
+    start = time.perf_counter()
+    optimum = solve_optimum(exp, options, on_iteration)
+    exp.accounted(optimum.recording)
+    summary = summarize_optimum(exp, optimum, time.perf_counter() - start, settings)
+    if output is not None:
+        with staged(output) as folder:
+            write_results(folder, exp, optimum.recording, summary, text, label, products)
+    return optimum, summary

@@ -431,10 +431,13 @@ TABLE = (
     ("kinetic peak [J]", "energy.kinetic_peak"),
     ("work [J]", "energy.work"),
     ("positive work [J]", "energy.positive_work"),
+    ("Joule losses [s]", "energy.joule_losses"),
     ("U change [J]", "energy.potential_change"),
     ("peak torque / effort limit", "energy.effort_ratio_peak"),
     ("start jump [rad/s or m/s]", "energy.start_velocity_jump"),
     ("least distance [m]", "collision.least_distance"),
+    ("Joule losses / optimum's", "joule_losses_over_optimum"),
+    ("tracking max / optimum's", "tracking_max_over_optimum"),
 )
 
 
@@ -442,8 +445,8 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
     """``metrics.csv`` (every metric of every run, a row per run, full precision) and
     ``metrics.md`` (the tracking and energy figures side by side, 3 significant digits) for
     labelled summaries."""
-    rows = [{"run": label, **_objective_columns(s["config"])} | flat_metrics(s)
-            for label, s in runs]
+    rows = [{"run": label, **_objective_columns(s)} | flat_metrics(s) for label, s in runs]
+    _over_optimum(rows, [s for _, s in runs])
     columns = list(dict.fromkeys(key for row in rows for key in row))
     text = io.StringIO()
     writer = csv.DictWriter(text, columns, lineterminator="\n")
@@ -468,12 +471,30 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
     write_whole(out_dir / "metrics.md", lambda f: f.write(table.encode()))
 
 
-def _objective_columns(config: dict[str, Any]) -> dict[str, Any]:
+def _objective_columns(summary: dict[str, Any]) -> dict[str, Any]:
     """A run's method, its kinetic term's metric and its potential term's weight (0 without
-    one), from its summary's config."""
+    one), from its summary's config; the optimum's is "optimum", with its energy measure."""
+    if "optimal" in summary:
+        return {"method": "optimum", "metric": summary["optimal"]["options"]["energy"],
+                "wp": None}
+    config = summary["config"]
     terms = {term["type"]: term for term in reversed(config["objective"])}  # the first of each
     return {"method": config["ik"]["method"], "metric": terms.get("kinetic", {}).get("metric"),
             "wp": terms.get("potential", {}).get("wp", 0.0)}
+
+
+def _over_optimum(rows: list[dict[str, Any]], summaries: list[dict[str, Any]]) -> None:
+    """Each row's Joule losses and largest tracking error over the optimum's, where one of
+    the runs is an optimum (the first, if several)."""
+    optimum = next((row for row, s in zip(rows, summaries, strict=True) if "optimal" in s),
+                   None)
+    if optimum is None:
+        return
+    for row in rows:
+        for key, ratio in (("energy.joule_losses", "joule_losses_over_optimum"),
+                           ("tracking_error_max", "tracking_max_over_optimum")):
+            value, reference = row.get(key), optimum.get(key)
+            row[ratio] = value / reference if value is not None and reference else None
 
 
 def _cell(value: Any) -> str:

@@ -92,7 +92,9 @@ def energy_metrics(
     kinetic_integral [J s] sum T dt; kinetic_peak, kinetic_final [J] (T of the last step);
     potential_change [J] U at the end minus U at the start; work [J] sum P dt; positive_work
     [J] sum over joints and steps of max(tau_i v_i, 0) dt, what actuators that cannot recover
-    energy draw; torque_peak per joint [N m or N]; effort_ratio_peak, the largest
+    energy draw; joule_losses [s] sum over the joints with an effort limit and the steps of
+    (tau_i / effort_i)^2 dt, the copper losses of motors sized to their efforts (None if no
+    joint has one); torque_peak per joint [N m or N]; effort_ratio_peak, the largest
     ``|tau_i|`` / effort limit over the joints with one (None if none has); start_velocity_jump,
     the largest ``|qd_0|`` component, the jump from rest commanded at t = 0."""
     record = rec.energy
@@ -112,6 +114,8 @@ def energy_metrics(
         "potential_change": float(U[-1] - U[0]),
         "work": float(record.power.sum() * dt),
         "positive_work": positive,
+        "joule_losses": float(((record.torque[:, limited] / effort_limit[limited]) ** 2).sum()
+                              * dt) if limited.any() else None,
         "torque_peak": dict(zip(joint_names, peak.tolist(), strict=True)),
         "effort_ratio_peak": float((peak[limited] / effort_limit[limited]).max())
         if limited.any() else None,
