@@ -29,6 +29,7 @@ from .step.methods.bounded_qp import BoundedQPOptions
 from .step.methods.drift_qp import DriftQPOptions
 from .step.methods.prioritized import PrioritizedOptions
 from .step.objective.kinetic import KineticOptions
+from .step.objective.losses import LossesOptions
 from .step.objective.posture import PostureOptions
 from .step.objective.potential import PotentialOptions
 from .step.tasks.frame_orientation import FrameOrientationOptions
@@ -41,7 +42,7 @@ METHODS: list[Any] = [AnalyticOptions, BoundedQPOptions, DriftQPOptions, Priorit
 #: ``tasks[i].type``: each options model builds its task
 TASKS: list[Any] = [FramePositionOptions, FrameOrientationOptions]
 #: ``objective[i].type``: each options model builds its objective term
-OBJECTIVE_TERMS: list[Any] = [KineticOptions, PotentialOptions, PostureOptions]
+OBJECTIVE_TERMS: list[Any] = [KineticOptions, PotentialOptions, PostureOptions, LossesOptions]
 #: ``limits[i].type``: each options model builds its limit
 LIMITS: list[Any] = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
                      TorqueLimitOptions, CollisionLimitOptions]

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Install prrr_pin into .venv (created if missing), at the versions of requirements/, and run
 # all of the paper's experiments into
-# results/: one folder per experiment (arrays, energy account, summary, plots, replay), seven
-# comparisons, and a sweep of the energy weights.
+# results/: one folder per experiment (arrays, energy account, summary, plots, replay), the
+# least-energy motion of the paper's circle, seven comparisons, and a sweep of the energy
+# weights.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/install.sh
@@ -20,11 +21,12 @@ done
     --out results/compare_prioritized --quiet
 "$run" compare configs/case2_energy.yaml configs/case2_smooth.yaml \
     --out results/compare_smooth --quiet
-# what each method costs in energy, side by side (each run's replay is in its own folder)
-"$run" compare configs/case1_pseudoinverse.yaml configs/case2_no_potential.yaml \
-    configs/case2_energy.yaml configs/bounded_qp.yaml configs/drift_corrected.yaml \
-    configs/prioritized.yaml configs/case2_smooth.yaml \
-    --out results/compare_energy --quiet --no-replay
+# the least-energy motion of the paper's circle under the URDF's limits (crocoddyl), and
+# what each method costs in energy beside it (the runs above, each replay in its own folder)
+"$run" optimal configs/drift_corrected.yaml --out results/optimal_circle --quiet
+"$run" compare results/optimal_circle results/case1_pseudoinverse results/case2_no_potential \
+    results/case2_energy results/bounded_qp results/drift_corrected results/prioritized \
+    results/case2_smooth --out results/compare_energy --quiet --no-replay
 # the collision limit: the same paths without it and with it
 "$run" compare configs/drift_corrected.yaml configs/floor_circle.yaml \
     --out results/compare_floor --quiet

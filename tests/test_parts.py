@@ -85,8 +85,8 @@ class Damping(ObjectiveTerm):
     def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
         return self.d, np.eye(state.D.shape[0])
 
-    def value(self, q, qdot, kinetic, gravity):
-        return 0.5 * self.d * np.einsum("ki,ki->k", qdot, qdot)
+    def value(self, steps):
+        return 0.5 * self.d * np.einsum("ki,ki->k", steps.qdot, steps.qdot)
 
 
 class DampingOptions(TermOptions):

@@ -44,6 +44,24 @@ void bind_state(nb::module_& m) {
           "move to q: joint placements and Jacobians (forward kinematics included), D(q) by "
           "CRBA, g(q) = dU/dq; returns the state")
       .def(
+          "set_step",
+          [](nb::handle self, const VectorXd& previous, double dt) {
+            State& state = nb::cast<State&>(self);
+            if (previous.size() != state.model.nv)
+              throw nb::value_error(("qdot_previous has " + std::to_string(previous.size()) +
+                                     " entries, the robot " + std::to_string(state.model.nv))
+                                        .c_str());
+            if (!(dt > 0.0)) throw nb::value_error("dt must be positive");
+            state.set_step(previous, dt);
+            return nb::borrow(self);
+          },
+          nb::arg("qdot_previous"), nb::arg("dt"),
+          "the step it is at: from q after qdot_previous (nv,), for dt [s] (the loop sets them "
+          "each step); returns the state")
+      .def_prop_ro("qdot_previous", [](const State& s) -> VectorXd { return s.qdot_previous; },
+                   "(nv,) the joint velocity of the step before [rad/s or m/s]")
+      .def_prop_ro("dt", [](const State& s) { return s.dt; }, "the step's length [s]")
+      .def(
           "nonlinear_effects",
           [](State& state, const VectorXd& v) -> VectorXd { return state.nonlinear_effects(v); },
           nb::arg("v"), "h(q, v) = C(q, v) v + g(q) (nv,) [N m or N] at the last update's q")
@@ -67,7 +85,8 @@ void bind_state(nb::module_& m) {
           "world-aligned axes at its origin), computed once per update however many parts ask")
       .def("__getattr__", [](nb::handle, const std::string& name) -> nb::object {
         throw nb::attribute_error(
-            ("the kinematic state has q, D, g, frame(frame_id) and nonlinear_effects(v), not " +
+            ("the kinematic state has q, D, g, qdot_previous, dt, frame(frame_id), "
+             "nonlinear_effects(v) and set_step(qdot_previous, dt), not " +
              name + " (Pinocchio's model and data stay in the core)")
                 .c_str());
       });

@@ -61,11 +61,17 @@ class State {
   const pinocchio::SE3& placement(int frame);
   const Matrix6x& jacobian(int frame);
 
+  // the step it is at: from q after the joint velocity qdot_previous, for dt seconds (set by
+  // the loop before the parts run; a term that reads them is linear in the step's torque)
+  void set_step(const VectorXd& previous, double step_dt);
+
   const pinocchio::Model& model;
   pinocchio::Data data;
   VectorXd q, g;  // g(q) = dU/dq [N or N m]
   MatrixXd D;     // joint-space inertia, both triangles
   const MatrixXd identity;  // I (nv, nv)
+  VectorXd qdot_previous;   // [rad/s or m/s], zero before the first step
+  double dt = 0.0;          // [s], 0 until set_step
  private:
   void place(int frame);
   std::shared_ptr<const pinocchio::Model> owned_;  // the model, where the state holds it

@@ -63,6 +63,7 @@ const StepResult& Pipeline::step(const VectorXd& q, const VectorXd& previous, do
   const auto start = clock_type::now();
   Problem& p = problem_;
   state_.update(q);
+  state_.set_step(previous, dt);
   for (size_t t = 0; t < tasks_.size(); ++t) {
     Task& task = *tasks_[t];
     const int r = offsets_[t], n = task.n_rows;

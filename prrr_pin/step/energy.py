@@ -24,7 +24,7 @@ import numpy as np
 from ..native import core
 from ..robot import Robot
 from .loop import CHUNK
-from .objective import Objective
+from .objective import Objective, RecordedSteps
 from .recording import EnergyRecord, Recording
 
 
@@ -47,10 +47,10 @@ def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]]:
 
 def step_velocities(
     qdot: np.ndarray, dt: float
-) -> Iterator[tuple[slice, np.ndarray, np.ndarray]]:
-    """(steps, v_k, a_k) for the steps of a run, CHUNK steps at a time (its temporaries stay
-    small however long the run): v_k the mean of qd_k-1 and qd_k, a_k their difference over
-    dt, with ``qd_-1 = 0`` (the arm starts at rest)."""
+) -> Iterator[tuple[slice, np.ndarray, np.ndarray, np.ndarray]]:
+    """(steps, qd_k-1, v_k, a_k) for the steps of a run, CHUNK steps at a time (its
+    temporaries stay small however long the run): v_k the mean of qd_k-1 and qd_k, a_k their
+    difference over dt, with ``qd_-1 = 0`` (the arm starts at rest)."""
     n = qdot.shape[0]
     previous = np.zeros(qdot.shape[1])
     for k in range(0, n, CHUNK):
@@ -60,7 +60,7 @@ def step_velocities(
         before[0] = previous
         before[1:] = now[:-1]
         previous = now[-1]
-        yield steps, 0.5 * (before + now), (now - before) / dt
+        yield steps, before, 0.5 * (before + now), (now - before) / dt
 
 
 def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> EnergyRecord:
@@ -72,13 +72,14 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> En
         kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=np.empty(n + 1),
     )
-    for steps, v, a in step_velocities(rec.qdot, dt):
+    for steps, before, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
         T, U, g, tau = along(rec.q[steps], qdot, v, a)
         out.kinetic_energy[steps] = T
         out.potential_energy[steps] = U
         out.torque[steps] = tau
-        out.objective[steps] = objective.value(rec.q[steps], qdot, T, g)
+        out.objective[steps] = objective.value(RecordedSteps(rec.q[steps], qdot, before, dt, T,
+                                                             g))
         out.power[steps] = np.einsum("ki,ki->k", tau, v)
     out.potential_energy[n] = robot.potential_energy(rec.q[n])
     return out
@@ -101,7 +102,7 @@ def energy_metrics(
     assert record is not None, "the run has no energy account"
     n = rec.n_steps
     positive = 0.0
-    for steps, v, _ in step_velocities(rec.qdot, dt):
+    for steps, _, v, _ in step_velocities(rec.qdot, dt):
         positive += float(np.maximum(record.torque[steps] * v, 0.0).sum()) * dt
     peak = (np.maximum(record.torque.max(axis=0), -record.torque.min(axis=0)) if n
             else np.zeros(len(joint_names)))

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -21,6 +22,18 @@ from ...native import core
 from ...schema import Section
 from ..context import BuildContext
 from ..state import KinematicState
+
+
+@dataclass(frozen=True)
+class RecordedSteps:
+    """Recorded steps, as a term's value reads them: N rows, step k from q_k after qd_k-1."""
+
+    q: np.ndarray  #: (N, nq) configurations
+    qdot: np.ndarray  #: (N, nv) joint velocities qd_k
+    qdot_previous: np.ndarray  #: (N, nv) qd_k-1 (zero before the first step: at rest)
+    dt: float  #: the steps' length [s]
+    kinetic: np.ndarray  #: (N,) kinetic energies 1/2 qd_k^T D(q_k) qd_k [J]
+    gravity: np.ndarray  #: (N, nv) generalized gravity g(q_k)
 
 
 class ObjectiveTerm(ABC):
@@ -33,12 +46,8 @@ class ObjectiveTerm(ABC):
         raise NotImplementedError
 
     @abstractmethod
-    def value(
-        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
-    ) -> np.ndarray:
-        """The term's value at recorded steps (N,), from their configurations (N, nq), joint
-        velocities (N, nv), kinetic energies 1/2 qd^T D qd (N,) [J] and generalized gravity
-        g(q) (N, nv)."""
+    def value(self, steps: RecordedSteps) -> np.ndarray:
+        """The term's value at recorded steps (N,)."""
 
 
 #: the core's terms (the built-in ones) are objective terms too
@@ -59,13 +68,11 @@ class Objective:
         if not any(defines(term, "quadratic") for term in self.terms):
             raise InputError("an objective needs a term with a quadratic part (W > 0)")
 
-    def value(
-        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
-    ) -> np.ndarray:
+    def value(self, steps: RecordedSteps) -> np.ndarray:
         """1/2 qd^T W qd + c^T qd at recorded steps (N,) (see :meth:`ObjectiveTerm.value`)."""
-        total = np.zeros(qdot.shape[0])
+        total = np.zeros(steps.qdot.shape[0])
         for term in self.terms:
-            total = total + term.value(q, qdot, kinetic, gravity)
+            total = total + term.value(steps)
         return total
 
 

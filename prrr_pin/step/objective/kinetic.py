@@ -11,7 +11,7 @@ from ...errors import ConfigError, InputError
 from ...native import core
 from ...schema import PositiveFloat
 from ..context import BuildContext
-from . import TermOptions
+from . import RecordedSteps, TermOptions
 
 Metric = Literal["identity", "mass"]
 
@@ -28,11 +28,10 @@ class Kinetic(core.Kinetic):
         super().__init__(wk, metric == "mass")
         self.metric = metric
 
-    def value(
-        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
-    ) -> np.ndarray:
+    def value(self, steps: RecordedSteps) -> np.ndarray:
         mass = self.metric == "mass"
-        quadratic = 2.0 * kinetic if mass else np.einsum("ki,ki->k", qdot, qdot)
+        quadratic = (2.0 * steps.kinetic if mass
+                     else np.einsum("ki,ki->k", steps.qdot, steps.qdot))
         return 0.5 * self.wk * quadratic
 
 

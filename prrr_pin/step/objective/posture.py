@@ -18,7 +18,7 @@ from ...native import core
 from ...robot import Robot
 from ...schema import FiniteFloat, NonNegativeFloat, PositiveFloat
 from ..context import BuildContext
-from . import TermOptions
+from . import RecordedSteps, TermOptions
 
 
 class Posture(core.Posture):
@@ -31,11 +31,9 @@ class Posture(core.Posture):
         super().__init__(np.array(q_ref, dtype=float), weight, gain)
         self.model = robot.model  #: for the value at recorded steps
 
-    def value(
-        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
-    ) -> np.ndarray:
-        back = np.array([pin.difference(self.model, q_k, self.q_ref) for q_k in q])
-        off = qdot - self.gain * back
+    def value(self, steps: RecordedSteps) -> np.ndarray:
+        back = np.array([pin.difference(self.model, q_k, self.q_ref) for q_k in steps.q])
+        off = steps.qdot - self.gain * back
         return 0.5 * self.weight * np.einsum("ki,ki->k", off, off)
 
 

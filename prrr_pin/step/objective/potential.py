@@ -9,7 +9,7 @@ import numpy as np
 from ...native import core
 from ...schema import NonNegativeFloat
 from ..context import BuildContext
-from . import TermOptions
+from . import RecordedSteps, TermOptions
 
 
 class Potential(core.Potential):
@@ -19,10 +19,8 @@ class Potential(core.Potential):
     def __init__(self, wp: float = 0.0):
         super().__init__(wp)
 
-    def value(
-        self, q: np.ndarray, qdot: np.ndarray, kinetic: np.ndarray, gravity: np.ndarray
-    ) -> np.ndarray:
-        return self.wp * np.einsum("ki,ki->k", gravity, qdot)
+    def value(self, steps: RecordedSteps) -> np.ndarray:
+        return self.wp * np.einsum("ki,ki->k", steps.gravity, steps.qdot)
 
 
 class PotentialOptions(TermOptions):
