@@ -52,6 +52,8 @@ _WHERE = {
     "Experiment": "experiment", "build": "experiment", "register": "registry",
     "read_run": "app.results", "ResultsError": "app.results",
     "run_experiment": "app.outputs", "write_results": "app.outputs",
+    "run_optimum": "app.outputs", "solve_optimum": "optimum", "OptimumOptions": "optimum",
+    "Optimum": "optimum",
     "PrrrPinError": "errors", "ConfigError": "errors", "ModelError": "errors",
     "MissingExtraError": "extras", "prrr_urdf": "app.shipped",
     "load_sweep": "app.sweep", "run_sweep": "app.sweep",

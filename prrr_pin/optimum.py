@@ -43,6 +43,8 @@ from .step.tasks.frame_position import FramePosition
 Energy = Literal["joule", "torque"]
 ENERGIES: tuple[str, ...] = ("joule", "torque")
 
+#: how long :func:`check_crocoddyl` waits for its child process [s] (it takes about 2 s)
+PROBE_TIMEOUT = 120.0
 #: what the child process of :func:`check_crocoddyl` does: make a dynamics model and its data
 _PROBE = """
 import pinocchio, crocoddyl
@@ -114,8 +116,12 @@ def check_crocoddyl() -> None:
     beside this Pinocchio (it is tried in a child process: a mismatch crashes it)."""
     require("optimal", [("optimal", "crocoddyl", "")])
     found = {name: _version(name) for name in ("crocoddyl", "pin")}
-    probe = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
-                           timeout=300)
+    try:
+        probe = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True,
+                               timeout=PROBE_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        raise PrrrPinError(f"optimal: crocoddyl {found['crocoddyl']} made no dynamics model "
+                           f"within {PROBE_TIMEOUT:g} s beside pin {found['pin']}") from None
     if probe.returncode == 0:
         return
     if probe.returncode < 0:
