@@ -211,7 +211,7 @@ def _build(config: ExperimentConfig) -> Experiment:
     more = EnergyRecord.row_bytes(nv)
     if any(options.type == "collision" for options in config.limits):
         more = tuple(a + b for a, b in zip(more, ClearanceRecord.ROW_BYTES, strict=True))
-    _check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes, more))
+    check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes, more))
     terms = [options.build(context, f"objective[{i}]")
              for i, options in enumerate(config.objective)]
     try:
@@ -259,7 +259,7 @@ def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> N
                               ": pick a frame on the arm")
 
 
-def _check_memory(n_steps: int, needed: int) -> None:
+def check_memory(n_steps: int, needed: int) -> None:
     """A run's arrays must fit in the memory this machine has available (Linux), with half as
     much again for saving and plotting them."""
     try:

@@ -31,7 +31,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .errors import ConfigError, PrrrPinError
-from .experiment import Experiment
+from .experiment import Experiment, check_memory
 from .extras import require
 from .step.problem import Status
 from .step.recording import PHASES, Recording
@@ -71,6 +71,10 @@ class OptimumOptions:
     #: its default, 5e-5, stops 0.2 % above the cost that SLSQP reaches on a short horizon)
     tolerance: float = 1e-10
 
+
+#: the memory of one crocoddyl node, a + b nv^2 [bytes] (measured: 86 KB a node on the PRRR,
+#: 167 KB on the Panda)
+NODE_BYTES = (48_000, 2_500)
 
 #: the options of ``prrr-pin optimal`` without flags
 DEFAULTS = OptimumOptions()
@@ -161,6 +165,8 @@ def check_posable(exp: Experiment, options: OptimumOptions) -> None:
     for name in ("tracking_weight", "limit_weight"):
         if not getattr(options, name) > 0:
             raise ConfigError(f"{name}: {getattr(options, name)} must be > 0")
+    n, nv = exp.config.trajectory.n_steps, exp.robot.nv
+    check_memory(n, (n + 1) * (NODE_BYTES[0] + NODE_BYTES[1] * nv**2))
 
 
 def limit_notes(exp: Experiment) -> list[str]:

@@ -6,9 +6,12 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -171,6 +174,40 @@ def test_a_crocoddyl_that_crashes_beside_this_pin_is_refused_in_one_line(tmp_pat
     with pytest.raises(PrrrPinError, match=r"^optimal: crocoddyl \S+ crashed \(SIGSEGV\) making "
                        r"a dynamics model beside pin \S+: .*\(crocoddyl 3.2.1, pin 4.0.0\)$"):
         check_crocoddyl()
+
+
+def test_a_solve_that_would_not_fit_in_memory_is_refused_before_it_starts(tmp_path,
+                                                                          capsys) -> None:
+    """10^6 nodes: about 90 GB."""
+    from prrr_pin.app.cli import main
+
+    lines = Path("/proc/meminfo").read_text().splitlines()
+    available = next(int(line.split()[1]) * 1024 for line in lines
+                     if line.startswith("MemAvailable:"))
+    if available > 100e9:
+        pytest.skip("this machine could hold a million nodes")
+    out = tmp_path / "optimum"
+    command = ["optimal", "prrr:drift_corrected", "--set", "trajectory.duration=1000.0",
+               "--out", str(out)]
+    assert main(command) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("prrr-pin: error: trajectory.duration: 1000000 steps need ")
+    assert "of memory" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_ctrl_c_during_the_solve_writes_nothing(tmp_path) -> None:
+    out = tmp_path / "optimum"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "prrr_pin.app.cli", "optimal", "prrr:drift_corrected", "--set",
+         "trajectory.duration=3.0", "--out", str(out), "--no-replay"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6.0)  # the check and the problem's nodes made: in the solve
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and "not written" in err
+    assert not out.exists()
 
 
 def test_the_optimal_command_writes_a_run_folder_that_compare_takes(tmp_path) -> None:

@@ -154,9 +154,14 @@ def cmd_optimal(args: argparse.Namespace) -> int:
             for line in [] if args.quiet else lines:
                 bar.write(f"prrr-pin: note: {line}", file=sys.stderr)
 
-        optimum, summary = run_optimum(
-            args.config, out, options, not args.no_plots, not args.no_replay, _settings(args),
-            on_iteration=lambda i: bar.update(i - bar.n), on_notes=notes)
+        try:
+            optimum, summary = run_optimum(
+                args.config, out, options, not args.no_plots, not args.no_replay,
+                _settings(args), on_iteration=lambda i: bar.update(i - bar.n), on_notes=notes)
+        except KeyboardInterrupt:
+            print(f"prrr-pin: {out}: not written (a motion optimised over the whole path is "
+                  "whole or not at all)", file=sys.stderr)
+            raise
     convergence = optimum.convergence
     if not args.quiet:
         print(f"{out}: {convergence.line()}")
