@@ -43,7 +43,7 @@ _WHERE = {
     "StepProblem": "step.problem", "StepResult": "step.problem", "Status": "step.problem",
     "Method": "step.methods", "Analytic": "step.methods.analytic",
     "BoundedQP": "step.methods.bounded_qp", "DriftQP": "step.methods.drift_qp",
-    "Prioritized": "step.methods.prioritized",
+    "Prioritized": "step.methods.prioritized", "Preview": "step.methods.preview",
     "Circle": "step.trajectories.circle", "Line": "step.trajectories.line",
     "Orientation": "step.trajectories.orientation", "paper_circle": "step.trajectories.circle",
     "simulate": "step.loop", "pipeline": "step.loop", "Recording": "step.recording",

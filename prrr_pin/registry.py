@@ -27,6 +27,7 @@ from .step.limits.velocity import VelocityLimitOptions
 from .step.methods.analytic import AnalyticOptions
 from .step.methods.bounded_qp import BoundedQPOptions
 from .step.methods.drift_qp import DriftQPOptions
+from .step.methods.preview import PreviewOptions
 from .step.methods.prioritized import PrioritizedOptions
 from .step.objective.kinetic import KineticOptions
 from .step.objective.losses import LossesOptions
@@ -38,7 +39,8 @@ from .step.trajectories.circle import CircleOptions, PaperCircleOptions
 from .step.trajectories.line import LineOptions
 
 #: ``ik.method``: each options model (its ``method`` tag) builds its method
-METHODS: list[Any] = [AnalyticOptions, BoundedQPOptions, DriftQPOptions, PrioritizedOptions]
+METHODS: list[Any] = [AnalyticOptions, BoundedQPOptions, DriftQPOptions, PrioritizedOptions,
+                      PreviewOptions]
 #: ``tasks[i].type``: each options model builds its task
 TASKS: list[Any] = [FramePositionOptions, FrameOrientationOptions]
 #: ``objective[i].type``: each options model builds its objective term

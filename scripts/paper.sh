@@ -26,7 +26,7 @@ done
 "$run" optimal configs/drift_corrected.yaml --out results/optimal_circle --quiet
 "$run" compare results/optimal_circle results/case1_pseudoinverse results/case2_no_potential \
     results/case2_energy results/bounded_qp results/drift_corrected results/prioritized \
-    results/case2_smooth --out results/compare_energy --quiet --no-replay
+    results/case2_smooth results/preview_circle --out results/compare_energy --quiet --no-replay
 # the collision limit: the same paths without it and with it
 "$run" compare configs/drift_corrected.yaml configs/floor_circle.yaml \
     --out results/compare_floor --quiet

@@ -113,6 +113,7 @@ class TableTask : public Task {
   virtual void compute_at(State& state, Row first, Row second, Eigen::Ref<VectorXd> e,
                           Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) = 0;
   void set_reference(RowMatrix first, RowMatrix second);
+  int samples() const { return static_cast<int>(first_.rows()); }  // rows of its reference
  private:
   RowMatrix first_, second_;
 };
@@ -216,11 +217,30 @@ struct Exact {
 
 // a method (methods/): its answer to one step's problem, for nv joints, m task rows and
 // n_in inequality rows
+// what a method that looks ahead fills its later stages from: the step's parts at a predicted
+// state, ``ahead`` samples after the step's (the pipeline)
+class StageFiller {
+ public:
+  virtual ~StageFiller() = default;
+  // the step's problem at q after qdot_previous, the tasks ``ahead`` samples on (held at the
+  // last sample the references have)
+  virtual void fill_ahead(int ahead, const VectorXd& q, const VectorXd& qdot_previous,
+                          Problem& p) = 0;
+  virtual VectorXd integrate(const VectorXd& q, const VectorXd& qdot, double dt) const = 0;
+  virtual const VectorXd& gains() const = 0;  // (m,) the task rows' K [1/s]
+  virtual double step_dt() const = 0;         // the step's dt [s]
+  virtual const VectorXd& step_configuration() const = 0;  // the step's q
+};
+
 class Method {
  public:
   Method(int nv, int m, int n_in) : nv(nv), m(m), n_in(n_in) { result.qdot = VectorXd::Zero(nv); }
   virtual ~Method() = default;
   virtual const StepResult& solve(const Problem& problem) = 0;
+  // how many samples of the references a step reads (1: its own), and the pipeline that
+  // fills the later ones
+  virtual int horizon() const { return 1; }
+  virtual void attach(StageFiller*) {}
   // a method of the same options that has solved nothing: a pipeline's own
   virtual std::unique_ptr<Method> fresh() const = 0;
   // "the method was built for nv joints, m task rows and n_in inequality rows", for messages
@@ -242,7 +262,7 @@ struct Run {
   int done = 0;  // steps run (fewer than asked where Ctrl-C stopped the run)
 };
 
-class Pipeline {
+class Pipeline : public StageFiller {
  public:
   Pipeline(pinocchio::Model model, std::vector<std::unique_ptr<Task>> tasks, Objective objective,
            std::vector<std::unique_ptr<BoxLimit>> boxes,
@@ -264,7 +284,12 @@ class Pipeline {
           const std::function<bool(int)>& report);
   Task& task(int index) { return *tasks_.at(index); }
   int n_tasks() const { return static_cast<int>(tasks_.size()); }
-  VectorXd integrate(const VectorXd& q, const VectorXd& qdot, double dt) const;
+  VectorXd integrate(const VectorXd& q, const VectorXd& qdot, double dt) const override;
+  void fill_ahead(int ahead, const VectorXd& q, const VectorXd& qdot_previous,
+                  Problem& p) override;
+  const VectorXd& gains() const override { return gains_; }
+  double step_dt() const override { return dt_; }
+  const VectorXd& step_configuration() const override { return q_step_; }
 
   const pinocchio::Model model;
   const int nv, m;
@@ -277,8 +302,13 @@ class Pipeline {
   std::vector<std::unique_ptr<BoxLimit>> boxes_;
   std::vector<std::unique_ptr<RowLimit>> row_limits_;
   std::unique_ptr<Method> method_;
+  // the step's problem at q after previous, the tasks at sample i: their errors into ``error``
+  void fill(const VectorXd& q, const VectorXd& previous, double dt, int i, Problem& p,
+            VectorXd& error);
   Problem problem_;
-  VectorXd lo_, hi_, error_, ff_, q_in_, previous_in_;
+  VectorXd lo_, hi_, error_, ff_, q_in_, previous_in_, gains_, error_ahead_, q_step_;
+  int sample_ = 0;  // the step's sample
+  double dt_ = 0.0;
 };
 
 }  // namespace prrr

@@ -43,15 +43,18 @@ Pipeline::Pipeline(pinocchio::Model model_, std::vector<std::unique_ptr<Task>> t
     : model(std::move(model_)), nv(model.nv), m(total_rows(tasks)), state_(model),
       tasks_(std::move(tasks)), objective_(std::move(objective)), boxes_(std::move(boxes)),
       row_limits_(std::move(rows)), method_(std::move(method)),
-      problem_(nv, m, total_rows(row_limits_)), lo_(nv), hi_(nv), error_(m), ff_(m) {
+      problem_(nv, m, total_rows(row_limits_)), lo_(nv), hi_(nv), error_(m), ff_(m), gains_(m),
+      error_ahead_(m) {
   VectorXd weights(m);
   int row = 0;
   for (const auto& task : tasks_) {  // the tasks' rows, stacked in order
     offsets_.push_back(row);
     weights.segment(row, task->n_rows).setConstant(task->weight);
+    gains_.segment(row, task->n_rows) = task->gain;
     row += task->n_rows;
   }
   problem_.set_weights(weights);
+  method_->attach(this);
 }
 
 VectorXd Pipeline::integrate(const VectorXd& q, const VectorXd& qdot, double dt) const {
@@ -61,17 +64,38 @@ VectorXd Pipeline::integrate(const VectorXd& q, const VectorXd& qdot, double dt)
 const StepResult& Pipeline::step(const VectorXd& q, const VectorXd& previous, double dt, int i) {
   using clock_type = std::chrono::steady_clock;
   const auto start = clock_type::now();
-  Problem& p = problem_;
+  sample_ = i;
+  dt_ = dt;
+  q_step_ = q;
+  fill(q, previous, dt, i, problem_, error_);
+  const auto got_terms = clock_type::now();
+  const StepResult& result = method_->solve(problem_);
+  const auto solved = clock_type::now();
+  phases[0] = std::chrono::duration<double>(got_terms - start).count();
+  phases[1] = std::chrono::duration<double>(solved - got_terms).count() - result.solver_time;
+  phases[2] = result.solver_time;
+  return result;
+}
+
+void Pipeline::fill_ahead(int ahead, const VectorXd& q, const VectorXd& previous, Problem& p) {
+  int i = sample_ + ahead;  // held at the last sample every table task's reference has
+  for (const auto& task : tasks_)
+    if (const auto* table = dynamic_cast<const TableTask*>(task.get()))
+      i = std::min(i, table->samples() - 1);
+  fill(q, previous, dt_, std::max(i, sample_), p, error_ahead_);
+}
+
+void Pipeline::fill(const VectorXd& q, const VectorXd& previous, double dt, int i, Problem& p,
+                    VectorXd& error) {
   state_.update(q);
   state_.set_step(previous, dt);
   for (size_t t = 0; t < tasks_.size(); ++t) {
     Task& task = *tasks_[t];
     const int r = offsets_[t], n = task.n_rows;
-    auto e = error_.segment(r, n);
+    auto e = error.segment(r, n);
     task.compute(state_, i, e, p.J.middleRows(r, n), ff_.segment(r, n));
     p.v.segment(r, n) = ff_.segment(r, n) - task.gain.cwiseProduct(e);  // v = ff - K e
   }
-  const auto got_terms = clock_type::now();
   objective_.fill(state_, p.W, p.c);
   // the box: the first limit's bounds, each next one's clipped into the box so far
   boxes_.front()->bounds(q, previous, dt, p.lower, p.upper);
@@ -87,12 +111,6 @@ const StepResult& Pipeline::step(const VectorXd& q, const VectorXd& previous, do
                 p.l.segment(row, limit->n_rows), p.u.segment(row, limit->n_rows));
     row += limit->n_rows;
   }
-  const StepResult& result = method_->solve(p);
-  const auto solved = clock_type::now();
-  phases[0] = std::chrono::duration<double>(got_terms - start).count();
-  phases[1] = std::chrono::duration<double>(solved - got_terms).count() - result.solver_time;
-  phases[2] = result.solver_time;
-  return result;
 }
 
 Run Pipeline::run(const VectorXd& q0, double dt, int n,
@@ -115,7 +133,8 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
   auto sample = [&](int k) {  // sample k's row in the references, set where needed
     if (chunk < 0 || k < chunk || k >= chunk + kChunk) {
       chunk = k - k % kChunk;
-      refresh(chunk, std::min(chunk + kChunk, n + 1));
+      // and the samples a step looks ahead to
+      refresh(chunk, std::min(chunk + kChunk + method_->horizon() - 1, n + 1));
     }
     return k - chunk;
   };
