@@ -17,6 +17,7 @@ EXTRAS = {
     "inspect": ("yourdfpy",),  # ``prrr-pin inspect``: a second reading of a URDF
     # ``prrr-pin sweep``: Dask, the table, the Pareto figure ([sweep] brings [viz])
     "sweep": ("distributed", "pandas", "pyarrow", "matplotlib"),
+    "optimal": ("crocoddyl",),  # ``prrr-pin optimal``: the least-energy motion of a path
 }
 
 

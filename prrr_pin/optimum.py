@@ -2,15 +2,16 @@
 every per-step method is measured against, solved with crocoddyl (Box-FDDP) on the
 experiment's Pinocchio model::
 
-    min  sum_k [ E(tau_k) + w_t sum_tasks |e_k|^2 + w_l B(q_k, v_k) ] dt  +  w_t |e_N|^2 + w_l B_N
+    min  sum_k 1/2 [E(tau_k) + w_t |e_k|^2 + w_l |B_k|^2] dt + 1/2 [w_t |e_N|^2 + w_l |B_N|^2]
     s.t. v_k+1 = v_k + a(q_k, v_k, tau_k) dt,  q_k+1 = q_k (+) v_k+1 dt    forward dynamics, ABA
          -effort <= tau_k <= effort                                       box on the controls
          q_0 = q0, v_0 = 0                                                at rest at q0
 
 E(tau) = sum_i (tau_i / effort_i)^2 (``joule``: the copper losses of motors sized to their
 efforts, [1/s] summed to [s]) or tau^T tau (``torque``); e_k each task's error at t_k, the
-experiment's own (a frame's position on its axes, a frame's orientation log3(R_d^T R)); B the
-quadratic barrier of the URDF's position and velocity limits (zero inside them). The
+experiment's own, stacked (a frame's position on its axes, a frame's orientation
+log3(R_d^T R)); B_k the excess of (q_k, v_k) over the URDF's position and velocity limits
+(crocoddyl's quadratic barrier: zero inside them). The
 recording follows the step loop's conventions: qd_k = v_k+1 acts on [t_k, t_k+1].
 
 crocoddyl's wheels are built against one libpinocchio release and crash beside another:
@@ -68,7 +69,8 @@ class OptimumOptions:
     limit_weight: float = 1e5  #: w_l, on the barrier of the position and velocity limits
     max_iterations: int = 1000
     #: the stopping threshold on the expected improvement of a step (crocoddyl's th_stop;
-    #: its default, 5e-5, stops 0.2 % above the cost that SLSQP reaches on a short horizon)
+    #: its default, 5e-5, stops 20 % above the optimum's cost on the paper's circle:
+    #: docs/benchmarks.md)
     tolerance: float = 1e-10
 
 

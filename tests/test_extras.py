@@ -53,7 +53,8 @@ def test_a_run_without_viz_names_the_extra_and_writes_nothing(tmp_path, uninstal
 
 
 def test_the_other_extras_are_named_where_needed(tmp_path, uninstalled, capsys) -> None:
-    uninstalled("example_robot_data", "yourdfpy", "meshcat", "distributed", "pyarrow")
+    uninstalled("example_robot_data", "yourdfpy", "meshcat", "distributed", "pyarrow",
+                "crocoddyl")
     sweep = Path(__file__).parents[1] / "configs" / "sweeps" / "energy_weights.yaml"
     assert main(["sweep", str(sweep), "--out", str(tmp_path / "sweep")]) == 2
     assert capsys.readouterr().err == ("prrr-pin: error: sweep: distributed and pyarrow not "
@@ -68,6 +69,11 @@ def test_the_other_extras_are_named_where_needed(tmp_path, uninstalled, capsys) 
     assert main(["replay", str(tmp_path)]) == 2
     assert "replay: meshcat not installed (pip install 'prrr_pin[viz]')" in capsys.readouterr(
         ).err
+    assert main(["optimal", "prrr:drift_corrected", "--out", str(tmp_path / "optimum"),
+                 "--no-replay"]) == 2
+    assert capsys.readouterr().err == ("prrr-pin: error: optimal: crocoddyl not installed "
+                                       "(pip install 'prrr_pin[optimal]')\n")
+    assert not (tmp_path / "optimum").exists()
 
 
 def test_the_core_solves_with_no_optional_package_imported(tmp_path) -> None:
