@@ -17,7 +17,8 @@ class Preview : public Method {
  public:
   Preview(int nv, int m, int n_in, int h, int s, std::unique_ptr<Method> inner)
       : Method(nv, m, n_in), horizon_(h), stride_(s), inner_(std::move(inner)),
-        stacked_(h * nv, h * m, h * n_in), plan_(VectorXd::Zero(h * nv)), q_(h) {
+        stacked_(h * nv, h * m, h * n_in), plan_(VectorXd::Zero(h * nv)), q_(h),
+        drift_(m, nv), v_(m) {
     for (int j = 1; j < h; ++j) stages_.push_back(std::make_unique<Problem>(nv, m, n_in));
   }
   int horizon() const override { return (horizon_ - 1) * stride_ + 1; }
@@ -38,6 +39,9 @@ class Preview : public Method {
   std::vector<std::unique_ptr<Problem>> stages_;  // stages 1 .. H-1
   VectorXd plan_;                                 // the last answer, shifted on by one stage
   std::vector<VectorXd> q_;                       // the states the plan predicts
+  MatrixXd drift_;
+  VectorXd v_;
+  bool weighted_ = false;  // the stacked rows' weights set (the step's, at every stage)
   StageFiller* filler_ = nullptr;
 };
 
@@ -56,7 +60,13 @@ const StepResult& Preview::solve(const Problem& p) {
   s.W.setZero();
   s.J.setZero();
   s.C.setZero();
-  VectorXd weights(horizon_ * m);
+  if (!weighted_) {  // the rows' weights are the step's at every stage (its tasks')
+    VectorXd weights(horizon_ * m);
+    for (int j = 0; j < horizon_; ++j)
+      weights.segment(j * m, m) = p.weight ? VectorXd::Constant(m, *p.weight) : p.weights;
+    s.set_weights(weights);
+    weighted_ = true;
+  }
   for (int j = 0; j < horizon_; ++j) {
     const Problem& pj = stage(j, p);
     s.W.block(j * nv, j * nv, nv, nv) = pj.W;
@@ -64,24 +74,21 @@ const StepResult& Preview::solve(const Problem& p) {
     s.lower.segment(j * nv, nv) = pj.lower;
     s.upper.segment(j * nv, nv) = pj.upper;
     s.J.block(j * m, j * nv, m, nv) = pj.J;
-    VectorXd v = pj.v;
+    v_ = pj.v;
     if (j > 0) {
-      const MatrixXd drift = K.asDiagonal() * pj.J * span;  // K J_j S dt, each earlier stage
+      drift_.noalias() = K.asDiagonal() * pj.J * span;  // K J_j S dt, each earlier stage
       for (int i = 0; i < j; ++i) {
-        s.J.block(j * m, i * nv, m, nv) = drift;
-        v.noalias() += drift * plan_.segment(i * nv, nv);
+        s.J.block(j * m, i * nv, m, nv) = drift_;
+        v_.noalias() += drift_ * plan_.segment(i * nv, nv);
       }
     }
-    s.v.segment(j * m, m) = v;
-    // the rows' weights are the step's at every stage (its tasks')
-    weights.segment(j * m, m) = p.weight ? VectorXd::Constant(m, *p.weight) : p.weights;
+    s.v.segment(j * m, m) = v_;
     if (n_in) {
       s.C.block(j * n_in, j * nv, n_in, nv) = pj.C;
       s.l.segment(j * n_in, n_in) = pj.l;
       s.u.segment(j * n_in, n_in) = pj.u;
     }
   }
-  s.set_weights(weights);
   const StepResult& inner = inner_->solve(s);
   result.status = inner.status;
   result.alpha = inner.alpha;
