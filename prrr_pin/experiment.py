@@ -226,6 +226,9 @@ def _build(config: ExperimentConfig) -> Experiment:
         if not ik.honours_limits and options.type not in ignored:
             raise ConfigError(f"{key}: {ik.method} knows no limits (give {options.type} limits "
                               "to a QP method: qp, drift_qp or prioritized)")
+        if options.type in ik.refused_limits:
+            raise ConfigError(f"{key}: {ik.method} takes no {options.type} limit: "
+                              f"{ik.refused_limits[options.type]}")
         limit = options.build(replace(noted, limits=tuple(limits)), key)
         if isinstance(limit, CollisionLimit) and any(isinstance(it, CollisionLimit)
                                                      for it in limits):

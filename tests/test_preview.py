@@ -113,3 +113,8 @@ def test_its_keys_are_checked_in_one_line() -> None:
 
     with pytest.raises(ConfigError, match=r"ik\.stages"):
         circle(0.01, method="preview", stages=0)
+    floor = [{"type": "velocity"}, {"type": "collision", "obstacles": [
+        {"type": "halfspace", "normal": [0.0, 0.0, 1.0], "offset": -1.4}]}]
+    with pytest.raises(ConfigError, match=r"limits\[1\]: preview takes no collision limit: "
+                                          r"its rows keep each pair's last witnesses"):
+        circle(0.01, floor, method="preview")

@@ -49,6 +49,8 @@ class MethodOptions(Section):
     """The soft methods' task weight, for tasks without their own."""
 
     honours_limits: ClassVar[bool] = True  #: whether the limits shape its answer
+    #: the limits it cannot take, by type: why (a config giving one is refused)
+    refused_limits: ClassVar[dict[str, str]] = {}
 
     def build(self, nv: int, m: int, n_in: int) -> Method:
         """The method for ``nv`` joints, ``m`` task rows and ``n_in`` inequality rows."""

@@ -6,7 +6,7 @@ stages before it; H = 1 is ``drift_qp``."""
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 from pydantic import Field, Strict
 
@@ -30,6 +30,10 @@ class PreviewOptions(MethodOptions):
     """H, the stages each step plans over (its own included); 1: drift_qp."""
     stride: Annotated[int, Strict(), Field(ge=1)] = 1
     """S, the samples a stage spans: the step sees (H - 1) S dt seconds ahead."""
+
+    refused_limits: ClassVar[dict[str, str]] = {
+        "collision": "its rows keep each pair's last witnesses from step to step, which the "
+                     "later stages' predicted states would move"}
 
     def build(self, nv: int, m: int, n_in: int) -> Preview:
         return Preview(nv, m, n_in, self.stages, self.stride)
