@@ -230,7 +230,7 @@ def solve_optimum(
     converged = solver.solve([x0] * (n + 1), [hold] * n, options.max_iterations, False)
     solve_time = time.perf_counter() - start
     xs, us = np.array(solver.xs), np.array(solver.us)
-    rec = _recording(exp, t, xs[:, :nq], xs[1:, nq:], solve_time)
+    rec = _recording(exp, t, references, xs[:, :nq], xs[1:, nq:], solve_time)
     control_energy = float((us**2 * energy_weights).sum() * dt)
     convergence = Convergence(
         solver=f"crocoddyl {crocoddyl.__version__} Box-FDDP", converged=bool(converged),
@@ -289,14 +289,14 @@ def _violations(robot: Any, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> di
             for name, over in (("position", over_q), ("velocity", over_v), ("effort", over_tau))}
 
 
-def _recording(exp: Experiment, t: np.ndarray, q: np.ndarray, qdot: np.ndarray,
-               solve_time: float) -> Recording:
-    """The optimum as a run's recording: the task errors along q, the URDF's velocity limits
+def _recording(exp: Experiment, t: np.ndarray, references: list[Any], q: np.ndarray,
+               qdot: np.ndarray, solve_time: float) -> Recording:
+    """The optimum as a run's recording: the task errors along q (each task's ``references``
+    at the times ``t``), the URDF's velocity limits
     as each step's box, every step SOLVED, the solve time spread over the steps (the
     solver's phase)."""
     n, nv = qdot.shape
     state = KinematicState(exp.robot)
-    references = [task.reference(t) for task in exp.tasks]
     blocks = task_blocks(exp.tasks)
     task_error = np.empty((n + 1, blocks[-1][1].stop if blocks else 0))
     for k in range(n + 1):

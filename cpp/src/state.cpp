@@ -11,7 +11,8 @@ namespace prrr {
 State::State(const pinocchio::Model& m)
     : model(m), data(m), q(VectorXd::Zero(m.nq)), g(VectorXd::Zero(m.nv)),
       D(MatrixXd::Zero(m.nv, m.nv)), identity(MatrixXd::Identity(m.nv, m.nv)),
-      qdot_previous(VectorXd::Zero(m.nv)), placed_(m.nframes, -1), jacobians_(m.nframes, Matrix6x::Zero(6, m.nv)) {}
+      qdot_previous(VectorXd::Zero(m.nv)), placed_(m.nframes, -1),
+      jacobians_(m.nframes, Matrix6x::Zero(6, m.nv)) {}
 
 State::State(std::shared_ptr<const pinocchio::Model> m) : State(*m) { owned_ = std::move(m); }
 

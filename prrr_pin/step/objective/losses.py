@@ -20,6 +20,7 @@ from ...native import core
 from ...robot import Robot
 from ...schema import FiniteFloat, PositiveFloat
 from ..context import BuildContext
+from ..energy import motion_dynamics
 from . import RecordedSteps, TermOptions
 
 
@@ -33,16 +34,13 @@ class Losses(core.Losses):
             raise InputError(f"losses: wl > 0 and r >= 0 with one entry per joint ({robot.nv}),"
                              f" got {wl} and {r.tolist()}")
         super().__init__(r, wl)
-        self._dynamics = core.Dynamics(robot.model.saveToString())  #: for the recorded value
+        self._along = motion_dynamics(robot)  #: for the recorded value
 
     def value(self, steps: RecordedSteps) -> np.ndarray:
         """wl sum_i r_i tau_i^2 with each step's torque as the step took it: rnea(q_k,
         qd_k-1, (qd_k - qd_k-1) / dt) = D a + h(q_k, qd_k-1)."""
-        n, nv = steps.qdot.shape
-        T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, nv)), np.empty((n, nv))
         acceleration = (steps.qdot - steps.qdot_previous) / steps.dt
-        self._dynamics.along(steps.q, steps.qdot, steps.qdot_previous, acceleration, T, U, g,
-                             tau)
+        tau = self._along(steps.q, steps.qdot, steps.qdot_previous, acceleration)[3]
         return self.wl * (tau**2) @ self.r
 
 
