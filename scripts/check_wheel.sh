@@ -22,9 +22,12 @@ trap 'rm -rf "$work"' EXIT
     --wheel-dir "$work/dist" .
 wheel=$(ls "$work"/dist/prrr_pin-*.whl)
 echo "built $(basename "$wheel")"
+# a file, not a pipe into grep -q: the metadata carries the README, longer than a pipe's buffer,
+# and grep leaving early would fail unzip on SIGPIPE under pipefail
+unzip -p "$wheel" '*.dist-info/METADATA' > "$work/METADATA"
 for linked in pin proxsuite coal; do
     want="Requires-Dist: $linked==$(grep -i "^$linked==" "$lock" | cut -d= -f3)"
-    if ! unzip -p "$wheel" '*.dist-info/METADATA' | grep -qx "$want"; then
+    if ! grep -qx "$want" "$work/METADATA"; then
         echo "the wheel should declare the release its core is built against: $want" >&2
         exit 1
     fi
@@ -36,7 +39,7 @@ if CXX=/nonexistent/c++ "$work/build/bin/python" -m pip wheel --no-deps --no-bui
     echo "a build without a C++ compiler should stop" >&2
     exit 1
 fi
-grep -o "prrr_pin's core needs a C++17 compiler.*" "$work/plain.log" | head -n 1 | grep .
+grep -m 1 -o "prrr_pin's core needs a C++17 compiler.*" "$work/plain.log"
 cd "$work"  # from here on, no checkout in sight
 
 install() {  # install ENV PACKAGE [CONSTRAINT FREED]: at the lock's versions, but for the
