@@ -1,5 +1,6 @@
-"""The robot: a fixed-base URDF (a file, or a robot of example-robot-data) or a Pinocchio model
-given from Python, with the limits its description declares and its joints as users write them.
+"""The robot: a URDF (a file, or a robot of example-robot-data) or a Pinocchio model given from
+Python, its root fixed or a free flyer (a legged robot's base), with the limits its description
+declares and its joints as users write them.
 
 This module and :mod:`prrr_pin.step.state` are the ones that know Pinocchio's API. The
 per-step kinematic state (frames, Jacobians, D(q), g(q) at one q) is
@@ -56,9 +57,16 @@ class _Reduction:
     q_full: np.ndarray  #: the full configuration holding the locked values
 
 
+#: the six velocity rows of a free-flyer base, as names: its twist in its own frame (linear
+#: [m/s], angular [rad/s]), and as positions its place and roll, pitch, yaw in the world
+BASE_ROWS = ("base_x", "base_y", "base_z", "base_rx", "base_ry", "base_rz")
+
+
 class Robot:
-    """A fixed-base robot whose joints each have one degree of freedom (revolute, prismatic,
-    continuous), read from ``source``; ``urdf`` is the file its visuals come from."""
+    """A robot whose joints each have one degree of freedom (revolute, prismatic, continuous),
+    on a fixed base or on a free-flyer root (Pinocchio's: q starts with the base's position and
+    quaternion (x, y, z, w), qd with its twist in its own frame), read from ``source``;
+    ``urdf`` is the file its visuals come from."""
 
     def __init__(
         self,
@@ -68,7 +76,7 @@ class Robot:
         reduction: _Reduction | None = None,
         mimics: Mapping[str, str] | None = None,
     ):
-        refuse_floating_base(model, source)
+        refuse_unhandled_joints(model, source)
         refuse_unphysical_bodies(model, source)
         if model.nv == 0:
             why = "every joint is locked" if reduction is not None else "its joints are all fixed"
@@ -81,10 +89,12 @@ class Robot:
         #: the URDF's mimic joints: name -> the joint it follows (:func:`mimic_joints`)
         self.mimics = dict(mimics or {})
         self._geometry: dict[pin.GeometryType, pin.GeometryModel] = {}
-        #: (nv,) joint speed limits from the URDF [m/s or rad/s]; inf where none is given
-        self.velocity_limit = _declared(model.velocityLimit)
-        #: (nv,) joint effort limits from the URDF [N m or N]; inf where none is given
-        self.effort_limit = _declared(model.effortLimit)
+        #: (nv,) joint speed limits from the URDF [m/s or rad/s]; inf where none is given and
+        #: on a free-flyer base's rows (a base_velocity limit bounds those)
+        self.velocity_limit = self._unbounded_base(_declared(model.velocityLimit))
+        #: (nv,) joint effort limits from the URDF [N m or N]; inf where none is given and on
+        #: a free-flyer base's rows (no actuator: the contacts push it)
+        self.effort_limit = self._unbounded_base(_declared(model.effortLimit))
         #: finite position limits of the revolute and prismatic joints
         self.position_limits = self._position_limits()
         #: the SRDF its disabled collision pairs come from (:meth:`use_srdf`), if any
@@ -99,8 +109,10 @@ class Robot:
         locked_joints: Mapping[str, float] | None = None,
         q_reference: np.ndarray | None = None,
         source: str | None = None,
+        floating_base: bool = False,
     ) -> Robot:
-        """Load a fixed-base URDF file (gravity along -z, Pinocchio's default).
+        """Load a URDF file (gravity along -z, Pinocchio's default), its root link fixed in the
+        world or, with ``floating_base``, on a free flyer.
 
         ``locked_joints`` (name -> value [rad or m]) are removed from the model, held at their
         value; the other joints of ``q_reference`` (default: neutral) do not matter."""
@@ -109,7 +121,8 @@ class Robot:
             raise ModelError(f"{path}: no such URDF file")
         root = check_urdf_values(path)
         try:
-            model = pin.buildModelFromUrdf(str(path))
+            model = (pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer()) if floating_base
+                     else pin.buildModelFromUrdf(str(path)))
         except (RuntimeError, ValueError) as exc:
             raise ModelError(f"{path}: not a usable URDF ({first_line(exc, 'parse error')})"
                              ) from None
@@ -158,15 +171,32 @@ class Robot:
         return self.model.nv
 
     @property
+    def floating_base(self) -> bool:
+        """Whether its root is a free flyer: velocity rows 0..5 its base's twist."""
+        return self.model.njoints > 1 and self.model.joints[1].shortname() == "JointModelFreeFlyer"
+
+    @property
+    def actuated(self) -> slice:
+        """The velocity rows of the joints (all but a free-flyer base's six)."""
+        return slice(6 if self.floating_base else 0, self.nv)
+
+    @property
     def joint_names(self) -> list[str]:
-        """Names of the moving joints, in the order of q."""
-        return list(self.model.names[1:])
+        """A name per velocity row: the moving joints in the order of qd, a free-flyer base's
+        six rows as :data:`BASE_ROWS`."""
+        names = list(self.model.names[1:])
+        return [*BASE_ROWS, *names[1:]] if self.floating_base else names
+
+    def _unbounded_base(self, limit: np.ndarray) -> np.ndarray:
+        limit[: self.actuated.start] = np.inf
+        return limit
 
     def neutral(self) -> np.ndarray:
         return pin.neutral(self.model)
 
     def joints(self) -> list[JointInfo]:
-        """The moving joints as Pinocchio reads them, in the order of q."""
+        """The 1-DoF joints as Pinocchio reads them, in the order of q (a free-flyer base is
+        not one: :meth:`base`)."""
         m = self.model
         return [
             JointInfo(
@@ -175,7 +205,18 @@ class Robot:
                 float(m.velocityLimit[joint.idx_v]), float(m.effortLimit[joint.idx_v]),
             )
             for joint, name in zip(m.joints[1:], m.names[1:], strict=True)
+            if joint.nv == 1
         ]
+
+    def base(self) -> str:
+        """The base in a line: fixed in the world, or its free flyer and the link it moves."""
+        if not self.floating_base:
+            return "base: fixed in the world"
+        link = next(f.name for f in self.model.frames
+                    if f.parentJoint == 1 and f.type == pin.FrameType.BODY)
+        return (f"base: free flyer '{self.model.names[1]}' moving link '{link}' (q: x, y, z [m], "
+                "quaternion x, y, z, w; qd: its twist in its own frame, linear then angular); "
+                "velocity rows " + ", ".join(BASE_ROWS))
 
     def frame_names(self) -> list[str]:
         """Names of the frames a task can use (links and fixed joints' children)."""
@@ -228,13 +269,23 @@ class Robot:
 
     # -- joint positions as users write them ----------------------------------------------------
     def configuration(self, positions: Sequence[float]) -> np.ndarray:
-        """Pinocchio's configuration q (nq) from one position per joint (nv) [rad or m]: a
-        continuous joint's angle becomes its (cos, sin) pair. Raises InputError."""
+        """Pinocchio's configuration q (nq) from one position per velocity row (nv) [rad or m]:
+        a continuous joint's angle becomes its (cos, sin) pair, a free-flyer base's x, y, z
+        [m], roll, pitch, yaw [rad] (URDF's, world frame) its position and quaternion. Raises
+        InputError."""
         if len(positions) != self.nv:
+            rows = "the base's six, then one per joint" if self.floating_base else "joints"
             raise InputError(f"{self.source}: {len(positions)} positions, the robot has "
-                             f"{self.nv} joints ({', '.join(self.joint_names)})")
+                             f"{self.nv} {rows} ({', '.join(self.joint_names)})")
         q = np.empty(self.nq)
-        for joint, value in zip(self.model.joints[1:], positions, strict=True):
+        values = list(positions)
+        if self.floating_base:
+            base = pin.SE3(pin.rpy.rpyToMatrix(*values[3:6]), np.array(values[:3], dtype=float))
+            q[:7] = pin.SE3ToXYZQUAT(base)
+            values = [0.0, *values[6:]]  # the base, set
+        for joint, value in zip(self.model.joints[1:], values, strict=True):
+            if joint.nq == 7:
+                continue
             if joint.nq == 2:  # continuous: (cos, sin)
                 q[joint.idx_q : joint.idx_q + 2] = math.cos(value), math.sin(value)
             else:
@@ -242,16 +293,20 @@ class Robot:
         return q
 
     def positions(self, q: np.ndarray) -> np.ndarray:
-        """One position per joint [rad or m] from configurations q (..., nq): a continuous
-        joint's angle is atan2(sin, cos), unwrapped along a sequence of them (..., nv). Raises
-        InputError."""
+        """One position per velocity row [rad or m] from configurations q (..., nq): a
+        continuous joint's angle is atan2(sin, cos), a free-flyer base's orientation roll,
+        pitch, yaw, each unwrapped along a sequence of them (..., nv). Raises InputError."""
         q = np.asarray(q, dtype=float)
         if q.ndim == 0 or q.shape[-1] != self.nq:
             raise InputError(f"{self.source}: configurations of shape {q.shape}, the robot's "
                              f"have nq = {self.nq}")
         out = np.empty((*q.shape[:-1], self.nv))
         for joint in self.model.joints[1:]:
-            if joint.nq == 2:
+            if joint.nq == 7:
+                out[..., :3] = q[..., :3]
+                rpy = _quaternions_to_rpy(q[..., 3:7].reshape(-1, 4)).reshape((*q.shape[:-1], 3))
+                out[..., 3:6] = np.unwrap(rpy, axis=0) if q.ndim > 1 else rpy
+            elif joint.nq == 2:
                 angle = np.arctan2(q[..., joint.idx_q + 1], q[..., joint.idx_q])
                 out[..., joint.idx_v] = np.unwrap(angle, axis=0) if q.ndim > 1 else angle
             else:
@@ -427,16 +482,26 @@ def refuse_unphysical_bodies(model: pin.Model, source: str) -> None:
                              f"({smallest:.3g} kg m^2): no body has that inertia")
 
 
-def refuse_floating_base(model: pin.Model, source: str) -> None:
-    """The methods assume a fixed base and joints of one degree of freedom each (revolute,
-    prismatic, continuous); anything else is refused rather than answered wrongly."""
-    for joint, name in zip(model.joints[1:], model.names[1:], strict=True):
+def _quaternions_to_rpy(quaternions: np.ndarray) -> np.ndarray:
+    """(N, 4) unit quaternions (x, y, z, w) -> (N, 3) roll, pitch, yaw [rad]: URDF's angles
+    about the fixed world axes x, y then z."""
+    from scipy.spatial.transform import Rotation  # scipy: only for a free-flyer base's runs
+
+    return Rotation.from_quat(quaternions).as_euler("xyz")
+
+
+def refuse_unhandled_joints(model: pin.Model, source: str) -> None:
+    """The methods take joints of one degree of freedom each (revolute, prismatic,
+    continuous), on a fixed base or a free-flyer root; anything else is refused rather than
+    answered wrongly."""
+    for index, (joint, name) in enumerate(zip(model.joints[1:], model.names[1:], strict=True)):
         kind = joint.shortname()
-        if joint.nv != 1:
-            what = "a floating base" if "FreeFlyer" in kind else f"a {kind} joint"
+        if joint.nv != 1 and not (index == 0 and kind == "JointModelFreeFlyer"):
+            what = ("a free flyer below the root" if "FreeFlyer" in kind
+                    else f"a {kind} joint")
             raise ModelError(
-                f"{source}: joint '{name}' is {what}; prrr_pin handles fixed-base robots with "
-                "1-DoF joints only"
+                f"{source}: joint '{name}' is {what}; prrr_pin handles 1-DoF joints, on a fixed "
+                "base or a free-flyer root"
             )
 
 

@@ -32,9 +32,10 @@ def prrr() -> Robot:
     return Robot.from_urdf(PRRR_URDF)
 
 
-@pytest.fixture(scope="module", params=["prrr", "ur5", "panda"])
+@pytest.fixture(scope="module", params=["prrr", "ur5", "panda", "solo12"])
 def robot(request):
-    """The PRRR, the UR5 and the Panda, each with its yourdfpy oracle (tests/oracles.py)."""
+    """The PRRR, the UR5, the Panda and Solo12 (a free-flyer base), each with its yourdfpy
+    oracle (tests/oracles.py)."""
     from oracles import load_robot  # oracles imports this module
 
     return load_robot(request.param)

@@ -10,6 +10,7 @@ from functools import cache
 import numpy as np
 import yourdfpy
 from conftest import PRRR_URDF
+from scipy.spatial.transform import Rotation
 
 from prrr_pin.robot import Robot as Model
 from prrr_pin.sources.example_robot_data import ExampleRobotData
@@ -32,15 +33,46 @@ class Robot:
     def frame_id(self) -> int:
         return self.model.frame_id(self.frame)
 
+    @property
+    def floating(self) -> bool:
+        return self.model.nq == self.model.nv + 1
+
     def cfg(self, q: np.ndarray) -> dict[str, float]:
-        """yourdfpy's configuration: the model's joints, and the locked ones at their value."""
-        names = dict(zip(self.model.joint_names, q, strict=True)) | self.locked
+        """yourdfpy's configuration: the model's joints, and the locked ones at their value (a
+        free-flyer base's seven entries aside)."""
+        joints = self.model.joint_names[6:] if self.floating else self.model.joint_names
+        names = dict(zip(joints, q[7:] if self.floating else q, strict=True)) | self.locked
         return {name: names[name] for name in self.urdf.actuated_joint_names}
+
+    def base_pose(self, q: np.ndarray) -> np.ndarray:
+        """(4, 4) the root link's world pose: the identity on a fixed base, else q's position
+        and quaternion (x, y, z, w) by scipy."""
+        pose = np.eye(4)
+        if self.floating:
+            pose[:3, :3] = Rotation.from_quat(q[3:7]).as_matrix()
+            pose[:3, 3] = q[:3]
+        return pose
+
+    def moved(self, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
+        """q moved by ``delta`` (nv,) to first order: a free-flyer base by its own frame's
+        linear and rotation-vector rows (scipy), the joints by addition; central differences
+        of any such retraction are the derivatives along the velocity rows."""
+        if not self.floating:
+            return q + delta
+        out = q.copy()
+        R = Rotation.from_quat(q[3:7])
+        out[:3] = q[:3] + R.apply(delta[:3])
+        out[3:7] = (R * Rotation.from_rotvec(delta[3:6])).as_quat()
+        out[7:] = q[7:] + delta[6:]
+        return out
 
     def random_q(self, rng: np.random.Generator) -> np.ndarray:
         lim = self.model.position_limits
         q = self.model.neutral()
         q[lim.q_index] = rng.uniform(np.maximum(lim.lower, -np.pi), np.minimum(lim.upper, np.pi))
+        if self.floating:
+            q[:3] = rng.uniform(-0.5, 0.5, 3)
+            q[3:7] = Rotation.random(random_state=rng).as_quat()
         return q
 
 
@@ -50,11 +82,14 @@ PANDA_LOCKED = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
 
 @cache
 def load_robot(name: str) -> Robot:
-    """"prrr", "ur5" or "panda" (fingers locked), read once per test session."""
+    """"prrr", "ur5", "panda" (fingers locked) or "solo12" (a free-flyer base), read once per
+    test session."""
     if name == "prrr":
         model, locked, frame = Model.from_urdf(PRRR_URDF), {}, "ee"
     elif name == "ur5":
         model, locked, frame = ExampleRobotData().load("ur5", {})[0], {}, "tool0"
+    elif name == "solo12":
+        model, locked, frame = ExampleRobotData().load("solo12", {})[0], {}, "FL_FOOT"
     else:
         locked, frame = PANDA_LOCKED, "panda_hand_tcp"
         model = ExampleRobotData().load("panda", locked)[0]
@@ -67,16 +102,36 @@ def com_poses(robot: Robot, q: np.ndarray) -> dict[str, np.ndarray]:
     """World pose (4x4) of the centre-of-mass frame of each link with mass, by yourdfpy."""
     urdf = robot.urdf
     urdf.update_cfg(robot.cfg(q))
+    base = robot.base_pose(q)
     return {
-        name: urdf.get_transform(name, urdf.base_link) @ link.inertial.origin
+        name: base @ urdf.get_transform(name, urdf.base_link) @ link.inertial.origin
         for name, link in urdf.link_map.items()
         if link.inertial is not None and link.inertial.mass > 0
     }
 
 
+def frame_pose(robot: Robot, q: np.ndarray, link: str) -> np.ndarray:
+    """(4, 4) a link's world pose, by yourdfpy."""
+    robot.urdf.update_cfg(robot.cfg(q))
+    return robot.base_pose(q) @ robot.urdf.get_transform(link, robot.urdf.base_link)
+
+
+def center_of_mass(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """(3,) the mass-weighted mean of the moving links' centres of mass [m]: every link on a
+    free-flyer base."""
+    moving = moving_links(robot)
+    poses = {name: pose for name, pose in com_poses(robot, q).items()
+             if robot.floating or name in moving}
+    masses = np.array([robot.urdf.link_map[name].inertial.mass for name in poses])
+    return masses @ np.array([pose[:3, 3] for pose in poses.values()]) / masses.sum()
+
+
 def moving_links(robot: Robot) -> set[str]:
-    """The links below a joint of the model; the others (the base, what is fixed to it) add a
-    constant to U, which Pinocchio's potential energy leaves out."""
+    """The links below a joint of the model, every link on a free-flyer base; the others (the
+    base, what is fixed to it) add a constant to U, which Pinocchio's potential energy leaves
+    out."""
+    if robot.floating:
+        return set(robot.urdf.link_map)
     moving: set[str] = set()
     joints = robot.urdf.robot.joints
     grew = True
@@ -103,7 +158,8 @@ def potential_energy(robot: Robot, q: np.ndarray) -> float:
 def gravity(robot: Robot, q: np.ndarray) -> np.ndarray:
     """g(q) = dU/dq by central differences."""
     return np.array([
-        (potential_energy(robot, q + H * e) - potential_energy(robot, q - H * e)) / (2 * H)
+        (potential_energy(robot, robot.moved(q, H * e))
+         - potential_energy(robot, robot.moved(q, -H * e))) / (2 * H)
         for e in np.eye(robot.model.nv)
     ])
 
@@ -112,7 +168,8 @@ def mass_matrix(robot: Robot, q: np.ndarray) -> np.ndarray:
     """D(q) = sum over links of m Jv^T Jv + Jw^T I Jw, the link Jacobians (centre-of-mass
     velocity, angular velocity in the world) by central differences of the poses."""
     nv = robot.model.nv
-    steps = [(com_poses(robot, q + H * e), com_poses(robot, q - H * e)) for e in np.eye(nv)]
+    steps = [(com_poses(robot, robot.moved(q, H * e)), com_poses(robot, robot.moved(q, -H * e)))
+             for e in np.eye(nv)]
     D = np.zeros((nv, nv))
     for name, pose in com_poses(robot, q).items():
         inertial = robot.urdf.link_map[name].inertial
@@ -130,7 +187,9 @@ def mass_matrix(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 def inverse_dynamics(robot: Robot, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
     """Lagrange's equations: tau = D a + (dD/dt) v - 1/2 d(v^T D v)/dq + g, with
-    dD/dq_i by central differences of :func:`mass_matrix` (step 1e-4)."""
+    dD/dq_i by central differences of :func:`mass_matrix` (step 1e-4); on a fixed base (a
+    free-flyer base's twist is no coordinate's derivative)."""
+    assert not robot.floating
     h = 1e-4
     dD = [
         (mass_matrix(robot, q + h * e) - mass_matrix(robot, q - h * e)) / (2 * h)

@@ -127,10 +127,17 @@ def test_a_typo_in_the_file_is_one_line_and_exit_2(tmp_path: Path, capsys) -> No
     assert err.count("\n") == 1 and "variant.urdf" in err
 
 
-def test_a_floating_base_is_refused(tmp_path: Path) -> None:
-    urdf = prrr_variant(tmp_path, 'type="prismatic"', 'type="floating"')
-    with pytest.raises(ModelError, match="floating base"):
+def test_a_free_flyer_below_the_root_is_refused(tmp_path: Path) -> None:
+    urdf = prrr_variant(tmp_path, 'type="revolute"', 'type="floating"')
+    with pytest.raises(ModelError, match="is a free flyer below the root; prrr_pin handles"):
         inspect(str(urdf))
+
+
+def test_a_free_flyer_base_is_described_and_its_mass_agrees() -> None:
+    report = inspect("solo12")
+    assert report.warnings == []  # the base link's mass counted by both readers
+    assert any(line.startswith("base: free flyer 'root_joint'") for line in report.lines)
+    assert "root_joint" not in "".join(report.lines[2:-2])  # not a row of the joints' table
 
 
 def test_the_command_prints_the_table(capsys) -> None:

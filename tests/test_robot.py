@@ -6,7 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import PRRR_URDF, Q_START
-from oracles import PANDA_LOCKED, Robot, load_robot
+from oracles import PANDA_LOCKED, Robot, frame_pose, load_robot
+from scipy.linalg import expm
+from scipy.spatial.transform import Rotation
 
 from prrr_pin.errors import ModelError, PrrrPinError
 from prrr_pin.robot import Robot as Model
@@ -16,8 +18,7 @@ from prrr_pin.sources.example_robot_data import ExampleRobotData
 @pytest.mark.parametrize("seed", range(4))
 def test_forward_kinematics_matches_yourdfpy(robot: Robot, seed: int) -> None:
     q = robot.random_q(np.random.default_rng(seed))
-    robot.urdf.update_cfg(robot.cfg(q))
-    pose = robot.urdf.get_transform(robot.frame, robot.urdf.base_link)
+    pose = frame_pose(robot, q, robot.frame)
     np.testing.assert_allclose(robot.model.frame_pose(q, robot.frame_id), pose, atol=1e-12)
 
 
@@ -86,3 +87,48 @@ def test_bad_arguments_raise_prrr_pins_errors(prrr: Model) -> None:
         prrr.configuration([0.0, 1.0])
     with pytest.raises(PrrrPinError, match=r"configurations of shape \(3,\)"):
         prrr.positions(np.zeros(3))
+
+
+def test_a_free_flyer_base_integrates_on_se3_by_the_exponential_map() -> None:
+    """q (+) qd dt against T exp([w]x, v; 0, 0] dt) (scipy's matrix exponential of the twist
+    in the base's frame), the joints by addition."""
+    robot = load_robot("solo12")
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        q, qdot, dt = robot.random_q(rng), rng.normal(size=robot.model.nv), 0.3
+        moved = robot.model.integrate(q, qdot, dt)
+        v, w = qdot[:3], qdot[3:6]
+        twist = np.zeros((4, 4))
+        twist[:3, :3] = [[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]
+        twist[:3, 3] = v
+        expected = robot.base_pose(q) @ expm(twist * dt)
+        np.testing.assert_allclose(robot.base_pose(moved), expected, atol=1e-12)
+        np.testing.assert_allclose(moved[7:], q[7:] + qdot[6:] * dt, atol=1e-15)
+
+
+def test_a_free_flyer_base_is_written_as_its_place_and_roll_pitch_yaw() -> None:
+    robot = load_robot("solo12").model
+    assert robot.floating_base and robot.actuated == slice(6, 18)
+    assert robot.joint_names[:7] == ["base_x", "base_y", "base_z", "base_rx", "base_ry",
+                                     "base_rz", "FL_HAA"]
+    assert np.isinf(robot.velocity_limit[:6]).all() and np.isinf(robot.effort_limit[:6]).all()
+    positions = [0.1, -0.2, 0.3, 0.4, -0.5, 0.6, *np.linspace(-1, 1, 12)]
+    q = robot.configuration(positions)
+    expected = Rotation.from_euler("xyz", positions[3:6]).as_matrix()  # URDF's rpy
+    np.testing.assert_allclose(load_robot("solo12").base_pose(q)[:3, :3], expected, atol=1e-12)
+    np.testing.assert_allclose(robot.positions(q), positions, atol=1e-12)
+    assert "base: free flyer 'root_joint' moving link 'base_link'" in robot.base()
+    with pytest.raises(PrrrPinError, match="the base's six, then one per joint"):
+        robot.configuration(positions[6:])
+
+
+def test_a_urdf_file_takes_a_free_flyer_root_when_asked() -> None:
+    fixed, floating = Model.from_urdf(PRRR_URDF), Model.from_urdf(PRRR_URDF, floating_base=True)
+    assert not fixed.floating_base and floating.floating_base
+    assert (floating.nq, floating.nv) == (fixed.nq + 7, fixed.nv + 6)
+    assert floating.joint_names[6:] == fixed.joint_names
+    q = floating.configuration([0.5, 0.0, 0.2, 0.0, 0.0, np.pi / 2, *Q_START])
+    shifted = fixed.frame_pose(Q_START, fixed.frame_id("ee"))
+    shifted = Rotation.from_euler("z", np.pi / 2).as_matrix() @ shifted[:3, 3] + [0.5, 0.0, 0.2]
+    np.testing.assert_allclose(floating.frame_pose(q, floating.frame_id("ee"))[:3, 3], shifted,
+                               atol=1e-12)

@@ -272,8 +272,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
     exp = prepare(args.config, Products(plots=False, replay=False), _settings(args))[0]
     c = exp.config
     tasks = ", ".join(task.what for task in exp.tasks)
-    print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}, tasks on "
-          f"{tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps)")
+    base = ", on a free-flyer base" if exp.robot.floating_base else ""
+    print(f"{args.config}: ok ({c.ik.method}, {exp.robot.nv}-DoF {exp.robot.source}{base}, "
+          f"tasks on {tasks}, {c.trajectory.type}, {c.trajectory.n_steps} steps)")
     _notes(exp)
     try:  # what run would need for its replay, read without the [viz] extra
         exp.robot.visual_model()

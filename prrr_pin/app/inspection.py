@@ -57,13 +57,15 @@ def inspect(target: str) -> Inspection:
         f" {j.effort:>9.4g}"
         for j in joints
     ]
+    lines.append(model.base())
     lines.append("frames: " + ", ".join(model.frame_names()))
-    warnings = _disagreements(joints, model.total_mass(), urdf) + _missing(model, joints, urdf)
+    warnings = (_disagreements(joints, model.total_mass(), urdf, model.floating_base)
+                + _missing(model, joints, urdf))
     return Inspection(lines, warnings)
 
 
 def _disagreements(
-    joints: list[JointInfo], total_mass: float, urdf: yourdfpy.URDF
+    joints: list[JointInfo], total_mass: float, urdf: yourdfpy.URDF, floating_base: bool
 ) -> list[str]:
     found = []
     moving = {j.name: j for j in urdf.robot.joints if j.type != "fixed"}
@@ -89,11 +91,12 @@ def _disagreements(
             ):
                 if theirs is not None and abs(theirs - ours) > 1e-9:
                     found.append(f"joint {info.name}: {what} limit {theirs} in yourdfpy, {ours}")
+    in_world = set() if floating_base else _fixed_to_base(urdf)
     theirs = sum(
         link.inertial.mass
         for link in urdf.robot.links
-        if link.inertial is not None and link.name not in _fixed_to_base(urdf)
-    )  # Pinocchio counts no mass fixed to the world
+        if link.inertial is not None and link.name not in in_world
+    )  # Pinocchio counts no mass fixed to the world (a free-flyer base's moves)
     if abs(theirs - total_mass) > 1e-9 * max(1.0, theirs):
         found.append(f"total mass {theirs:.6g} kg in yourdfpy, {total_mass:.6g} kg in Pinocchio")
     return found

@@ -1,5 +1,6 @@
 """A robot shipped by example-robot-data: ``robot.example_robot_data: NAME`` ("ur5", "panda",
-...), started at its SRDF's reference posture."""
+"solo12", "talos", ...), started at its SRDF's reference posture, on a free-flyer base where
+its loader gives it one (the legged robots)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import pinocchio as pin
 
 from ..errors import ModelError, first_line
 from ..extras import require
-from ..robot import Robot, refuse_floating_base
+from ..robot import Robot, refuse_unhandled_joints
 from ..schema import Text
 
 
@@ -48,8 +49,10 @@ class ExampleRobotData:
         require("robots", [(f"robot.example_robot_data '{value}'", "example_robot_data", "")])
         model, q_reference, urdf, srdf = _shipped(value)
         source = f"example_robot_data '{value}'"
-        refuse_floating_base(model, source)  # its URDF alone would read as fixed-base
-        robot = Robot.from_urdf(urdf, locked_joints, q_reference, source)
+        refuse_unhandled_joints(model, source)
+        # its URDF alone reads as fixed-base: the loader's model says where the root is free
+        floating = model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer"
+        robot = Robot.from_urdf(urdf, locked_joints, q_reference, source, floating)
         if srdf:  # some robots share their family's SRDF, which names links they lack
             robot.use_srdf(Path(srdf).resolve(), strict=False)
         return robot, robot.reduce(q_reference)

@@ -51,8 +51,10 @@ class VelocityLimitOptions(LimitOptions):
     def build(self, context: BuildContext, key: str) -> VelocityLimit:
         robot = context.robot
         if self.qdot_min is None or self.qdot_max is None:
-            free = [name for name, limit in zip(robot.joint_names, robot.velocity_limit,
-                                                strict=True) if not np.isfinite(limit)]
+            joints = robot.actuated  # a free-flyer base's rows: a base_velocity limit's
+            free = [name for name, limit in zip(robot.joint_names[joints],
+                                                robot.velocity_limit[joints], strict=True)
+                    if not np.isfinite(limit)]
             if free:
                 context.notes.append(f"{key}: {', '.join(free)} unbounded in speed (the URDF "
                                      "gives no velocity limit, or 0): give qdot_min and "
