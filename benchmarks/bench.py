@@ -62,6 +62,7 @@ ACCELERATION, TORQUE = {"type": "acceleration", "qddot_max": 5.0}, {"type": "tor
 LIMIT_SETS = {"box": BOX, "acceleration": [*BOX, ACCELERATION], "torque": [*BOX, TORQUE],
               "both": [*BOX, ACCELERATION, TORQUE]}
 PINK_SOLVERS = {"proxqp": "pink", "daqp": "pink/daqp"}  #: pink's QP solvers and their rows
+ABSENT = "(pin-pink or daqp not installed: pip install -e '.[bench]')"  #: a peer's row without it
 #: the targets (PRRR drift_qp): its step [us]; one step called from Python [us]; at most this
 #: many times the floor (bare Pinocchio and proxsuite); how many times faster than pink with
 #: proxqp and with daqp, and than pink on the UR5 and the Panda
@@ -391,6 +392,108 @@ def time_pink_collision(exp: Experiment, n_steps: int, solver: str) -> dict[str,
 
 
 # -- scaling ---------------------------------------------------------------------------------
+# -- whole body -----------------------------------------------------------------------------
+WHOLE_BODY = "solo12_squat.yaml"  #: Solo12's squat: its centre of mass and base on held feet
+TARGET_WHOLE_BODY_PINK = 10.0  #: how many times faster than pink the squat's step should be
+FOOT_COST = 1e3  #: pink's cost on a held foot's position, against 1 on its other tasks
+
+
+def whole_body_config(n_steps: int) -> ExperimentConfig:
+    """solo12_squat.yaml over ``n_steps`` steps."""
+    config, _ = load_config(CONFIGS / WHOLE_BODY)
+    data = config.model_dump()
+    data["trajectory"]["duration"] = n_steps * config.trajectory.dt
+    return parse_config(data, WHOLE_BODY)
+
+
+def time_whole_body(n_steps: int) -> dict[str, dict[str, Any]]:
+    """The squat's compiled step, and its floor: Pinocchio's terms alone for the same q (joint
+    Jacobians, CRBA, gravity, the centre of mass's Jacobian, the base's and the four feet's
+    frame Jacobians), no QP."""
+    exp = build(whole_body_config(n_steps))
+    rec = exp.simulate()
+    model, data = exp.robot.model, exp.robot.model.createData()
+    frames = [exp.robot.frame_id(name) for name in ("base_link", *exp.contacts.names)]
+    per_step = np.empty(rec.n_steps)
+    for k in range(rec.n_steps):
+        start = time.perf_counter()
+        pin.computeJointJacobians(model, data, rec.q[k])
+        pin.crba(model, data, rec.q[k])
+        pin.computeGeneralizedGravity(model, data, rec.q[k])
+        pin.jacobianCenterOfMass(model, data, rec.q[k], False)
+        for frame in frames:
+            pin.updateFramePlacement(model, data, frame)
+            pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+        per_step[k] = time.perf_counter() - start
+    return {"drift_qp": _summary(rec.step_time.sum(axis=1), rec.step_time),
+            "floor": _summary(per_step)}
+
+
+def time_pink_whole_body(exp: Experiment, n_steps: int, solver: str) -> dict[str, Any] | None:
+    """pink on the squat's robot, start and tasks: its ComTask on the centre of mass's
+    reference, a FrameTask on the base's start orientation, and the four feet held by
+    FrameTasks on their start positions at a cost 1000 times the others' (pink's equality
+    constraints hold all six rows of a frame, which point feet would over-constrain); its QP
+    solved by ``solver``. With the most a foot drifted and the centre of mass's largest error
+    [m]. None when pin-pink or the solver is absent."""
+    try:
+        import pink
+        import qpsolvers
+        from pink.tasks import ComTask, FrameTask
+    except ImportError:
+        return None
+    if solver not in qpsolvers.available_solvers:
+        return None
+    model, dt = exp.robot.model, exp.config.trajectory.dt
+    t = np.arange(n_steps + 1) * dt
+    com_des = exp.tasks[0].reference(t)[0]
+    q = exp.q0.copy()
+    configuration = pink.Configuration(model, model.createData(), q)
+    com = ComTask(1.0)
+    base = FrameTask("base_link", 0.0, 1.0)
+    base.set_target_from_configuration(configuration)
+    feet = [FrameTask(name, FOOT_COST, 0.0) for name in exp.contacts.names]
+    for foot in feet:
+        foot.set_target_from_configuration(configuration)
+    held = [configuration.get_transform_frame_to_world(f.frame).translation.copy() for f in feet]
+    per_step, drift, error = np.empty(n_steps), 0.0, 0.0
+    for k in range(n_steps):
+        start = time.perf_counter()
+        configuration.update(q)
+        com.set_target(com_des[k + 1])  # pink reaches its target in one step
+        v = pink.solve_ik(configuration, [com, base, *feet], dt, solver=solver, damping=1e-12)
+        q = pin.integrate(model, q, v * dt)
+        per_step[k] = time.perf_counter() - start
+        configuration.update(q)
+        drift = max(drift, *(float(np.abs(configuration.get_transform_frame_to_world(
+            f.frame).translation - x).max()) for f, x in zip(feet, held, strict=True)))
+        error = max(error, float(np.abs(pin.centerOfMass(model, configuration.data, q)
+                                        - com_des[k + 1]).max()))
+    return _summary(per_step) | {"foot_drift_max": drift, "com_error_max": error}
+
+
+def whole_body_table(rows: dict[str, dict[str, Any] | None]) -> list[str]:
+    lines = ["", f"Solo12 squat ({WHOLE_BODY}): centre of mass, base orientation, four feet "
+             "held (hard rows); 18 velocity rows"]
+    for name, r in rows.items():
+        if r is None:
+            lines.append(f"{name:<14} {ABSENT}")
+            continue
+        what = {"drift_qp": "the compiled step",
+                "floor": "Pinocchio's terms alone (no QP)"}.get(name, "pink, feet at cost 1000")
+        more = (f"; feet drift {r['foot_drift_max']:.1e} m, CoM error {r['com_error_max']:.1e} m"
+                if "foot_drift_max" in r else "")
+        lines.append(f"{name:<14} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {what}{more}")
+    ours = rows["drift_qp"]
+    for peer in PINK_SOLVERS.values():
+        if rows.get(peer) is not None:
+            ratio = rows[peer]["median_us"] / ours["median_us"]
+            met = "met" if ratio >= TARGET_WHOLE_BODY_PINK else "missed"
+            lines.append(f"  >= {TARGET_WHOLE_BODY_PINK:g}x faster than {peer}: {ratio:.1f} x "
+                         f"({met})")
+    return lines
+
+
 def _memory_mb(field: str) -> float:
     """VmRSS (resident now) or VmHWM (peak since the last reset) of this process [MB]."""
     for line in Path("/proc/self/status").read_text().splitlines():
@@ -547,6 +650,7 @@ def run(
     }
     samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
     collisions: dict[str, list[dict[str, Any] | None]] = defaultdict(list)
+    whole_body: dict[str, list[dict[str, Any] | None]] = defaultdict(list)
     for _ in range(reps):
         for robot in ROBOTS:
             for method in METHODS:
@@ -566,9 +670,15 @@ def run(
         exp = build(collision_config(n_steps))
         for solver in PINK_SOLVERS:
             collisions[PINK_SOLVERS[solver]].append(time_pink_collision(exp, n_steps, solver))
+        for name, timed in time_whole_body(n_steps).items():
+            whole_body[name].append(timed)
+        exp = build(whole_body_config(n_steps))
+        for solver in PINK_SOLVERS:
+            whole_body[PINK_SOLVERS[solver]].append(time_pink_whole_body(exp, n_steps, solver))
     for (robot, name), row in _medians(samples).items():
         report["robots"].setdefault(robot, {})[name] = row
     report["collision"] = _medians(collisions)
+    report["whole_body"] = _medians(whole_body)
     report["limits"] = time_limits(n_steps, reps)
     report["lengths"] = time_lengths(lengths)
     report["dofs"] = time_dofs(dofs, n_steps, reps)
@@ -586,8 +696,7 @@ def table(report: dict[str, Any]) -> str:
     for robot, row in report["robots"].items():
         for method, r in row.items():
             if r is None:
-                lines.append(f"{robot:<6} {method:<12} (pin-pink or daqp not installed: pip "
-                             "install -e '.[bench]')")
+                lines.append(f"{robot:<6} {method:<12} {ABSENT}")
                 continue
             names = {"pink": "update / solve_ik / integrate",
                      "pink/daqp": "update / solve_ik / integrate",
@@ -623,7 +732,7 @@ def table(report: dict[str, Any]) -> str:
             f"{m} {row[m]['account_us']:.1f} ({row[m]['account_us'] / row[m]['median_us']:.0%})"
             for m in METHODS))
     lines += ["", f"collision: {COLLISION} (drift_qp) [us per step]", *collision_table(
-        report["collision"]), "",
+        report["collision"]), *whole_body_table(report["whole_body"]), "",
         "PRRR, limits beyond the velocity and position ones [us per step, median / p95]:",
               f"{'method':<12} " + " ".join(f"{name:>18}" for name in LIMIT_SETS)]
     for method, row in report["limits"].items():
@@ -657,8 +766,7 @@ def collision_table(rows: dict[str, dict[str, Any] | None]) -> list[str]:
     lines = [f"{'run':<14} {'median':>8} {'p95':>8}   phases / notes"]
     for name, r in rows.items():
         if r is None:
-            lines.append(f"{name:<14} (pin-pink or daqp not installed: pip install -e "
-                         "'.[bench]')")
+            lines.append(f"{name:<14} {ABSENT}")
             continue
         phases = " / ".join(f"{v:.1f}" for v in r.get("phases_us", []))
         notes = []

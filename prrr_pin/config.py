@@ -49,11 +49,15 @@ class RobotConfig(Section):
     """The world axes of the default task's position rows, distinct."""
     orientation: Flag = False
     """A pose task: the frame's orientation too."""
+    floating_base: Flag = False
+    """A URDF file's root link on a free flyer (a legged robot's base) rather than fixed in the
+    world; example-robot-data's robots come with their own."""
     locked_joints: dict[str, FiniteFloat] = Field(default_factory=dict)
     """Joint name -> value held [rad or m]."""
     q0: list[FiniteFloat] | None = None
-    """Start, one position per joint [rad or m] (an angle for a continuous joint); default: the
-    source's (the SRDF's reference posture, or the neutral configuration)."""
+    """Start, one position per joint [rad or m] (an angle for a continuous joint), after a
+    free-flyer base's x, y, z [m], roll, pitch, yaw [rad]; default: the source's (the SRDF's
+    reference posture, or the neutral configuration)."""
     srdf: Path | None = None
     """An SRDF file whose ``disable_collisions`` pairs a self-collision limit skips, relative to
     the experiment file's folder; default: example-robot-data's own for its robots, none for a

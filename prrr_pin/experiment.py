@@ -20,10 +20,18 @@ from .step.context import BuildContext
 from .step.energy import account
 from .step.limits import Limits
 from .step.limits.collision import CollisionLimit, clearance
+from .step.limits.contact import ContactLimit, ContactLimitOptions
 from .step.loop import CHUNK, simulate
 from .step.methods import Method
 from .step.objective import Objective
-from .step.recording import ClearanceRecord, EnergyRecord, Recording, TaskBlock, TaskView
+from .step.recording import (
+    ClearanceRecord,
+    ContactRecord,
+    EnergyRecord,
+    Recording,
+    TaskBlock,
+    TaskView,
+)
 from .step.state import KinematicState
 from .step.tasks import Task, task_blocks
 
@@ -58,6 +66,14 @@ class Experiment:
     def collision(self) -> CollisionLimit | None:
         """The run's collision limit, if it has one (its clearance is recorded)."""
         return next((limit for limit in self.limits.limits if isinstance(limit, CollisionLimit)),
+                    None)
+
+    @property
+    def contacts(self) -> ContactLimit | None:
+        """The contacts that hold its free-flyer base, if any (what they supply is recorded)."""
+        if not self.robot.floating_base:
+            return None
+        return next((limit for limit in self.limits.limits if isinstance(limit, ContactLimit)),
                     None)
 
     @property
@@ -100,7 +116,8 @@ class Experiment:
         """``rec`` with the energy account of its motion and, with a collision limit, its
         clearance; Ctrl-C during them marks it interrupted, without what was not finished."""
         try:
-            rec.energy = account(self.robot, rec, self.objective, self.config.trajectory.dt)
+            rec.energy = account(self.robot, rec, self.objective, self.config.trajectory.dt,
+                                 self.contacts)
             if self.collision is not None:
                 rec.clearance = clearance(self.collision, self.robot, rec.q)
         except KeyboardInterrupt:
@@ -147,8 +164,12 @@ def load_robot(robot: RobotConfig) -> tuple[Robot, np.ndarray]:
     SRDF's reference posture for example-robot-data, the neutral configuration for a URDF
     file). Raises ConfigError."""
     source, value = robot.source()
+    if robot.floating_base and not getattr(source, "floating_base", False):
+        raise ConfigError(f"robot.floating_base: only with a URDF file (robot.urdf); "
+                          f"robot.{source.key} gives its robot's own base")
     try:
-        loaded, q_default = source.load(value, robot.locked_joints)
+        loaded, q_default = (source.load(value, robot.locked_joints, floating_base=True)
+                             if robot.floating_base else source.load(value, robot.locked_joints))
     except ModelError as exc:
         raise ConfigError(f"robot: {exc}") from None
     if robot.srdf is not None:
@@ -211,6 +232,10 @@ def _build(config: ExperimentConfig) -> Experiment:
     more = EnergyRecord.row_bytes(nv)
     if any(options.type == "collision" for options in config.limits):
         more = tuple(a + b for a, b in zip(more, ClearanceRecord.ROW_BYTES, strict=True))
+    held = [o for o in config.limits if isinstance(o, ContactLimitOptions)]
+    if held and robot.floating_base:
+        rows = len(held[0].frames) * (6 if held[0].orientation else 3)
+        more = tuple(a + b for a, b in zip(more, ContactRecord.row_bytes(rows), strict=True))
     check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes, more))
     terms = [options.build(context, f"objective[{i}]")
              for i, options in enumerate(config.objective)]
@@ -234,6 +259,9 @@ def _build(config: ExperimentConfig) -> Experiment:
                                                      for it in limits):
             raise ConfigError(f"{key}: a second collision limit: give one, its obstacles and "
                               "self_collision together")
+        if isinstance(limit, ContactLimit) and any(isinstance(it, ContactLimit)
+                                                   for it in limits):
+            raise ConfigError(f"{key}: a second contact limit: give its frames in one")
         if limit is not None:
             limits.append(limit)
     try:
@@ -258,8 +286,9 @@ def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> N
     for task, key in zip(tasks, keys, strict=True):
         _, J_e, _ = task.compute(context.start, task.reference(np.zeros(1)), 0)
         if not np.abs(J_e).max() > 1e-12:
+            hint = ": pick a frame on the arm" if hasattr(task, "frame_id") else ""
             raise ConfigError(f"{key}: no joint moves {task.what} (its Jacobian is zero at q0)"
-                              ": pick a frame on the arm")
+                              f"{hint}")
 
 
 def check_memory(n_steps: int, needed: int) -> None:

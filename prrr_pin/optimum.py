@@ -149,8 +149,13 @@ def _version(name: str) -> str:
 
 
 def check_posable(exp: Experiment, options: OptimumOptions) -> None:
-    """Raise ConfigError where the optimum of ``exp`` cannot be posed: a task it cannot
-    track, a joint with no effort limit for the ``joule`` measure, bad options."""
+    """Raise ConfigError where the optimum of ``exp`` cannot be posed: a free-flyer base, a
+    task it cannot track, a joint with no effort limit for the ``joule`` measure, bad
+    options."""
+    if exp.robot.floating_base:
+        raise ConfigError(f"robot: {exp.robot.source} has a free-flyer base; the optimum is "
+                          "posed for a fixed base (its contacts would be crocoddyl's contact "
+                          "models)")
     keys = [key for key, _ in exp.config.task_list()]
     for key, task in zip(keys, exp.tasks, strict=True):
         if not isinstance(task, FramePosition | FrameOrientation):

@@ -20,7 +20,9 @@ from .errors import PrrrPinError, first_line
 from .sources.example_robot_data import ExampleRobotData
 from .sources.urdf import URDFFile
 from .step.limits.acceleration import AccelerationLimitOptions
+from .step.limits.base_velocity import BaseVelocityLimitOptions
 from .step.limits.collision import CollisionLimitOptions
+from .step.limits.contact import ContactLimitOptions
 from .step.limits.position import PositionLimitOptions
 from .step.limits.torque import TorqueLimitOptions
 from .step.limits.velocity import VelocityLimitOptions
@@ -33,23 +35,26 @@ from .step.objective.kinetic import KineticOptions
 from .step.objective.losses import LossesOptions
 from .step.objective.posture import PostureOptions
 from .step.objective.potential import PotentialOptions
+from .step.tasks.center_of_mass import CenterOfMassOptions
 from .step.tasks.frame_orientation import FrameOrientationOptions
 from .step.tasks.frame_position import FramePositionOptions
 from .step.trajectories.circle import CircleOptions, PaperCircleOptions
 from .step.trajectories.line import LineOptions
+from .step.trajectories.sine import SineOptions
 
 #: ``ik.method``: each options model (its ``method`` tag) builds its method
 METHODS: list[Any] = [AnalyticOptions, BoundedQPOptions, DriftQPOptions, PrioritizedOptions,
                       PreviewOptions]
 #: ``tasks[i].type``: each options model builds its task
-TASKS: list[Any] = [FramePositionOptions, FrameOrientationOptions]
+TASKS: list[Any] = [FramePositionOptions, FrameOrientationOptions, CenterOfMassOptions]
 #: ``objective[i].type``: each options model builds its objective term
 OBJECTIVE_TERMS: list[Any] = [KineticOptions, PotentialOptions, PostureOptions, LossesOptions]
 #: ``limits[i].type``: each options model builds its limit
 LIMITS: list[Any] = [VelocityLimitOptions, PositionLimitOptions, AccelerationLimitOptions,
-                     TorqueLimitOptions, CollisionLimitOptions]
+                     TorqueLimitOptions, CollisionLimitOptions, ContactLimitOptions,
+                     BaseVelocityLimitOptions]
 #: ``trajectory.type``: each options model builds its trajectory
-TRAJECTORIES: list[Any] = [PaperCircleOptions, CircleOptions, LineOptions]
+TRAJECTORIES: list[Any] = [PaperCircleOptions, CircleOptions, LineOptions, SineOptions]
 #: ``robot.<key>``: where a robot comes from (``inspect`` asks them in this order)
 SOURCES: list[Any] = [URDFFile(), ExampleRobotData()]
 

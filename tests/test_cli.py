@@ -64,9 +64,10 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     assert main(["run", str(short_copy(config, tmp_path)), "--out", str(out), "--quiet"]) == 0
     rec, summary = read_run(out)
     n = round(0.3 / summary["config"]["trajectory"]["dt"])
-    nq = len(summary["joint_names"])  # every joint of these robots is 1-DoF: nq = nv
+    nv = len(summary["joint_names"])  # a name per velocity row
+    nq = nv + 1 if "base_x" in summary["joint_names"] else nv  # 1-DoF joints, or a free flyer
     p = len(summary["task_axes"])
-    assert rec.t.shape == (n + 1,) and rec.q.shape == (n + 1, nq) and rec.qdot.shape == (n, nq)
+    assert rec.t.shape == (n + 1,) and rec.q.shape == (n + 1, nq) and rec.qdot.shape == (n, nv)
     assert rec.x.shape == rec.x_des.shape == rec.xdot_des.shape == (n + 1, p)
     assert rec.status.shape == (n,)
     tasks = summary["config"]["tasks"] or []
@@ -77,7 +78,9 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     # each task's block, read back from summary.json: a point on the path's axes, an angle
     assert [(view.unit, [AXES[i] for i in view.axes], rows) for view, rows in rec.tasks] == [
         ("m", summary["task_axes"], slice(0, p)), *[("rad", [], slice(p, p + 3))] * pose]
-    assert all(view.frame_id is not None for view, _ in rec.tasks)
+    # every task but the centre of mass's marks its frame
+    assert all((view.frame_id is None) == (view.name == "the centre of mass")
+               for view, _ in rec.tasks)
     assert rec.alpha.shape == rec.iterations.shape == (n,)
     assert ("orientation_error_max" in summary["metrics"]) == pose
     assert summary["config"]["objective"][0]["wk"] == 1.0  # defaults are filled in
@@ -88,7 +91,7 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     error = np.linalg.norm(rec.x - rec.x_des, axis=1)
     assert summary["metrics"]["tracking_error_max"] == pytest.approx(error.max())
     record = rec.energy
-    assert record is not None and record.torque.shape == (n, nq)
+    assert record is not None and record.torque.shape == (n, nv)
     assert record.kinetic_energy.shape == record.objective.shape == record.power.shape == (n,)
     assert record.potential_energy.shape == (n + 1,)
     energy = summary["metrics"]["energy"]
@@ -287,6 +290,20 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
     def termed(entry: dict) -> dict:
         """The base with a term after its kinetic and potential terms."""
         return variant(["objective"], [*base["objective"], entry])
+
+    def floating(data: dict) -> dict:
+        """``data`` with its URDF on a free-flyer root, the base at the origin (the PRRR's
+        base link has no mass: the identity metric)."""
+        data["robot"]["floating_base"] = True
+        data["robot"]["q0"] = [0.0] * 6 + data["robot"]["q0"]
+        data["objective"] = [{"type": "kinetic", "metric": "identity"}]
+        return data
+
+    def with_tasks(data: dict, tasks: list[dict]) -> dict:
+        data["tasks"] = tasks
+        for key in ("frame", "task_axes"):
+            data["robot"].pop(key, None)
+        return data
 
     return {
         "misspelled key": (variant(["ik", "methd"], "qp"), "ik.methd"),
@@ -521,6 +538,26 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
             urdf("inf_speed", (Q3_LIMIT, Q3_LIMIT.replace('velocity="1.0"', 'velocity="inf"'))),
             "joint 'q3': <limit velocity>: 'inf' is not a finite number",
         ),
+        "a base velocity limit on a fixed base": (
+            limited({"type": "base_velocity"}), "limits[2]: " + str(ROOT / "urdf" / "prrr.urdf")
+            + " has a fixed base"),
+        "a base velocity limit of two entries": (
+            floating(limited({"type": "base_velocity", "linear": [1.0, 1.0]})),
+            "limits[2].linear: 2 values, give one or three"),
+        "a held frame that does not exist": (
+            floating(limited({"type": "contact", "frames": ["ee", "toe"]})),
+            "limits[2].frames[1]: " + str(ROOT / "urdf" / "prrr.urdf") + ": no frame 'toe'"),
+        "a torque limit on a free-flyer base": (
+            floating(limited({"type": "torque"})),
+            "limits[2]: a torque limit reads the joints' torques, which on a free-flyer base"),
+        "a free-flyer flag for a robot of example-robot-data": (
+            variant(["robot"], {"example_robot_data": "ur5", "floating_base": True}),
+            "robot.floating_base: only with a URDF file"),
+        "a centre of mass with no mass": (
+            with_tasks(urdf("massless", *((f'<mass value="{m}"/>', '<mass value="0.0"/>')
+                                          for m in ("2.0", "1.5", "1.0"))),
+                       [{"type": "center_of_mass", "axes": ["x", "z"]}]),
+            "tasks[0]: " + str(tmp / "massless.urdf") + " has no moving mass (0 kg)"),
         "only fixed joints": (
             urdf("all_fixed", *(
                 (f'<joint name="{j}" type="{kind}">', f'<joint name="{j}" type="fixed">')

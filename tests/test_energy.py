@@ -11,9 +11,19 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
+import yaml
 from conftest import PRRR_URDF, ROOT, paper_jacobian
-from oracles import gravity, inverse_dynamics, load_robot, mass_matrix, potential_energy
+from oracles import (
+    G0,
+    center_of_mass,
+    gravity,
+    inverse_dynamics,
+    load_robot,
+    mass_matrix,
+    potential_energy,
+)
 
+from prrr_pin.app.results import contact_metrics
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import Experiment, build
 from prrr_pin.step import energy
@@ -233,7 +243,49 @@ def test_the_motion_dynamics_are_pinocchios_from_python(stem: str) -> None:
     dt = exp.config.trajectory.dt
     v = 0.5 * (np.vstack([np.zeros(exp.robot.nv), rec.qdot[:-1]]) + rec.qdot)
     a = np.diff(np.vstack([np.zeros(exp.robot.nv), rec.qdot]), axis=0) / dt
-    fast = energy.motion_dynamics(exp.robot)(rec.q[:-1], rec.qdot, v, a)
+    *fast, forces = energy.motion_dynamics(exp.robot)(rec.q[:-1], rec.qdot, v, a)
     slow = python_dynamics(exp.robot, rec.q[:-1], rec.qdot, v, a)
+    assert forces.shape == (rec.n_steps, 0)  # no contacts on a fixed base
     for got, want in zip(fast, slow, strict=True):
         assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max())
+
+
+@cache
+def squat(**changes: Any) -> tuple[Experiment, Recording]:
+    """configs/solo12_squat.yaml, its trajectory section changed by ``changes``, run."""
+    raw = yaml.safe_load((ROOT / "configs" / "solo12_squat.yaml").read_text())
+    raw["trajectory"] |= changes
+    exp = build(parse_config(raw, "solo12_squat"))
+    return exp, exp.run()
+
+
+def test_the_contact_forces_of_a_squat_are_newton_eulers() -> None:
+    """The held feet's forces, summed, against m (c'' + g0 e_z), c'' the central second
+    differences of yourdfpy's centre of mass along the recorded q: what the ground must
+    supply. With them taken off, the base's rows of tau are zero (no actuator there)."""
+    exp, rec = squat()
+    dt, robot = exp.config.trajectory.dt, load_robot("solo12")
+    ks = np.arange(1, rec.n_steps, 97)
+    c = [center_of_mass(robot, rec.q[k + i]) for k in ks for i in (-1, 0, 1)]
+    c = np.array(c).reshape(len(ks), 3, 3)
+    acceleration = (c[:, 2] - 2 * c[:, 1] + c[:, 0]) / dt**2
+    mass = sum(link.inertial.mass for link in robot.urdf.link_map.values()
+               if link.inertial is not None)
+    total = rec.contacts.contact_force[ks].reshape(len(ks), 4, 3).sum(axis=1)
+    np.testing.assert_allclose(total, mass * (acceleration + np.array([0.0, 0.0, G0])), atol=1e-6)
+    assert np.ptp(total[:, 2]) > 1.0  # the squat's accelerations show (24 to 25 N)
+    assert np.abs(rec.energy.torque[:, :6]).max() < 1e-9
+
+
+def test_a_squat_that_needs_the_ground_to_pull_is_flagged_per_step() -> None:
+    """Down faster than free fall (A/2 (2 pi / T)^2 = 15.8 m/s^2 > g0): the feet's summed
+    normal force is below zero on exactly those steps, and the summary counts them."""
+    _, rec = squat(period=0.25, duration=0.5)
+    normal = rec.contacts.normal_force().sum(axis=1)
+    pulling = normal < 0.0
+    assert 0 < pulling.sum() < rec.n_steps
+    summary = contact_metrics(rec.contacts, rec.t)
+    assert summary["ground_pull_steps"] == int(pulling.sum())
+    assert summary["normal_force_total_min"] == pytest.approx(normal.min())
+    _, calm = squat()
+    assert contact_metrics(calm.contacts, calm.t)["ground_pull_steps"] == 0

@@ -7,9 +7,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
+from conftest import ROOT
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from prrr_pin.config import parse_config
+from prrr_pin.experiment import build
 from prrr_pin.robot import PositionLimits, Robot
 from prrr_pin.step.limits import Limit, Limits
 from prrr_pin.step.limits.acceleration import AccelerationLimit
@@ -159,3 +163,18 @@ def test_near_a_position_limit_the_acceleration_limit_brakes_in_time(prrr: Robot
     assert rec.q[:, 0].max() <= 1.0 and rec.q[:, 2].max() <= 2.0
     np.testing.assert_allclose(rec.q[-1, [0, 2]], [1.0, 2.0], atol=1e-3)
     np.testing.assert_allclose(rec.qdot[-1, [0, 2]], 0.0, atol=a[0] * DT)
+
+
+def test_a_base_velocity_limit_holds_the_base_at_every_step() -> None:
+    """The squat with its base allowed 3 cm/s (its squat asks 8.8): every step's base twist
+    within the bounds, which it reaches, the feet still held (the contact rows are hard)."""
+    raw = yaml.safe_load((ROOT / "configs" / "solo12_squat.yaml").read_text())
+    raw["limits"][2] = {"type": "base_velocity", "linear": [1.0, 1.0, 0.03], "angular": 0.5}
+    raw["trajectory"]["duration"] = 1.0
+    exp = build(parse_config(raw, "slow base"))
+    rec = exp.simulate()
+    high = np.array([1.0, 1.0, 0.03, 0.5, 0.5, 0.5])
+    np.testing.assert_array_equal(rec.qdot_max[:, :6], np.broadcast_to(high, (rec.n_steps, 6)))
+    assert (np.abs(rec.qdot[:, :6]) <= high + 1e-9).all()
+    assert np.abs(rec.qdot[:, 2]).max() == pytest.approx(0.03, abs=1e-9)
+    assert np.isinf(rec.qdot_max[:, 6:]).sum() == 0  # the joints keep their own limits

@@ -412,9 +412,9 @@ def test_a_python_part_that_answers_wrongly_is_named() -> None:
     reads_data = dataclasses.replace(exp, objective=Objective([NeedsPinocchio(kinetic.wk),
                                                                potential]))
     with pytest.raises(AttributeError, match=re.escape(
-            "the kinematic state has q, D, g, qdot_previous, dt, frame(frame_id), "
-            "nonlinear_effects(v) and set_step(qdot_previous, dt), not data (Pinocchio's model "
-            "and data stay in the core)")):
+            "the kinematic state has q, D, g, qdot_previous, dt, frame(frame_id), com(), "
+            "com_jacobian(), nonlinear_effects(v) and set_step(qdot_previous, dt), not data "
+            "(Pinocchio's model and data stay in the core)")):
         reads_data.simulate()
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import ELBOW_HELD, ROOT, paper_fk
+from oracles import center_of_mass, load_robot
 
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import build
@@ -32,8 +33,10 @@ def test_the_poses_are_pinocchios_from_python(stem: str) -> None:
     Python (the Panda with its fingers locked)."""
     exp = build(load_config(ROOT / "configs" / f"{stem}.yaml")[0])
     q = exp.simulate().q[::7]
-    fast = poses_along(exp.robot)(q, exp.marker_frame)
+    *fast, com = poses_along(exp.robot)(q, exp.marker_frame)
     slow = python_poses(exp.robot, q, exp.marker_frame)
+    model, data = exp.robot.model, exp.robot.model.createData()
+    np.testing.assert_allclose(com, [pin.centerOfMass(model, data, qk) for qk in q], atol=1e-12)
     for got, want in zip(fast, slow, strict=True):
         assert got.shape == want.shape and np.abs(got - want).max() <= 1e-12
 
@@ -57,3 +60,18 @@ def test_each_point_task_has_its_paths() -> None:
     np.testing.assert_array_equal(hand.desired[:, 1], hand.actual[:, 1])  # y is left free
     start = exp.robot.frame_pose(exp.q0, exp.robot.frame_id("link2"))[2, 3]
     np.testing.assert_allclose(elbow.desired[:, 2], start, atol=1e-12)
+
+
+def test_the_centre_of_mass_task_has_its_path() -> None:
+    """The squat's centre of mass: its actual path yourdfpy's centre of mass of q, its desired
+    one the task's reference (a vertical sine)."""
+    exp = build(load_config(ROOT / "configs" / "solo12_squat.yaml")[0])
+    rec = exp.run()
+    steps = np.arange(0, rec.t.size, 250)
+    (com,) = task_paths(rec, poses_along(exp.robot), steps)
+    robot = load_robot("solo12")
+    np.testing.assert_allclose(com.actual, [center_of_mass(robot, q) for q in rec.q[steps]],
+                               atol=1e-9)
+    np.testing.assert_allclose(com.desired, exp.tasks[0].reference(rec.t[steps])[0],
+                               atol=1e-12)
+    assert np.ptp(com.desired[:, 2]) == pytest.approx(0.05, abs=1e-3)

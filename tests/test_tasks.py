@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import paper_fk, paper_jacobian, random_prrr_q
-from oracles import Robot, load_robot
+from oracles import Robot, center_of_mass, load_robot
 from scipy.spatial.transform import Rotation
 
 from prrr_pin.registry import TASKS
@@ -18,7 +18,8 @@ from prrr_pin.step.tasks.frame_position import FramePositionOptions
 from prrr_pin.step.trajectories.circle import CircleOptions
 
 #: each registered task's own keys for the harness; a new task adds its line here
-EXAMPLES = {"frame_position": {"axes": ["x", "y", "z"]}, "frame_orientation": {}}
+EXAMPLES = {"frame_position": {"axes": ["x", "y", "z"]}, "frame_orientation": {},
+            "center_of_mass": {"axes": ["x", "y", "z"]}}
 #: a reference that moves in position and orientation at the times checked
 TRAJECTORY = CircleOptions(type="circle", radius=0.1, omega=2.0, goal_rpy=(0.4, -0.3, 0.6),
                            rotate_time=1.0)
@@ -27,7 +28,8 @@ H = 1e-6
 
 def build_task(robot: Robot, tag: str, q0: np.ndarray) -> Task:
     options = next(t for t in TASKS if t.model_fields["type"].annotation.__args__ == (tag,))
-    config = options(type=tag, frame=robot.frame, **EXAMPLES[tag])
+    frame = {"frame": robot.frame} if "frame" in options.model_fields else {}
+    config = options(type=tag, **frame, **EXAMPLES[tag])
     context = BuildContext(robot.model, q0, KinematicState(robot.model).update(q0), TRAJECTORY)
     return config.build(context, "tasks[0]", np.zeros(config.n_rows), 1.0)
 
@@ -41,7 +43,7 @@ def test_every_registered_task_has_an_example() -> None:
     assert tags == set(EXAMPLES)
 
 
-@pytest.mark.parametrize("name", ["prrr", "ur5", "panda"])
+@pytest.mark.parametrize("name", ["prrr", "ur5", "panda", "solo12"])
 @pytest.mark.parametrize("tag", list(EXAMPLES))
 def test_jacobian_and_feed_forward_are_the_derivatives_of_the_error(name: str, tag: str) -> None:
     """J_e = de/dq at fixed t, and ff = -de/dt at fixed q (so J_e qd = ff - K e gives
@@ -122,3 +124,30 @@ def test_axes_select_rows_in_the_order_given() -> None:
         return task.compute(state, task.reference(np.zeros(1)), 0)[1]
 
     np.testing.assert_array_equal(jacobian(["z", "x"]), jacobian(["x", "y", "z"])[[2, 0]])
+
+
+@pytest.mark.parametrize("name", ["prrr", "panda", "solo12"])
+def test_the_centre_of_mass_and_its_jacobian_match_yourdfpy(name: str) -> None:
+    """c(q) against the mass-weighted mean of yourdfpy's link poses, J_c against its central
+    differences along each velocity row (a free-flyer base's in its own frame)."""
+    robot = load_robot(name)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        q = robot.random_q(rng)
+        state = KinematicState(robot.model).update(q)
+        np.testing.assert_allclose(state.com(), center_of_mass(robot, q), atol=1e-9)
+        numeric = np.column_stack([
+            (center_of_mass(robot, robot.moved(q, H * d)) -
+             center_of_mass(robot, robot.moved(q, -H * d))) / (2 * H)
+            for d in np.eye(robot.model.nv)
+        ])
+        np.testing.assert_allclose(state.com_jacobian(), numeric, atol=1e-6)
+
+
+def test_the_centre_of_mass_follows_its_trajectory_from_where_it_starts() -> None:
+    robot = load_robot("solo12")
+    q0 = robot.random_q(np.random.default_rng(3))
+    task = build_task(robot, "center_of_mass", q0)
+    e = rows(task, robot, q0, 0.0)[0]
+    np.testing.assert_allclose(e, 0.0, atol=1e-12)  # the reference starts at c(q0)
+    assert task.what == "the centre of mass" and task.view().axes == (0, 1, 2)

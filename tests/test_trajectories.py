@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from prrr_pin.errors import ConfigError
 from prrr_pin.step.trajectories.circle import Circle, paper_circle
 from prrr_pin.step.trajectories.line import Line
 from prrr_pin.step.trajectories.orientation import Orientation, rpy_matrix
+from prrr_pin.step.trajectories.sine import Sine, SineOptions
 
 START = np.array([2.15, 0.27])
 
@@ -89,3 +92,16 @@ def test_held_orientation_stays_put() -> None:
     R, w = Orientation(start, start).sample(np.linspace(0, 5, 11))
     np.testing.assert_allclose(R, np.broadcast_to(start, R.shape), atol=1e-12)
     np.testing.assert_array_equal(w, 0.0)
+
+
+def test_a_sine_starts_at_rest_reaches_its_amplitude_and_comes_back() -> None:
+    amplitude = np.array([0.0, -0.05, 0.02])
+    sine = Sine(np.array([0.1, 0.2, 0.3]), amplitude, period=2.0)
+    t = np.array([0.0, 1.0, 2.0, 3.0])
+    x, xdot = sine.sample(t)
+    np.testing.assert_allclose(x, [sine.start, sine.start + amplitude, sine.start,
+                                   sine.start + amplitude], atol=1e-15)
+    np.testing.assert_allclose(xdot, 0.0, atol=1e-15)  # at rest at each turn and at the start
+    assert_velocity_is_derivative(sine, np.linspace(0.1, 3.9, 20))
+    with pytest.raises(ConfigError, match=r"trajectory\.amplitude: 2 values, the task needs 3"):
+        SineOptions(type="sine", amplitude=[0.0, 0.1]).build(sine.start, ["x", "y", "z"])

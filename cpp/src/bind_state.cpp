@@ -83,10 +83,19 @@ void bind_state(nb::module_& m) {
           nb::arg("frame_id"),
           "(the frame's pose in the world, its (6, nv) Jacobian, linear rows first, in "
           "world-aligned axes at its origin), computed once per update however many parts ask")
+      .def(
+          "com", [](State& state) -> Eigen::Vector3d { return state.com(); },
+          "the centre of mass in the world (3,) [m], computed once per update")
+      .def(
+          "com_jacobian",
+          [](State& state) -> Eigen::Matrix<double, 3, Eigen::Dynamic> {
+            return state.com_jacobian();
+          },
+          "(3, nv) its Jacobian dc/dq in the world, computed once per update")
       .def("__getattr__", [](nb::handle, const std::string& name) -> nb::object {
         throw nb::attribute_error(
-            ("the kinematic state has q, D, g, qdot_previous, dt, frame(frame_id), "
-             "nonlinear_effects(v) and set_step(qdot_previous, dt), not " +
+            ("the kinematic state has q, D, g, qdot_previous, dt, frame(frame_id), com(), "
+             "com_jacobian(), nonlinear_effects(v) and set_step(qdot_previous, dt), not " +
              name + " (Pinocchio's model and data stay in the core)")
                 .c_str());
       });

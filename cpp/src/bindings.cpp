@@ -155,18 +155,32 @@ NB_MODULE(_core, m) {
 
   nb::class_<Dynamics>(m, "Dynamics")
       .def("__init__",
-           [](Dynamics* d, const std::string& archive) { new (d) Dynamics(load_model(archive)); },
-           nb::arg("model"), "the model of pin.Model.saveToString()")
+           [](Dynamics* d, const std::string& archive, std::vector<int> contact_frames,
+              bool flat_contacts) {
+             pinocchio::Model model = load_model(archive);
+             if (!contact_frames.empty() &&
+                 (model.njoints < 2 || model.joints[1].shortname() != "JointModelFreeFlyer"))
+               throw nb::value_error("contacts split the base's rows of a free-flyer robot");
+             for (int f : contact_frames)
+               if (f < 0 || f >= model.nframes) throw nb::index_error("no such frame");
+             new (d) Dynamics(std::move(model), std::move(contact_frames), flat_contacts);
+           },
+           nb::arg("model"), nb::arg("contact_frames") = std::vector<int>{},
+           nb::arg("flat_contacts") = false,
+           "the model of pin.Model.saveToString(), and the frames contacts hold (position "
+           "rows, and orientation rows where flat)")
       .def_prop_ro("nv", [](const Dynamics& d) { return d.model.nv; })
       .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
            nb::arg("acceleration"), nb::arg("T").noconvert(), nb::arg("U").noconvert(),
-           nb::arg("g").noconvert(), nb::arg("tau").noconvert(),
-           "T, U, g, tau along recorded steps, written into the given arrays")
+           nb::arg("g").noconvert(), nb::arg("tau").noconvert(), nb::arg("forces").noconvert(),
+           "T, U, g, tau and the contact forces (N, rows) [N, N m] along recorded steps, "
+           "written into the given arrays")
       .def_prop_ro("njoints", [](const Dynamics& d) { return d.model.njoints; })
       .def("poses_along", &Dynamics::poses_along, nb::arg("q"), nb::arg("frame_id"),
            nb::arg("joints").noconvert(), nb::arg("frame").noconvert(),
-           "the joints' and a frame's world poses along configurations, written into the "
-           "given arrays (F, 16 njoints) and (F, 16)");
+           nb::arg("com").noconvert(),
+           "the joints' and a frame's world poses and the centre of mass along "
+           "configurations, written into the given arrays (F, 16 njoints), (F, 16), (F, 3)");
 
   nb::class_<Builder>(m, "Builder")
       .def(nb::init<const std::string&>(), nb::arg("model"),

@@ -14,6 +14,7 @@
 #include <Eigen/Dense>
 #include <pinocchio/multibody/data.hpp>
 #include <pinocchio/multibody/model.hpp>
+#include <pinocchio/spatial/explog.hpp>
 
 #include "constants.hpp"
 
@@ -31,20 +32,30 @@ pinocchio::Model load_model(const std::string& archive);
 
 // dynamics.cpp: the energy account's dynamics (prrr_pin.step.energy.motion_dynamics), row k of
 // each array a recorded step: T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
+// and, on a free-flyer base held by contacts, the contact forces f_k that supply its rows:
+//   J_c,base^T f = tau_base (the least-norm f),  tau <- tau - J_c^T f,
+// J_c the held frames' Jacobians (world-aligned; linear rows, and angular for flat contacts)
 class Dynamics {
  public:
-  explicit Dynamics(pinocchio::Model model);
+  explicit Dynamics(pinocchio::Model model, std::vector<int> contact_frames = {},
+                    bool flat_contacts = false);
   void along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<const RowMatrix>& qdot,
              const Eigen::Ref<const RowMatrix>& velocity,
              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
-             Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau);
-  // the poses along a run (prrr_pin.step.paths.poses_along): row k of joints (njoints 4x4 matrices)
-  // and frame (one)
+             Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau,
+             Eigen::Ref<RowMatrix> forces);
+  // the poses along a run (prrr_pin.step.paths.poses_along): row k of joints (njoints 4x4
+  // matrices), frame (one) and com (the centre of mass [m])
   void poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
-                   Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame);
+                   Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame,
+                   Eigen::Ref<RowMatrix> com);
   const pinocchio::Model model;
+  const std::vector<int> contact_frames;
+  const bool flat_contacts;
  private:
   pinocchio::Data data_;
+  MatrixXd Jc_;   // (rows, nv) the held frames' Jacobians at a step
+  Matrix6x J6_;
 };
 
 // state.cpp: the kinematic state of one step (prrr_pin.KinematicState), one Pinocchio pass at
@@ -60,6 +71,9 @@ class State {
   // frame's origin), computed once per update
   const pinocchio::SE3& placement(int frame);
   const Matrix6x& jacobian(int frame);
+  // the centre of mass [m] and its (3, nv) Jacobian, both in the world, computed once per update
+  const Eigen::Vector3d& com();
+  const Eigen::Matrix<double, 3, Eigen::Dynamic>& com_jacobian();
 
   // the step it is at: from q after the joint velocity qdot_previous, for dt seconds (set by
   // the loop before the parts run; a term that reads them is linear in the step's torque)
@@ -77,8 +91,25 @@ class State {
   std::shared_ptr<const pinocchio::Model> owned_;  // the model, where the state holds it
   std::vector<long> placed_;  // the update a frame was last placed in
   std::vector<Matrix6x> jacobians_;
-  long updates_ = 0;
+  long updates_ = 0, com_update_ = -1;
 };
+
+// a frame's orientation error against R_des, the rows of the orientation task and of a flat
+// contact: e = log3(R_err) [rad] and J_e = Jlog3(R_err) R^T J_w, R_err = R_des^T R, J_w the
+// frame Jacobian's angular rows; returns Jlog3(R_err)
+// (R_des taken as the caller stores it, a row-major map: its products round as the caller's)
+template <class Rotation>
+Eigen::Matrix3d orientation_rows(State& state, int frame,
+                                 const Eigen::MatrixBase<Rotation>& R_des,
+                                 Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J) {
+  const Eigen::Matrix3d& R = state.placement(frame).rotation();
+  const Eigen::Matrix3d R_err = R_des.transpose() * R;
+  Eigen::Matrix3d Jlog;
+  pinocchio::Jlog3(R_err, Jlog);
+  e = pinocchio::log3(R_err);
+  J.noalias() = Jlog * (R.transpose() * state.jacobian(frame).bottomRows<3>());
+  return Jlog;
+}
 
 // The kinds of part: a task, an objective term, a box limit, a row limit and (below) a
 // method. Each built-in part is one file of its kind's folder (tasks/, objective/, limits/,
@@ -116,6 +147,30 @@ class TableTask : public Task {
   int samples() const { return static_cast<int>(first_.rows()); }  // rows of its reference
  private:
   RowMatrix first_, second_;
+};
+
+// a task whose rows are a point on chosen world axes (a frame's origin, the centre of mass):
+//   e = p(q) - p_d on the axes,  J_e = those rows of dp/dq,  ff = pd_d;
+// a sample of its reference is p_d (rows) [m] and pd_d [m/s]
+class PointTask : public TableTask {
+ public:
+  PointTask(std::vector<int> a, VectorXd gain, double weight)
+      : TableTask(static_cast<int>(a.size()), std::move(gain), weight), axes(std::move(a)) {}
+  void compute_at(State& state, Row p_des, Row pdot_des, Eigen::Ref<VectorXd> e,
+                  Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) final {
+    const Eigen::Vector3d& p = point(state);
+    const Eigen::Ref<const MatrixXd> Jp = point_jacobian(state);
+    for (int r = 0; r < n_rows; ++r) {
+      e[r] = p[axes[r]] - p_des[r];
+      J.row(r) = Jp.row(axes[r]);
+      ff[r] = pdot_des[r];
+    }
+  }
+  const std::vector<int> axes;  // indices into x, y, z
+
+ protected:
+  virtual const Eigen::Vector3d& point(State& state) = 0;  // [m], in the world
+  virtual Eigen::Ref<const MatrixXd> point_jacobian(State& state) = 0;  // (3, nv) dp/dq
 };
 
 // prrr_pin.step.objective: a term's part of W as s A and of c as r b, where it has one

@@ -1,7 +1,10 @@
 // After the step loop, along recorded steps: the energy account's kinetic and potential energy,
-// generalized gravity and inverse dynamics; the replay's world poses of the joints and a frame.
+// generalized gravity and inverse dynamics (the contact forces split off where contacts hold a
+// free-flyer base); the replay's world poses of the joints, a frame and the centre of mass.
+#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/energy.hpp>
 #include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
@@ -9,12 +12,18 @@
 
 namespace prrr {
 
-Dynamics::Dynamics(pinocchio::Model m) : model(std::move(m)), data_(model) {}
+Dynamics::Dynamics(pinocchio::Model m, std::vector<int> frames, bool flat)
+    : model(std::move(m)), contact_frames(std::move(frames)), flat_contacts(flat), data_(model),
+      Jc_(MatrixXd::Zero(static_cast<Eigen::Index>(contact_frames.size()) * (flat ? 6 : 3),
+                         model.nv)),
+      J6_(Matrix6x::Zero(6, model.nv)) {}
 
 void Dynamics::along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<const RowMatrix>& qdot,
                      const Eigen::Ref<const RowMatrix>& velocity,
                      const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
-                     Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau) {
+                     Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau,
+                     Eigen::Ref<RowMatrix> forces) {
+  const int per = flat_contacts ? 6 : 3;
   for (Eigen::Index k = 0; k < qdot.rows(); ++k) {
     const auto q_k = q.row(k).transpose();
     T[k] = pinocchio::computeKineticEnergy(model, data_, q_k, qdot.row(k).transpose());
@@ -22,11 +31,24 @@ void Dynamics::along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<cons
     g.row(k) = pinocchio::computeGeneralizedGravity(model, data_, q_k).transpose();
     tau.row(k) = pinocchio::rnea(model, data_, q_k, velocity.row(k).transpose(),
                                  acceleration.row(k).transpose()).transpose();
+    if (contact_frames.empty()) continue;
+    pinocchio::computeJointJacobians(model, data_, q_k);
+    for (size_t i = 0; i < contact_frames.size(); ++i) {
+      J6_.setZero();
+      pinocchio::getFrameJacobian(model, data_, contact_frames[i], pinocchio::LOCAL_WORLD_ALIGNED,
+                                  J6_);
+      Jc_.middleRows(static_cast<Eigen::Index>(i) * per, per) = J6_.topRows(per);
+    }
+    const VectorXd f = Jc_.leftCols<6>().transpose().completeOrthogonalDecomposition().solve(
+        VectorXd(tau.row(k).head<6>().transpose()));
+    forces.row(k) = f.transpose();
+    tau.row(k) -= (Jc_.transpose() * f).transpose();
   }
 }
 
 void Dynamics::poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
-                           Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame) {
+                           Eigen::Ref<RowMatrix> joints, Eigen::Ref<RowMatrix> frame,
+                           Eigen::Ref<RowMatrix> com) {
   // row k: the 4x4 homogeneous matrices one after the other, each row by row
   auto put = [](const pinocchio::SE3& pose, auto&& out) {
     const Eigen::Matrix4d M = pose.toHomogeneousMatrix();
@@ -37,6 +59,7 @@ void Dynamics::poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
     pinocchio::forwardKinematics(model, data_, q.row(k).transpose());
     for (int j = 0; j < model.njoints; ++j) put(data_.oMi[j], joints.row(k).segment(16 * j, 16));
     put(pinocchio::updateFramePlacement(model, data_, frame_id), frame.row(k));
+    com.row(k) = pinocchio::centerOfMass(model, data_, pinocchio::POSITION, false).transpose();
   }
 }
 

@@ -213,10 +213,12 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
   if (!finite(guess_) || !within(guess_, lower, upper, -met)) return false;
   Cx_.noalias() = rows.C * guess_;
   if (!within(Cx_, rows.l, rows.u, -met)) return false;
-  // l <= c x held at l: its multiplier (of +mu c in H x + g + ... = 0) is <= 0; at u, >= 0
+  // l <= c x held at l: its multiplier (of +mu c in H x + g + ... = 0) is <= 0; at u, >= 0;
+  // a row with l = u (a contact's) is an equality, its multiplier of either sign
   for (Eigen::Index j = 0; j < held_rows.size(); ++j) {
+    const Eigen::Index r = held_rows(j);
     const double mu = solution(n + m + j);
-    if (row_low_(held_rows(j)) ? mu > size_of : mu < -size_of) return false;
+    if (rows.l(r) != rows.u(r) && (row_low_(r) ? mu > size_of : mu < -size_of)) return false;
   }
   for (Eigen::Index j = 0; j < held_box.size(); ++j) {
     const double mu = solution(n + m + held_rows.size() + j);

@@ -1,4 +1,5 @@
 // The kinematic state of one step: one Pinocchio pass at q, read by every part of the step.
+#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
@@ -54,6 +55,20 @@ const pinocchio::SE3& State::placement(int frame) {
 const Matrix6x& State::jacobian(int frame) {
   place(frame);
   return jacobians_[frame];
+}
+
+const Eigen::Vector3d& State::com() {
+  com_jacobian();
+  return data.com[0];
+}
+
+const Eigen::Matrix<double, 3, Eigen::Dynamic>& State::com_jacobian() {
+  if (com_update_ != updates_) {
+    // from the update's placements (its joint Jacobians recomputed alike, unchanged)
+    pinocchio::jacobianCenterOfMass(model, data, false);
+    com_update_ = updates_;
+  }
+  return data.Jcom;
 }
 
 }  // namespace prrr

@@ -114,7 +114,8 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float,
     with interrupts.deferred() as stop:
         figures = metrics(rec, wall_time)
         figures["energy"] = (
-            None if rec.energy is None else energy_metrics(rec, dt, names, exp.robot.effort_limit)
+            None if rec.energy is None
+            else energy_metrics(rec, dt, names, exp.robot.effort_limit, exp.robot.actuated)
         )
     return {
         "name": exp.config.name,

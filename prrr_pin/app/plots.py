@@ -194,6 +194,29 @@ def clearance(runs: Sequence[Run]):
     return fig
 
 
+def contact_forces(runs: Sequence[Run]):
+    """What the held frames' contacts supply, against time: the normal force (world z) of
+    each under the least-norm split, the first run's, and the total of each run, with zero,
+    below which the ground would have to pull."""
+    fig = Figure(figsize=(8, 5.5))
+    axes = fig.subplots(2, 1, sharex=True)
+    first = runs[0][1]
+    for name, force in zip(first.contacts.contact_frames, first.contacts.normal_force().T,
+                           strict=True):
+        axes[0].plot(*envelope(first.t[:-1], force), lw=1.2, label=str(name))
+    for label, rec in runs:
+        axes[1].plot(*envelope(rec.t[:-1], rec.contacts.normal_force().sum(axis=1)), lw=1.3,
+                     label=label)
+    for ax, ylabel in zip(axes, ("each frame's [N]", "total normal force [N]"), strict=True):
+        ax.axhline(0.0, color="r", lw=0.8)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
+
+
 def save_all(
     runs: Sequence[Run], joint_names: Sequence[str], effort_limit: np.ndarray, out_dir: Path,
     positions: Positions | None = None, along: PosesAlong | None = None,
@@ -202,7 +225,8 @@ def save_all(
     figures need every run's energy account; ``positions`` turns configurations into joint
     positions (:meth:`prrr_pin.robot.Robot.positions`; default: q as recorded), ``along``
     places the frames of the path figure (:func:`prrr_pin.step.paths.poses_along`; without it, or
-    without a point task, no path figure); the clearance figure needs every run's clearance."""
+    without a point task, no path figure); the clearance figure needs every run's clearance,
+    the contact-force figure every run's contacts."""
     out_dir.mkdir(parents=True, exist_ok=True)
     figures = {
         "joint_angles": lambda: joint_angles(runs, joint_names, positions),
@@ -219,6 +243,8 @@ def save_all(
     if all(rec.energy is not None for _, rec in runs):
         figures["energy"] = lambda: energy(runs)
         figures["torques"] = lambda: torques(runs, joint_names, effort_limit)
+    if all(rec.contacts is not None for _, rec in runs):
+        figures["contact_forces"] = lambda: contact_forces(runs)
     written = []
     for name, draw in figures.items():
         fig = draw()

@@ -1,6 +1,7 @@
-"""Browser replay with meshcat: the robot's URDF visuals, the desired path, the end effector's
-actual trace and a frame marker at the end effector, animated at real-time speed; with a
-collision limit, its obstacles and the segment between the closest pair's witness points.
+"""Browser replay with meshcat: the robot's URDF visuals (a free-flyer base moving with them),
+the desired path, the end effector's (or the centre of mass's) actual trace and a frame marker
+at the end effector, animated at real-time speed; with a collision limit, its obstacles and the
+segment between the closest pair's witness points; with contacts, where each frame is held.
 
 One scene serves two viewers: :func:`write_html` keeps meshcat's commands and writes them into a
 standalone page that opens from disk; :func:`show` sends them to a running meshcat server
@@ -41,6 +42,7 @@ DESIRED_COLOR = 0x222222
 GHOST_OPACITY = 0.35  #: robots after the first one are drawn translucent
 OBSTACLE_COLOR, OBSTACLE_OPACITY = 0x7F8C8D, 0.55
 CLOSEST_COLOR = 0xE74C3C  #: the closest pair's segment
+CONTACT_COLOR, CONTACT_RADIUS = 0xC0392B, 0.025  #: a held frame's marker, a sphere [m]
 PLANE_SIZE, PLANE_OPACITY = 1.5, 0.2  #: [m] the side of the square drawn for a half-space
 FOV_DEG = 75.0  #: vertical field of view of meshcat's default camera
 READY_FLAG = "replayReady"  #: ``window.replayReady`` is true once the page has run every command
@@ -254,6 +256,13 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
     lines = [line for path in paths for line in (path.actual, path.desired)]
     scales, framed = {}, [*lines, joints]
+    if rec.contacts is not None:  # where each held frame is held: its place at the start
+        for name in rec.contacts.contact_frames:
+            held = f"{root}/contacts/{node_name(str(name))}"
+            vis[held].set_object(mg.Sphere(CONTACT_RADIUS),
+                                 mg.MeshLambertMaterial(color=CONTACT_COLOR))
+            vis[held].set_transform(run.robot.frame_pose(rec.q[0],
+                                                         run.robot.frame_id(str(name))))
     if run.collision is not None:
         for body in run.collision.obstacles():
             _draw_obstacle(vis, f"{root}/obstacles/{node_name(body.name)}", body)
@@ -277,7 +286,7 @@ def _poses(
     mesh scale set with the first pose stays); (F, 4, 4) of the task frame; (F * joints, 3)
     joint origins [m]."""
     geometry = visual.geometryObjects
-    joints, marker = along(run.recording.q[steps], run.frame_id)
+    joints, marker, _ = along(run.recording.q[steps], run.frame_id)
     placements = np.stack([g.placement.homogeneous for g in geometry])
     visuals = joints[:, [g.parentJoint for g in geometry]] @ placements
     return visuals, marker, joints[:, :, :3, 3].reshape(-1, 3)
@@ -384,10 +393,14 @@ def _legend(runs: Sequence[ReplayRun]) -> str:
     for i, run in enumerate(runs):
         color = TRACE_COLORS[i % len(TRACE_COLORS)]
         robot = "" if i == 0 else " (translucent arm)"
+        path = next((view for view, _ in run.recording.tasks if view.axes), None)
+        traced = "centre-of-mass trace" if path is not None and path.com else "end-effector trace"
         rows.append(
             f'<span style="color:#{color:06x}">&#9473;</span>'
-            f" {html.escape(run.label)}: end-effector trace{robot}"
+            f" {html.escape(run.label)}: {traced}{robot}"
         )
+    if any(run.recording.contacts is not None for run in runs):
+        rows.append(f'<span style="color:#{CONTACT_COLOR:06x}">&#9679;</span> held frames')
     if any(run.collision is not None for run in runs):
         rows.append(f'<span style="color:#{CLOSEST_COLOR:06x}">&#9473;</span> closest pair '
                     f'(obstacles grey)')

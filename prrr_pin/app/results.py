@@ -1,9 +1,9 @@
-"""A recorded run on disk: ``trajectory.npz`` (arrays, the energy account's and the clearance's
-among them, and the names of the joints and of the step statuses), ``summary.json`` (config,
-versions and metrics), ``config.yaml`` (the file as given), ``robot.urdf`` (the URDF the run
-used); and the table of several runs' metrics that ``compare`` writes (``metrics.csv``,
-``metrics.md``). Each file is written whole: to a temporary name, then renamed, so a reader
-never sees half a file."""
+"""A recorded run on disk: ``trajectory.npz`` (arrays, the energy account's, the clearance's and
+the contact forces among them, and the names of the joints and of the step statuses),
+``summary.json`` (config, versions and metrics), ``config.yaml`` (the file as given),
+``robot.urdf`` (the URDF the run used); and the table of several runs' metrics that
+``compare`` writes (``metrics.csv``, ``metrics.md``). Each file is written whole: to a
+temporary name, then renamed, so a reader never sees half a file."""
 
 from __future__ import annotations
 
@@ -29,6 +29,7 @@ from ..step.problem import Status
 from ..step.recording import (
     PHASES,
     ClearanceRecord,
+    ContactRecord,
     EnergyRecord,
     Recording,
     TaskBlock,
@@ -38,6 +39,7 @@ from ..step.recording import (
 ARRAYS = Recording.PER_SAMPLE + Recording.PER_STEP
 ENERGY_ARRAYS = EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP
 CLEARANCE_ARRAYS = ClearanceRecord.PER_SAMPLE + ClearanceRecord.PER_STEP + ClearanceRecord.CONSTANT
+CONTACT_ARRAYS = ContactRecord.PER_STEP + ContactRecord.CONSTANT
 
 
 class ResultsError(PrrrPinError, ValueError):
@@ -73,6 +75,8 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
     }
     if rec.clearance is not None:
         summary["collision"] = clearance_metrics(rec.clearance, rec.t)
+    if rec.contacts is not None:
+        summary["contacts"] = contact_metrics(rec.contacts, rec.t)
     if rec.orientation_error.shape[1]:  # a pose task
         angle = np.linalg.norm(rec.orientation_error, axis=1)
         summary["orientation_error_max"] = float(angle.max())
@@ -98,6 +102,25 @@ def clearance_metrics(near: ClearanceRecord, t: np.ndarray) -> dict[str, Any]:
         "pairs": len(near.pair_names),
         "safety": near.safety_distance,
         "influence": near.influence_distance,
+    }
+
+
+def contact_metrics(held: ContactRecord, t: np.ndarray) -> dict[str, Any]:
+    """What the contacts supply: the held frames; the least total normal force [N] and when
+    [s], and the steps where it is below zero (the ground would have to pull: no split of it
+    over the frames helps); each frame's least normal force under the least-norm split and
+    the steps where a frame's is below zero."""
+    normal = held.normal_force()
+    total = normal.sum(axis=1)
+    k = int(np.argmin(total)) if total.size else 0
+    return {
+        "frames": held.contact_frames.tolist(),
+        "normal_force_total_min": float(total[k]) if total.size else 0.0,
+        "normal_force_total_min_time": float(t[k]),
+        "ground_pull_steps": int((total < 0.0).sum()),
+        "normal_force_min": dict(zip(held.contact_frames.tolist(),
+                                     normal.min(axis=0, initial=np.inf).tolist(), strict=True)),
+        "frame_pull_steps": int((normal < 0.0).any(axis=1).sum()),
     }
 
 
@@ -136,6 +159,8 @@ def write_run(
         arrays |= {name: getattr(rec.energy, name) for name in ENERGY_ARRAYS}
     if rec.clearance is not None:
         arrays |= {name: getattr(rec.clearance, name) for name in CLEARANCE_ARRAYS}
+    if rec.contacts is not None:
+        arrays |= {name: getattr(rec.contacts, name) for name in CONTACT_ARRAYS}
     arrays["joint_names"] = np.array(summary["joint_names"], dtype=str)
     arrays["status_names"] = np.array([s.name for s in sorted(Status)], dtype=str)
     write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
@@ -354,6 +379,8 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
             cleared = all(name in data for name in CLEARANCE_ARRAYS)
             near = ClearanceRecord(**{n: data[n] if data[n].ndim else float(data[n])
                                       for n in CLEARANCE_ARRAYS}) if cleared else None
+            held = (ContactRecord(**{n: data[n] for n in CONTACT_ARRAYS})
+                    if all(name in data for name in CONTACT_ARRAYS) else None)
     except KeyError as exc:
         raise ResultsError(f"{npz}: no array {exc} (not a run prrr_pin wrote)") from None
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
@@ -365,7 +392,7 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     n = arrays["qdot"].shape[0] if arrays["qdot"].ndim == 2 else -1
     per_step = [arrays[name] for name in Recording.PER_STEP]
     per_sample = [arrays[name] for name in Recording.PER_SAMPLE]
-    for kind, found in ((EnergyRecord, record), (ClearanceRecord, near)):
+    for kind, found in ((EnergyRecord, record), (ClearanceRecord, near), (ContactRecord, held)):
         if found is not None:
             per_step += [getattr(found, name) for name in kind.PER_STEP]
             per_sample += [getattr(found, name) for name in kind.PER_SAMPLE]
@@ -384,16 +411,16 @@ def read_run(run_dir: str | Path) -> tuple[Recording, dict[str, Any]]:
     except (KeyError, TypeError, ValueError):
         raise ResultsError(f"{summary_file}: its tasks are not prrr_pin's") from None
     return Recording(**arrays, interrupted=interrupted, energy=record, clearance=near,
-                     tasks=tasks), summary
+                     contacts=held, tasks=tasks), summary
 
 
 def task_entry(block: TaskBlock) -> dict[str, Any]:
     """A task's block as summary.json's ``tasks`` lists it: its name, the unit of its error,
-    the axes of the point it is (if any), the frame it marks (or null), and its columns of
-    task_error [first, end)."""
+    the axes of the point it is (if any), the frame it marks (or null), whether its point is
+    the centre of mass, and its columns of task_error [first, end)."""
     view, rows = block
     return {"name": view.name, "unit": view.unit, "axes": [AXES[i] for i in view.axes],
-            "frame_id": view.frame_id, "columns": [rows.start, rows.stop]}
+            "frame_id": view.frame_id, "com": view.com, "columns": [rows.start, rows.stop]}
 
 
 def task_block(entry: dict[str, Any]) -> TaskBlock:
@@ -402,7 +429,7 @@ def task_block(entry: dict[str, Any]) -> TaskBlock:
     frame = entry["frame_id"]
     view = TaskView(str(entry["name"]), str(entry["unit"]),
                     tuple(AXES.index(a) for a in entry["axes"]),
-                    None if frame is None else int(frame))
+                    None if frame is None else int(frame), bool(entry.get("com", False)))
     return view, slice(first, end)
 
 

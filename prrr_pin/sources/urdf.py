@@ -15,10 +15,12 @@ class URDFFile:
     key = "urdf"
     value_type = Path
     description = "A URDF file, relative to the experiment file's folder."
+    floating_base = True  # its root may be a free flyer (robot.floating_base)
 
-    def load(self, value: Path, locked_joints: Mapping[str, float]) -> tuple[Robot, np.ndarray]:
+    def load(self, value: Path, locked_joints: Mapping[str, float], floating_base: bool = False
+             ) -> tuple[Robot, np.ndarray]:
         """The robot and its neutral configuration."""
-        robot = Robot.from_urdf(value, locked_joints)
+        robot = Robot.from_urdf(value, locked_joints, floating_base=floating_base)
         return robot, robot.neutral()
 
     def claims(self, target: str) -> bool:

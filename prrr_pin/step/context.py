@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ConfigError
 from ..robot import Robot
 from .state import KinematicState
 from .trajectories import TrajectoryOptions
@@ -27,3 +28,13 @@ class BuildContext:
     trajectory: TrajectoryOptions
     limits: tuple[Any, ...] = ()
     notes: list[str] = field(default_factory=list)
+
+
+def refuse_floating_base(robot: Robot, key: str, part: str) -> None:
+    """A part written for a fixed base, where the world takes whatever the joints push on:
+    on a free-flyer base its joints' torques depend on the contact forces, which the step
+    does not solve for. Raises ConfigError naming ``key``."""
+    if robot.floating_base:
+        raise ConfigError(f"{key}: {part} reads the joints' torques, which on a free-flyer base "
+                          f"({robot.source}) depend on the contact forces the step does not "
+                          "solve for: give it a fixed-base robot")

@@ -12,12 +12,17 @@ Per step k = 0..N-1 (qd_k acts on [t_k, t_k+1]; the arm is at rest before t_0, `
 and per sample U(q_k) [J]. On the recorded motion the work sum_k P_k dt equals T at the end
 plus the change of U, to within the discretisation (the tests check it on every shipped
 config).
+
+On a free-flyer base held by contacts, the base's rows of tau_k are no actuator's: the held
+frames' forces f_k supply them (the least-norm f with J_c,base^T f = tau_base), and tau_k is
+the joints' torques with those forces taken off, tau_k - J_c^T f_k (its base rows then zero).
+Held frames do no work (J_c qd = 0), so the work account above still holds.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,22 +30,31 @@ from ..native import core
 from ..robot import Robot
 from .loop import CHUNK
 from .objective import Objective, RecordedSteps
-from .recording import EnergyRecord, Recording
+from .recording import ContactRecord, EnergyRecord, Recording
+
+if TYPE_CHECKING:
+    from .limits.contact import ContactLimit
 
 
-def motion_dynamics(robot: Robot) -> Callable[..., tuple[np.ndarray, ...]]:
-    """The energy account's dynamics along recorded steps, (q, qdot, v, a) -> (T, U, g, tau),
-    row k a step: T_k = 1/2 qd_k^T D(q_k) qd_k [J], U(q_k) [J], g(q_k), tau_k = rnea(q_k, v_k,
-    a_k) [N m or N]; its loop over the steps in the core (1.5 us a step against 4.0 us for the
-    same Pinocchio calls from Python on the PRRR)."""
-    dynamics = core.Dynamics(robot.model.saveToString())
+def motion_dynamics(robot: Robot, contacts: ContactLimit | None = None
+                    ) -> Callable[..., tuple[np.ndarray, ...]]:
+    """The energy account's dynamics along recorded steps, (q, qdot, v, a) -> (T, U, g, tau,
+    f), row k a step: T_k = 1/2 qd_k^T D(q_k) qd_k [J], U(q_k) [J], g(q_k), tau_k = rnea(q_k,
+    v_k, a_k) [N m or N] less what ``contacts`` supply, f_k (their forces, none without
+    them); its loop over the steps in the core (1.5 us a step against 4.0 us for the same
+    Pinocchio calls from Python on the PRRR)."""
+    frames = [] if contacts is None else list(contacts.frame_ids)
+    flat = contacts is not None and contacts.orientation
+    dynamics = core.Dynamics(robot.model.saveToString(), frames, flat)
+    rows = len(frames) * (6 if flat else 3)
 
     def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
               ) -> tuple[np.ndarray, ...]:
         n, nv = qdot.shape
         T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, nv)), np.empty((n, nv))
-        dynamics.along(q, qdot, velocity, acceleration, T, U, g, tau)
-        return T, U, g, tau
+        f = np.empty((n, rows))
+        dynamics.along(q, qdot, velocity, acceleration, T, U, g, tau, f)
+        return T, U, g, tau, f
 
     return along
 
@@ -63,47 +77,56 @@ def step_velocities(
         yield steps, before, 0.5 * (before + now), (now - before) / dt
 
 
-def account(robot: Robot, rec: Recording, objective: Objective, dt: float) -> EnergyRecord:
+def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
+            contacts: ContactLimit | None = None) -> EnergyRecord:
     """The energy account of ``rec``, run on ``robot`` with ``objective`` and steps of ``dt``
-    seconds."""
+    seconds; with ``contacts`` (a free-flyer base's), what they supply into ``rec.contacts``."""
     n, nv = rec.n_steps, robot.nv
-    along = motion_dynamics(robot)
+    along = motion_dynamics(robot, contacts)
     out = EnergyRecord(
         kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=np.empty(n + 1),
     )
+    held = None if contacts is None else ContactRecord(
+        np.empty((n, contacts.n_rows)), np.array(contacts.names, dtype=str))
     for steps, before, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
-        T, U, g, tau = along(rec.q[steps], qdot, v, a)
+        T, U, g, tau, f = along(rec.q[steps], qdot, v, a)
         out.kinetic_energy[steps] = T
         out.potential_energy[steps] = U
         out.torque[steps] = tau
+        if held is not None:
+            held.contact_force[steps] = f
         out.objective[steps] = objective.value(RecordedSteps(rec.q[steps], qdot, before, dt, T,
                                                              g))
         out.power[steps] = np.einsum("ki,ki->k", tau, v)
     out.potential_energy[n] = robot.potential_energy(rec.q[n])
+    rec.contacts = held
     return out
 
 
 def energy_metrics(
-    rec: Recording, dt: float, joint_names: Sequence[str], effort_limit: np.ndarray
+    rec: Recording, dt: float, joint_names: Sequence[str], effort_limit: np.ndarray,
+    actuated: slice = slice(None),
 ) -> dict[str, Any]:
     """A run's energy figures, from its account ``rec.energy``:
 
     kinetic_integral [J s] sum T dt; kinetic_peak, kinetic_final [J] (T of the last step);
     potential_change [J] U at the end minus U at the start; work [J] sum P dt; positive_work
-    [J] sum over joints and steps of max(tau_i v_i, 0) dt, what actuators that cannot recover
-    energy draw; joule_losses [s] sum over the joints with an effort limit and the steps of
-    (tau_i / effort_i)^2 dt, the copper losses of motors sized to their efforts (None if no
-    joint has one); torque_peak per joint [N m or N]; effort_ratio_peak, the largest
-    ``|tau_i|`` / effort limit over the joints with one (None if none has); start_velocity_jump,
-    the largest ``|qd_0|`` component, the jump from rest commanded at t = 0."""
+    [J] sum over the ``actuated`` joints and the steps of max(tau_i v_i, 0) dt, what actuators
+    that cannot recover energy draw; joule_losses [s] sum over the joints with an effort limit
+    and the steps of (tau_i / effort_i)^2 dt, the copper losses of motors sized to their
+    efforts (None if no joint has one); torque_peak per joint [N m or N]; effort_ratio_peak,
+    the largest ``|tau_i|`` / effort limit over the joints with one (None if none has);
+    start_velocity_jump, the largest ``|qd_0|`` component, the jump from rest commanded at
+    t = 0."""
     record = rec.energy
     assert record is not None, "the run has no energy account"
     n = rec.n_steps
     positive = 0.0
     for steps, _, v, _ in step_velocities(rec.qdot, dt):
-        positive += float(np.maximum(record.torque[steps] * v, 0.0).sum()) * dt
+        positive += float(np.maximum(record.torque[steps, actuated] * v[:, actuated], 0.0)
+                          .sum()) * dt
     peak = (np.maximum(record.torque.max(axis=0), -record.torque.min(axis=0)) if n
             else np.zeros(len(joint_names)))
     limited = np.isfinite(effort_limit)

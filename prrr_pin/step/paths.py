@@ -15,7 +15,7 @@ from ..robot import Robot
 from .recording import Recording, TaskView
 
 #: (q (F, nq), frame) -> ((F, njoints, 4, 4) world poses of the joint frames, the universe
-#: first; (F, 4, 4) of the frame), homogeneous [m]
+#: first; (F, 4, 4) of the frame, homogeneous [m]; (F, 3) the centre of mass [m])
 PosesAlong = Callable[[np.ndarray, int], tuple[np.ndarray, ...]]
 
 
@@ -26,8 +26,9 @@ def poses_along(robot: Robot) -> PosesAlong:
 
     def along(q: np.ndarray, frame_id: int) -> tuple[np.ndarray, ...]:
         joints, frame = np.empty((len(q), 16 * dynamics.njoints)), np.empty((len(q), 16))
-        dynamics.poses_along(q, frame_id, joints, frame)
-        return joints.reshape(len(q), -1, 4, 4), frame.reshape(len(q), 4, 4)
+        com = np.empty((len(q), 3))
+        dynamics.poses_along(q, frame_id, joints, frame, com)
+        return joints.reshape(len(q), -1, 4, 4), frame.reshape(len(q), 4, 4), com
 
     return along
 
@@ -44,15 +45,16 @@ class TaskPath:
 
 
 def task_paths(rec: Recording, along: PosesAlong, steps: np.ndarray) -> list[TaskPath]:
-    """The path of each task of ``rec`` that is a point on world axes and has a frame, at the
-    samples ``steps``: the actual one the frame's by forward kinematics of q, the desired one
-    the actual less the recorded error e = actual - desired on the task's axes (the actual one
-    on the axes it leaves free)."""
+    """The path of each task of ``rec`` that is a point on world axes, a frame's or the centre
+    of mass, at the samples ``steps``: the actual one by forward kinematics of q, the desired
+    one the actual less the recorded error e = actual - desired on the task's axes (the actual
+    one on the axes it leaves free)."""
     paths = []
     for index, (view, rows) in enumerate(rec.tasks):
-        if not view.axes or view.frame_id is None:
+        if not view.axes or (view.frame_id is None and not view.com):
             continue
-        actual = along(rec.q[steps], view.frame_id)[1][:, :3, 3]
+        _, frame, com = along(rec.q[steps], 0 if view.frame_id is None else view.frame_id)
+        actual = com if view.com else frame[:, :3, 3]
         desired = actual.copy()
         desired[:, list(view.axes)] -= rec.task_error[steps, rows]
         paths.append(TaskPath(view, index, actual, desired))

@@ -1,7 +1,8 @@
 """What a run records: the step loop's arrays (:class:`Recording`), its energy account's
-(:class:`EnergyRecord`) and, with a collision limit, its clearance (:class:`ClearanceRecord`),
-each with the rows it has per sample and per step, as the result files name them, and each
-task's block of the stacked task error with what a run shows of it (:class:`TaskView`)."""
+(:class:`EnergyRecord`), with a collision limit its clearance (:class:`ClearanceRecord`), with
+contacts what they supply (:class:`ContactRecord`), each with the rows it has per sample and per
+step, as the result files name them, and each task's block of the stacked task error with what a
+run shows of it (:class:`TaskView`)."""
 
 from __future__ import annotations
 
@@ -23,13 +24,15 @@ class TaskView:
     """What a run shows of a task: its ``name`` (a figure's legend), the ``unit`` of its error
     ("m", "rad", or "" where its rows mix them), ``axes``, the world axes (0, 1, 2 for x, y, z)
     its rows are the coordinates of a point on (its reference(t) then gives (x_d, xd_d), so
-    the figures and the replay draw the desired path and the actual one), and ``frame_id``, a
-    frame the replay marks."""
+    the figures and the replay draw the desired path and the actual one), ``frame_id``, a
+    frame the replay marks, and ``com``, whether that point is the robot's centre of mass
+    rather than a frame's origin."""
 
     name: str
     unit: str = ""
     axes: tuple[int, ...] = ()
     frame_id: int | None = None
+    com: bool = False
 
 
 #: a task's block of the recording's task_error: what it shows, and its columns
@@ -54,6 +57,34 @@ class EnergyRecord:
     def row_bytes(nv: int) -> tuple[int, int]:
         """The memory of its arrays [bytes] per sample and per step, for ``nv`` joints."""
         return 8 * len(EnergyRecord.PER_SAMPLE), 8 * (len(EnergyRecord.PER_STEP) - 1 + nv)
+
+
+@dataclass
+class ContactRecord:
+    """What the contacts holding a free-flyer base supply over N steps: the forces (least
+    norm) that make up the base's rows of the inverse dynamics, in the world's axes at each
+    held frame, 3 rows a frame (force [N]) or 6 for a flat one (force, then torque [N m])."""
+
+    contact_force: np.ndarray  #: (N, rows)
+    contact_frames: np.ndarray  #: (frames,) the held frames' names
+
+    PER_SAMPLE: ClassVar = ()
+    PER_STEP: ClassVar = ("contact_force",)
+    CONSTANT: ClassVar = ("contact_frames",)
+
+    @property
+    def rows_per_frame(self) -> int:
+        return self.contact_force.shape[1] // max(len(self.contact_frames), 1)
+
+    def normal_force(self) -> np.ndarray:
+        """(N, frames) each frame's force along the world's z [N]: below zero the ground
+        would have to pull."""
+        return self.contact_force[:, 2 :: self.rows_per_frame]
+
+    @staticmethod
+    def row_bytes(rows: int) -> tuple[int, int]:
+        """Its memory [bytes] per sample and per step."""
+        return 0, 8 * rows
 
 
 @dataclass
@@ -104,6 +135,8 @@ class Recording:
     #: how near its collision limit let the pairs come
     #: (:func:`prrr_pin.step.limits.collision.clearance`); None without one
     clearance: ClearanceRecord | None = None
+    #: what its contacts supply (:func:`prrr_pin.step.energy.account`); None without them
+    contacts: ContactRecord | None = None
     #: each task's block of task_error, in task order
     tasks: tuple[TaskBlock, ...] = ()
 

@@ -1,8 +1,6 @@
 // A frame's orientation (prrr_pin.FrameOrientation):
 //   e = log3(R_d^T R),  J_e = Jlog3(R_d^T R) R^T J_w,  ff = Jlog3(R_d^T R) R^T R_d w_d;
 // a sample of its reference is R_d (9, row-major) and w_d (3) [rad/s] in R_d's axes.
-#include <pinocchio/spatial.hpp>
-
 #include "../bindings.hpp"
 
 namespace prrr {
@@ -15,15 +13,10 @@ class FrameOrientation : public Copyable<FrameOrientation, TableTask> {
 
   void compute_at(State& state, Row R_row, Row w_row, Eigen::Ref<VectorXd> e,
                   Eigen::Ref<MatrixXd> J, Eigen::Ref<VectorXd> ff) override {
-    using Matrix3 = Eigen::Matrix3d;
-    const Matrix3& R = state.placement(frame_id).rotation();
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R_des(R_row.data());
     const Eigen::Vector3d w_des = w_row.transpose();
-    const Matrix3 R_err = R_des.transpose() * R;
-    Matrix3 Jlog;
-    pinocchio::Jlog3(R_err, Jlog);
-    e = pinocchio::log3(R_err);
-    J.noalias() = Jlog * (R.transpose() * state.jacobian(frame_id).bottomRows<3>());
+    const Eigen::Matrix3d Jlog = orientation_rows(state, frame_id, R_des, e, J);
+    const Eigen::Matrix3d R_err = R_des.transpose() * state.placement(frame_id).rotation();
     ff.noalias() = Jlog * (R_err.transpose() * w_des);
   }
 

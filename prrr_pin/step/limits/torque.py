@@ -20,7 +20,7 @@ from pydantic import Field, Strict
 
 from ...errors import ConfigError, InputError
 from ...native import core
-from ..context import BuildContext
+from ..context import BuildContext, refuse_floating_base
 from . import LimitOptions
 
 
@@ -45,6 +45,7 @@ class TorqueLimitOptions(LimitOptions):
     """Share (0, 1] of the URDF's effort limits allowed."""
 
     def build(self, context: BuildContext, key: str) -> TorqueLimit:
+        refuse_floating_base(context.robot, key, "a torque limit")
         effort = context.robot.effort_limit
         if not np.isfinite(effort).any():
             raise ConfigError(f"{key}: {context.robot.source} declares no effort limit for any "

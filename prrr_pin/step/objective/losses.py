@@ -19,7 +19,7 @@ from ...errors import ConfigError, InputError
 from ...native import core
 from ...robot import Robot
 from ...schema import FiniteFloat, PositiveFloat
-from ..context import BuildContext
+from ..context import BuildContext, refuse_floating_base
 from ..energy import motion_dynamics
 from . import RecordedSteps, TermOptions
 
@@ -54,6 +54,7 @@ class LossesOptions(TermOptions):
 
     def build(self, context: BuildContext, key: str) -> Losses:
         robot = context.robot
+        refuse_floating_base(robot, key, "the losses term")
         if self.r is not None:
             if len(self.r) != robot.nv or min(self.r) < 0.0:
                 raise ConfigError(f"{key}.r: {self.r}: one weight >= 0 per joint ("
