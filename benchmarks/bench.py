@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import logging
 import platform
 import subprocess
 import sys
@@ -393,27 +394,29 @@ def time_pink_collision(exp: Experiment, n_steps: int, solver: str) -> dict[str,
 
 # -- scaling ---------------------------------------------------------------------------------
 # -- whole body -----------------------------------------------------------------------------
-WHOLE_BODY = "solo12_squat.yaml"  #: Solo12's squat: its centre of mass and base on held feet
-TARGET_WHOLE_BODY_PINK = 10.0  #: how many times faster than pink the squat's step should be
-FOOT_COST = 1e3  #: pink's cost on a held foot's position, against 1 on its other tasks
+#: the whole-body runs: Solo12's squat on four point feet, Talos's sway on two flat ones
+WHOLE_BODY = {"solo12": "solo12_squat.yaml", "talos": "talos_sway.yaml"}
+TARGET_WHOLE_BODY_PINK = 10.0  #: how many times faster than pink a whole-body step should be
+FOOT_COST = 1e3  #: pink's cost on a held point foot's position, against 1 on its other tasks
 
 
-def whole_body_config(n_steps: int) -> ExperimentConfig:
-    """solo12_squat.yaml over ``n_steps`` steps."""
-    config, _ = load_config(CONFIGS / WHOLE_BODY)
+def whole_body_config(robot: str, n_steps: int) -> ExperimentConfig:
+    """The robot's whole-body config over ``n_steps`` steps."""
+    config, _ = load_config(CONFIGS / WHOLE_BODY[robot])
     data = config.model_dump()
     data["trajectory"]["duration"] = n_steps * config.trajectory.dt
-    return parse_config(data, WHOLE_BODY)
+    return parse_config(data, WHOLE_BODY[robot])
 
 
-def time_whole_body(n_steps: int) -> dict[str, dict[str, Any]]:
-    """The squat's compiled step, and its floor: Pinocchio's terms alone for the same q (joint
-    Jacobians, CRBA, gravity, the centre of mass's Jacobian, the base's and the four feet's
-    frame Jacobians), no QP."""
-    exp = build(whole_body_config(n_steps))
+def time_whole_body(robot: str, n_steps: int) -> dict[str, dict[str, Any]]:
+    """The run's compiled step, and its floor: Pinocchio's terms alone for the same q (joint
+    Jacobians, CRBA, gravity, the centre of mass's Jacobian, the frame Jacobians of its tasks
+    and held frames), no QP."""
+    exp = build(whole_body_config(robot, n_steps))
     rec = exp.simulate()
     model, data = exp.robot.model, exp.robot.model.createData()
-    frames = [exp.robot.frame_id(name) for name in ("base_link", *exp.contacts.names)]
+    frames = [task.frame_id for task in exp.tasks if hasattr(task, "frame_id")]
+    frames += [exp.robot.frame_id(name) for name in exp.contacts.names]
     per_step = np.empty(rec.n_steps)
     for k in range(rec.n_steps):
         start = time.perf_counter()
@@ -430,12 +433,13 @@ def time_whole_body(n_steps: int) -> dict[str, dict[str, Any]]:
 
 
 def time_pink_whole_body(exp: Experiment, n_steps: int, solver: str) -> dict[str, Any] | None:
-    """pink on the squat's robot, start and tasks: its ComTask on the centre of mass's
-    reference, a FrameTask on the base's start orientation, and the four feet held by
-    FrameTasks on their start positions at a cost 1000 times the others' (pink's equality
-    constraints hold all six rows of a frame, which point feet would over-constrain); its QP
-    solved by ``solver``. With the most a foot drifted and the centre of mass's largest error
-    [m]. None when pin-pink or the solver is absent."""
+    """pink on a whole-body run's robot, start and tasks: its ComTask on the centre of mass's
+    reference, FrameTasks on the base's start orientation and on each frame-position task's
+    path, and the held frames: flat feet as pink's equality constraints (FrameTasks on their
+    start poses, which hold all six rows of a frame), point feet as FrameTasks on their start
+    positions at a cost FOOT_COST times the others' (six rows would over-constrain them); its
+    QP solved by ``solver``. With the most a held frame drifted and the centre of mass's
+    largest error [m]. None when pin-pink or the solver is absent."""
     try:
         import pink
         import qpsolvers
@@ -450,18 +454,31 @@ def time_pink_whole_body(exp: Experiment, n_steps: int, solver: str) -> dict[str
     q = exp.q0.copy()
     configuration = pink.Configuration(model, model.createData(), q)
     com = ComTask(1.0)
-    base = FrameTask("base_link", 0.0, 1.0)
-    base.set_target_from_configuration(configuration)
-    feet = [FrameTask(name, FOOT_COST, 0.0) for name in exp.contacts.names]
-    for foot in feet:
-        foot.set_target_from_configuration(configuration)
+    turns = [FrameTask(exp.robot.model.frames[task.frame_id].name, 0.0, 1.0)
+             for task in exp.tasks if isinstance(task, FrameOrientation)]
+    paths = [(FrameTask(task.frame, 1.0, 0.0), task.reference(t)[0]) for task in exp.tasks
+             if isinstance(task, FramePosition)]
+    flat = exp.contacts.orientation
+    feet = [FrameTask(name, 1.0 if flat else FOOT_COST, 1.0 if flat else 0.0)
+            for name in exp.contacts.names]
+    for task in [*turns, *feet, *(path for path, _ in paths)]:
+        task.set_target_from_configuration(configuration)
     held = [configuration.get_transform_frame_to_world(f.frame).translation.copy() for f in feet]
+    tasks = [com, *turns, *(path for path, _ in paths), *([] if flat else feet)]
     per_step, drift, error = np.empty(n_steps), 0.0, 0.0
+    # pink's own check would stop a run whose joint sits 1e-6 past a limit (Talos starts on
+    # one, and pink's position limit lets it through by that much), and it logs each one
+    logging.disable(logging.WARNING)
     for k in range(n_steps):
         start = time.perf_counter()
         configuration.update(q)
         com.set_target(com_des[k + 1])  # pink reaches its target in one step
-        v = pink.solve_ik(configuration, [com, base, *feet], dt, solver=solver, damping=1e-12)
+        for path, x_des in paths:
+            target = path.transform_target_to_world.copy()
+            target.translation = x_des[k + 1]
+            path.set_target(target)
+        v = pink.solve_ik(configuration, tasks, dt, solver=solver, damping=1e-12,
+                          constraints=feet if flat else None, safety_break=False)
         q = pin.integrate(model, q, v * dt)
         per_step[k] = time.perf_counter() - start
         configuration.update(q)
@@ -469,28 +486,31 @@ def time_pink_whole_body(exp: Experiment, n_steps: int, solver: str) -> dict[str
             f.frame).translation - x).max()) for f, x in zip(feet, held, strict=True)))
         error = max(error, float(np.abs(pin.centerOfMass(model, configuration.data, q)
                                         - com_des[k + 1]).max()))
+    logging.disable(logging.NOTSET)
     return _summary(per_step) | {"foot_drift_max": drift, "com_error_max": error}
 
 
-def whole_body_table(rows: dict[str, dict[str, Any] | None]) -> list[str]:
-    lines = ["", f"Solo12 squat ({WHOLE_BODY}): centre of mass, base orientation, four feet "
-             "held (hard rows); 18 velocity rows"]
-    for name, r in rows.items():
-        if r is None:
-            lines.append(f"{name:<14} {ABSENT}")
-            continue
-        what = {"drift_qp": "the compiled step",
-                "floor": "Pinocchio's terms alone (no QP)"}.get(name, "pink, feet at cost 1000")
-        more = (f"; feet drift {r['foot_drift_max']:.1e} m, CoM error {r['com_error_max']:.1e} m"
-                if "foot_drift_max" in r else "")
-        lines.append(f"{name:<14} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {what}{more}")
-    ours = rows["drift_qp"]
-    for peer in PINK_SOLVERS.values():
-        if rows.get(peer) is not None:
-            ratio = rows[peer]["median_us"] / ours["median_us"]
-            met = "met" if ratio >= TARGET_WHOLE_BODY_PINK else "missed"
-            lines.append(f"  >= {TARGET_WHOLE_BODY_PINK:g}x faster than {peer}: {ratio:.1f} x "
-                         f"({met})")
+def whole_body_table(report: dict[str, dict[str, dict[str, Any] | None]]) -> list[str]:
+    lines = []
+    for robot, rows in report.items():
+        lines += ["", f"{robot} ({WHOLE_BODY[robot]}): centre of mass and base orientation on "
+                  "held feet (hard rows) [us per step]"]
+        for name, r in rows.items():
+            if r is None:
+                lines.append(f"{name:<14} {ABSENT}")
+                continue
+            what = {"drift_qp": "the compiled step", "floor": "Pinocchio's terms alone (no QP)"
+                    }.get(name, "pink, the same tasks")
+            more = (f"; feet drift {r['foot_drift_max']:.1e} m, CoM error "
+                    f"{r['com_error_max']:.1e} m" if "foot_drift_max" in r else "")
+            lines.append(f"{name:<14} {r['median_us']:>8.1f} {r['p95_us']:>8.1f}   {what}{more}")
+        ours = rows["drift_qp"]
+        for peer in PINK_SOLVERS.values():
+            if rows.get(peer) is not None:
+                ratio = rows[peer]["median_us"] / ours["median_us"]
+                met = "met" if ratio >= TARGET_WHOLE_BODY_PINK else "missed"
+                lines.append(f"  >= {TARGET_WHOLE_BODY_PINK:g}x faster than {peer}: {ratio:.1f} x "
+                             f"({met})")
     return lines
 
 
@@ -650,7 +670,7 @@ def run(
     }
     samples: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
     collisions: dict[str, list[dict[str, Any] | None]] = defaultdict(list)
-    whole_body: dict[str, list[dict[str, Any] | None]] = defaultdict(list)
+    whole_body: dict[tuple[str, str], list[dict[str, Any] | None]] = defaultdict(list)
     for _ in range(reps):
         for robot in ROBOTS:
             for method in METHODS:
@@ -670,15 +690,19 @@ def run(
         exp = build(collision_config(n_steps))
         for solver in PINK_SOLVERS:
             collisions[PINK_SOLVERS[solver]].append(time_pink_collision(exp, n_steps, solver))
-        for name, timed in time_whole_body(n_steps).items():
-            whole_body[name].append(timed)
-        exp = build(whole_body_config(n_steps))
-        for solver in PINK_SOLVERS:
-            whole_body[PINK_SOLVERS[solver]].append(time_pink_whole_body(exp, n_steps, solver))
+        for robot in WHOLE_BODY:
+            for name, timed in time_whole_body(robot, n_steps).items():
+                whole_body[robot, name].append(timed)
+            exp = build(whole_body_config(robot, n_steps))
+            for solver in PINK_SOLVERS:
+                whole_body[robot, PINK_SOLVERS[solver]].append(
+                    time_pink_whole_body(exp, n_steps, solver))
     for (robot, name), row in _medians(samples).items():
         report["robots"].setdefault(robot, {})[name] = row
     report["collision"] = _medians(collisions)
-    report["whole_body"] = _medians(whole_body)
+    report["whole_body"] = {}
+    for (robot, name), row in _medians(whole_body).items():
+        report["whole_body"].setdefault(robot, {})[name] = row
     report["limits"] = time_limits(n_steps, reps)
     report["lengths"] = time_lengths(lengths)
     report["dofs"] = time_dofs(dofs, n_steps, reps)

@@ -150,13 +150,18 @@ def experiment_model() -> type[ExperimentConfig]:
                for s in registry.SOURCES},
         )
         fields = ExperimentConfig.model_fields
+        # each task's own trajectory, a choice among the trajectories registered
+        own = (_tagged("trajectories") | None, None)
+        tasks = [create_model(part.__name__, __base__=part, __module__=part.__module__,
+                              trajectory=own) for part in registry.TASKS]
         _built.clear()
         _built[key] = create_model(  # type: ignore[call-overload]
             "ExperimentConfig", __base__=ExperimentConfig, __module__=__name__,
             robot=(robot, ...),
             ik=(_tagged("methods"), ...),
             trajectory=(_tagged("trajectories"), ...),
-            tasks=(list[_tagged("tasks")] | None, fields["tasks"]),  # type: ignore[misc]
+            tasks=(list[Annotated[Union[tuple(tasks)], Field(discriminator="type")]] | None,  # type: ignore[misc]  # noqa: UP007
+                   fields["tasks"]),
             objective=(list[_tagged("objective_terms")], fields["objective"]),  # type: ignore[misc]
             limits=(list[_tagged("limits")], fields["limits"]),  # type: ignore[misc]
         )
@@ -175,7 +180,8 @@ def _section_models(loc: tuple) -> tuple[type[BaseModel], ...]:
         return (experiment_model().model_fields["robot"].annotation,)  # type: ignore[return-value]
     if str(loc[0]) not in _KIND_OF:
         return ()
-    parts, key = registry.KINDS[_KIND_OF[str(loc[0])]]
+    section = "trajectory" if "trajectory" in map(str, loc[1:-1]) else str(loc[0])  # a task's
+    parts, key = registry.KINDS[_KIND_OF[section]]
     chosen = [part for part in parts if registry.tag(part, key) in map(str, loc)]
     return tuple(chosen or parts)
 

@@ -33,7 +33,7 @@ from .step.recording import (
     TaskView,
 )
 from .step.state import KinematicState
-from .step.tasks import Task, task_blocks
+from .step.tasks import Task, TaskOptions, task_blocks
 
 
 @dataclass
@@ -220,7 +220,7 @@ def _build(config: ExperimentConfig) -> Experiment:
                     if isinstance(options.K, list) else np.full(options.n_rows, options.K))
         _check_gain(gain, traj.dt, f"{key}.K" if options.K is not None else "ik.K")
         weight = ik.wt if options.weight is None else options.weight
-        tasks.append(options.build(context, key, gain, weight))
+        tasks.append(options.build(own_path(context, options, key), key, gain, weight))
         row += options.n_rows
     _check_tasks(tasks, [key for key, _ in task_options], context)
     point, angle = first_task(tasks, is_point), first_task(tasks, is_angle)
@@ -234,8 +234,10 @@ def _build(config: ExperimentConfig) -> Experiment:
         more = tuple(a + b for a, b in zip(more, ClearanceRecord.ROW_BYTES, strict=True))
     held = [o for o in config.limits if isinstance(o, ContactLimitOptions)]
     if held and robot.floating_base:
-        rows = len(held[0].frames) * (6 if held[0].orientation else 3)
-        more = tuple(a + b for a, b in zip(more, ContactRecord.row_bytes(rows), strict=True))
+        frames = len(held[0].frames)
+        rows = frames * (6 if held[0].orientation else 3)
+        more = tuple(a + b for a, b in zip(more, ContactRecord.row_bytes(rows, frames),
+                                           strict=True))
     check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes, more))
     terms = [options.build(context, f"objective[{i}]")
              for i, options in enumerate(config.objective)]
@@ -271,6 +273,23 @@ def _build(config: ExperimentConfig) -> Experiment:
     method = ik.build(nv, m, combined.n_rows)
     notes = [*traj.notes(), *context.notes, *(noted.notes if ik.honours_limits else ())]
     return Experiment(config, robot, q0, tasks, objective, combined, method, notes=tuple(notes))
+
+
+def own_path(context: BuildContext, options: TaskOptions, key: str) -> BuildContext:
+    """The context a task is built in: with its own trajectory, timed by the run's, where it
+    gives one (its notes then the run's notes too). Raises ConfigError for a timing of its
+    own."""
+    own = options.trajectory
+    if own is None:
+        return context
+    for name in ("dt", "duration"):
+        if name in own.model_fields_set:
+            raise ConfigError(f"{key}.trajectory.{name}: the run's timing is the trajectory "
+                              f"section's ({name} {getattr(context.trajectory, name):g})")
+    timed = own.model_copy(update={"dt": context.trajectory.dt,
+                                   "duration": context.trajectory.duration})
+    context.notes.extend(f"{key}.{note}" for note in timed.notes())
+    return replace(context, trajectory=timed)
 
 
 def _check_gain(gain: np.ndarray, dt: float, key: str) -> None:

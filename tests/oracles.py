@@ -82,14 +82,16 @@ PANDA_LOCKED = {"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02}
 
 @cache
 def load_robot(name: str) -> Robot:
-    """"prrr", "ur5", "panda" (fingers locked) or "solo12" (a free-flyer base), read once per
-    test session."""
+    """"prrr", "ur5", "panda" (fingers locked), or "solo12" and "talos" (free-flyer bases),
+    read once per test session."""
     if name == "prrr":
         model, locked, frame = Model.from_urdf(PRRR_URDF), {}, "ee"
     elif name == "ur5":
         model, locked, frame = ExampleRobotData().load("ur5", {})[0], {}, "tool0"
     elif name == "solo12":
         model, locked, frame = ExampleRobotData().load("solo12", {})[0], {}, "FL_FOOT"
+    elif name == "talos":
+        model, locked, frame = ExampleRobotData().load("talos", {})[0], {}, "left_sole_link"
     else:
         locked, frame = PANDA_LOCKED, "panda_hand_tcp"
         model = ExampleRobotData().load("panda", locked)[0]
@@ -104,16 +106,35 @@ def com_poses(robot: Robot, q: np.ndarray) -> dict[str, np.ndarray]:
     urdf.update_cfg(robot.cfg(q))
     base = robot.base_pose(q)
     return {
-        name: base @ urdf.get_transform(name, urdf.base_link) @ link.inertial.origin
+        name: base @ urdf.get_transform(name, urdf.base_link)
+        @ (np.eye(4) if link.inertial.origin is None else link.inertial.origin)
         for name, link in urdf.link_map.items()
         if link.inertial is not None and link.inertial.mass > 0
     }
 
 
 def frame_pose(robot: Robot, q: np.ndarray, link: str) -> np.ndarray:
-    """(4, 4) a link's world pose, by yourdfpy."""
-    robot.urdf.update_cfg(robot.cfg(q))
-    return robot.base_pose(q) @ robot.urdf.get_transform(link, robot.urdf.base_link)
+    """(4, 4) a link's world pose: the chain of the URDF's joints as yourdfpy reads them,
+    each origin times its motion (scipy's rotation about its axis, or a slide along it), from
+    the root link down. (yourdfpy's own scene graph keeps a cache that answers a q a hair
+    away from the last with the last one's poses, 1e-9 m off.)"""
+    cfg = robot.cfg(q)
+    parent_joint = {joint.child: joint for joint in robot.urdf.robot.joints}
+    pose = np.eye(4)
+    while link in parent_joint:
+        joint = parent_joint[link]
+        motion = np.eye(4)
+        value = cfg.get(joint.name, 0.0)
+        if joint.mimic is not None:
+            value = joint.mimic.multiplier * cfg[joint.mimic.joint] + joint.mimic.offset
+        if joint.type in ("revolute", "continuous"):
+            motion[:3, :3] = Rotation.from_rotvec(value * np.asarray(joint.axis)).as_matrix()
+        elif joint.type == "prismatic":
+            motion[:3, 3] = value * np.asarray(joint.axis)
+        origin = np.eye(4) if joint.origin is None else joint.origin
+        pose = origin @ motion @ pose
+        link = joint.parent
+    return robot.base_pose(q) @ pose
 
 
 def center_of_mass(robot: Robot, q: np.ndarray) -> np.ndarray:

@@ -42,16 +42,18 @@ def test_pink_solves_the_same_path() -> None:
         assert timed is not None and len(timed["phases_us"]) == 3 and timed["median_us"] > 0
 
 
-def test_pink_squats_on_the_same_tasks_and_holds_its_feet() -> None:
-    """pink on the Solo12 squat: its feet held within 1e-6 m by their cost, its centre of mass
-    on the reference, as prrr_pin's are."""
+@pytest.mark.parametrize("robot", ["solo12", "talos"])
+def test_pink_moves_the_whole_body_on_the_same_tasks(robot: str) -> None:
+    """pink on the squat and the sway: its feet held within 1e-6 m (the squat's point feet by
+    their cost, the sway's flat ones as its constraints), its centre of mass on the
+    reference, as prrr_pin's are."""
     pytest.importorskip("pink", reason="pin-pink is optional: pip install -e '.[bench]'")
-    exp = build(benchmark.whole_body_config(200))
+    exp = build(benchmark.whole_body_config(robot, 200))
     for solver in benchmark.PINK_SOLVERS:
         timed = benchmark.time_pink_whole_body(exp, 200, solver)
         assert timed is not None and timed["median_us"] > 0
         assert timed["foot_drift_max"] < 1e-6 and timed["com_error_max"] < 1e-3
-    ours = benchmark.time_whole_body(200)
+    ours = benchmark.time_whole_body(robot, 200)
     assert ours["drift_qp"]["median_us"] > 0 and ours["floor"]["median_us"] > 0
 
 
@@ -104,10 +106,12 @@ def test_the_command_writes_the_report(tmp_path: Path, capsys) -> None:
     assert 0 < shipped["account_s"] < shipped["command_s"]
     for row in report["robots"].values():
         assert all(row[method]["account_us"] > 0 for method in benchmark.METHODS)
-    assert {"drift_qp", "floor", "pink", "pink/daqp"} == set(report["whole_body"])
+    assert set(report["whole_body"]) == {"solo12", "talos"}
+    assert all(set(row) == {"drift_qp", "floor", "pink", "pink/daqp"}
+               for row in report["whole_body"].values())
     printed = capsys.readouterr().out
     assert "targets (PRRR, drift_qp)" in printed and "x the floor" in printed
-    assert "Solo12 squat (solo12_squat.yaml)" in printed
+    assert "solo12 (solo12_squat.yaml)" in printed and "talos (talos_sway.yaml)" in printed
 
 
 def test_bench_outside_a_checkout_is_one_line(monkeypatch, tmp_path: Path, capsys) -> None:

@@ -74,10 +74,20 @@ def test_every_shipped_config_runs_and_round_trips(config: Path, tmp_path: Path)
     pose = summary["config"]["robot"]["orientation"] or any(
         task["type"] == "frame_orientation" for task in tasks)
     assert rec.orientation_error.shape == (n + 1, 3 if pose else 0)
-    assert rec.task_error.shape == (n + 1, p + (3 if pose else 0))
-    # each task's block, read back from summary.json: a point on the path's axes, an angle
-    assert [(view.unit, [AXES[i] for i in view.axes], rows) for view, rows in rec.tasks] == [
-        ("m", summary["task_axes"], slice(0, p)), *[("rad", [], slice(p, p + 3))] * pose]
+    # each task's block, read back from summary.json, in the config's order: a point on its
+    # axes (the first one's the path's), or an angle; the blocks side by side in task_error
+    listed = tasks or [{"type": "frame_position", "axes": summary["task_axes"]},
+                       *[{"type": "frame_orientation"}] * pose]
+    rows, expected = 0, []
+    for task in listed:
+        axes = [] if task["type"] == "frame_orientation" else task["axes"]
+        width = len(axes) or 3
+        expected.append(("m" if axes else "rad", axes, slice(rows, rows + width)))
+        rows += width
+    assert [(view.unit, [AXES[i] for i in view.axes], rows) for view, rows in rec.tasks] == \
+        expected
+    assert rec.task_error.shape == (n + 1, rows)
+    assert next(axes for _, axes, _ in expected if axes) == summary["task_axes"]
     # every task but the centre of mass's marks its frame
     assert all((view.frame_id is None) == (view.name == "the centre of mass")
                for view, _ in rec.tasks)
@@ -553,6 +563,11 @@ def bad_configs(tmp: Path) -> dict[str, tuple[dict, str]]:
         "a free-flyer flag for a robot of example-robot-data": (
             variant(["robot"], {"example_robot_data": "ur5", "floating_base": True}),
             "robot.floating_base: only with a URDF file"),
+        "a misspelt key in a task's own trajectory": (
+            with_tasks(json.loads(json.dumps(base)), [
+                {"type": "frame_position", "frame": "ee", "axes": ["x", "z"],
+                 "trajectory": {"type": "sine", "amplitude": [0.1, 0.0], "periode": 1.0}}]),
+            "tasks[0].trajectory.periode: unknown key (did you mean 'period'?)"),
         "a centre of mass with no mass": (
             with_tasks(urdf("massless", *((f'<mass value="{m}"/>', '<mass value="0.0"/>')
                                           for m in ("2.0", "1.5", "1.0"))),

@@ -68,9 +68,13 @@ def test_the_rows_are_the_feets_drift_and_its_derivative(orientation: bool) -> N
 
 
 @cache
-def squat() -> tuple[Experiment, Recording]:
-    exp = build(load_config(ROOT / "configs" / "solo12_squat.yaml")[0])
+def shipped(stem: str) -> tuple[Experiment, Recording]:
+    exp = build(load_config(ROOT / "configs" / f"{stem}.yaml")[0])
     return exp, exp.run()
+
+
+def squat() -> tuple[Experiment, Recording]:
+    return shipped("solo12_squat")
 
 
 def test_the_squat_holds_its_feet_and_tracks_its_centre_of_mass() -> None:
@@ -83,6 +87,9 @@ def test_the_squat_holds_its_feet_and_tracks_its_centre_of_mass() -> None:
     feet = np.array([[frame_pose(robot, rec.q[k], foot)[:3, 3] for foot in FEET]
                      for k in steps])
     assert np.abs(feet - start).max() < 1e-6
+    np.testing.assert_allclose(rec.contacts.contact_drift[steps],
+                               np.linalg.norm(feet - start, axis=2), atol=1e-12)
+    assert rec.contacts.contact_turn.shape == (rec.t.size, 0)  # point feet: no orientation
     com = np.array([center_of_mass(robot, rec.q[k]) for k in steps])
     reference = exp.tasks[0].reference(rec.t[steps])[0]
     assert np.linalg.norm(com - reference, axis=1).max() < 1e-3
@@ -92,3 +99,30 @@ def test_the_squat_holds_its_feet_and_tracks_its_centre_of_mass() -> None:
     assert summary.type == "base_velocity"
     assert np.abs(rec.qdot[:, :3]).max() <= summary.linear + 1e-9
     assert np.abs(rec.qdot[:, 3:6]).max() <= summary.angular + 1e-9
+
+
+def test_the_sway_holds_its_flat_feet_and_tracks_its_tasks() -> None:
+    """Over the shipped Talos sway, by yourdfpy and scipy: no sole moves 1e-6 m or turns
+    1e-6 rad from where it stood; the centre of mass sways 4 cm within 1.5 mm of its own
+    reference, the hand stays within 1.5 mm of the run's circle."""
+    exp, rec = shipped("talos_sway")
+    robot = load_robot("talos")
+    soles = exp.contacts.names
+    steps = np.arange(0, rec.t.size, 40)
+    start = [frame_pose(robot, rec.q[0], sole) for sole in soles]
+    for k in steps:
+        for i, (sole, held) in enumerate(zip(soles, start, strict=True)):
+            now = frame_pose(robot, rec.q[k], sole)
+            drift = np.linalg.norm(now[:3, 3] - held[:3, 3])
+            turn = Rotation.from_matrix(held[:3, :3].T @ now[:3, :3]).magnitude()
+            assert drift < 1e-6 and turn < 1e-6
+            # the recorded drift and turn: the same, to the rounding of small angles
+            assert rec.contacts.contact_drift[k, i] == pytest.approx(drift, abs=1e-12)
+            assert rec.contacts.contact_turn[k, i] == pytest.approx(turn, abs=1e-9)
+    com = np.array([center_of_mass(robot, rec.q[k]) for k in steps])
+    reference = exp.tasks[0].reference(rec.t[steps])[0]
+    assert np.linalg.norm(com - reference, axis=1).max() < 1.5e-3
+    assert np.ptp(com[:, 1]) == pytest.approx(0.04, abs=2e-3)
+    hand = np.array([frame_pose(robot, rec.q[k], exp.tasks[2].frame)[:3, 3] for k in steps])
+    circle = exp.tasks[2].reference(rec.t[steps])[0]
+    assert np.linalg.norm(hand - circle, axis=1).max() < 1.5e-3

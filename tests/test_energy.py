@@ -11,7 +11,6 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
-import yaml
 from conftest import PRRR_URDF, ROOT, paper_jacobian
 from oracles import (
     G0,
@@ -251,41 +250,48 @@ def test_the_motion_dynamics_are_pinocchios_from_python(stem: str) -> None:
 
 
 @cache
-def squat(**changes: Any) -> tuple[Experiment, Recording]:
-    """configs/solo12_squat.yaml, its trajectory section changed by ``changes``, run."""
-    raw = yaml.safe_load((ROOT / "configs" / "solo12_squat.yaml").read_text())
-    raw["trajectory"] |= changes
-    exp = build(parse_config(raw, "solo12_squat"))
+def whole_body(stem: str = "solo12_squat", **changes: Any) -> tuple[Experiment, Recording]:
+    """A shipped whole-body config, its trajectory section changed by ``changes``, run."""
+    data = load_config(ROOT / "configs" / f"{stem}.yaml")[0].model_dump()
+    data["trajectory"] |= changes
+    exp = build(parse_config(data, stem))
     return exp, exp.run()
 
 
-def test_the_contact_forces_of_a_squat_are_newton_eulers() -> None:
-    """The held feet's forces, summed, against m (c'' + g0 e_z), c'' the central second
-    differences of yourdfpy's centre of mass along the recorded q: what the ground must
-    supply. With them taken off, the base's rows of tau are zero (no actuator there)."""
-    exp, rec = squat()
-    dt, robot = exp.config.trajectory.dt, load_robot("solo12")
+@pytest.mark.parametrize(("stem", "robot", "swing"), [("solo12_squat", "solo12", 1.0),
+                                                      ("talos_sway", "talos", 10.0)])
+def test_the_contact_forces_are_newton_eulers(stem: str, robot: str, swing: float) -> None:
+    """The held feet's forces, summed (the force rows of each, 3 a point foot, 6 a flat one),
+    against m (c'' + g0 e_z), c'' the central second differences of yourdfpy's centre of mass
+    along the recorded q: what the ground must supply (the steps' accelerations and the
+    differences of their motion agree to O(dt) where the accelerations jump, at the sway's
+    start). With them taken off, the base's rows of tau are zero (no actuator there)."""
+    exp, rec = whole_body(stem)
+    dt, oracle = exp.config.trajectory.dt, load_robot(robot)
     ks = np.arange(1, rec.n_steps, 97)
-    c = [center_of_mass(robot, rec.q[k + i]) for k in ks for i in (-1, 0, 1)]
+    c = [center_of_mass(oracle, rec.q[k + i]) for k in ks for i in (-1, 0, 1)]
     c = np.array(c).reshape(len(ks), 3, 3)
     acceleration = (c[:, 2] - 2 * c[:, 1] + c[:, 0]) / dt**2
-    mass = sum(link.inertial.mass for link in robot.urdf.link_map.values()
+    mass = sum(link.inertial.mass for link in oracle.urdf.link_map.values()
                if link.inertial is not None)
-    total = rec.contacts.contact_force[ks].reshape(len(ks), 4, 3).sum(axis=1)
-    np.testing.assert_allclose(total, mass * (acceleration + np.array([0.0, 0.0, G0])), atol=1e-6)
-    assert np.ptp(total[:, 2]) > 1.0  # the squat's accelerations show (24 to 25 N)
-    assert np.abs(rec.energy.torque[:, :6]).max() < 1e-9
+    held = rec.contacts
+    forces = held.contact_force[ks].reshape(len(ks), len(held.contact_frames), -1)[:, :, :3]
+    np.testing.assert_allclose(forces.sum(axis=1),
+                               mass * (acceleration + np.array([0.0, 0.0, G0])),
+                               atol=1e-5 * mass * G0)  # 1e-5 of the weight
+    assert np.ptp(forces.sum(axis=1)[:, 2]) > swing  # the motion's accelerations show
+    assert np.abs(rec.energy.torque[:, :6]).max() < 1e-9 * mass
 
 
 def test_a_squat_that_needs_the_ground_to_pull_is_flagged_per_step() -> None:
     """Down faster than free fall (A/2 (2 pi / T)^2 = 15.8 m/s^2 > g0): the feet's summed
     normal force is below zero on exactly those steps, and the summary counts them."""
-    _, rec = squat(period=0.25, duration=0.5)
+    _, rec = whole_body(period=0.25, duration=0.5)
     normal = rec.contacts.normal_force().sum(axis=1)
     pulling = normal < 0.0
     assert 0 < pulling.sum() < rec.n_steps
     summary = contact_metrics(rec.contacts, rec.t)
     assert summary["ground_pull_steps"] == int(pulling.sum())
     assert summary["normal_force_total_min"] == pytest.approx(normal.min())
-    _, calm = squat()
+    _, calm = whole_body()
     assert contact_metrics(calm.contacts, calm.t)["ground_pull_steps"] == 0

@@ -6,16 +6,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import paper_fk, paper_jacobian, random_prrr_q
+from conftest import ROOT, paper_fk, paper_jacobian, random_prrr_q
 from oracles import Robot, center_of_mass, load_robot
 from scipy.spatial.transform import Rotation
 
+from prrr_pin.config import parse_config
+from prrr_pin.errors import ConfigError
+from prrr_pin.experiment import build
 from prrr_pin.registry import TASKS
 from prrr_pin.step.context import BuildContext
 from prrr_pin.step.state import KinematicState
 from prrr_pin.step.tasks import Task
 from prrr_pin.step.tasks.frame_position import FramePositionOptions
-from prrr_pin.step.trajectories.circle import CircleOptions
+from prrr_pin.step.trajectories.circle import CircleOptions, paper_circle
 
 #: each registered task's own keys for the harness; a new task adds its line here
 EXAMPLES = {"frame_position": {"axes": ["x", "y", "z"]}, "frame_orientation": {},
@@ -151,3 +154,33 @@ def test_the_centre_of_mass_follows_its_trajectory_from_where_it_starts() -> Non
     e = rows(task, robot, q0, 0.0)[0]
     np.testing.assert_allclose(e, 0.0, atol=1e-12)  # the reference starts at c(q0)
     assert task.what == "the centre of mass" and task.view().axes == (0, 1, 2)
+
+
+def test_a_task_follows_a_trajectory_of_its_own_timed_by_the_run() -> None:
+    """The elbow (link2) on a sine of its own while the hand follows the run's circle: each
+    task's reference is its own trajectory's, the run's dt and duration time both, the config
+    is written without the task's timing and reads back the same; a timing of its own is
+    refused in one line."""
+    data = {
+        "robot": {"urdf": str(ROOT / "urdf" / "prrr.urdf"), "q0": [0.0, 0.5, -1.0, 0.8]},
+        "tasks": [{"type": "frame_position", "frame": "ee", "axes": ["x", "z"]},
+                  {"type": "frame_position", "frame": "link2", "axes": ["z"],
+                   "trajectory": {"type": "sine", "amplitude": [0.05], "period": 1.0}}],
+        "ik": {"method": "drift_qp", "K": 10.0},
+        "trajectory": {"type": "paper_circle", "dt": 0.002, "duration": 1.5},
+    }
+    exp = build(parse_config(data, "own"))
+    hand, elbow = exp.tasks
+    t = np.array([0.0, 0.25, 0.5])
+    start = exp.robot.frame_pose(exp.q0, elbow.frame_id)[2, 3]
+    np.testing.assert_allclose(elbow.reference(t)[0][:, 0], start + np.array([0.0, 0.025, 0.05]),
+                               atol=1e-15)
+    circle = paper_circle(exp.robot.frame_pose(exp.q0, hand.frame_id)[[0, 2], 3])
+    np.testing.assert_allclose(hand.reference(t)[0], circle.sample(t)[0], atol=1e-15)
+    written = exp.config.model_dump(mode="json")
+    assert "dt" not in written["tasks"][1]["trajectory"]
+    assert build(parse_config(written, "again")).config == exp.config
+    data["tasks"][1]["trajectory"]["duration"] = 3.0
+    with pytest.raises(ConfigError, match=r"tasks\[1\]\.trajectory\.duration: the run's timing "
+                       r"is the trajectory section's \(duration 1\.5\)"):
+        build(parse_config(data, "own"))

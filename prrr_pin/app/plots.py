@@ -195,11 +195,12 @@ def clearance(runs: Sequence[Run]):
 
 
 def contact_forces(runs: Sequence[Run]):
-    """What the held frames' contacts supply, against time: the normal force (world z) of
-    each under the least-norm split, the first run's, and the total of each run, with zero,
-    below which the ground would have to pull."""
-    fig = Figure(figsize=(8, 5.5))
-    axes = fig.subplots(2, 1, sharex=True)
+    """What the held frames' contacts supply and how well they held, against time: the
+    normal force (world z) of each under the least-norm split, the first run's; the total of
+    each run, with zero, below which the ground would have to pull; each run's largest drift
+    of a held frame from where it is held (log)."""
+    fig = Figure(figsize=(8, 7.5))
+    axes = fig.subplots(3, 1, sharex=True)
     first = runs[0][1]
     for name, force in zip(first.contacts.contact_frames, first.contacts.normal_force().T,
                            strict=True):
@@ -207,9 +208,14 @@ def contact_forces(runs: Sequence[Run]):
     for label, rec in runs:
         axes[1].plot(*envelope(rec.t[:-1], rec.contacts.normal_force().sum(axis=1)), lw=1.3,
                      label=label)
-    for ax, ylabel in zip(axes, ("each frame's [N]", "total normal force [N]"), strict=True):
+        drift = np.maximum(rec.contacts.contact_drift.max(axis=1), 1e-12)
+        axes[2].semilogy(*envelope(rec.t, drift), lw=1.3, label=label)
+    for ax, ylabel in zip(axes[:2], ("each frame's [N]", "total normal force [N]"),
+                          strict=True):
         ax.axhline(0.0, color="r", lw=0.8)
         ax.set_ylabel(ylabel)
+    axes[2].set_ylabel("largest drift [m]")
+    for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
     axes[-1].set_xlabel("t [s]")

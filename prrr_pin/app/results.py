@@ -39,7 +39,7 @@ from ..step.recording import (
 ARRAYS = Recording.PER_SAMPLE + Recording.PER_STEP
 ENERGY_ARRAYS = EnergyRecord.PER_SAMPLE + EnergyRecord.PER_STEP
 CLEARANCE_ARRAYS = ClearanceRecord.PER_SAMPLE + ClearanceRecord.PER_STEP + ClearanceRecord.CONSTANT
-CONTACT_ARRAYS = ContactRecord.PER_STEP + ContactRecord.CONSTANT
+CONTACT_ARRAYS = ContactRecord.PER_SAMPLE + ContactRecord.PER_STEP + ContactRecord.CONSTANT
 
 
 class ResultsError(PrrrPinError, ValueError):
@@ -106,10 +106,11 @@ def clearance_metrics(near: ClearanceRecord, t: np.ndarray) -> dict[str, Any]:
 
 
 def contact_metrics(held: ContactRecord, t: np.ndarray) -> dict[str, Any]:
-    """What the contacts supply: the held frames; the least total normal force [N] and when
-    [s], and the steps where it is below zero (the ground would have to pull: no split of it
-    over the frames helps); each frame's least normal force under the least-norm split and
-    the steps where a frame's is below zero."""
+    """What the contacts supply and how well they held: the held frames; the least total
+    normal force [N] and when [s], and the steps where it is below zero (the ground would
+    have to pull: no split of it over the frames helps); each frame's least normal force under
+    the least-norm split and the steps where a frame's is below zero; the most a frame drifted
+    [m] and turned [rad] (null for point contacts) from where it is held."""
     normal = held.normal_force()
     total = normal.sum(axis=1)
     k = int(np.argmin(total)) if total.size else 0
@@ -121,6 +122,8 @@ def contact_metrics(held: ContactRecord, t: np.ndarray) -> dict[str, Any]:
         "normal_force_min": dict(zip(held.contact_frames.tolist(),
                                      normal.min(axis=0, initial=np.inf).tolist(), strict=True)),
         "frame_pull_steps": int((normal < 0.0).any(axis=1).sum()),
+        "drift_max": float(held.contact_drift.max(initial=0.0)),
+        "turn_max": float(held.contact_turn.max()) if held.contact_turn.shape[1] else None,
     }
 
 

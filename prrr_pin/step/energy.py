@@ -22,18 +22,16 @@ Held frames do no work (J_c qd = 0), so the work account above still holds.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..native import core
 from ..robot import Robot
+from .limits.contact import ContactLimit, held_drift
 from .loop import CHUNK
 from .objective import Objective, RecordedSteps
 from .recording import ContactRecord, EnergyRecord, Recording
-
-if TYPE_CHECKING:
-    from .limits.contact import ContactLimit
 
 
 def motion_dynamics(robot: Robot, contacts: ContactLimit | None = None
@@ -87,8 +85,11 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
         kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=np.empty(n + 1),
     )
-    held = None if contacts is None else ContactRecord(
-        np.empty((n, contacts.n_rows)), np.array(contacts.names, dtype=str))
+    held = None
+    if contacts is not None:
+        drift, turn = held_drift(contacts, robot, rec.q)
+        held = ContactRecord(np.empty((n, contacts.n_rows)), drift, turn,
+                             np.array(contacts.names, dtype=str))
     for steps, before, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
         T, U, g, tau, f = along(rec.q[steps], qdot, v, a)

@@ -61,14 +61,18 @@ class EnergyRecord:
 
 @dataclass
 class ContactRecord:
-    """What the contacts holding a free-flyer base supply over N steps: the forces (least
-    norm) that make up the base's rows of the inverse dynamics, in the world's axes at each
-    held frame, 3 rows a frame (force [N]) or 6 for a flat one (force, then torque [N m])."""
+    """What the contacts holding a free-flyer base supply over N steps, and how well they
+    held: the forces (least norm) that make up the base's rows of the inverse dynamics, in the
+    world's axes at each held frame, 3 rows a frame (force [N]) or 6 for a flat one (force,
+    then torque [N m]); each frame's drift from where it is held."""
 
     contact_force: np.ndarray  #: (N, rows)
+    contact_drift: np.ndarray  #: (N+1, frames) distance from the held position [m]
+    #: (N+1, frames) angle from the held orientation [rad]; no columns for point contacts
+    contact_turn: np.ndarray
     contact_frames: np.ndarray  #: (frames,) the held frames' names
 
-    PER_SAMPLE: ClassVar = ()
+    PER_SAMPLE: ClassVar = ("contact_drift", "contact_turn")
     PER_STEP: ClassVar = ("contact_force",)
     CONSTANT: ClassVar = ("contact_frames",)
 
@@ -82,9 +86,11 @@ class ContactRecord:
         return self.contact_force[:, 2 :: self.rows_per_frame]
 
     @staticmethod
-    def row_bytes(rows: int) -> tuple[int, int]:
-        """Its memory [bytes] per sample and per step."""
-        return 0, 8 * rows
+    def row_bytes(rows: int, frames: int) -> tuple[int, int]:
+        """Its memory [bytes] per sample and per step, for ``rows`` force rows of ``frames``
+        held frames."""
+        flat = rows == 6 * frames
+        return 8 * frames * (2 if flat else 1), 8 * rows
 
 
 @dataclass

@@ -17,21 +17,42 @@ from pydantic import Field
 
 from ...errors import ConfigError, ModelError
 from ...native import core
+from ...robot import Robot
 from ...schema import PositiveFloat, Text
 from ..context import BuildContext
+from ..paths import poses_along
 from . import LimitOptions
 
 
 class ContactLimit(core.ContactLimit):
-    """The frames ``frame_ids`` held at their poses at q0; computed by the core
-    (cpp/src/limits/contact.cpp)."""
+    """The frames ``frame_ids`` held at ``positions`` (frames, 3) [m] and ``rotations``
+    (frames, 3, 3); computed by the core (cpp/src/limits/contact.cpp)."""
 
     def __init__(self, names: list[str], frame_ids: list[int], positions: np.ndarray,
                  rotations: np.ndarray, orientation: bool, gain: float):
-        super().__init__(list(frame_ids), np.asarray(positions, dtype=float).reshape(-1, 3),
-                         np.asarray(rotations, dtype=float).reshape(-1, 9), orientation,
-                         float(gain))
+        self.positions = np.asarray(positions, dtype=float).reshape(-1, 3)
+        self.rotations = np.asarray(rotations, dtype=float).reshape(-1, 3, 3)
+        super().__init__(list(frame_ids), self.positions, self.rotations.reshape(-1, 9),
+                         orientation, float(gain))
         self.names = list(names)
+
+
+def held_drift(limit: ContactLimit, robot: Robot, q: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Along configurations q (S, nq): each held frame's distance from its held position [m]
+    (S, frames) and, for flat contacts, the angle of R_0^T R [rad] (S, frames; no columns for
+    point contacts), by forward kinematics in the core."""
+    along = poses_along(robot)
+    distance, angle = np.empty((len(q), len(limit.names))), []
+    for i, frame in enumerate(limit.frame_ids):
+        pose = along(q, frame)[1]
+        distance[:, i] = np.linalg.norm(pose[:, :3, 3] - limit.positions[i], axis=1)
+        if limit.orientation:
+            turn = limit.rotations[i].T @ pose[:, :3, :3]
+            sine = 0.5 * np.linalg.norm(turn - turn.transpose(0, 2, 1), axis=(1, 2)) / np.sqrt(2)
+            cosine = 0.5 * (np.trace(turn, axis1=1, axis2=2) - 1.0)
+            angle.append(np.arctan2(sine, cosine))
+    return distance, np.column_stack(angle) if angle else np.empty((len(q), 0))
 
 
 class ContactLimitOptions(LimitOptions):

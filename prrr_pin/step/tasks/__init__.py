@@ -26,6 +26,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from pydantic import field_serializer
 
 from ...errors import InputError
 from ...native import core
@@ -33,6 +34,7 @@ from ...schema import Gain, Section, TaskWeight
 from ..context import BuildContext
 from ..recording import TaskBlock, TaskView
 from ..state import KinematicState
+from ..trajectories import TrajectoryOptions
 
 
 def row_gains(gain: np.ndarray | float, n_rows: int) -> np.ndarray:
@@ -97,14 +99,24 @@ Task.register(core.Task)
 
 
 class TaskOptions(Section):
-    """A task's config: its ``type`` tag, and a gain and a weight that default to the ``ik``
-    section's ``K`` and ``wt``."""
+    """A task's config: its ``type`` tag, a gain and a weight that default to the ``ik``
+    section's ``K`` and ``wt``, and the trajectory its reference follows, by default the
+    ``trajectory`` section's."""
 
     K: Gain | None = None
     """Feedback gain [1/s] of the task's error, one for all its rows or one per row; default:
     ik.K."""
     weight: TaskWeight | None = None
     """The task's weight in the soft methods (drift_qp); default: ik.wt."""
+    trajectory: TrajectoryOptions | None = None
+    """Its own path, by its ``type`` and keys as in the trajectory section (a hand on a circle
+    while the centre of mass sways), timed by the run's dt and duration; default: the
+    trajectory section's."""
+
+    @field_serializer("trajectory")
+    def _untimed(self, own: TrajectoryOptions | None) -> dict[str, Any] | None:
+        """Written without the run's timing, which is the trajectory section's."""
+        return None if own is None else own.model_dump(mode="json", exclude={"dt", "duration"})
 
     @property
     def n_rows(self) -> int:
