@@ -154,8 +154,8 @@ def write_run(
     urdf: Path | None = None,
 ) -> None:
     """Write the files of a run into ``out_dir`` (created if needed), with a copy of ``urdf``.
-    The npz's ``joint_names`` name the columns of q and qdot; ``status_names[k]`` is the name
-    of status code k."""
+    The npz's ``joint_names`` name the columns of qdot (and of q but a free-flyer base's seven:
+    its position and quaternion); ``status_names[k]`` is the name of status code k."""
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = {name: getattr(rec, name) for name in ARRAYS}
     if rec.energy is not None:
