@@ -108,23 +108,23 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
 
 def energy_metrics(
     rec: Recording, dt: float, joint_names: Sequence[str], effort_limit: np.ndarray,
-    actuated: slice = slice(None),
+    actuated: slice | None = None,
 ) -> dict[str, Any]:
     """A run's energy figures, from its account ``rec.energy``:
 
     kinetic_integral [J s] sum T dt; kinetic_peak, kinetic_final [J] (T of the last step);
     potential_change [J] U at the end minus U at the start; work [J] sum P dt; positive_work
-    [J] sum over the ``actuated`` joints and the steps of max(tau_i v_i, 0) dt, what actuators
-    that cannot recover energy draw; joule_losses [s] sum over the joints with an effort limit
-    and the steps of (tau_i / effort_i)^2 dt, the copper losses of motors sized to their
-    efforts (None if no joint has one); torque_peak per joint [N m or N]; effort_ratio_peak,
-    the largest ``|tau_i|`` / effort limit over the joints with one (None if none has);
-    start_velocity_jump, the largest ``|qd_0|`` component, the jump from rest commanded at
-    t = 0."""
+    [J] sum over the ``actuated`` joints (default: all) and the steps of max(tau_i v_i, 0) dt,
+    what actuators that cannot recover energy draw; joule_losses [s] sum over the joints with
+    an effort limit and the steps of (tau_i / effort_i)^2 dt, the copper losses of motors
+    sized to their efforts (None if no joint has one); torque_peak per joint [N m or N];
+    effort_ratio_peak, the largest ``|tau_i|`` / effort limit over the joints with one (None
+    if none has); start_velocity_jump, the largest ``|qd_0|`` component, the jump from rest
+    commanded at t = 0."""
     record = rec.energy
     assert record is not None, "the run has no energy account"
     n = rec.n_steps
-    positive = 0.0
+    positive, actuated = 0.0, slice(None) if actuated is None else actuated
     for steps, _, v, _ in step_velocities(rec.qdot, dt):
         positive += float(np.maximum(record.torque[steps, actuated] * v[:, actuated], 0.0)
                           .sum()) * dt
