@@ -277,8 +277,8 @@ def _build(config: ExperimentConfig) -> Experiment:
 
 def own_path(context: BuildContext, options: TaskOptions, key: str) -> BuildContext:
     """The context a task is built in: with its own trajectory, timed by the run's, where it
-    gives one (its notes then the run's notes too). Raises ConfigError for a timing of its
-    own."""
+    gives one (whose notes join the run's). Raises ConfigError for a timing of its own, or an
+    orientation goal on a task that is no orientation."""
     own = options.trajectory
     if own is None:
         return context
@@ -286,6 +286,8 @@ def own_path(context: BuildContext, options: TaskOptions, key: str) -> BuildCont
         if name in own.model_fields_set:
             raise ConfigError(f"{key}.trajectory.{name}: the run's timing is the trajectory "
                               f"section's ({name} {getattr(context.trajectory, name):g})")
+    if own.goal_rpy is not None and options.type != "frame_orientation":
+        raise ConfigError(f"{key}.trajectory.goal_rpy: only for a frame_orientation task")
     timed = own.model_copy(update={"dt": context.trajectory.dt,
                                    "duration": context.trajectory.duration})
     context.notes.extend(f"{key}.{note}" for note in timed.notes())

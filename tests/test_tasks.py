@@ -180,6 +180,10 @@ def test_a_task_follows_a_trajectory_of_its_own_timed_by_the_run() -> None:
     written = exp.config.model_dump(mode="json")
     assert "dt" not in written["tasks"][1]["trajectory"]
     assert build(parse_config(written, "again")).config == exp.config
+    data["tasks"][1]["trajectory"]["goal_rpy"] = [0.0, 0.0, 1.0]
+    with pytest.raises(ConfigError, match=r"tasks\[1\]\.trajectory\.goal_rpy: only for a "
+                       "frame_orientation task"):
+        build(parse_config(data, "own"))
     data["tasks"][1]["trajectory"]["duration"] = 3.0
     with pytest.raises(ConfigError, match=r"tasks\[1\]\.trajectory\.duration: the run's timing "
                        r"is the trajectory section's \(duration 1\.5\)"):
