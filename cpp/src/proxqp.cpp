@@ -3,7 +3,6 @@
 #include <cmath>
 #include <map>
 
-#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <proxsuite/proxqp/dense/dense.hpp>
 
@@ -178,34 +177,53 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
   const Eigen::Index n = H.rows(), m = A ? A->rows() : 0;
   if (row_low_.size() != rows.C.rows() || box_low_.size() != n) return false;
   const Indices held_rows = where(row_low_ || row_up_), held_box = where(box_low_ || box_up_);
-  const Eigen::Index k = held_rows.size() + held_box.size(), size = n + m + k;
-  if (m + k > n) return false;  // more equalities than unknowns: degenerate, proxsuite decides
-  kkt_.setZero(size, size);
-  kkt_rhs_.setZero(size);
-  kkt_.topLeftCorner(n, n) = H;
-  kkt_rhs_.head(n) = -g;
+  const Indices free = where(!(box_low_ || box_up_));
+  const Eigen::Index me = m + held_rows.size(), nf = free.size();
+  if (me + held_box.size() > n) return false;  // more equalities than unknowns: proxsuite
+  // H x + g + E^T lambda + (the held bounds' multipliers nu on their unknowns) = 0, E x = e,
+  // x_B = the held bounds: x_F = -H_FF^-1 (r_F + E_F^T lambda), r_F = g_F + H_FB x_B, and
+  // S lambda = -(e - E_B x_B) - E_F H_FF^-1 r_F with S = E_F H_FF^-1 E_F^T
+  E_.resize(me, n);
+  e_.resize(me);
   if (m) {
-    kkt_.block(n, 0, m, n) = *A;
-    kkt_.block(0, n, n, m) = A->transpose();
-    kkt_rhs_.segment(n, m) = *b;
+    E_.topRows(m) = *A;
+    e_.head(m) = *b;
   }
   for (Eigen::Index j = 0; j < held_rows.size(); ++j) {
-    const Eigen::Index r = held_rows(j), at = n + m + j;
-    kkt_.block(at, 0, 1, n) = rows.C.row(r);
-    kkt_.block(0, at, n, 1) = rows.C.row(r).transpose();
-    kkt_rhs_(at) = row_low_(r) ? rows.l(r) : rows.u(r);
+    const Eigen::Index r = held_rows(j);
+    E_.row(m + j) = rows.C.row(r);
+    e_(m + j) = row_low_(r) ? rows.l(r) : rows.u(r);
   }
+  guess_.resize(n);
   for (Eigen::Index j = 0; j < held_box.size(); ++j) {
-    const Eigen::Index i = held_box(j), at = n + m + held_rows.size() + j;
-    kkt_(at, i) = kkt_(i, at) = 1.0;
-    kkt_rhs_(at) = box_low_(i) ? lower(i) : upper(i);
+    const Eigen::Index i = held_box(j);
+    guess_(i) = box_low_(i) ? lower(i) : upper(i);
   }
-  if (!finite(kkt_rhs_)) return false;
-  lu_.compute(kkt_);
-  if (!lu_.isInvertible()) return false;
-  VectorXd& solution = kkt_solution_;
-  solution.noalias() = lu_.solve(kkt_rhs_);
-  guess_ = solution.head(n);
+  x_held_ = guess_(held_box);
+  if (!finite(e_) || !finite(x_held_)) return false;
+  H_free_ = H(free, free);
+  r_free_ = g(free) + H(free, held_box) * x_held_;
+  E_free_ = E_(Eigen::all, free);
+  e_ -= E_(Eigen::all, held_box) * x_held_;
+  llt_.compute(H_free_);
+  if (llt_.info() != Eigen::Success) return false;
+  z_ = llt_.solve(r_free_);
+  if (me) {
+    Y_ = llt_.solve(E_free_.transpose());
+    S_.noalias() = E_free_ * Y_;
+    schur_.compute(S_);
+    // rows that are (nearly) dependent: proxsuite decides
+    if (schur_.info() != Eigen::Success || !(schur_.rcond() > 1e-12)) return false;
+    lambda_ = schur_.solve(-(e_ + E_free_ * z_));
+    x_free_ = -z_ - Y_ * lambda_;
+  } else {
+    lambda_.resize(0);
+    x_free_ = -z_;
+  }
+  guess_(free) = x_free_;
+  // the held bounds' multipliers: nu = -(H x + g + E^T lambda) on their unknowns
+  nu_ = -(H(held_box, Eigen::all) * guess_ + g(held_box));
+  if (me) nu_.noalias() -= E_(Eigen::all, held_box).transpose() * lambda_;
   // met to proxsuite's own tolerance, the multipliers' signs to kFaceTol of the terms' size
   const double met = 1e-9, size_of = kFaceTol * (1.0 + H.cwiseAbs().maxCoeff() *
                                                     guess_.cwiseAbs().maxCoeff() +
@@ -217,11 +235,11 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
   // a row with l = u (a contact's) is an equality, its multiplier of either sign
   for (Eigen::Index j = 0; j < held_rows.size(); ++j) {
     const Eigen::Index r = held_rows(j);
-    const double mu = solution(n + m + j);
+    const double mu = lambda_(m + j);
     if (rows.l(r) != rows.u(r) && (row_low_(r) ? mu > size_of : mu < -size_of)) return false;
   }
   for (Eigen::Index j = 0; j < held_box.size(); ++j) {
-    const double mu = solution(n + m + held_rows.size() + j);
+    const double mu = nu_(j);
     if (box_low_(held_box(j)) ? mu > size_of : mu < -size_of) return false;
   }
   return true;

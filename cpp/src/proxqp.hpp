@@ -7,7 +7,7 @@
 #include <chrono>
 #include <optional>
 
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
 
 #include "core.hpp"
 
@@ -79,9 +79,11 @@ class ProxQP {
   bool active_known_ = false, guessed_ = false;
   VectorXd guess_;  // the guessed answer
   VectorXd Cx_;     // C x of the last answer (or guess) checked
-  MatrixXd kkt_;
-  VectorXd kkt_rhs_, kkt_solution_;
-  Eigen::FullPivLU<MatrixXd> lu_;
+  // the last active set's solve: the held bounds' unknowns fixed, the equality rows (A's and
+  // the held rows) through a Schur complement on a Cholesky of H over the free unknowns
+  MatrixXd H_free_, E_, E_free_, Y_, S_;
+  VectorXd e_, x_held_, r_free_, z_, lambda_, x_free_, nu_;
+  Eigen::LLT<MatrixXd> llt_, schur_;
 };
 
 // the buffers of settled, sized once: a step on the guess's path allocates nothing in it
