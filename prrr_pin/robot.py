@@ -282,10 +282,8 @@ class Robot:
         if self.floating_base:
             base = pin.SE3(pin.rpy.rpyToMatrix(*values[3:6]), np.array(values[:3], dtype=float))
             q[:7] = pin.SE3ToXYZQUAT(base)
-            values = [0.0, *values[6:]]  # the base, set
-        for joint, value in zip(self.model.joints[1:], values, strict=True):
-            if joint.nq == 7:
-                continue
+        joints = self.model.joints[2:] if self.floating_base else self.model.joints[1:]
+        for joint, value in zip(joints, values[self.actuated], strict=True):
             if joint.nq == 2:  # continuous: (cos, sin)
                 q[joint.idx_q : joint.idx_q + 2] = math.cos(value), math.sin(value)
             else:

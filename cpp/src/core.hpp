@@ -56,6 +56,8 @@ class Dynamics {
   pinocchio::Data data_;
   MatrixXd Jc_;   // (rows, nv) the held frames' Jacobians at a step
   Matrix6x J6_;
+  Eigen::CompleteOrthogonalDecomposition<MatrixXd> base_rows_;  // of J_c,base^T
+  VectorXd f_;
 };
 
 // state.cpp: the kinematic state of one step (prrr_pin.KinematicState), one Pinocchio pass at

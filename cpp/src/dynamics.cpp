@@ -39,10 +39,10 @@ void Dynamics::along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<cons
                                   J6_);
       Jc_.middleRows(static_cast<Eigen::Index>(i) * per, per) = J6_.topRows(per);
     }
-    const VectorXd f = Jc_.leftCols<6>().transpose().completeOrthogonalDecomposition().solve(
-        VectorXd(tau.row(k).head<6>().transpose()));
-    forces.row(k) = f.transpose();
-    tau.row(k) -= (Jc_.transpose() * f).transpose();
+    base_rows_.compute(Jc_.leftCols<6>().transpose());
+    f_ = base_rows_.solve(tau.row(k).head<6>().transpose());
+    forces.row(k) = f_.transpose();
+    tau.row(k) -= (Jc_.transpose() * f_).transpose();
   }
 }
 

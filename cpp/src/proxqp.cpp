@@ -178,7 +178,7 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
   if (row_low_.size() != rows.C.rows() || box_low_.size() != n) return false;
   const Indices held_rows = where(row_low_ || row_up_), held_box = where(box_low_ || box_up_);
   const Indices free = where(!(box_low_ || box_up_));
-  const Eigen::Index me = m + held_rows.size(), nf = free.size();
+  const Eigen::Index me = m + held_rows.size();
   if (me + held_box.size() > n) return false;  // more equalities than unknowns: proxsuite
   // H x + g + E^T lambda + (the held bounds' multipliers nu on their unknowns) = 0, E x = e,
   // x_B = the held bounds: x_F = -H_FF^-1 (r_F + E_F^T lambda), r_F = g_F + H_FB x_B, and

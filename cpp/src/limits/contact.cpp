@@ -51,6 +51,8 @@ const Bound python_face([](nb::module_& m) {
            nb::arg("frame_ids"), nb::arg("positions"), nb::arg("rotations"),
            nb::arg("orientation"), nb::arg("gain"))
       .def_ro("frame_ids", &ContactLimit::frame_ids)
+      .def_ro("held_positions", &ContactLimit::held_positions, "(frames, 3) [m]")
+      .def_ro("held_rotations", &ContactLimit::held_rotations, "(frames, 9) row by row")
       .def_ro("orientation", &ContactLimit::orientation)
       .def_ro("gain", &ContactLimit::gain, "K [1/s]");
 });

@@ -30,10 +30,9 @@ class ContactLimit(core.ContactLimit):
 
     def __init__(self, names: list[str], frame_ids: list[int], positions: np.ndarray,
                  rotations: np.ndarray, orientation: bool, gain: float):
-        self.positions = np.asarray(positions, dtype=float).reshape(-1, 3)
-        self.rotations = np.asarray(rotations, dtype=float).reshape(-1, 3, 3)
-        super().__init__(list(frame_ids), self.positions, self.rotations.reshape(-1, 9),
-                         orientation, float(gain))
+        super().__init__(list(frame_ids), np.asarray(positions, dtype=float).reshape(-1, 3),
+                         np.asarray(rotations, dtype=float).reshape(-1, 9), orientation,
+                         float(gain))
         self.names = list(names)
 
 
@@ -46,9 +45,9 @@ def held_drift(limit: ContactLimit, robot: Robot, q: np.ndarray
     distance, angle = np.empty((len(q), len(limit.names))), []
     for i, frame in enumerate(limit.frame_ids):
         pose = along(q, frame)[1]
-        distance[:, i] = np.linalg.norm(pose[:, :3, 3] - limit.positions[i], axis=1)
+        distance[:, i] = np.linalg.norm(pose[:, :3, 3] - limit.held_positions[i], axis=1)
         if limit.orientation:
-            turn = limit.rotations[i].T @ pose[:, :3, :3]
+            turn = limit.held_rotations[i].reshape(3, 3).T @ pose[:, :3, :3]
             sine = 0.5 * np.linalg.norm(turn - turn.transpose(0, 2, 1), axis=(1, 2)) / np.sqrt(2)
             cosine = 0.5 * (np.trace(turn, axis1=1, axis2=2) - 1.0)
             angle.append(np.arctan2(sine, cosine))
