@@ -22,7 +22,7 @@ from conftest import ROOT
 from prrr_pin.app.cli import main
 from prrr_pin.app.outputs import Products, prepare
 from prrr_pin.app.results import flat_metrics, read_run
-from prrr_pin.app.sweep import _not_scheduler_gone, load_sweep
+from prrr_pin.app.sweep import _not_teardown, load_sweep
 from prrr_pin.app.sweep_table import pareto_mask
 
 GRID = {"ik.wt": [100.0, 1000.0], "objective.1.wp": [0.0, 0.25, 0.5]}
@@ -245,9 +245,12 @@ def test_a_small_sweep_s_figure_keeps_its_labels_inside(tmp_path) -> None:
         assert box.x0 <= extent.x0 and extent.x1 <= box.x1, text.get_text()
 
 
-def test_a_local_worker_keeps_quiet_about_the_scheduler_the_client_stops() -> None:
-    """A worker's heartbeat to a scheduler already gone (the client stopping) is dropped from
-    the terminal; its other records are kept."""
+def test_a_local_cluster_keeps_quiet_about_its_own_teardown() -> None:
+    """A worker's heartbeat to a scheduler already gone (the client stopping), and a nanny's
+    unregistering cancelled as the cluster closes, are dropped from the terminal; their other
+    records are kept."""
+    import asyncio
+
     from distributed.comm.core import CommClosedError
 
     def record(exc: BaseException | None) -> logging.LogRecord:
@@ -255,6 +258,7 @@ def test_a_local_worker_keeps_quiet_about_the_scheduler_the_client_stops() -> No
         return logging.LogRecord("distributed.worker", logging.ERROR, __file__, 1,
                                  "heartbeat", None, info)
 
-    assert not _not_scheduler_gone(record(CommClosedError("Stream is closed")))
-    assert _not_scheduler_gone(record(ValueError("a bug")))
-    assert _not_scheduler_gone(record(None))
+    assert not _not_teardown(record(CommClosedError("Stream is closed")))
+    assert not _not_teardown(record(asyncio.CancelledError()))
+    assert _not_teardown(record(ValueError("a bug")))
+    assert _not_teardown(record(None))

@@ -9,6 +9,7 @@ same folder runs only the points not done, and Ctrl-C keeps every point done."""
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import hashlib
 import itertools
@@ -244,11 +245,16 @@ def cluster(workers: int | None, scheduler: str | None,
     # no statistical profiler in the workers (the dashboard's Profile page): it samples every
     # thread's stack each 10 ms and keeps the samples, 1.3 MB a point of a sweep with figures
     # (docs/benchmarks.md)
-    with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(
-        n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
-        silence_logs=logging.ERROR, preload=[__name__],
-    ) as local, Client(local) as client:
-        yield client
+    nanny = logging.getLogger("distributed.nanny")  # the nannies run in the client's process
+    nanny.addFilter(_not_teardown)
+    try:
+        with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
+            silence_logs=logging.ERROR, preload=[__name__],
+        ) as local, Client(local) as client:
+            yield client
+    finally:
+        nanny.removeFilter(_not_teardown)
 
 
 def dask_setup(worker: Any) -> None:
@@ -256,14 +262,17 @@ def dask_setup(worker: Any) -> None:
     Ctrl-C at a terminal reaches every process of the group, and the client alone stops a
     sweep (a worker's KeyboardInterrupt would print a traceback and cut its run short)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    logging.getLogger("distributed.worker").addFilter(_not_scheduler_gone)
+    logging.getLogger("distributed.worker").addFilter(_not_teardown)
 
 
-def _not_scheduler_gone(record: logging.LogRecord) -> bool:
-    """False for a local worker's report that the scheduler cannot be reached (an OSError,
-    logged with its traceback): that scheduler runs in the client's process, so it is gone
-    only while the client stops the sweep, and a worker still busy with a point says so."""
-    return not (record.exc_info and isinstance(record.exc_info[1], OSError))
+def _not_teardown(record: logging.LogRecord) -> bool:
+    """False for a local cluster's report, logged with its traceback, of the cluster being
+    torn down: a worker's OSError (the scheduler, in the client's process, is gone only while
+    the client stops the sweep), or a nanny's CancelledError (a worker ended by SIGTERM or
+    SIGHUP on the process group, whose nanny was still unregistering it as the cluster
+    closed)."""
+    error = record.exc_info[1] if record.exc_info else None
+    return not isinstance(error, OSError | asyncio.CancelledError)
 
 
 @dataclass
