@@ -6,12 +6,14 @@ This is the one place that turns configuration into solver objects.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
+from . import interrupts
 from .config import ExperimentConfig, RobotConfig, default_limits
 from .errors import ConfigError, InputError, ModelError
 from .robot import Robot
@@ -125,6 +127,36 @@ class Experiment:
         return rec
 
 
+def simulate_many(experiments: Sequence[Experiment], threads: int = 1) -> list[Recording | None]:
+    """Each experiment's run (:meth:`Experiment.run`: the step loop, then its energy account),
+    ``threads`` at a time in threads of this process, in the order given. The compiled loops
+    run without the GIL, so threads go side by side where the loop dominates; every run has
+    parts of its own (no state shared), and its recording is the one it gives alone, bit for
+    bit.
+
+    Ctrl-C (or SIGTERM, SIGHUP) stops the runs at their next report: those under way come back
+    marked interrupted, those not begun as None."""
+    if threads < 1:
+        raise InputError(f"threads: {threads}, at least 1")
+    with interrupts.deferred() as stop:
+
+        def stopped(k: int) -> None:
+            if stop.requested:
+                raise KeyboardInterrupt  # the loop's report ends the run with its steps done
+
+        def one(exp: Experiment) -> Recording | None:
+            if stop.requested:
+                return None
+            rec = exp.run(stopped)
+            stop.requested |= rec.interrupted  # a stop the run's own loop took
+            return rec
+
+        if threads == 1:
+            return [one(exp) for exp in experiments]
+        with ThreadPoolExecutor(threads, thread_name_prefix="prrr_pin") as pool:
+            return list(pool.map(one, experiments))
+
+
 def is_point(view: TaskView) -> bool:
     """A task whose rows are a point on world axes: its path is drawn, recorded as x, x_des."""
     return bool(view.axes)
@@ -148,13 +180,16 @@ def _vector(values: list[float], size: int, key: str, what: str) -> np.ndarray:
     return np.array(values, dtype=float)
 
 
-def build(config: ExperimentConfig, source: str = "config") -> Experiment:
-    """Check the config against the robot and build the run.
+def build(config: ExperimentConfig, source: str = "config",
+          robots: Callable[[RobotConfig], tuple[Robot, np.ndarray]] | None = None) -> Experiment:
+    """Check the config against the robot and build the run; ``robots`` gives the robot of a
+    ``robot`` section and its default start (default :func:`load_robot`; a sweep's worker
+    keeps those it loaded).
 
     Raises ConfigError, its message prefixed with ``source`` (the config file's name).
     """
     try:
-        return _build(config)
+        return _build(config, robots or load_robot)
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
 
@@ -185,9 +220,10 @@ def load_robot(robot: RobotConfig) -> tuple[Robot, np.ndarray]:
     return loaded, q_default
 
 
-def _build(config: ExperimentConfig) -> Experiment:
+def _build(config: ExperimentConfig,
+           robots: Callable[[RobotConfig], tuple[Robot, np.ndarray]]) -> Experiment:
     robot_keys, ik, traj = config.robot, config.ik, config.trajectory
-    robot, q_default = load_robot(robot_keys)
+    robot, q_default = robots(robot_keys)
     nq, nv = robot.nq, robot.nv
     if robot_keys.q0 is None:
         q0 = q_default

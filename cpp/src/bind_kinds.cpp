@@ -117,6 +117,7 @@ constexpr const char* kSizes = "nv joints, m task rows, n_in general inequality 
 }  // namespace
 
 Exact exact_routes() {
+  // each route takes the GIL for its call: the step loop runs without it
   nb::module_ routes = nb::module_::import_("prrr_pin.step.methods.exact");
   Exact exact;
   nb::object box = routes.attr("box_least_squares"), active = routes.attr("active_set_qp"),
@@ -124,11 +125,13 @@ Exact exact_routes() {
   exact.box_least_squares = [box](const MatrixXd& W, const VectorXd& c, const MatrixXd& J,
                                   const VectorXd& v, const VectorXd& w, const VectorXd& lo,
                                   const VectorXd& hi) {
+    nb::gil_scoped_acquire gil;  // called from the loop, which runs without it
     return vector_or_none(box(W, c, J, v, w, lo, hi));
   };
   exact.active_set_qp = [active](const MatrixXd& H, const VectorXd& g, const VectorXd& lo,
                                  const VectorXd& hi, const VectorXd& start, const MatrixXd* A,
                                  const VectorXd* b, const Rows* rows) {
+    nb::gil_scoped_acquire gil;  // called from the loop, which runs without it
     nb::object equality = nb::none();
     if (A) equality = nb::make_tuple(*A, *b);
     return vector_or_none(active(H, g, lo, hi, start, equality, rows_of(rows)));
@@ -136,12 +139,14 @@ Exact exact_routes() {
   exact.largest_scale = [largest](const MatrixXd& J, const VectorXd& v, const VectorXd& lo,
                                   const VectorXd& hi, const Rows* rows)
       -> std::optional<std::pair<VectorXd, double>> {
+    nb::gil_scoped_acquire gil;  // called from the loop, which runs without it
     nb::object found = largest(J, v, lo, hi, rows_of(rows));
     if (found.is_none()) return std::nullopt;
     return std::make_pair(nb::cast<VectorXd>(found[0]), nb::cast<double>(found[1]));
   };
   exact.closest_in_box = [closest](const MatrixXd& J, const VectorXd& v, const VectorXd& lo,
                                    const VectorXd& hi) {
+    nb::gil_scoped_acquire gil;  // called from the loop, which runs without it
     return vector_or_none(closest(J, v, lo, hi));
   };
   return exact;

@@ -130,7 +130,10 @@ NB_MODULE(_core, m) {
       .def("run",
            [](Pipeline& p, const VectorXd& q0, double dt, int n, nb::callable refresh,
               nb::callable on_progress) {
+             // the loop runs without the GIL (runs in threads go side by side); the calls
+             // back into Python take it, as each part written in Python does
              auto set = [&](int k0, int k1) {
+               nb::gil_scoped_acquire gil;
                // one per task: (first, second) tables, or a Python task's reference(t)
                nb::object references = refresh(k0, k1);
                for (int t = 0; t < p.n_tasks(); ++t) {
@@ -141,12 +144,14 @@ NB_MODULE(_core, m) {
                }
              };
              auto report = [&](int k) {
+               nb::gil_scoped_acquire gil;
                if (PyErr_CheckSignals() != 0) {  // a handler raised (Ctrl-C): stop
                  PyErr_Clear();
                  return true;
                }
                return nb::cast<bool>(on_progress(k));  // true: stop with the steps done
              };
+             nb::gil_scoped_release free;
              return p.run(q0, dt, n, set, report);
            },
            nb::arg("q0"), nb::arg("dt"), nb::arg("n"), nb::arg("refresh"), nb::arg("report"),
@@ -173,12 +178,13 @@ NB_MODULE(_core, m) {
       .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
            nb::arg("acceleration"), nb::arg("T").noconvert(), nb::arg("U").noconvert(),
            nb::arg("g").noconvert(), nb::arg("tau").noconvert(), nb::arg("forces").noconvert(),
+           nb::call_guard<nb::gil_scoped_release>(),
            "T, U, g, tau and the contact forces (N, rows) [N, N m] along recorded steps, "
            "written into the given arrays")
       .def_prop_ro("njoints", [](const Dynamics& d) { return d.model.njoints; })
       .def("poses_along", &Dynamics::poses_along, nb::arg("q"), nb::arg("frame_id"),
            nb::arg("joints").noconvert(), nb::arg("frame").noconvert(),
-           nb::arg("com").noconvert(),
+           nb::arg("com").noconvert(), nb::call_guard<nb::gil_scoped_release>(),
            "the joints' and a frame's world poses and the centre of mass along "
            "configurations, written into the given arrays (F, 16 njoints), (F, 16), (F, 3)");
 

@@ -33,6 +33,7 @@ class PythonTask : public Copyable<PythonTask, Task> {
 
   void compute(State& state, int i, Eigen::Ref<VectorXd> e, Eigen::Ref<MatrixXd> J,
                Eigen::Ref<VectorXd> ff) override {
+    nb::gil_scoped_acquire gil;  // the loop runs without it
     nb::object rows = task_.attr("compute")(state_of(state), reference_, i);
     e = sized<VectorXd>(task_, "compute", "e", rows[0], n_rows, 1);
     J = sized<MatrixXd>(task_, "compute", "J_e", rows[1], n_rows, J.cols());
@@ -51,6 +52,7 @@ class PythonTerm : public Copyable<PythonTerm, Term> {
 
   bool quadratic(State& state, double& s, const MatrixXd*& A) override {
     if (!quadratic_) return false;
+    nb::gil_scoped_acquire gil;  // the loop runs without it
     nb::object part = term_.attr("quadratic")(state_of(state));
     s = nb::cast<double>(part[0]);
     A_ = sized<MatrixXd>(term_, "quadratic", "A", part[1], A_.rows(), A_.cols());
@@ -59,6 +61,7 @@ class PythonTerm : public Copyable<PythonTerm, Term> {
   }
   bool linear(State& state, double& r, const VectorXd*& b) override {
     if (!linear_) return false;
+    nb::gil_scoped_acquire gil;  // the loop runs without it
     nb::object part = term_.attr("linear")(state_of(state));
     r = nb::cast<double>(part[0]);
     b_ = sized<VectorXd>(term_, "linear", "b", part[1], b_.size(), 1);
@@ -78,6 +81,7 @@ class PythonLimit : public Copyable<PythonLimit, BoxLimit> {
   explicit PythonLimit(nb::object limit) : limit_(std::move(limit)) {}
   void bounds(const VectorXd& q, const VectorXd& previous, double dt, VectorXd& lo,
               VectorXd& hi) override {
+    nb::gil_scoped_acquire gil;  // the loop runs without it
     nb::object box = limit_.attr("bounds")(q, previous, dt);
     const Eigen::Index nv = lo.size();  // the step's box, allocated once
     lo = sized<VectorXd>(limit_, "bounds", "lo", box[0], nv, 1);
@@ -93,6 +97,7 @@ class PythonInequality : public Copyable<PythonInequality, RowLimit> {
   PythonInequality(nb::object limit, int n) : Copyable(n), limit_(std::move(limit)) {}
   void rows(State& state, const VectorXd& previous, double dt, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
+    nb::gil_scoped_acquire gil;  // the loop runs without it
     nb::object rows = limit_.attr("rows")(state_of(state), previous, dt);
     C = sized<MatrixXd>(limit_, "rows", "C", rows[0], n_rows, C.cols());
     l = sized<VectorXd>(limit_, "rows", "l", rows[1], n_rows, 1);
@@ -112,6 +117,7 @@ class PythonMethod : public Method {
   }
   const StepResult& solve(const Problem& p) override {
     // the step's problem itself, read in place (the method may not keep it past the call)
+    nb::gil_scoped_acquire gil;  // the loop runs without it
     nb::object answer = method_.attr("solve")(nb::cast(&p, nb::rv_policy::reference));
     result.qdot = sized<VectorXd>(method_, "solve", "qdot", answer.attr("qdot"), nv, 1);
     const int status = nb::cast<int>(answer.attr("status"));

@@ -2,7 +2,7 @@
 // inequality limit or method of prrr_pin's Python protocols (prrr_pin.step.tasks.Task, ...), called
 // through these adapters with the step's State, bound as prrr_pin.KinematicState (q, D, g,
 // frame(id), nonlinear_effects(v)), or its Problem (prrr_pin.StepProblem). Only its own call
-// costs Python time.
+// costs Python time, and it holds the GIL only for that call (the loop runs without it).
 #pragma once
 
 #include <nanobind/nanobind.h>

@@ -1,0 +1,80 @@
+"""Many runs in one process (simulate_many): threads give each run's recording bit for bit as
+it comes alone, a part written in Python runs in them too (the loop takes the GIL for its
+call), and Ctrl-C stops the runs under way and starts no other."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from prrr_pin.config import load_config
+from prrr_pin.errors import InputError
+from prrr_pin.experiment import Experiment, build, simulate_many
+from prrr_pin.step.objective import Objective, ObjectiveTerm
+from prrr_pin.step.state import KinematicState
+
+ARRAYS = ("q", "qdot", "task_error", "status", "alpha", "iterations")
+
+
+class Damping(ObjectiveTerm):
+    """W part d I, in Python: called from the compiled step of a thread."""
+
+    def __init__(self, d: float):
+        self.d = d
+
+    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
+        return self.d, np.eye(state.D.shape[0])
+
+    def value(self, steps):
+        return 0.5 * self.d * np.einsum("ki,ki->k", steps.qdot, steps.qdot)
+
+
+def experiment(name: str, duration: float = 0.5, **settings: float) -> Experiment:
+    return build(load_config(ROOT / "configs" / f"{name}.yaml",
+                             {"trajectory.duration": duration, **settings})[0])
+
+
+def test_threads_give_each_run_as_it_comes_alone() -> None:
+    """Four different runs (the drift QP, the prioritized method whose exact routes call
+    scipy from the loop, the closed form with a Python term) on two threads: every array of
+    each, its energy account included, equal to the same run alone, bit for bit."""
+    damped = experiment("case2_energy")
+    damped = replace(damped, objective=Objective([*damped.objective.terms, Damping(0.3)]))
+    runs = [experiment("drift_corrected", **{"ik.wt": 300.0}), experiment("prioritized"),
+            damped, experiment("drift_corrected", **{"ik.wt": 30.0})]
+    together = simulate_many(runs, threads=2)
+    for exp, rec in zip(runs, together, strict=True):
+        alone = exp.run()
+        assert rec is not None and not rec.interrupted
+        for name in ARRAYS:
+            assert np.array_equal(getattr(rec, name), getattr(alone, name)), name
+        assert np.array_equal(rec.energy.torque, alone.energy.torque)
+        assert np.array_equal(rec.energy.objective, alone.energy.objective)
+    assert np.any(together[1].status == 4)  # the prioritized run took its exact route
+
+
+def test_ctrl_c_stops_the_runs_under_way_and_starts_no_other() -> None:
+    runs = [experiment("drift_corrected", duration=500.0) for _ in range(3)]  # 1 s a run
+    timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    try:
+        recs = simulate_many(runs, threads=2)
+    finally:
+        timer.cancel()
+    under_way, never = recs[:2], recs[2]
+    assert never is None
+    for rec in under_way:
+        assert rec is not None and rec.interrupted
+        assert 0 < rec.qdot.shape[0] < runs[0].config.trajectory.n_steps
+        assert rec.energy is not None and rec.energy.torque.shape == rec.qdot.shape
+
+
+def test_threads_are_a_count() -> None:
+    with pytest.raises(InputError, match="threads: 0, at least 1"):
+        simulate_many([], threads=0)
