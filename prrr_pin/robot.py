@@ -13,6 +13,7 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -140,6 +141,12 @@ class Robot:
         family's). Raises ModelError for a file that does not read or a link refused."""
         self.disabled_collisions = read_srdf(path, {f.name for f in self.model.frames}, strict)
         self.srdf = path
+
+    @cached_property
+    def archive(self) -> str:
+        """The model as Pinocchio's archive (``pin.Model.saveToString``), how it crosses into
+        the compiled core; made once, as the model is fixed once loaded."""
+        return self.model.saveToString()
 
     def frame_id(self, frame: str) -> int:
         """The index of the frame named ``frame``. Raises ModelError listing the frames."""

@@ -124,14 +124,14 @@ def test_limits_get_the_previous_steps_velocity_and_zero_first(prrr: Robot) -> N
 
 
 def test_ctrl_c_keeps_the_steps_done(prrr: Robot) -> None:
-    def stop_at_300(k: int) -> None:
-        if k >= 300:
+    def stop_at_3000(k: int) -> None:
+        if k >= 3000:
             raise KeyboardInterrupt
 
-    rec = run(prrr, Analytic(4, 2), 1000, on_progress=stop_at_300)
+    rec = run(prrr, Analytic(4, 2), 20_000, on_progress=stop_at_3000)  # 20 ms and more
     assert rec.interrupted
     n = rec.n_steps
-    assert 300 <= n < 1000
+    assert 3000 <= n < 20_000
     assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,) and rec.status.shape == (n,)
     x_des, _ = paper_circle(START).sample(rec.t[n : n + 1])
     np.testing.assert_allclose(rec.task_error[n], paper_fk(rec.q[n]) - x_des[0], atol=1e-14)

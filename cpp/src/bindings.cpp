@@ -155,14 +155,18 @@ NB_MODULE(_core, m) {
              return p.run(q0, dt, n, set, report);
            },
            nb::arg("q0"), nb::arg("dt"), nb::arg("n"), nb::arg("refresh"), nb::arg("report"),
-           "n steps of dt from q0 (Pipeline.run in cpp/src/core.hpp); ``report(k)`` about a "
-           "hundred times, true to stop");
+           "n steps of dt from q0 (Pipeline.run in cpp/src/core.hpp); ``report(k)`` at most "
+           "a hundred times and a thousand a second, and at the end; true to stop");
 
   nb::class_<Dynamics>(m, "Dynamics")
       .def("__init__",
            [](Dynamics* d, const std::string& archive, std::vector<int> contact_frames,
               bool flat_contacts) {
-             pinocchio::Model model = load_model(archive);
+             pinocchio::Model model;
+             {
+               nb::gil_scoped_release free;  // the archive's parse: runs in threads go on
+               model = load_model(archive);
+             }
              if (!contact_frames.empty() &&
                  (model.njoints < 2 || model.joints[1].shortname() != "JointModelFreeFlyer"))
                throw nb::value_error("contacts split the base's rows of a free-flyer robot");
@@ -190,6 +194,7 @@ NB_MODULE(_core, m) {
 
   nb::class_<Builder>(m, "Builder")
       .def(nb::init<const std::string&>(), nb::arg("model"),
+           nb::call_guard<nb::gil_scoped_release>(),
            "the parts on the model of pin.Model.saveToString()")
       .def_prop_ro("nq", [](const Builder& b) { return b.model.nq; })
       .def_prop_ro("nv", [](const Builder& b) { return b.model.nv; })

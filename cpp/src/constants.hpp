@@ -16,6 +16,10 @@ enum Status : int {
 // samples of the references set at a time: their temporaries stay below a megabyte however long
 // the run (sampled whole, 10^6 steps took 11 MB beyond the recorded arrays)
 constexpr int kChunk = 8192;
+// the least time between two of a run's reports [s]: a report takes the GIL, and runs in
+// threads side by side would otherwise wait on each other a hundred times a run; Ctrl-C still
+// stops a run within a millisecond or a hundredth of it
+constexpr double kReportSpacing = 1e-3;
 // a step's phases, timed: the kinematic state and the task rows; assembly (objective, box and
 // the method's own arithmetic); the numerical solver (the result's solver_time); integration;
 // recording the arrays

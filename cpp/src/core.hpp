@@ -336,7 +336,8 @@ class Pipeline : public StageFiller {
   }
   const VectorXd& task_error() const { return error_; }  // the last step's, stacked
   // n steps of dt from q0; ``refresh(k0, k1)`` sets the tasks' references to samples
-  // [k0, k1); ``report(k)`` about a hundred times, true to stop (Ctrl-C)
+  // [k0, k1); ``report(k)`` at most a hundred times and a thousand a second, and at the
+  // end; true to stop (Ctrl-C)
   Run run(const VectorXd& q0, double dt, int n, const std::function<void(int, int)>& refresh,
           const std::function<bool(int)>& report);
   Task& task(int index) { return *tasks_.at(index); }

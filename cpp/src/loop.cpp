@@ -139,6 +139,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
     return k - chunk;
   };
   const int report_every = std::max(1, n / 100);
+  auto reported = clock_type::now();
   for (int k = 0; k < n; ++k) {
     const StepResult& result = step(q, previous, dt, sample(k));
     run.task_error.row(k) = error_.transpose();
@@ -156,8 +157,13 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
     run.done = k + 1;
     for (int j = 0; j < 3; ++j) run.step_time(k, j) = phases[j];
     run.step_time(k, 3) = std::chrono::duration<double>(integrated - solved).count();
-    run.step_time(k, 4) = std::chrono::duration<double>(clock_type::now() - integrated).count();
-    if (k % report_every == 0 && report(k)) break;  // Ctrl-C: the steps done so far
+    const auto recorded = clock_type::now();
+    run.step_time(k, 4) = std::chrono::duration<double>(recorded - integrated).count();
+    if (k % report_every == 0 &&
+        std::chrono::duration<double>(recorded - reported).count() >= kReportSpacing) {
+      reported = recorded;
+      if (report(k)) break;  // Ctrl-C: the steps done so far
+    }
   }
   if (run.done == n) report(n);
   // the task error at the last sample

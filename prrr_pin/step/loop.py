@@ -89,7 +89,7 @@ def pipeline(
     """The core's pipeline of these parts, on the robot's own model (Pinocchio's archive of
     it: any model crosses, once per pipeline). The method comes last: a method of your own is
     built for the parts before it."""
-    builder = core.Builder(robot.model.saveToString())
+    builder = core.Builder(robot.archive)
     for part in (*tasks, *objective.terms, *limits.limits, method):
         add = in_core(part)
         if add is None:
@@ -109,7 +109,8 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
     """Run ``n`` steps of ``dt`` seconds from ``q0``. The path and orientation arrays of the
     recording are left empty (:meth:`prrr_pin.experiment.Experiment.simulate` fills them).
 
-    ``on_progress(k)`` is called about a hundred times in a run. Ctrl-C (KeyboardInterrupt,
+    ``on_progress(k)`` is called at most a hundred times and a thousand times a second, and
+    at the end (``k = n``). Ctrl-C (KeyboardInterrupt,
     or SIGTERM and SIGHUP: :mod:`prrr_pin.interrupts`) ends the run at the core's next report
     and returns the steps done so far, with ``interrupted`` set."""
     t = np.arange(n + 1, dtype=float) * dt
