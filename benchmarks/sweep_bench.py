@@ -1,13 +1,12 @@
 """The sweep benchmark of docs/benchmarks.md, ``python benchmarks/sweep_bench.py``: how many
-points a second a sweep runs with 1 and 2 Dask workers against the same points run one after
-another in one process (``run_experiment``, what ``prrr-pin run`` does, without its start-up),
-the engine's cost per point, and the client's and each worker's resident memory through a
-long sweep of short runs with their figures.
+points a second a sweep runs on two Dask workers keeping the table only and keeping the arrays,
+against the same points in one process (``simulate_many`` on one and two threads, and the
+whole of it there: build, runs, rows), the cluster's start, and the client's resident memory
+through a long sweep.
 
 Every point is the paper's drift-corrected circle (``configs/drift_corrected.yaml``) cut to
-``--steps`` steps, with its own task weight, written without figures or replay (the figures
-cost about a second a point, which would hide the engine). Wall times include the cluster's
-start and stop.
+``--steps`` steps, with its own task weight. Sweep rates are over the points once the cluster
+is up (the wall time of the whole call is given beside them).
 """
 
 from __future__ import annotations
@@ -19,11 +18,12 @@ from pathlib import Path
 
 import yaml
 
-from prrr_pin.app.outputs import Products, run_experiment
-from prrr_pin.app.sweep import Point, cluster, load_sweep, run_sweep
+from prrr_pin.app.outputs import summarize
+from prrr_pin.app.sweep import Point, cluster, load_sweep, row_of, run_sweep
+from prrr_pin.config import RobotConfig, config_of, read_yaml
+from prrr_pin.experiment import build, load_robot, simulate_many
 
 ROOT = Path(__file__).resolve().parents[1]
-PRODUCTS = Products(plots=False, replay=False)
 
 
 def rss_mb() -> float:
@@ -45,91 +45,97 @@ def sweep_points(folder: Path, n: int, steps: int) -> list[Point]:
     return load_sweep(folder / "sweep.yaml")
 
 
-def plain(points: list[Point], out: Path) -> float:
+def in_one_process(points: list[Point], threads: int) -> tuple[float, float]:
+    """(simulate_many's wall time alone, the wall time of build, runs and rows) [s], each
+    base read once and its robot loaded once, as on a sweep's worker."""
     start = time.perf_counter()
-    for point in points:
-        run_experiment(point.base, out / point.id, plots=False, replay=False,
-                       settings=point.settings)
-    return time.perf_counter() - start
+    read = {base: read_yaml(Path(base)) for base in {p.base for p in points}}
+    robots: dict[str, tuple] = {}
+
+    def robot(section: RobotConfig) -> tuple:
+        key = section.model_dump_json()
+        if key not in robots:
+            robots[key] = load_robot(section)
+        return robots[key][0], robots[key][1].copy()
+
+    exps = [build(config_of(*read[p.base], Path(p.base), p.settings)[0], robots=robot)
+            for p in points]
+    built = time.perf_counter()
+    recs = simulate_many(exps, threads)
+    ran = time.perf_counter()
+    for point, exp, rec in zip(points, exps, recs, strict=True):
+        row_of(point, summarize(exp, rec, 0.0, point.settings))
+    return ran - built, time.perf_counter() - start
 
 
-def swept(points: list[Point], out: Path, workers: int,
-          samples: list[tuple[int, float]] | None = None,
-          products: Products = PRODUCTS) -> list[dict]:
+def swept(points: list[Point], out: Path, keep: str, workers: int,
+          samples: list[tuple[int, float]] | None = None) -> tuple[float, list[dict]]:
+    """(wall time [s] of the whole call, the rows)."""
     def on_done(done: int, total: int) -> None:
-        if samples is not None and (done % max(1, total // 10) == 0 or done == total):
+        if samples is not None and (done % max(1, total // 10) < 50 or done == total):
             samples.append((done, rss_mb()))
 
     start = time.perf_counter()
-    result = run_sweep(points, out, products, workers=workers, say=lambda text: None,
+    result = run_sweep(points, out, keep, workers=workers, say=lambda text: None,
                        on_done=on_done)
+    assert len(result.rows) == len(points), "a point is missing"
     assert all(row["status"] == "done" for row in result.rows), "a point failed"
-    on_workers.append(sum(row["point_time_s"] for row in result.rows) / len(result.rows))
-    walls.append(time.perf_counter() - start)
-    return result.rows
-
-
-on_workers: list[float] = []  #: each sweep's mean time of a point on its worker [s]
-walls: list[float] = []  #: each sweep's wall time [s]
+    return time.perf_counter() - start, result.rows
 
 
 def main() -> None:
     args = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    args.add_argument("--points", type=int, default=40, help="points of the throughput runs")
+    args.add_argument("--points", type=int, default=2000, help="points of the throughput runs")
     args.add_argument("--steps", type=int, default=500, help="steps of each point")
-    args.add_argument("--memory-points", type=int, default=1000,
-                      help="points of the memory run (0: skip it)")
+    args.add_argument("--memory-points", type=int, default=10000,
+                      help="points of the memory run, the table kept (0: skip it)")
     options = args.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         points = sweep_points(folder, options.points, options.steps)
-        run_experiment(points[0].base, folder / "warm", plots=False, replay=False)
-        times = {"plain, one process": plain(points, folder / "plain")}
-        for workers in (1, 2):
-            swept(points, folder / f"sweep{workers}", workers)
-            times[f"sweep, {workers} worker{'s' * (workers > 1)}"] = walls[-1]
         n = len(points)
-        print(f"{n} points of {options.steps} steps (drift_qp on the PRRR), no figures\n")
-        print("| run | wall [s] | points/s | per point [ms] | a point on its worker [ms] |")
-        print("|---|---|---|---|---|")
-        inside = ["-", *(f"{1e3 * t:.0f}" for t in on_workers)]
-        for (name, wall), mean in zip(times.items(), inside, strict=True):
-            print(f"| {name} | {wall:.2f} | {n / wall:.2f} | {1e3 * wall / n:.0f} | {mean} |")
+        in_one_process(points[:20], 1)  # warm
         start = time.perf_counter()
-        with cluster(1, None):
+        with cluster(2, None):
             pass
         startup = time.perf_counter() - start
-        per_point = 1e3 * times["sweep, 1 worker"] / n
-        rest = per_point - 1e3 * startup / n - 1e3 * on_workers[0]
-        print(f"\nof a point's {per_point:.0f} ms with 1 worker: {1e3 * on_workers[0]:.0f} on the "
-              f"worker (the same point took {1e3 * times['plain, one process'] / n:.0f} in one "
-              f"process), {1e3 * startup / n:.0f} the cluster's start and stop "
-              f"({startup:.2f} s), {rest:.0f} the client's check of the point and Dask's "
-              "dispatch")
+        rows = []
+        for threads in (1, 2):
+            alone, whole = in_one_process(points, threads)
+            rows.append((f"one process, simulate_many, {threads} thread{'s' * (threads > 1)}",
+                         alone, n / alone, "-"))
+            rows.append((f"one process, build + simulate_many({threads}) + rows", whole,
+                         n / whole, "-"))
+        on_worker = {}
+        for keep in ("table", "arrays"):
+            wall, table = swept(points, folder / f"sweep-{keep}", keep, 2)
+            rows.append((f"sweep, 2 workers, --keep {keep}", wall - startup,
+                         n / (wall - startup), f"{wall:.2f}"))
+            on_worker[keep] = sum(row["point_time_s"] for row in table) / n
+        print(f"{n} points of {options.steps} steps (drift_qp on the PRRR); the local "
+              f"cluster's start and stop: {startup:.2f} s\n")
+        print("| run | wall [s] | points/s | whole call [s] |")
+        print("|---|---|---|---|")
+        for name, wall, rate, call in rows:
+            print(f"| {name} | {wall:.2f} | {rate:.0f} | {call} |")
+        print(f"\na point on its worker, from its settings to its row: "
+              f"{1e3 * on_worker['table']:.2f} ms with --keep table, "
+              f"{1e3 * on_worker['arrays']:.2f} ms with its files made; in one process, "
+              f"build, run and row: {1e3 * rows[1][1] / n:.2f} ms")
         if options.memory_points:
             (folder / "many").mkdir()
-            many = sweep_points(folder / "many", options.memory_points, 100)
+            many = sweep_points(folder / "many", options.memory_points, options.steps)
             samples: list[tuple[int, float]] = []
             before = rss_mb()
-            rows = swept(many, folder / "many" / "out", 2, samples,
-                         Products(plots=True, replay=False))
-            wall = walls[-1]
-            print(f"\n{len(many)} points of 100 steps with their figures, 2 workers: {wall:.1f} "
-                  f"s, {len(many) / wall:.1f} points/s; client resident memory [MB]:\n")
-            print("| points done | " + " | ".join(str(d) for d, _ in samples) + " |")
-            print("|---|" + "---|" * len(samples))
-            print(f"| before: {before:.0f} | " + " | ".join(f"{m:.0f}" for _, m in samples)
-                  + " |")
-            print("\neach worker's peak resident memory [MB] (it only grows: sorted, its n-th "
-                  "value is the peak after its n-th point):\n")
-            print("| worker | points | after 10 | after 100 | after the last | growth from the "
-                  "100th |")
-            print("|---|---|---|---|---|---|")
-            for worker in sorted({row["worker"] for row in rows}):
-                peaks = sorted(row["worker_peak_mb"] for row in rows if row["worker"] == worker)
-                at = peaks[min(99, len(peaks) - 1)]
-                print(f"| {worker} | {len(peaks)} | {peaks[min(9, len(peaks) - 1)]:.0f} | "
-                      f"{at:.0f} | {peaks[-1]:.0f} | {peaks[-1] - at:.1f} |")
+            wall, table = swept(many, folder / "many" / "out", "table", 2, samples)
+            print(f"\n{len(table)} points of {options.steps} steps, --keep table, 2 workers: "
+                  f"{wall:.1f} s, {len(many) / wall:.0f} points/s; every point in the table; "
+                  "client resident memory [MB]:\n")
+            print("| points done | before | " + " | ".join(str(d) for d, _ in samples) + " |")
+            print("|---|---|" + "---|" * len(samples))
+            print(f"| MB | {before:.0f} | " + " | ".join(f"{m:.0f}" for _, m in samples) + " |")
+            after_100 = next(m for d, m in samples if d >= 100)
+            print(f"\nfrom the 100th point to the last: {samples[-1][1] - after_100:+.1f} MB")
 
 
 if __name__ == "__main__":

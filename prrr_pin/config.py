@@ -310,6 +310,13 @@ def load_config(path: str | Path, settings: Mapping[str, Any] | None = None
     the result, headed by where it came from). Raises ConfigError."""
     path = Path(path).expanduser()
     data, text = read_yaml(path)
+    return config_of(data, text, path, settings)
+
+
+def config_of(data: Any, text: str, path: Path, settings: Mapping[str, Any] | None = None
+              ) -> tuple[ExperimentConfig, str]:
+    """:func:`load_config` of an experiment file ``path`` already read (``data`` parsed from
+    its ``text``). Raises ConfigError."""
     if settings:
         data = with_settings(data, settings)
         given = " ".join(f"--set {key}={json.dumps(value)}" for key, value in settings.items())

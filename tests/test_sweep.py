@@ -52,7 +52,7 @@ def test_the_table_is_what_the_points_give_one_by_one(tmp_path, capsys) -> None:
     short_base(tmp_path)
     sweep = sweep_file(tmp_path, grid=GRID, points=[{"ik.wt": -1.0}])
     out = tmp_path / "out"
-    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "2", "--no-plots",
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "2",
                  "--quiet"]) == 3  # one point failed
     err = capsys.readouterr().err
     assert "ik.wt: Input should be greater than 0 (got -1.0)" in err
@@ -88,7 +88,7 @@ def test_an_interrupted_sweep_resumes_with_the_missing_points(tmp_path, stop) ->
                                        "objective.1.wp": [0.0, 0.5]})
     out = tmp_path / "out"
     command = [sys.executable, "-m", "prrr_pin.app.cli", "sweep", str(sweep), "--out", str(out),
-               "--workers", "1", "--no-plots"]
+               "--workers", "1"]
     # its own process group, which Ctrl-C at a terminal signals whole (workers included)
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, start_new_session=True)
@@ -187,7 +187,7 @@ def test_a_point_with_failed_steps_is_marked_and_on_no_front(tmp_path, capsys) -
     sweep = sweep_file(tmp_path, points=[
         {"ik.method": "qp", "limits.2.scale": 0.01}, {"ik.wt": 100.0}, {"ik.wt": 1000.0}])
     out = tmp_path / "out"
-    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--no-plots",
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1",
                  "--quiet"]) == 3
     assert "3 done (1 with FAILED steps, on no front)" in capsys.readouterr().err
     table = pd.read_parquet(out / "sweep.parquet")
@@ -210,7 +210,8 @@ def test_a_worker_s_memory_stays_flat_from_point_to_point(tmp_path) -> None:
     short_base(tmp_path, duration=0.2)
     sweep = sweep_file(tmp_path, points=[{"ik.wt": 100.0 + i} for i in range(60)])
     out = tmp_path / "out"
-    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--quiet"]) == 0
+    assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--keep", "all",
+                 "--quiet"]) == 0
     peaks = np.sort(pd.read_parquet(out / "sweep.parquet")["worker_peak_mb"].to_numpy())
     assert len(peaks) == 60 and peaks[-1] - peaks[19] < 20.0, peaks[[0, 19, -1]]
 
@@ -262,3 +263,127 @@ def test_a_local_cluster_keeps_quiet_about_its_own_teardown() -> None:
     assert not _not_teardown(record(asyncio.CancelledError()))
     assert _not_teardown(record(ValueError("a bug")))
     assert _not_teardown(record(None))
+
+
+def _can_hide_folders() -> bool:
+    """Whether this machine lets a process see a folder as empty (a mount namespace: root,
+    or a user namespace)."""
+    try:
+        return subprocess.run(["unshare", "-m", "true"], capture_output=True,
+                              timeout=10).returncode == 0
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+
+
+def _apart(command: list[str], hidden: Path, cwd: Path, log: Path) -> subprocess.Popen:
+    """``command`` started in a mount namespace of its own where ``hidden`` is an empty
+    folder, in ``cwd``, its temporary files there too."""
+    script = f'mount -t tmpfs none "{hidden}" && test ! -e "{hidden}/base.yaml" && exec "$@"'
+    return subprocess.Popen(["unshare", "-m", "sh", "-c", script, "sh", *command], cwd=cwd,
+                            env={**os.environ, "TMPDIR": str(cwd)}, stdout=log.open("w"),
+                            stderr=subprocess.STDOUT, start_new_session=True)
+
+
+@pytest.mark.skipif(not _can_hide_folders(), reason="no mount namespace for the workers")
+def test_workers_that_cannot_see_the_client_s_folder_run_the_whole_sweep(tmp_path) -> None:
+    """A scheduler and two workers started apart from the client, each in a folder of its
+    own and a mount namespace where the client's folder (the base, its URDF, the output) is
+    empty: the table is complete and equal to the same points run one by one, the arrays are
+    kept in the client's folder, and a rerun after a point's row and folder are gone runs
+    that point alone."""
+    client = tmp_path / "client"
+    (client / "robot").mkdir(parents=True)
+    (client / "robot" / "arm.urdf").write_bytes((ROOT / "urdf" / "prrr.urdf").read_bytes())
+    data = yaml.safe_load(short_base(client).read_text())
+    data["robot"]["urdf"] = "robot/arm.urdf"  # relative to the base, in the hidden folder
+    (client / "base.yaml").write_text(yaml.safe_dump(data))
+    sweep = sweep_file(client, grid=GRID)
+    address_file = tmp_path / "scheduler.json"
+    started = []
+    try:
+        for name, module in [("scheduler", "dask_scheduler"), ("worker", "dask_worker")]:
+            own = tmp_path / name
+            own.mkdir()
+            extra = (["--host", "127.0.0.1", "--port", "0"] if name == "scheduler"
+                     else ["--nworkers", "2", "--nthreads", "1"])
+            started.append(_apart([sys.executable, "-m", f"distributed.cli.{module}",
+                                   "--scheduler-file", str(address_file), "--no-dashboard",
+                                   *extra],
+                                  client, own, tmp_path / f"{name}.log"))
+            deadline = time.monotonic() + 60
+            while name == "scheduler" and not address_file.exists():
+                assert time.monotonic() < deadline, (tmp_path / "scheduler.log").read_text()
+                time.sleep(0.1)
+        address = json.loads(address_file.read_text())["address"]
+        from distributed import Client
+
+        with Client(address, timeout=30) as probe:
+            probe.wait_for_workers(2, timeout=60)
+        out = client / "out"
+        command = ["sweep", str(sweep), "--out", str(out), "--scheduler", address, "--quiet"]
+        assert main(command) == 0
+        table = pd.read_parquet(out / "sweep.parquet")
+        assert len(table) == 6 and set(table.status) == {"done"}
+        assert table["worker"].nunique() == 2
+        for _, row in table.iterrows():
+            single = tmp_path / "single" / row["point"]
+            assert main(["run", str(client / "base.yaml"), "--set", f"ik.wt={row['ik.wt']}",
+                         "--set", f"objective.1.wp={row['objective.1.wp']}", "--out",
+                         str(single), "--quiet", "--no-plots", "--no-replay"]) == 0
+            expected = timeless(flat_metrics(read_run(single)[1]))
+            assert {k: row[k] for k in expected} == pytest.approx(expected, rel=0, abs=0)
+            rec, summary = read_run(out / "runs" / row["point"])
+            assert np.array_equal(rec.q, read_run(single)[0].q)
+            assert summary["config"]["robot"]["urdf"] == str(client / "robot" / "arm.urdf")
+        gone = table.iloc[0]["point"]
+        kept = {p: (out / "runs" / p / "summary.json").stat().st_mtime_ns for p in table.point}
+        for rows in (out / "rows").glob(f"{gone}-*.json"):
+            rows.unlink()
+        for path in sorted((out / "runs" / gone).iterdir()):
+            path.unlink()
+        assert main(command) == 0
+        assert len(pd.read_parquet(out / "sweep.parquet")) == 6
+        again = {p: (out / "runs" / p / "summary.json").stat().st_mtime_ns for p in table.point}
+        assert [p for p in kept if again[p] != kept[p]] == [gone]
+    finally:
+        for process in started:
+            os.killpg(process.pid, signal.SIGTERM)
+        for process in started:
+            process.wait(timeout=30)
+
+
+def test_a_sweep_to_a_storage_url_keeps_its_table_and_resumes_from_it(tmp_path, capsys) -> None:
+    """``--out memory://...`` (an fsspec URL: the client writes everything) with ``--keep
+    table``: the table and the stored rows, no run folder; a rerun runs nothing."""
+    import fsspec
+
+    short_base(tmp_path)
+    sweep = sweep_file(tmp_path, grid=GRID)
+    url = f"memory://{tmp_path.name}/out"
+    command = ["sweep", str(sweep), "--out", url, "--keep", "table", "--workers", "1"]
+    assert main(command) == 0
+    fs = fsspec.filesystem("memory")
+    root = f"/{tmp_path.name}/out"
+    names = {path.rsplit("/", 1)[-1] for path in fs.ls(root, detail=False)}
+    assert names == {"rows", "sweep.parquet", "sweep.csv", "pareto.png", "sweep.md"}
+    table = pd.read_csv(fs.open(f"{root}/sweep.csv"))
+    assert len(table) == 6 and set(table.status) == {"done"}
+    capsys.readouterr()
+    assert main(command) == 0
+    assert "6 points, 6 done, 6 of them from an earlier run" in capsys.readouterr().out
+    again = pd.read_csv(fs.open(f"{root}/sweep.csv"))
+    assert again["energy.positive_work"].tolist() == table["energy.positive_work"].tolist()
+    assert main([*command[:-4], "--keep", "everything"]) == 2
+    assert "--keep everything: one of table, arrays, all" in capsys.readouterr().err
+
+
+def test_keep_all_brings_each_point_s_figures_and_replay(tmp_path) -> None:
+    short_base(tmp_path)
+    sweep = sweep_file(tmp_path, points=[{"ik.wt": 100.0}])
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--out", str(out), "--keep", "all", "--workers", "1",
+                 "--quiet"]) == 0
+    (run,) = (out / "runs").iterdir()
+    assert (run / "replay.html").stat().st_size > 10_000
+    assert (run / "plots" / "joint_velocities.png").is_file()
+    assert read_run(run)[1]["sweep"]["point"] == run.name

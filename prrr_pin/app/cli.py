@@ -135,22 +135,25 @@ def parser() -> argparse.ArgumentParser:
                           help="a URDF file or an example-robot-data name (ur5, ...)")
     sweep = sub.add_parser("sweep", help="run a sweep file's points on Dask, tabulate them",
                            description="Run every point of a sweep file as an experiment "
-                           "(DIR/runs/<point>) on a Dask cluster, and write DIR/sweep.parquet, "
-                           "sweep.csv, pareto.png and sweep.md. A rerun into the same DIR runs "
-                           "only the points not done.")
+                           "on a Dask cluster, keep what --keep asks of each (DIR/runs/<point>), "
+                           "and write DIR/sweep.parquet, sweep.csv, pareto.png and sweep.md. A "
+                           "rerun into the same DIR runs only the points not done.")
     sweep.add_argument("sweep", type=_path, help="sweep YAML file")
     sweep.add_argument("--out", required=True, type=_path, metavar="DIR",
-                       help="the sweep's folder")
+                       help="the sweep's folder, or a storage URL (s3://bucket/sweep, ...: "
+                       "fsspec and the protocol's package)")
+    sweep.add_argument("--keep", default="arrays", metavar="table|arrays|all",
+                       help="what is kept of each point besides its row in the table: nothing "
+                       "(table), its arrays, summary and config (arrays, the default), or "
+                       "those and its figures and replay (all)")
     sweep.add_argument("--workers", type=_count, metavar="N",
                        help="worker processes of the local cluster (default: one per core)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="a running Dask scheduler (tcp://host:8786) instead of a local "
-                       "cluster; its workers must see the same files")
+                       "cluster; its workers need none of this machine's files")
     sweep.add_argument("--timeout", type=_seconds, metavar="SECONDS",
                        help="how long to wait for --scheduler to answer (default: "
                        "prrr_pin.app.sweep.CONNECT_TIMEOUT, 10 s)")
-    sweep.add_argument("--replay", action="store_true", help="write each point's replay.html")
-    sweep.add_argument("--no-plots", action="store_true", help="no figures in the points' folders")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar, no report")
     sub.add_parser("examples", help="list the shipped experiment files (prrr:NAME)",
                    description="List the experiment files that ship with prrr_pin.")

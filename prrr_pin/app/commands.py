@@ -317,13 +317,13 @@ def cmd_schema(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    from .store import Store
     from .sweep import load_sweep, run_sweep
     from .sweep_table import with_failed_steps, write_pareto, write_table
 
     points = load_sweep(Path(args.sweep))
     settings = list(dict.fromkeys(key for point in points for key in point.settings))
-    products = Products(plots=not args.no_plots, replay=args.replay)
-    out = Path(args.out)
+    out = Store(args.out)
     visible = not args.quiet and sys.stderr.isatty()
     with tqdm(desc="sweep", unit="point", disable=not visible, leave=False) as bar:
 
@@ -335,8 +335,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             if text.startswith("point ") or not args.quiet:  # an invalid point, always
                 bar.write(text, file=sys.stderr)
 
-        result = run_sweep(points, out, products, args.workers, args.scheduler, say, on_done,
-                           args.timeout)
+        result = run_sweep(points, args.out, args.keep, args.workers, args.scheduler, say,
+                           on_done, args.timeout)
     frame = write_table(out, result.rows, settings)
     write_pareto(out, frame, settings)
     done = int((frame["status"] == "done").sum())

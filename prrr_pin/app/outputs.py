@@ -8,6 +8,7 @@ import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
+from functools import cache
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -91,9 +92,10 @@ def prepare(config: ExperimentConfig | str | Path, products: Products = EVERYTHI
     return exp, text, label
 
 
+@cache
 def versions() -> dict[str, str | None]:
     """The versions of prrr_pin and of the packages its results depend on (None: not
-    installed)."""
+    installed), read once per process (the package metadata: 2 ms)."""
     found: dict[str, str | None] = {"prrr_pin": __version__}
     for package in RECORDED_VERSIONS:
         try:
@@ -127,7 +129,7 @@ def summarize(exp: Experiment, rec: Recording, wall_time: float,
         "notes": list(exp.notes),  # what the run did that its config does not say
         "interrupted": rec.interrupted or stop.requested,
         "steps_planned": exp.config.trajectory.n_steps,
-        "versions": versions(),
+        "versions": dict(versions()),
         "metrics": figures,
     }
 

@@ -149,14 +149,10 @@ def write_whole(path: Path, write: Callable[[BinaryIO], object]) -> None:
 URDF_COPY = "robot.urdf"
 
 
-def write_run(
-    out_dir: Path, rec: Recording, summary: dict[str, Any], config_text: str,
-    urdf: Path | None = None,
-) -> None:
-    """Write the files of a run into ``out_dir`` (created if needed), with a copy of ``urdf``.
-    The npz's ``joint_names`` name the columns of qdot (and of q but a free-flyer base's seven:
-    its position and quaternion); ``status_names[k]`` is the name of status code k."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+def run_arrays(rec: Recording, summary: dict[str, Any]) -> dict[str, np.ndarray]:
+    """The arrays of a run's trajectory.npz. Its ``joint_names`` name the columns of qdot (and
+    of q but a free-flyer base's seven: its position and quaternion); ``status_names[k]`` is
+    the name of status code k."""
     arrays = {name: getattr(rec, name) for name in ARRAYS}
     if rec.energy is not None:
         arrays |= {name: getattr(rec.energy, name) for name in ENERGY_ARRAYS}
@@ -166,16 +162,45 @@ def write_run(
         arrays |= {name: getattr(rec.contacts, name) for name in CONTACT_ARRAYS}
     arrays["joint_names"] = np.array(summary["joint_names"], dtype=str)
     arrays["status_names"] = np.array([s.name for s in sorted(Status)], dtype=str)
+    return arrays
+
+
+def write_run(
+    out_dir: Path, rec: Recording, summary: dict[str, Any], config_text: str,
+    urdf: Path | None = None,
+) -> None:
+    """Write the files of a run into ``out_dir`` (created if needed), with a copy of ``urdf``:
+    :func:`run_files`, the arrays streamed to the disk."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    arrays = run_arrays(rec, summary)
     write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
-    write_whole(out_dir / "config.yaml", lambda f: f.write(config_text.encode()))
+    for name, data in run_files(None, summary, config_text, urdf).items():
+        write_whole(out_dir / name, lambda f, data=data: f.write(data))
+
+
+def run_files(rec: Recording | None, summary: dict[str, Any], config_text: str,
+              urdf: Path | None = None) -> dict[str, bytes]:
+    """A run's files by name, as :func:`write_run` writes them (without trajectory.npz where
+    ``rec`` is None), the summary last: a folder with a summary has all its files."""
+    files = {}
+    if rec is not None:
+        buffer = io.BytesIO()
+        np.savez(buffer, **run_arrays(rec, summary))
+        files["trajectory.npz"] = buffer.getvalue()
+    files["config.yaml"] = config_text.encode()
     if urdf is not None:
-        text = urdf.read_bytes()
-        write_whole(out_dir / URDF_COPY, lambda f: f.write(text))
-    write_summary(out_dir, summary)  # last: a folder with a summary has all its arrays
+        files[URDF_COPY] = urdf.read_bytes()
+    files["summary.json"] = summary_text(summary).encode()
+    return files
+
+
+def summary_text(summary: dict[str, Any]) -> str:
+    """summary.json's text."""
+    return json.dumps(summary, indent=2, default=str) + "\n"
 
 
 def write_summary(out_dir: Path, summary: dict[str, Any]) -> None:
-    text = json.dumps(summary, indent=2, default=str) + "\n"
+    text = summary_text(summary)
     write_whole(out_dir / "summary.json", lambda f: f.write(text.encode()))
 
 

@@ -1,11 +1,15 @@
 """Parameter sweeps on Dask: a sweep file names its base experiments and its points (a grid,
 seeded random samples, an explicit list), each point the base with ``--set``-style settings.
-Every point is checked before anything runs; each runs as a normal experiment into
-``DIR/runs/<point>/`` on a Dask cluster (a LocalCluster of worker processes, or a running
-scheduler), and the sweep's table holds a row per point (:mod:`prrr_pin.app.sweep_table`).
+Every point is checked before anything runs; the points run in batches on a Dask cluster (a
+LocalCluster of worker processes, or a running scheduler) whose workers need nothing of the
+client's disk: what the points read travels through Dask, once per worker, and each worker
+keeps the robots it loaded. Their rows, and the files a sweep keeps of each point
+(``--keep``: the row alone, the run's arrays, or its figures and replay too), come back the
+same way; the client writes them to its folder or a storage URL (``DIR/runs/<point>/``), and
+the sweep's table holds a row per point (:mod:`prrr_pin.app.sweep_table`).
 
-A point is done when its summary is written and the run was not interrupted; a rerun into the
-same folder runs only the points not done, and Ctrl-C keeps every point done."""
+A point is done when its row is stored (with its run folder whole where files are kept); a
+rerun into the same folder runs only the points not done, and Ctrl-C keeps every point done."""
 
 from __future__ import annotations
 
@@ -18,9 +22,9 @@ import logging
 import math
 import os
 import resource
-import shutil
 import signal
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -31,16 +35,25 @@ from typing import Annotated, Any
 import numpy as np
 from pydantic import Field, Strict
 
-from ..config import read_yaml, validated
-from ..errors import ConfigError, PrrrPinError, first_line
+from .. import interrupts
+from ..config import RobotConfig, config_of, read_yaml, validated
+from ..errors import ConfigError, InputError, PrrrPinError, first_line
+from ..experiment import build, load_robot
 from ..extras import EXTRAS, require
+from ..robot import Robot
 from ..schema import FiniteFloat, PositiveFloat, Section, Text
 from . import shipped
-from .outputs import Products, prepare, run_experiment
-from .results import ResultsError, flat_metrics
+from .bundle import Bundle, files_read
+from .outputs import Products, summarize, write_results
+from .results import ResultsError, flat_metrics, run_files
+from .store import Store
 
-#: what a sweep's folder holds: the runs, the table, the figure and the Pareto table
-WRITTEN = frozenset({"runs", "sweep.parquet", "sweep.csv", "pareto.png", "sweep.md"})
+#: what a sweep's folder holds: the runs, the rows as they came, the table, the figure and
+#: the Pareto table
+WRITTEN = frozenset({"runs", "rows", "sweep.parquet", "sweep.csv", "pareto.png", "sweep.md"})
+#: what a sweep keeps of each point (--keep): its row alone; its run folder's arrays,
+#: summary and config; those and its figures and replay
+KEEPS = ("table", "arrays", "all")
 
 
 class RandomPoints(Section):
@@ -128,7 +141,7 @@ def row_of(point: Point, summary: dict[str, Any] | None, error: str = "",
            worker: str = "") -> dict[str, Any]:
     """The table's row of a point: id, base, its settings (a column per dotted key),
     ``status`` (done, or failed with the one-line ``error``), ``worker`` and every metric of
-    its summary (:func:`prrr_pin.app.results.flat_metrics`); :func:`run_point` adds
+    its summary (:func:`prrr_pin.app.results.flat_metrics`); :func:`run_batch` adds
     ``point_time_s``, the point's whole time on its worker [s] (check, run, files), and
     ``worker_peak_mb``, the worker's peak resident memory after it [MB]."""
     row: dict[str, Any] = {"point": point.id, "base": point.base}
@@ -154,18 +167,81 @@ def _worker() -> str:
         return f"local-{os.getpid()}"
 
 
-def run_point(point: Point, run_dir: str, products: Products) -> dict[str, Any]:
-    """Run one point into ``run_dir`` (on a Dask worker): its table row. A run that cannot
-    be made is a failed row, never an exception."""
-    worker, start = _worker(), time.perf_counter()
-    try:
-        _, summary = run_experiment(
-            point.base, run_dir, plots=products.plots, replay=products.replay,
-            settings=point.settings, extra={"sweep": {"point": point.id, "worker": worker}})
-    except PrrrPinError as exc:
-        return row_of(point, None, str(exc), worker)
-    return row_of(point, summary, worker=worker) | {"point_time_s": time.perf_counter() - start,
-                                                    "worker_peak_mb": _peak_mb()}
+@dataclass(frozen=True)
+class Bases:
+    """What every point of a sweep reads, sent once to each worker: each base experiment
+    file's parsed content and text, and the files the points' configs read
+    (:class:`~prrr_pin.app.bundle.Bundle`)."""
+
+    read: dict[str, tuple[Any, str]]  #: base -> (its parsed YAML, its text)
+    files: Bundle
+
+
+#: per worker process: the robots loaded (by their ``robot`` section, its files by content)
+#: and the bundles unpacked; a few robots at a time
+_ROBOTS: dict[str, tuple[Robot, np.ndarray]] = {}
+_KEPT_ROBOTS = 8
+_UNPACKED: dict[str, Path] = {}
+
+
+def _robot(section: RobotConfig) -> tuple[Robot, np.ndarray]:
+    """The robot of a ``robot`` section and its default start, loaded once per worker."""
+    key = section.model_dump_json()
+    if key not in _ROBOTS:
+        if len(_ROBOTS) >= _KEPT_ROBOTS:
+            _ROBOTS.pop(next(iter(_ROBOTS)))
+        _ROBOTS[key] = load_robot(section)
+    robot, start = _ROBOTS[key]
+    return robot, start.copy()
+
+
+def run_batch(points: list[Point], bases: Bases, keep: str) -> list[tuple[dict[str, Any],
+                                                                        dict[str, bytes]]]:
+    """Run points on a worker that needs no file of the client's: for each, its table row
+    and the files it keeps (none for ``table``; a run folder's, by name, for ``arrays`` and
+    ``all``). A point that cannot be made is a failed row, never an exception."""
+    worker = _worker()
+    digest = bases.files.digest
+    if digest not in _UNPACKED:
+        _UNPACKED[digest] = bases.files.unpacked()
+    root = _UNPACKED[digest]
+    products = Products(plots=keep == "all", replay=keep == "all")
+    out = []
+    for point in points:
+        start = time.perf_counter()
+        try:
+            row, files = _run_point(point, bases, root, products, keep, worker)
+        except PrrrPinError as exc:
+            out.append((row_of(point, None, str(exc), worker), {}))
+            continue
+        out.append((row | {"point_time_s": time.perf_counter() - start,
+                           "worker_peak_mb": _peak_mb()}, files))
+    return out
+
+
+def _run_point(point: Point, bases: Bases, root: Path, products: Products, keep: str,
+               worker: str) -> tuple[dict[str, Any], dict[str, bytes]]:
+    data, text = bases.read[point.base]
+    config, text = config_of(data, text, Path(point.base), point.settings)
+    exp = build(bases.files.placed(config, root), point.base, robots=_robot)
+    products.check(exp)
+    start = time.perf_counter()
+    rec = exp.run()
+    summary = summarize(exp, rec, time.perf_counter() - start, point.settings)
+    summary |= {"config": config.model_dump(mode="json"),  # its files as the client names them
+                "sweep": {"point": point.id, "worker": worker}}
+    row = row_of(point, summary, worker=worker)
+    if keep == "table":
+        return row, {}
+    if not products.plots and not products.replay:
+        return row, run_files(rec, summary, text, exp.robot.urdf)
+    with tempfile.TemporaryDirectory(prefix="prrr_pin-point-") as scratch:
+        folder = Path(scratch)
+        write_results(folder, exp, rec, summary, text, folder.name, products)
+        files = {str(path.relative_to(folder)): path.read_bytes()
+                 for path in sorted(folder.rglob("*")) if path.is_file()}
+    files["summary.json"] = files.pop("summary.json")  # last: a folder with it is whole
+    return row, files
 
 
 def _peak_mb() -> float:
@@ -175,19 +251,26 @@ def _peak_mb() -> float:
     return peak / 1e6 if sys.platform == "darwin" else peak / 1e3  # bytes there, KiB else
 
 
-def finished(run_dir: Path) -> dict[str, Any] | None:
-    """The summary of a point's folder if the point is done: its summary written, the run
-    not interrupted."""
+def finished(text: bytes | None) -> dict[str, Any] | None:
+    """A point's summary (its text, None where there is none) if the point is done: the
+    run not interrupted."""
     try:
-        summary = json.loads((run_dir / "summary.json").read_text())
-    except (OSError, ValueError):
+        summary = json.loads(text) if text is not None else None
+    except ValueError:
         return None
-    return None if summary.get("interrupted", True) else summary
+    return None if not isinstance(summary, dict) or summary.get("interrupted", True) else summary
 
 
-def check_folder(out: Path) -> None:
-    """Refuse a sweep folder that is a file or holds what prrr_pin does not write there.
-    Raises ResultsError."""
+def check_folder(store: Store) -> None:
+    """Refuse a sweep folder that is a file or holds what prrr_pin does not write there, or
+    (a local one) cannot be written. Raises ResultsError."""
+    if store.root is None:
+        foreign = [name for name in store.names() if name not in WRITTEN]
+        if foreign:
+            raise ResultsError(f"{store}: holds {foreign[0]}, which a sweep did not write "
+                               "(pick a new location, or the same sweep's to resume)")
+        return
+    out = store.root
     if out.exists() and not out.is_dir():
         raise ResultsError(f"{out}: is a file, not a folder for a sweep")
     entries = list(out.iterdir()) if out.is_dir() else []
@@ -209,8 +292,6 @@ def check_folder(out: Path) -> None:
         for folder in new:
             with contextlib.suppress(OSError):
                 folder.rmdir()
-    for stale in (out / "runs").glob(".*.partial-*"):  # a run cut off by an earlier stop
-        shutil.rmtree(stale, ignore_errors=True)
 
 
 #: how long a sweep waits for a scheduler given by its address [s], by default
@@ -285,72 +366,135 @@ class SweepRun:
     interrupted: bool
 
 
+#: the most points a worker is handed at once, and how many hand-outs each worker gets at
+#: least (a batch is about a tenth of a second of 500-step points: dispatch costs a
+#: millisecond a hand-out, and Ctrl-C waits for nothing longer)
+BATCH = 50
+HANDOUTS_PER_WORKER = 4
+
+
 def run_sweep(
-    points: list[Point], out: Path, products: Products, workers: int | None = None,
+    points: list[Point], out: str | Path, keep: str = "arrays", workers: int | None = None,
     scheduler: str | None = None, say: Callable[[str], None] = print,
     on_done: Callable[[int, int], None] | None = None, timeout: float | None = None,
 ) -> SweepRun:
-    """Check every point, then run those not done on a Dask cluster; ``say`` reports the
-    invalid points and the dashboard, ``on_done(finished, total)`` counts the points as they
-    end; ``timeout`` [s] bounds the wait for ``scheduler``. Raises PrrrPinError before
-    anything runs (a folder that cannot take the sweep, a missing extra, a scheduler not
-    reached)."""
+    """Check every point, then run those not done on a Dask cluster, in batches; ``out`` is
+    a folder or a storage URL (:class:`~prrr_pin.app.store.Store`), written by this process
+    alone: the workers get what the points read through Dask and send back their rows and
+    the files ``keep`` asks for (:data:`KEEPS`). ``say`` reports the invalid points and the
+    dashboard, ``on_done(finished, total)`` counts the points as they end; ``timeout`` [s]
+    bounds the wait for ``scheduler``. Raises PrrrPinError before anything runs (a folder
+    that cannot take the sweep, a missing extra, a scheduler not reached)."""
     require("sweep", [("sweep", module, "") for module in EXTRAS["sweep"]])
-    check_folder(out)
-    rows, pending, skipped = [], [], 0
-    for point in points:
-        row = _done_row(point, out)
-        if row is not None:
-            rows.append(row)
-            skipped += 1
-            continue
-        try:
-            prepare(point.base, products, point.settings)
-        except PrrrPinError as exc:
-            say(f"point {point.id}: {exc}")
-            rows.append(row_of(point, None, str(exc)))
-            continue
-        pending.append(point)
+    if keep not in KEEPS:
+        raise InputError(f"--keep {keep}: one of {', '.join(KEEPS)}")
+    store = Store(out)
+    check_folder(store)
+    done_before = _done_rows(store, keep, points)
+    rows, pending = list(done_before.values()), []
+    bases = _checked(points, done_before, keep, say, rows, pending)
+    skipped = len(done_before)
     if not pending:
         return SweepRun(rows, skipped, False)
     from distributed import as_completed
 
     interrupted = False
     with cluster(workers, scheduler, timeout) as client:
-        say(f"dask: {len(client.scheduler_info()['workers'])} workers, dashboard at "
-            f"{client.dashboard_link}")
-        futures = {client.submit(run_point, point, str(out / "runs" / point.id), products,
-                                 key=f"point-{point.id}", pure=False): point
-                   for point in pending}
+        n_workers = len(client.scheduler_info()["workers"])
+        say(f"dask: {n_workers} workers, dashboard at {client.dashboard_link}")
+        sent = client.scatter(bases, broadcast=True, hash=True)
+        size = max(1, min(BATCH, math.ceil(len(pending) / (HANDOUTS_PER_WORKER * n_workers))))
+        futures = {}
+        for i in range(0, len(pending), size):
+            batch = pending[i : i + size]
+            futures[client.submit(run_batch, batch, sent, keep, pure=False,
+                                  key=f"points-{batch[0].id}-{len(batch)}")] = batch
         done = 0
         try:
             for future in as_completed(futures):
-                point = futures[future]  # pending until its row is in: a stop while its
-                try:  # result comes back leaves it to the folder's summary below
-                    row = future.result()
-                except Exception as exc:  # a bug in a run: a failed point, not a stop
-                    row = row_of(point, None, f"{type(exc).__name__}: {first_line(exc)}")
-                rows.append(row)
-                del futures[future]
+                batch = futures.pop(future)
+                try:
+                    outcomes = future.result()
+                except Exception as exc:  # a bug in a run: failed points, not a stop
+                    error = f"{type(exc).__name__}: {first_line(exc)}"
+                    outcomes = [(row_of(point, None, error), {}) for point in batch]
                 future.release()
-                done += 1
+                with interrupts.deferred() as stop:  # a stop waits for the batch's files
+                    rows += _kept(store, outcomes)
+                done += len(batch)
                 if on_done is not None:
                     on_done(done, len(pending))
+                if stop.requested:
+                    raise KeyboardInterrupt
         except KeyboardInterrupt:
             interrupted = True
             client.cancel(list(futures))
-    # a point whose run was written as the sweep stopped is done all the same (once: a stop
-    # between its row and its removal from the pending ones leaves it in both)
-    tabulated = {row["point"] for row in rows}
-    rows += [row for point in futures.values() if point.id not in tabulated
-             and (row := _done_row(point, out)) is not None]
     return SweepRun(rows, skipped, interrupted)
 
 
-def _done_row(point: Point, out: Path) -> dict[str, Any] | None:
-    """The row of a point done in ``out``, from its summary; None if it is not done."""
-    summary = finished(out / "runs" / point.id)
-    if summary is None:
-        return None
-    return row_of(point, summary, worker=summary.get("sweep", {}).get("worker", ""))
+def _checked(points: list[Point], done: dict[str, dict[str, Any]], keep: str,
+             say: Callable[[str], None], rows: list[dict[str, Any]], pending: list[Point]
+             ) -> Bases:
+    """Check the points not ``done`` (each one's config, and a whole build of each base's
+    first, products included): the valid ones into ``pending``, a failed row for each other
+    into ``rows``; what the valid ones read."""
+    products = Products(plots=keep == "all", replay=keep == "all")
+    read: dict[str, tuple[Any, str]] = {}
+    files: dict[Path, None] = {}
+    built: set[str] = set()
+    for point in points:
+        if point.id in done:
+            continue
+        try:
+            if point.base not in read:
+                read[point.base] = read_yaml(Path(point.base))
+            config, _ = config_of(*read[point.base], Path(point.base), point.settings)
+            if point.base not in built:
+                products.check(build(config, point.base))
+                built.add(point.base)
+            files |= dict.fromkeys(files_read(config))
+        except PrrrPinError as exc:
+            say(f"point {point.id}: {exc}")
+            rows.append(row_of(point, None, str(exc)))
+            continue
+        pending.append(point)
+    return Bases(read, Bundle.of(files))
 
+
+def _kept(store: Store, outcomes: list[tuple[dict[str, Any], dict[str, bytes]]]
+          ) -> list[dict[str, Any]]:
+    """The rows of a batch, its points' files stored first (each run's summary last), then
+    its rows (what a resume reads)."""
+    rows = []
+    for row, files in outcomes:
+        for name, data in files.items():
+            store.put(f"runs/{row['point']}/{name}", data)
+        rows.append(row)
+    text = json.dumps(rows, default=str)
+    store.put(f"rows/{rows[0]['point']}-{len(rows)}.json", text.encode())
+    return rows
+
+
+def _done_rows(store: Store, keep: str, points: list[Point]) -> dict[str, dict[str, Any]]:
+    """The rows of the points an earlier run of the sweep into ``store`` did, by point: its
+    stored rows, and where ``keep`` asks for files, only those whose run folder is whole (a
+    whole folder alone, of a sweep from before the rows were stored, counts too)."""
+    found: dict[str, dict[str, Any]] = {}
+    for name in store.names("rows"):
+        try:
+            stored = json.loads(store.read(f"rows/{name}") or b"[]")
+        except ValueError:  # cut off by a crash: its points run again
+            continue
+        found |= {row["point"]: row for row in stored if row.get("status") == "done"}
+    if keep == "table":
+        return {point.id: found[point.id] for point in points if point.id in found}
+    done = {}
+    folders = set(store.names("runs"))
+    for point in points:
+        if point.id not in folders:
+            continue
+        summary = finished(store.read(f"runs/{point.id}/summary.json"))
+        if summary is not None:
+            done[point.id] = found.get(point.id) or row_of(
+                point, summary, worker=summary.get("sweep", {}).get("worker", ""))
+    return done

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from .results import write_whole
+from .store import Store
 
 TRACKING = ("tracking_error_rms", "tracking error RMS [m]")
 #: the energies traded against tracking: (column, axis label)
@@ -82,27 +82,24 @@ def with_failed_steps(frame: Any) -> Any:
     return done & (frame["status_counts.FAILED"].fillna(0) > 0)
 
 
-def write_table(out: Path, rows: Sequence[dict[str, Any]], settings: Sequence[str]) -> Any:
+def write_table(out: Store, rows: Sequence[dict[str, Any]], settings: Sequence[str]) -> Any:
     """``sweep.parquet`` and ``sweep.csv`` of the rows; returns the table (pandas)."""
     import pandas as pd
 
     frame = pd.DataFrame(list(rows), columns=columns(rows, settings))
     frame = frame.sort_values("point", kind="stable").reset_index(drop=True)
-    out.mkdir(parents=True, exist_ok=True)
-    write_whole(out / "sweep.parquet", lambda f: frame.to_parquet(f, index=False))
-    text = frame.to_csv(index=False, lineterminator="\n")
-    write_whole(out / "sweep.csv", lambda f: f.write(text.encode()))
+    out.write("sweep.parquet", lambda f: frame.to_parquet(f, index=False))
+    out.put("sweep.csv", frame.to_csv(index=False, lineterminator="\n").encode())
     return frame
 
 
-def write_pareto(out: Path, frame: Any, settings: Sequence[str]) -> int:
+def write_pareto(out: Store, frame: Any, settings: Sequence[str]) -> int:
     """``pareto.png`` and ``sweep.md`` from the done points; returns how many there are."""
     fig, lines, done = pareto(frame, settings)
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110)
-    write_whole(out / "pareto.png", lambda f: f.write(buffer.getvalue()))
-    text = "\n".join(lines) + "\n"
-    write_whole(out / "sweep.md", lambda f: f.write(text.encode()))
+    out.put("pareto.png", buffer.getvalue())
+    out.put("sweep.md", ("\n".join(lines) + "\n").encode())
     return done
 
 

@@ -1,0 +1,107 @@
+"""The files an experiment reads, carried by content to Dask workers that share no disk with
+the client: the files its resolved config names (a URDF, an SRDF, a limit's mesh files) and
+the meshes a URDF names by a relative or ``package://`` path. A worker writes a bundle once,
+under a folder of its own that mirrors the client's paths, so that a URDF's mesh names resolve
+there as they did on the client. (A mesh named by an absolute path is read where it lies: the
+workers must see it.)"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import tempfile
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..config import ExperimentConfig, parse_config
+
+#: a URDF's file names (its meshes)
+FILENAME = re.compile(r'filename\s*=\s*"([^"]+)"')
+PACKAGE = "package://"
+
+
+def paths_in(config: ExperimentConfig) -> list[Path]:
+    """Every file a resolved config names, in order, each once (its paths are absolute)."""
+    found: list[Path] = []
+    _mapped(config.model_dump(), lambda path: found.append(path) or path)
+    return list(dict.fromkeys(found))
+
+
+def moved(config: ExperimentConfig, move: Callable[[Path], Path]) -> ExperimentConfig:
+    """``config`` with each file it names at ``move(path)``."""
+    return parse_config(_mapped(config.model_dump(), lambda path: str(move(path))), "config")
+
+
+def _mapped(value: Any, move: Callable[[Path], Any]) -> Any:
+    if isinstance(value, Path):
+        return move(value)
+    if isinstance(value, dict):
+        return {key: _mapped(item, move) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_mapped(item, move) for item in value]
+    return value
+
+
+def meshes_of(urdf: Path) -> list[Path]:
+    """The files a URDF names by a relative path (from its folder) or a ``package://`` one
+    (found from its folder up, as the robot's geometry is read), those that exist."""
+    found = []
+    for name in FILENAME.findall(urdf.read_text(encoding="utf-8", errors="replace")):
+        if name.startswith(PACKAGE):
+            rest = name[len(PACKAGE):]
+            found += [d / rest for d in urdf.resolve().parents if (d / rest).is_file()][:1]
+        elif not Path(name.removeprefix("file://")).is_absolute():
+            found.append((urdf.parent / name).resolve())
+    return [path for path in found if path.is_file()]
+
+
+def files_read(config: ExperimentConfig) -> list[Path]:
+    """The files a run of ``config`` reads from the client's disk."""
+    named = [path for path in paths_in(config) if path.is_file()]
+    meshes = [mesh for path in named if path.suffix.lower() == ".urdf" for mesh in meshes_of(path)]
+    return list(dict.fromkeys([*named, *meshes]))
+
+
+@dataclass(frozen=True)
+class Bundle:
+    """Files by content: the client's absolute path of each -> its bytes."""
+
+    files: dict[str, bytes] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, paths: Iterable[Path]) -> Bundle:
+        return cls({str(path): path.read_bytes() for path in dict.fromkeys(paths)})
+
+    @property
+    def digest(self) -> str:
+        """What the bundle holds, names and contents, in 16 hex digits."""
+        h = hashlib.sha1()
+        for name in sorted(self.files):
+            h.update(name.encode() + b"\0" + hashlib.sha1(self.files[name]).digest())
+        return h.hexdigest()[:16]
+
+    def unpacked(self, under: Path | None = None) -> Path:
+        """The folder that mirrors the client's paths, written once per process and digest
+        (under ``under``, default the system's temporary folder)."""
+        root = (under or Path(tempfile.gettempdir())) / "prrr_pin-files" / self.digest
+        done = root / ".complete"
+        if not done.is_file():
+            for name, data in self.files.items():
+                target = mirrored(root, Path(name))
+                target.parent.mkdir(parents=True, exist_ok=True)
+                target.write_bytes(data)
+            done.touch()
+        return root
+
+    def placed(self, config: ExperimentConfig, root: Path) -> ExperimentConfig:
+        """``config`` reading its files from the bundle unpacked at ``root`` (a file the
+        bundle does not hold is read where it is)."""
+        return moved(config, lambda path: mirrored(root, path) if str(path) in self.files
+                     else path)
+
+
+def mirrored(root: Path, path: Path) -> Path:
+    """Where the client's ``path`` lies under ``root``."""
+    return root / path.relative_to(path.anchor)
