@@ -58,7 +58,7 @@ def in_one_process(points: list[Point], threads: int) -> tuple[float, float]:
             robots[key] = load_robot(section)
         return robots[key][0], robots[key][1].copy()
 
-    exps = [build(config_of(*read[p.base], Path(p.base), p.settings)[0], robots=robot)
+    exps = [build(config_of(read[p.base][0], Path(p.base), p.settings), robots=robot)
             for p in points]
     built = time.perf_counter()
     recs = simulate_many(exps, threads)

@@ -310,17 +310,15 @@ def load_config(path: str | Path, settings: Mapping[str, Any] | None = None
     the result, headed by where it came from). Raises ConfigError."""
     path = Path(path).expanduser()
     data, text = read_yaml(path)
-    return config_of(data, text, path, settings)
+    return config_of(data, path, settings), config_text(data, text, path, settings)
 
 
-def config_of(data: Any, text: str, path: Path, settings: Mapping[str, Any] | None = None
-              ) -> tuple[ExperimentConfig, str]:
-    """:func:`load_config` of an experiment file ``path`` already read (``data`` parsed from
-    its ``text``). Raises ConfigError."""
+def config_of(data: Any, path: Path, settings: Mapping[str, Any] | None = None
+              ) -> ExperimentConfig:
+    """The config of :func:`load_config`, of an experiment file ``path`` already read and
+    parsed (``data``). Raises ConfigError."""
     if settings:
         data = with_settings(data, settings)
-        given = " ".join(f"--set {key}={json.dumps(value)}" for key, value in settings.items())
-        text = f"# {path} {given}\n" + yaml.safe_dump(data, sort_keys=False)
     config = parse_config(data, str(path))
     source, value = config.robot.source()
     resolved = {source.key: source.resolved(value, path.parent)}
@@ -328,7 +326,17 @@ def config_of(data: Any, text: str, path: Path, settings: Mapping[str, Any] | No
         resolved["srdf"] = file_in(path.parent, config.robot.srdf)
     robot = config.robot.model_copy(update=resolved)
     limits = [options.resolved(path.parent) for options in config.limits]
-    return config.model_copy(update={"robot": robot, "limits": limits}), text
+    return config.model_copy(update={"robot": robot, "limits": limits})
+
+
+def config_text(data: Any, text: str, path: Path, settings: Mapping[str, Any] | None = None
+                ) -> str:
+    """The text of :func:`load_config`: the file's ``text``, or with ``settings`` the YAML of
+    ``data`` with them set, headed by where it came from."""
+    if not settings:
+        return text
+    given = " ".join(f"--set {key}={json.dumps(value)}" for key, value in settings.items())
+    return f"# {path} {given}\n" + yaml.safe_dump(with_settings(data, settings), sort_keys=False)
 
 
 def parse_config(data: object, source: str) -> ExperimentConfig:

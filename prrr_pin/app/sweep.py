@@ -36,14 +36,14 @@ import numpy as np
 from pydantic import Field, Strict
 
 from .. import interrupts
-from ..config import RobotConfig, config_of, read_yaml, validated
+from ..config import RobotConfig, config_of, config_text, read_yaml, validated
 from ..errors import ConfigError, InputError, PrrrPinError, first_line
 from ..experiment import build, load_robot
 from ..extras import EXTRAS, require
 from ..robot import Robot
 from ..schema import FiniteFloat, PositiveFloat, Section, Text
 from . import shipped
-from .bundle import Bundle, files_read
+from .bundle import Bundle, files_read, paths_in
 from .outputs import Products, summarize, write_results
 from .results import ResultsError, flat_metrics, run_files
 from .store import Store
@@ -222,7 +222,7 @@ def run_batch(points: list[Point], bases: Bases, keep: str) -> list[tuple[dict[s
 def _run_point(point: Point, bases: Bases, root: Path, products: Products, keep: str,
                worker: str) -> tuple[dict[str, Any], dict[str, bytes]]:
     data, text = bases.read[point.base]
-    config, text = config_of(data, text, Path(point.base), point.settings)
+    config = config_of(data, Path(point.base), point.settings)
     exp = build(bases.files.placed(config, root), point.base, robots=_robot)
     products.check(exp)
     start = time.perf_counter()
@@ -233,6 +233,7 @@ def _run_point(point: Point, bases: Bases, root: Path, products: Products, keep:
     row = row_of(point, summary, worker=worker)
     if keep == "table":
         return row, {}
+    text = config_text(data, text, Path(point.base), point.settings)
     if not products.plots and not products.replay:
         return row, run_files(rec, summary, text, exp.robot.urdf)
     with tempfile.TemporaryDirectory(prefix="prrr_pin-point-") as scratch:
@@ -442,17 +443,21 @@ def _checked(points: list[Point], done: dict[str, dict[str, Any]], keep: str,
     read: dict[str, tuple[Any, str]] = {}
     files: dict[Path, None] = {}
     built: set[str] = set()
+    read_by: dict[tuple[Path, ...], list[Path]] = {}
     for point in points:
         if point.id in done:
             continue
         try:
             if point.base not in read:
                 read[point.base] = read_yaml(Path(point.base))
-            config, _ = config_of(*read[point.base], Path(point.base), point.settings)
+            config = config_of(read[point.base][0], Path(point.base), point.settings)
             if point.base not in built:
                 products.check(build(config, point.base))
                 built.add(point.base)
-            files |= dict.fromkeys(files_read(config))
+            named = tuple(paths_in(config))
+            if named not in read_by:  # the files read, once per set of files named
+                read_by[named] = files_read(config)
+            files |= dict.fromkeys(read_by[named])
         except PrrrPinError as exc:
             say(f"point {point.id}: {exc}")
             rows.append(row_of(point, None, str(exc)))
