@@ -8,6 +8,8 @@ a spike included. A path line in space keeps evenly spaced samples (:func:`evenl
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 
 #: slices of a time series in a figure: two samples each, about two a pixel column at 110 dpi
@@ -27,16 +29,10 @@ def envelope(t: np.ndarray, y: np.ndarray, buckets: int = BUCKETS) -> tuple[np.n
     n = len(y)
     if n <= 2 * buckets:
         return t, y
-    edges = np.linspace(0, n, buckets + 1).astype(int)
-    starts = edges[:-1]
-    lowest = np.minimum.reduceat(y, starts)
-    highest = np.maximum.reduceat(y, starts)
-    # the index of each slice's extreme: its first sample equal to it
-    slice_of = np.repeat(np.arange(buckets), np.diff(edges))
+    edges = np.linspace(0, n, buckets + 1).astype(int).tolist()
     keep = np.zeros(n, dtype=bool)
-    for extreme in (lowest, highest):
-        at = np.flatnonzero(y == extreme[slice_of])
-        first = np.unique(slice_of[at], return_index=True)[1]
-        keep[at[first]] = True
+    for start, end in pairwise(edges):  # each slice's first lowest and highest
+        part = y[start:end]
+        keep[start + part.argmin()] = keep[start + part.argmax()] = True
     keep[[0, n - 1]] = True
     return t[keep], y[keep]
