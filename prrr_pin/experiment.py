@@ -31,6 +31,7 @@ from .step.recording import (
     ContactRecord,
     EnergyRecord,
     Recording,
+    StepEnergy,
     TaskBlock,
     TaskView,
 )
@@ -265,7 +266,8 @@ def _build(config: ExperimentConfig,
                           "(robot.orientation: true, or a frame_orientation task)")
     shapes = Recording.row_shapes(nq, nv, m, 0 if point is None else len(point[1][0].axes),
                                   0 if angle is None else angle[0].n_rows)
-    more = EnergyRecord.row_bytes(nv)
+    more = tuple(a + b for a, b in zip(EnergyRecord.row_bytes(nv), StepEnergy.row_bytes(nv),
+                                       strict=True))
     if any(options.type == "collision" for options in config.limits):
         more = tuple(a + b for a, b in zip(more, ClearanceRecord.ROW_BYTES, strict=True))
     held = [o for o in config.limits if isinstance(o, ContactLimitOptions)]

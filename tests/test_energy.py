@@ -295,3 +295,19 @@ def test_a_squat_that_needs_the_ground_to_pull_is_flagged_per_step() -> None:
     assert summary["normal_force_total_min"] == pytest.approx(normal.min())
     _, calm = whole_body()
     assert contact_metrics(calm.contacts, calm.t)["ground_pull_steps"] == 0
+
+
+@pytest.mark.parametrize("name", ["drift_corrected", "preview_circle", "solo12_squat"])
+def test_the_loop_s_energies_are_the_ones_computed_along_the_steps(name) -> None:
+    """T, U and g the step loop records from its kinematic state (the preview's put back at
+    q_k after it looked ahead) give the account that Pinocchio's kinetic energy, potential
+    energy and gravity along the steps give, to rounding."""
+    exp = build(load_config(ROOT / "configs" / f"{name}.yaml", {"trajectory.duration": 0.5})[0])
+    rec = exp.simulate()
+    assert rec.at_steps is not None and rec.at_steps.kinetic.shape == (rec.n_steps,)
+    from_loop = account(exp.robot, rec, exp.objective, exp.config.trajectory.dt, exp.contacts)
+    assert rec.at_steps is None  # taken
+    along = account(exp.robot, rec, exp.objective, exp.config.trajectory.dt, exp.contacts)
+    for field in ("kinetic_energy", "potential_energy", "objective", "torque", "power"):
+        np.testing.assert_allclose(getattr(from_loop, field), getattr(along, field),
+                                   rtol=1e-12, atol=1e-12, err_msg=field)

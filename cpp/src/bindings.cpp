@@ -100,6 +100,11 @@ NB_MODULE(_core, m) {
       .def_ro("status", &Run::status)
       .def_ro("iterations", &Run::iterations)
       .def_ro("alpha", &Run::alpha)
+      .def_ro("kinetic", &Run::kinetic)
+      .def_ro("potential", &Run::potential)
+      .def(
+          "take_gravity", [](Run& r) { return RowMatrix(std::move(r.gravity)); },
+          "g at each step, moved out of the run (an array of its own, freed with it)")
       .def_ro("done", &Run::done);
   nb::class_<Pipeline>(m, "Pipeline")
       .def_ro("nv", &Pipeline::nv)
@@ -185,6 +190,10 @@ NB_MODULE(_core, m) {
            nb::call_guard<nb::gil_scoped_release>(),
            "T, U, g, tau and the contact forces (N, rows) [N, N m] along recorded steps, "
            "written into the given arrays")
+      .def("torques_along", &Dynamics::torques_along, nb::arg("q"), nb::arg("velocity"),
+           nb::arg("acceleration"), nb::arg("tau").noconvert(), nb::arg("forces").noconvert(),
+           nb::call_guard<nb::gil_scoped_release>(),
+           "tau and the contact forces alone, where the loop gave T, U and g")
       .def_prop_ro("njoints", [](const Dynamics& d) { return d.model.njoints; })
       .def("poses_along", &Dynamics::poses_along, nb::arg("q"), nb::arg("frame_id"),
            nb::arg("joints").noconvert(), nb::arg("frame").noconvert(),

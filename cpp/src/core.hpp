@@ -44,6 +44,11 @@ class Dynamics {
              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
              Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau,
              Eigen::Ref<RowMatrix> forces);
+  // tau_k and f_k alone, where the loop gave T, U and g (Run)
+  void torques_along(const Eigen::Ref<const RowMatrix>& q,
+                     const Eigen::Ref<const RowMatrix>& velocity,
+                     const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
+                     Eigen::Ref<RowMatrix> forces);
   // the poses along a run (prrr_pin.step.paths.poses_along): row k of joints (njoints 4x4
   // matrices), frame (one) and com (the centre of mass [m])
   void poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,
@@ -58,6 +63,11 @@ class Dynamics {
   Matrix6x J6_;
   Eigen::CompleteOrthogonalDecomposition<MatrixXd> base_rows_;  // of J_c,base^T
   VectorXd f_;
+  // tau and f at one step, T, U and g there computed already where asked
+  void torque(Eigen::Index k, const Eigen::Ref<const RowMatrix>& q,
+              const Eigen::Ref<const RowMatrix>& velocity,
+              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
+              Eigen::Ref<RowMatrix> forces);
 };
 
 // state.cpp: the kinematic state of one step (prrr_pin.KinematicState), one Pinocchio pass at
@@ -316,6 +326,10 @@ struct Run {
   RowMatrix q, qdot, qdot_min, qdot_max, task_error, step_time;
   Eigen::VectorXi status, iterations;
   VectorXd alpha;
+  // at each step's q, from the step's kinematic state: T_k = 1/2 qd_k^T D qd_k, U(q_k) [J] and
+  // g(q_k), which the energy account takes instead of computing them again
+  VectorXd kinetic, potential;
+  RowMatrix gravity;
   int done = 0;  // steps run (fewer than asked where Ctrl-C stopped the run)
 };
 

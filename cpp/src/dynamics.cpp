@@ -23,27 +23,43 @@ void Dynamics::along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<cons
                      const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
                      Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau,
                      Eigen::Ref<RowMatrix> forces) {
-  const int per = flat_contacts ? 6 : 3;
   for (Eigen::Index k = 0; k < qdot.rows(); ++k) {
     const auto q_k = q.row(k).transpose();
     T[k] = pinocchio::computeKineticEnergy(model, data_, q_k, qdot.row(k).transpose());
     U[k] = pinocchio::computePotentialEnergy(model, data_);  // from those placements
     g.row(k) = pinocchio::computeGeneralizedGravity(model, data_, q_k).transpose();
-    tau.row(k) = pinocchio::rnea(model, data_, q_k, velocity.row(k).transpose(),
-                                 acceleration.row(k).transpose()).transpose();
-    if (contact_frames.empty()) continue;
-    pinocchio::computeJointJacobians(model, data_, q_k);
-    for (size_t i = 0; i < contact_frames.size(); ++i) {
-      J6_.setZero();
-      pinocchio::getFrameJacobian(model, data_, contact_frames[i], pinocchio::LOCAL_WORLD_ALIGNED,
-                                  J6_);
-      Jc_.middleRows(static_cast<Eigen::Index>(i) * per, per) = J6_.topRows(per);
-    }
-    base_rows_.compute(Jc_.leftCols<6>().transpose());
-    f_ = base_rows_.solve(tau.row(k).head<6>().transpose());
-    forces.row(k) = f_.transpose();
-    tau.row(k) -= (Jc_.transpose() * f_).transpose();
+    torque(k, q, velocity, acceleration, tau, forces);
   }
+}
+
+void Dynamics::torques_along(const Eigen::Ref<const RowMatrix>& q,
+                             const Eigen::Ref<const RowMatrix>& velocity,
+                             const Eigen::Ref<const RowMatrix>& acceleration,
+                             Eigen::Ref<RowMatrix> tau, Eigen::Ref<RowMatrix> forces) {
+  for (Eigen::Index k = 0; k < velocity.rows(); ++k)
+    torque(k, q, velocity, acceleration, tau, forces);
+}
+
+void Dynamics::torque(Eigen::Index k, const Eigen::Ref<const RowMatrix>& q,
+                      const Eigen::Ref<const RowMatrix>& velocity,
+                      const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
+                      Eigen::Ref<RowMatrix> forces) {
+  const int per = flat_contacts ? 6 : 3;
+  const auto q_k = q.row(k).transpose();
+  tau.row(k) = pinocchio::rnea(model, data_, q_k, velocity.row(k).transpose(),
+                               acceleration.row(k).transpose()).transpose();
+  if (contact_frames.empty()) return;
+  pinocchio::computeJointJacobians(model, data_, q_k);
+  for (size_t i = 0; i < contact_frames.size(); ++i) {
+    J6_.setZero();
+    pinocchio::getFrameJacobian(model, data_, contact_frames[i], pinocchio::LOCAL_WORLD_ALIGNED,
+                                J6_);
+    Jc_.middleRows(static_cast<Eigen::Index>(i) * per, per) = J6_.topRows(per);
+  }
+  base_rows_.compute(Jc_.leftCols<6>().transpose());
+  f_ = base_rows_.solve(tau.row(k).head<6>().transpose());
+  forces.row(k) = f_.transpose();
+  tau.row(k) -= (Jc_.transpose() * f_).transpose();
 }
 
 void Dynamics::poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,

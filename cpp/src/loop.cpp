@@ -2,6 +2,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <pinocchio/algorithm/energy.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
 
 #include "proxqp.hpp"
@@ -127,6 +128,9 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
   run.status.resize(n);
   run.iterations.resize(n);
   run.alpha.resize(n);
+  run.kinetic.resize(n);
+  run.potential.resize(n);
+  run.gravity.resize(n, nv);
   run.q.row(0) = q0;
   VectorXd q = q0, previous = VectorXd::Zero(nv);  // qd_-1 = 0: the run starts at rest
   int chunk = -1;  // the first sample of the references set
@@ -153,6 +157,11 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
     run.status[k] = result.status;
     run.alpha[k] = result.alpha;
     run.iterations[k] = result.iterations;
+    // the step's kinematic state at q_k (where the method looked ahead, it moved on: back)
+    if (method_->horizon() > 1) state_.update(run.q.row(k).transpose());
+    run.kinetic[k] = 0.5 * result.qdot.dot(state_.D * result.qdot);
+    run.potential[k] = pinocchio::computePotentialEnergy(model, state_.data);
+    run.gravity.row(k) = state_.g.transpose();
     previous = result.qdot;
     run.done = k + 1;
     for (int j = 0; j < 3; ++j) run.step_time(k, j) = phases[j];

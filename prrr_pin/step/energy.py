@@ -40,17 +40,22 @@ def motion_dynamics(robot: Robot, contacts: ContactLimit | None = None
     f), row k a step: T_k = 1/2 qd_k^T D(q_k) qd_k [J], U(q_k) [J], g(q_k), tau_k = rnea(q_k,
     v_k, a_k) [N m or N] less what ``contacts`` supply, f_k (their forces, none without
     them); its loop over the steps in the core (1.5 us a step against 4.0 us for the same
-    Pinocchio calls from Python on the PRRR)."""
+    Pinocchio calls from Python on the PRRR). Given ``known`` (T, U, g of those steps, from
+    the step loop), tau and f alone are computed."""
     frames = [] if contacts is None else list(contacts.frame_ids)
     flat = contacts is not None and contacts.orientation
     dynamics = core.Dynamics(robot.archive, frames, flat)
     rows = len(frames) * (6 if flat else 3)
 
-    def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray
+    def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray,
+              known: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
               ) -> tuple[np.ndarray, ...]:
         n, nv = qdot.shape
-        T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, nv)), np.empty((n, nv))
-        f = np.empty((n, rows))
+        tau, f = np.empty((n, nv)), np.empty((n, rows))
+        if known is not None:
+            dynamics.torques_along(q, velocity, acceleration, tau, f)
+            return (*known, tau, f)
+        T, U, g = np.empty(n), np.empty(n), np.empty((n, nv))
         dynamics.along(q, qdot, velocity, acceleration, T, U, g, tau, f)
         return T, U, g, tau, f
 
@@ -78,7 +83,9 @@ def step_velocities(
 def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
             contacts: ContactLimit | None = None) -> EnergyRecord:
     """The energy account of ``rec``, run on ``robot`` with ``objective`` and steps of ``dt``
-    seconds; with ``contacts`` (a free-flyer base's), what they supply into ``rec.contacts``."""
+    seconds; with ``contacts`` (a free-flyer base's), what they supply into ``rec.contacts``.
+    T, U and g are the step loop's where the recording holds them (``rec.at_steps``, taken:
+    it is cleared), computed along the steps otherwise."""
     n, nv = rec.n_steps, robot.nv
     along = motion_dynamics(robot, contacts)
     out = EnergyRecord(
@@ -90,9 +97,12 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
         drift, turn = held_drift(contacts, robot, rec.q)
         held = ContactRecord(np.empty((n, contacts.n_rows)), drift, turn,
                              np.array(contacts.names, dtype=str))
+    known = rec.at_steps if rec.at_steps is not None and rec.at_steps.kinetic.size == n else None
     for steps, before, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
-        T, U, g, tau, f = along(rec.q[steps], qdot, v, a)
+        given = None if known is None else (known.kinetic[steps], known.potential[steps],
+                                            known.gravity[steps])
+        T, U, g, tau, f = along(rec.q[steps], qdot, v, a, given)
         out.kinetic_energy[steps] = T
         out.potential_energy[steps] = U
         out.torque[steps] = tau
@@ -103,6 +113,7 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
         out.power[steps] = np.einsum("ki,ki->k", tau, v)
     out.potential_energy[n] = robot.potential_energy(rec.q[n])
     rec.contacts = held
+    rec.at_steps = None  # taken: its g goes
     return out
 
 

@@ -35,7 +35,7 @@ from ..robot import Robot
 from .limits import Inequality, Limits
 from .methods import Method
 from .objective import Objective, ObjectiveTerm, defines
-from .recording import Recording
+from .recording import Recording, StepEnergy
 from .tasks import Task, task_blocks
 
 #: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
@@ -149,4 +149,5 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
         status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],
         iterations=run.iterations[:done].astype(np.int32), step_time=run.step_time[:done],
-        interrupted=done < n, tasks=task_blocks(tasks))
+        interrupted=done < n, tasks=task_blocks(tasks),
+        at_steps=StepEnergy(run.kinetic[:done], run.potential[:done], run.take_gravity()[:done]))

@@ -60,6 +60,21 @@ class EnergyRecord:
 
 
 @dataclass
+class StepEnergy:
+    """What the loop's kinematic state held at each of N steps' q, for the energy account to
+    take instead of computing again; not saved (the account keeps T and U)."""
+
+    kinetic: np.ndarray  #: (N,) T_k = 1/2 qd_k^T D(q_k) qd_k [J]
+    potential: np.ndarray  #: (N,) U(q_k) [J]
+    gravity: np.ndarray  #: (N, nv) g(q_k) [N m or N]
+
+    @staticmethod
+    def row_bytes(nv: int) -> tuple[int, int]:
+        """Its memory [bytes] per sample and per step, for ``nv`` joints."""
+        return 0, 8 * (2 + nv)
+
+
+@dataclass
 class ContactRecord:
     """What the contacts holding a free-flyer base supply over N steps, and how well they
     held: the forces (least norm) that make up the base's rows of the inverse dynamics, in the
@@ -145,6 +160,8 @@ class Recording:
     contacts: ContactRecord | None = None
     #: each task's block of task_error, in task order
     tasks: tuple[TaskBlock, ...] = ()
+    #: T, U and g at each step from the loop, until the energy account takes them
+    at_steps: StepEnergy | None = None
 
     #: the arrays with a row per sample (N+1) and per step (N): every list of them derives
     #: from these two and :meth:`row_shapes`
