@@ -46,8 +46,8 @@ def sweep_points(folder: Path, n: int, steps: int) -> list[Point]:
 
 
 def in_one_process(points: list[Point], threads: int) -> tuple[float, float]:
-    """(simulate_many's wall time alone, the wall time of build, runs and rows) [s], each
-    base read once and its robot loaded once, as on a sweep's worker."""
+    """(simulate_many's wall time alone, the best of two; the wall time of build, runs and
+    rows) [s], each base read once and its robot loaded once, as on a sweep's worker."""
     start = time.perf_counter()
     read = {base: read_yaml(Path(base)) for base in {p.base for p in points}}
     robots: dict[str, tuple] = {}
@@ -65,7 +65,10 @@ def in_one_process(points: list[Point], threads: int) -> tuple[float, float]:
     ran = time.perf_counter()
     for point, exp, rec in zip(points, exps, recs, strict=True):
         row_of(point, summarize(exp, rec, 0.0, point.settings))
-    return ran - built, time.perf_counter() - start
+    whole = time.perf_counter() - start
+    again = time.perf_counter()  # simulate_many again: the best of two (the machine's noise)
+    simulate_many(exps, threads)
+    return min(ran - built, time.perf_counter() - again), whole
 
 
 def swept(points: list[Point], out: Path, keep: str, workers: int,
@@ -100,6 +103,11 @@ def main() -> None:
             pass
         startup = time.perf_counter() - start
         rows = []
+        for steps in (5000,):  # the threads' gain on longer runs
+            longer = sweep_points(folder, 200, steps)
+            one, two = (in_one_process(longer, threads)[0] for threads in (1, 2))
+            scaling = f"{steps} steps: simulate_many on 2 threads {one / two:.2f}x one thread"
+        points = sweep_points(folder, options.points, options.steps)
         for threads in (1, 2):
             alone, whole = in_one_process(points, threads)
             rows.append((f"one process, simulate_many, {threads} thread{'s' * (threads > 1)}",
@@ -118,6 +126,7 @@ def main() -> None:
         print("|---|---|---|---|")
         for name, wall, rate, call in rows:
             print(f"| {name} | {wall:.2f} | {rate:.0f} | {call} |")
+        print(f"\n{scaling}; {options.steps} steps: {rows[0][1] / rows[2][1]:.2f}x")
         print(f"\na point on its worker, from its settings to its row: "
               f"{1e3 * on_worker['table']:.2f} ms with --keep table, "
               f"{1e3 * on_worker['arrays']:.2f} ms with its files made; in one process, "
