@@ -8,7 +8,9 @@ workers must see it.)"""
 from __future__ import annotations
 
 import hashlib
+import os
 import re
+import shutil
 import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -83,16 +85,24 @@ class Bundle:
         return h.hexdigest()[:16]
 
     def unpacked(self, under: Path | None = None) -> Path:
-        """The folder that mirrors the client's paths, written once per process and digest
-        (under ``under``, default the system's temporary folder)."""
+        """The folder that mirrors the client's paths, under ``under`` (default: the system's
+        temporary folder), one per digest: written whole in a folder of this process's own,
+        then renamed into place, so that workers on one machine never read each other's
+        half-written files (the first rename wins; the others' copies go)."""
         root = (under or Path(tempfile.gettempdir())) / "prrr_pin-files" / self.digest
-        done = root / ".complete"
-        if not done.is_file():
-            for name, data in self.files.items():
-                target = mirrored(root, Path(name))
-                target.parent.mkdir(parents=True, exist_ok=True)
-                target.write_bytes(data)
-            done.touch()
+        if root.is_dir():
+            return root
+        own = root.with_name(f".{self.digest}.{os.getpid()}")
+        shutil.rmtree(own, ignore_errors=True)
+        for name, data in self.files.items():
+            target = mirrored(own, Path(name))
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+        own.mkdir(parents=True, exist_ok=True)  # an empty bundle is a folder too
+        try:
+            own.rename(root)
+        except OSError:  # another process's is in place
+            shutil.rmtree(own, ignore_errors=True)
         return root
 
     def placed(self, config: ExperimentConfig, root: Path) -> ExperimentConfig:

@@ -238,7 +238,7 @@ def _run_point(point: Point, bases: Bases, root: Path, products: Products, keep:
         return row, run_files(rec, summary, text, exp.robot.urdf)
     with tempfile.TemporaryDirectory(prefix="prrr_pin-point-") as scratch:
         folder = Path(scratch)
-        write_results(folder, exp, rec, summary, text, folder.name, products)
+        write_results(folder, exp, rec, summary, text, Path(point.base).stem, products)
         files = {str(path.relative_to(folder)): path.read_bytes()
                  for path in sorted(folder.rglob("*")) if path.is_file()}
     files["summary.json"] = files.pop("summary.json")  # last: a folder with it is whole
