@@ -131,9 +131,9 @@ class Experiment:
 def simulate_many(experiments: Sequence[Experiment], threads: int = 1) -> list[Recording | None]:
     """Each experiment's run (:meth:`Experiment.run`: the step loop, then its energy account),
     ``threads`` at a time in threads of this process, in the order given. The compiled loops
-    run without the GIL, so threads go side by side where the loop dominates; every run has
-    parts of its own (no state shared), and its recording is the one it gives alone, bit for
-    bit.
+    run without the GIL, so threads go side by side where the loop dominates; what runs
+    without it is each run's own copy of its parts (experiments may share a robot), and each
+    recording is the one its run gives alone, bit for bit.
 
     Ctrl-C (or SIGTERM, SIGHUP) stops the runs at their next report: those under way come back
     marked interrupted, those not begun as None."""
