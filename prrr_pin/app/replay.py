@@ -16,6 +16,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import BinaryIO
 
 import meshcat
 import meshcat.geometry as mg
@@ -383,9 +384,9 @@ def write_html(path: str | Path, runs: Sequence[ReplayRun], title: str) -> int:
     script) can tell when the scene is complete."""
     log = CommandLog()
     load_scene(meshcat.Visualizer(window=log), runs)
-    text = _page(title, runs, log.commands)
-    write_whole(Path(path), lambda f: f.write(text.encode()))
-    return len(text.encode())
+    path = Path(path)
+    write_whole(path, lambda f: _page(f, title, runs, log.commands))
+    return path.stat().st_size
 
 
 def _legend(runs: Sequence[ReplayRun]) -> str:
@@ -407,14 +408,24 @@ def _legend(runs: Sequence[ReplayRun]) -> str:
     return "<br>".join(rows)
 
 
-def _page(title: str, runs: Sequence[ReplayRun], commands: list[bytes]) -> str:
+def _page(out: BinaryIO, title: str, runs: Sequence[ReplayRun], commands: list[bytes]) -> None:
+    """The page into ``out``, each command base64-encoded as it is written (a long run's
+    animation is tens of MB: never a second copy of it whole)."""
     viewer_js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
-    packed = ",\n".join(f'"{base64.b64encode(c).decode()}"' for c in commands)
-    return f"""<!DOCTYPE html>
+    head, tail = _PAGE.format(title=html.escape(title), legend=_legend(runs),
+                              viewer_js=viewer_js, ready=READY_FLAG).split(_COMMANDS)
+    out.write(head.encode())
+    for i, command in enumerate(commands):
+        out.write(b'"' + base64.b64encode(command) + (b'",\n' if i < len(commands) - 1 else b'"'))
+    out.write(tail.encode())
+
+
+_COMMANDS = "@COMMANDS@"  #: where the page's commands go
+_PAGE = """<!DOCTYPE html>
 <html>
 <head>
 <meta charset="utf-8">
-<title>{html.escape(title)}</title>
+<title>{title}</title>
 <style>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
@@ -424,17 +435,17 @@ body {{ margin: 0; }}
 </head>
 <body>
 <div id="meshcat-pane"></div>
-<div id="caption"><b>{html.escape(title)}</b><br>{_legend(runs)}</div>
+<div id="caption"><b>{title}</b><br>{legend}</div>
 <script>{viewer_js}</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 const commands = [
-{packed}
+@COMMANDS@
 ];
 for (const c of commands) {{
   viewer.handle_command_bytearray(Uint8Array.from(atob(c), ch => ch.charCodeAt(0)));
 }}
-window.{READY_FLAG} = true;
+window.{ready} = true;
 </script>
 </body>
 </html>
