@@ -32,13 +32,14 @@ class Circle:
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)
         angle = self.phase + self.omega * t
+        cos, sin = np.cos(angle), np.sin(angle)
         x_des = np.tile(self.start, (t.size, 1))
         xdot_des = np.zeros_like(x_des)
         a, b = self.plane
-        x_des[:, a] += self.radius * (np.cos(angle) - np.cos(self.phase))
-        x_des[:, b] += self.radius * (np.sin(angle) - np.sin(self.phase))
-        xdot_des[:, a] = -self.radius * self.omega * np.sin(angle)
-        xdot_des[:, b] = self.radius * self.omega * np.cos(angle)
+        x_des[:, a] += self.radius * (cos - np.cos(self.phase))
+        x_des[:, b] += self.radius * (sin - np.sin(self.phase))
+        xdot_des[:, a] = -self.radius * self.omega * sin
+        xdot_des[:, b] = self.radius * self.omega * cos
         return x_des, xdot_des
 
 
