@@ -14,6 +14,7 @@ import shutil
 import tempfile
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -76,9 +77,10 @@ class Bundle:
     def of(cls, paths: Iterable[Path]) -> Bundle:
         return cls({str(path): path.read_bytes() for path in dict.fromkeys(paths)})
 
-    @property
+    @cached_property
     def digest(self) -> str:
-        """What the bundle holds, names and contents, in 16 hex digits."""
+        """What the bundle holds, names and contents, in 16 hex digits (hashed once: a worker
+        keeps one bundle for every batch)."""
         h = hashlib.sha1()
         for name in sorted(self.files):
             h.update(name.encode() + b"\0" + hashlib.sha1(self.files[name]).digest())
