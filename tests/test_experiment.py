@@ -12,27 +12,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from conftest import ROOT
+from test_parts import Damping  # W part d I, in Python
 
 from prrr_pin.config import load_config
 from prrr_pin.errors import InputError
 from prrr_pin.experiment import Experiment, build, simulate_many
-from prrr_pin.step.objective import Objective, ObjectiveTerm
-from prrr_pin.step.state import KinematicState
+from prrr_pin.step.objective import Objective
 
 ARRAYS = ("q", "qdot", "task_error", "status", "alpha", "iterations")
-
-
-class Damping(ObjectiveTerm):
-    """W part d I, in Python: called from the compiled step of a thread."""
-
-    def __init__(self, d: float):
-        self.d = d
-
-    def quadratic(self, state: KinematicState) -> tuple[float, np.ndarray]:
-        return self.d, np.eye(state.D.shape[0])
-
-    def value(self, steps):
-        return 0.5 * self.d * np.einsum("ki,ki->k", steps.qdot, steps.qdot)
 
 
 def experiment(name: str, duration: float = 0.5, **settings: float) -> Experiment:

@@ -177,11 +177,16 @@ class Bases:
     files: Bundle
 
 
-#: per worker process: the robots loaded (by their ``robot`` section, its files by content)
-#: and the bundles unpacked; a few robots at a time
+#: per worker process: the robots loaded (by their ``robot`` section, its files by
+#: content), a few at a time
 _ROBOTS: dict[str, tuple[Robot, np.ndarray]] = {}
 _KEPT_ROBOTS = 8
-_UNPACKED: dict[str, Path] = {}
+
+
+def products_kept(keep: str) -> Products:
+    """What a point makes besides its arrays where a sweep keeps ``keep``: the figures and
+    the replay for ``all`` alone."""
+    return Products(plots=keep == "all", replay=keep == "all")
 
 
 def _robot(section: RobotConfig) -> tuple[Robot, np.ndarray]:
@@ -200,12 +205,7 @@ def run_batch(points: list[Point], bases: Bases, keep: str) -> list[tuple[dict[s
     """Run points on a worker that needs no file of the client's: for each, its table row
     and the files it keeps (none for ``table``; a run folder's, by name, for ``arrays`` and
     ``all``). A point that cannot be made is a failed row, never an exception."""
-    worker = _worker()
-    digest = bases.files.digest
-    if digest not in _UNPACKED:
-        _UNPACKED[digest] = bases.files.unpacked()
-    root = _UNPACKED[digest]
-    products = Products(plots=keep == "all", replay=keep == "all")
+    worker, root, products = _worker(), bases.files.unpacked(), products_kept(keep)
     out = []
     for point in points:
         start = time.perf_counter()
@@ -439,7 +439,7 @@ def _checked(points: list[Point], done: dict[str, dict[str, Any]], keep: str,
     """Check the points not ``done`` (each one's config, and a whole build of each base's
     first, products included): the valid ones into ``pending``, a failed row for each other
     into ``rows``; what the valid ones read."""
-    products = Products(plots=keep == "all", replay=keep == "all")
+    products = products_kept(keep)
     read: dict[str, tuple[Any, str]] = {}
     files: dict[Path, None] = {}
     built: set[str] = set()
