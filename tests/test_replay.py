@@ -6,6 +6,9 @@ from __future__ import annotations
 import base64
 import os
 import re
+import subprocess
+import sys
+from importlib.util import find_spec
 from pathlib import Path
 
 import meshcat
@@ -202,6 +205,17 @@ def test_the_arm_moves_as_pinocchios_visualizer_places_it() -> None:
             np.testing.assert_allclose(tracks[path][".position"].reshape(-1, 3)[frame],
                                        pose[:3, 3], atol=1e-6)
             np.testing.assert_allclose([w, x, y, z], quaternion_from_matrix(pose), atol=1e-6)
+
+
+@pytest.mark.skipif(find_spec("viser") is not None, reason="viser is installed")
+def test_the_replay_takes_pinocchios_meshcat_visualizer_without_trimesh() -> None:
+    """Pinocchio's viser visualizer, unusable without viser, would import trimesh for nothing;
+    trimesh is still importable after."""
+    code = ("import sys; import prrr_pin.app.replay; held = 'trimesh' in sys.modules; "
+            "import trimesh; print(held, 'trimesh' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.split() == ["False", "True"]
 
 
 def floats(packed: umsgpack.Ext) -> np.ndarray:

@@ -22,6 +22,21 @@ Run = tuple[str, Recording]  # (label, recording)
 
 Positions = Callable[[np.ndarray], np.ndarray]  # configurations (N, nq) -> positions (N, nv)
 
+#: [in] the margins around the panels (left: the tick and axis labels; bottom: the time axis)
+#: and the gap between stacked panels: fixed, where a tight layout would draw each figure once
+#: more to measure its labels
+LEFT, RIGHT, BOTTOM, TOP, GAP = 1.0, 0.25, 0.5, 0.15, 0.2
+
+
+def _placed(fig: Figure) -> Figure:
+    """``fig`` with its panels, a column of them, placed within the fixed margins."""
+    width, height = fig.get_size_inches()
+    rows = fig.axes[0].get_gridspec().nrows
+    panel = (height - BOTTOM - TOP - GAP * (rows - 1)) / rows
+    fig.subplots_adjust(left=LEFT / width, right=1 - RIGHT / width, bottom=BOTTOM / height,
+                        top=1 - TOP / height, hspace=GAP / panel)
+    return fig
+
 
 def _per_joint(
     runs: Sequence[Run], names: Sequence[str], what: str, ylabel: str,
@@ -61,8 +76,7 @@ def _per_joint(
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("t [s]")
     axes[0, 0].legend(loc="upper right", fontsize=8)
-    fig.tight_layout()
-    return fig
+    return _placed(fig)
 
 
 def _clip_spikes(ax, curves: Sequence[tuple[str, np.ndarray, np.ndarray]],
@@ -120,8 +134,7 @@ def energy(runs: Sequence[Run]):
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    return fig
+    return _placed(fig)
 
 
 def path(runs: Sequence[tuple[str, list[TaskPath]]]):
@@ -147,8 +160,7 @@ def path(runs: Sequence[tuple[str, list[TaskPath]]]):
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
+    return _placed(fig)
 
 
 def tracking_error(runs: Sequence[Run]):
@@ -169,8 +181,7 @@ def tracking_error(runs: Sequence[Run]):
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    return fig
+    return _placed(fig)
 
 
 def clearance(runs: Sequence[Run]):
@@ -190,8 +201,7 @@ def clearance(runs: Sequence[Run]):
     ax.set_ylabel("least distance [m]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
-    return fig
+    return _placed(fig)
 
 
 def contact_forces(runs: Sequence[Run]):
@@ -219,8 +229,7 @@ def contact_forces(runs: Sequence[Run]):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="upper right")
     axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    return fig
+    return _placed(fig)
 
 
 def save_all(

@@ -13,8 +13,10 @@ from __future__ import annotations
 import base64
 import html
 import re
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from importlib.util import find_spec
 from pathlib import Path
 from typing import BinaryIO
 
@@ -24,7 +26,6 @@ import numpy as np
 import pinocchio as pin
 import umsgpack
 import zmq
-from pinocchio.visualize import MeshcatVisualizer
 
 from ..errors import PrrrPinError
 from ..robot import Robot
@@ -47,6 +48,24 @@ CONTACT_COLOR, CONTACT_RADIUS = 0xC0392B, 0.025  #: a held frame's marker, a sph
 PLANE_SIZE, PLANE_OPACITY = 1.5, 0.2  #: [m] the side of the square drawn for a half-space
 FOV_DEG = 75.0  #: vertical field of view of meshcat's default camera
 READY_FLAG = "replayReady"  #: ``window.replayReady`` is true once the page has run every command
+
+
+def _meshcat_visualizer() -> type:
+    """Pinocchio's MeshcatVisualizer. Its package imports every visualizer it has, and the viser
+    one imports trimesh (0.4 s) before it looks for viser: where viser is missing, that
+    visualizer cannot work either way, and trimesh is held back for the import."""
+    if "trimesh" in sys.modules or find_spec("viser") is not None:
+        from pinocchio.visualize import MeshcatVisualizer
+        return MeshcatVisualizer
+    sys.modules["trimesh"] = None  # type: ignore[assignment]  # `import trimesh` fails
+    try:
+        from pinocchio.visualize import MeshcatVisualizer
+    finally:
+        del sys.modules["trimesh"]
+    return MeshcatVisualizer
+
+
+MeshcatVisualizer = _meshcat_visualizer()
 
 
 class ReplayError(PrrrPinError, RuntimeError):
