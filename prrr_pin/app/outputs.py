@@ -167,8 +167,9 @@ def save_plots(folder: Path, exp: Experiment, runs: list[tuple[str, Recording]])
     from ..step.paths import poses_along
     from . import plots
 
-    plots.save_all(runs, exp.robot.joint_names, exp.robot.effort_limit, folder,
-                   exp.robot.positions, poses_along(exp.robot))
+    robot = exp.robot  # where nq = nv, every joint's position is its configuration: no copy
+    plots.save_all(runs, robot.joint_names, robot.effort_limit, folder,
+                   robot.positions if robot.nq != robot.nv else None, poses_along(robot))
 
 
 def replay_run(label: str, exp: Experiment, rec: Recording) -> ReplayRun:

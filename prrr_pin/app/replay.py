@@ -305,10 +305,11 @@ def _poses(
     and position Pinocchio's MeshcatVisualizer.display sets: the tracks carry no scale, the
     mesh scale set with the first pose stays); (F, 4, 4) of the task frame; (F * joints, 3)
     joint origins [m]."""
-    geometry = visual.geometryObjects
     joints, marker, _ = along(run.recording.q[steps], run.frame_id)
-    placements = np.stack([g.placement.homogeneous for g in geometry])
-    visuals = joints[:, [g.parentJoint for g in geometry]] @ placements
+    visuals = np.empty((len(steps), len(visual.geometryObjects), 4, 4))
+    for g, geometry in enumerate(visual.geometryObjects):
+        np.matmul(joints[:, geometry.parentJoint], geometry.placement.homogeneous,
+                  out=visuals[:, g])
     return visuals, marker, joints[:, :, :3, 3].reshape(-1, 3)
 
 
@@ -365,6 +366,8 @@ def _animation(drawn: list[_DrawnRun]) -> _Animation:
     frames = max(len(M) for d in drawn for M in d.poses.values())
 
     def held(M: np.ndarray) -> np.ndarray:
+        if len(M) == frames:
+            return M
         return np.concatenate([M, np.repeat(M[-1:], frames - len(M), axis=0)])
 
     return _Animation({path: held(M) for d in drawn for path, M in d.poses.items()},

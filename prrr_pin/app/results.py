@@ -51,9 +51,13 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
     smallest share of the command applied (alpha) and the most QP iterations of a step, step
     times [us] of a run (whole steps, and the median of each phase)."""
     # one temporary of the run's length at a time: a long run's arrays are most of its memory
-    error = np.linalg.norm(rec.x - rec.x_des, axis=1)
-    over = max((rec.qdot - rec.qdot_max).max(initial=0.0),
-               (rec.qdot_min - rec.qdot).max(initial=0.0))
+    squared = np.zeros(len(rec.x))
+    for a in range(rec.x.shape[1]):
+        squared += (rec.x[:, a] - rec.x_des[:, a]) ** 2
+    error = np.sqrt(squared, out=squared)
+    over = max([0.0] + [max((rec.qdot[:, j] - rec.qdot_max[:, j]).max(initial=0.0),
+                            (rec.qdot_min[:, j] - rec.qdot[:, j]).max(initial=0.0))
+                        for j in range(rec.qdot.shape[1])])
     total_us = rec.step_time.sum(axis=1) * 1e6
     summary = {
         "steps": rec.n_steps,
