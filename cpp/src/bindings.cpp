@@ -113,7 +113,10 @@ NB_MODULE(_core, m) {
         return std::vector<double>(p.phases, p.phases + kPhases);
       })
       .def_prop_ro("task_error", &Pipeline::task_error, nb::rv_policy::reference_internal)
-      .def("integrate", &Pipeline::integrate, nb::arg("q"), nb::arg("qdot"), nb::arg("dt"),
+      .def("integrate",
+           nb::overload_cast<const VectorXd&, const VectorXd&, double>(&Pipeline::integrate,
+                                                                        nb::const_),
+           nb::arg("q"), nb::arg("qdot"), nb::arg("dt"),
            "q (+) qdot dt on the configuration manifold")
       .def("set_reference",
            [](Pipeline& p, int task, RowMatrix first, RowMatrix second) {

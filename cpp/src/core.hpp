@@ -357,6 +357,8 @@ class Pipeline : public StageFiller {
   Task& task(int index) { return *tasks_.at(index); }
   int n_tasks() const { return static_cast<int>(tasks_.size()); }
   VectorXd integrate(const VectorXd& q, const VectorXd& qdot, double dt) const override;
+  // q (+) qdot dt into out, another vector than q (the loop's, which allocates nothing)
+  void integrate(const VectorXd& q, const VectorXd& qdot, double dt, VectorXd& out) const;
   void fill_ahead(int ahead, const VectorXd& q, const VectorXd& qdot_previous,
                   Problem& p) override;
   const VectorXd& gains() const override { return gains_; }
@@ -378,7 +380,10 @@ class Pipeline : public StageFiller {
   void fill(const VectorXd& q, const VectorXd& previous, double dt, int i, Problem& p,
             VectorXd& error);
   Problem problem_;
-  VectorXd lo_, hi_, error_, ff_, q_in_, previous_in_, gains_, error_ahead_, q_step_;
+  // fill's: the next box limit's bounds, and the box's lower bounds before they are applied
+  VectorXd lo_, hi_, box_lower_;
+  VectorXd error_, ff_, q_in_, previous_in_, gains_, error_ahead_, q_step_;
+  mutable VectorXd displacement_;  // integrate's qdot dt
   int sample_ = 0;  // the step's sample
   double dt_ = 0.0;
 };

@@ -44,8 +44,8 @@ Pipeline::Pipeline(pinocchio::Model model_, std::vector<std::unique_ptr<Task>> t
     : model(std::move(model_)), nv(model.nv), m(total_rows(tasks)), state_(model),
       tasks_(std::move(tasks)), objective_(std::move(objective)), boxes_(std::move(boxes)),
       row_limits_(std::move(rows)), method_(std::move(method)),
-      problem_(nv, m, total_rows(row_limits_)), lo_(nv), hi_(nv), error_(m), ff_(m), gains_(m),
-      error_ahead_(m) {
+      problem_(nv, m, total_rows(row_limits_)), lo_(nv), hi_(nv), box_lower_(nv), error_(m),
+      ff_(m), gains_(m), error_ahead_(m) {
   VectorXd weights(m);
   int row = 0;
   for (const auto& task : tasks_) {  // the tasks' rows, stacked in order
@@ -59,7 +59,15 @@ Pipeline::Pipeline(pinocchio::Model model_, std::vector<std::unique_ptr<Task>> t
 }
 
 VectorXd Pipeline::integrate(const VectorXd& q, const VectorXd& qdot, double dt) const {
-  return pinocchio::integrate(model, q, VectorXd(qdot * dt));
+  VectorXd out(model.nq);
+  integrate(q, qdot, dt, out);
+  return out;
+}
+
+void Pipeline::integrate(const VectorXd& q, const VectorXd& qdot, double dt,
+                         VectorXd& out) const {
+  displacement_.noalias() = qdot * dt;
+  pinocchio::integrate(model, q, displacement_, out);
 }
 
 const StepResult& Pipeline::step(const VectorXd& q, const VectorXd& previous, double dt, int i) {
@@ -102,9 +110,9 @@ void Pipeline::fill(const VectorXd& q, const VectorXd& previous, double dt, int 
   boxes_.front()->bounds(q, previous, dt, p.lower, p.upper);
   for (size_t b = 1; b < boxes_.size(); ++b) {
     boxes_[b]->bounds(q, previous, dt, lo_, hi_);
-    const VectorXd old_lower = p.lower;
+    box_lower_ = p.lower;
     p.lower = lo_.cwiseMax(p.lower).cwiseMin(p.upper);
-    p.upper = hi_.cwiseMax(old_lower).cwiseMin(p.upper);
+    p.upper = hi_.cwiseMax(box_lower_).cwiseMin(p.upper);
   }
   int row = 0;
   for (auto& limit : row_limits_) {
@@ -132,7 +140,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
   run.potential.resize(n);
   run.gravity.resize(n, nv);
   run.q.row(0) = q0;
-  VectorXd q = q0, previous = VectorXd::Zero(nv);  // qd_-1 = 0: the run starts at rest
+  VectorXd q = q0, next(model.nq), previous = VectorXd::Zero(nv);  // qd_-1 = 0: at rest
   int chunk = -1;  // the first sample of the references set
   auto sample = [&](int k) {  // sample k's row in the references, set where needed
     if (chunk < 0 || k < chunk || k >= chunk + kChunk) {
@@ -148,7 +156,8 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
     const StepResult& result = step(q, previous, dt, sample(k));
     run.task_error.row(k) = error_.transpose();
     const auto solved = clock_type::now();
-    q = integrate(q, result.qdot, dt);
+    integrate(q, result.qdot, dt, next);
+    q.swap(next);
     const auto integrated = clock_type::now();
     run.q.row(k + 1) = q.transpose();
     run.qdot_min.row(k) = problem_.lower.transpose();

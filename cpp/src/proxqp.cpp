@@ -176,13 +176,20 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
                                 const Rows& rows) {
   const Eigen::Index n = H.rows(), m = A ? A->rows() : 0;
   if (row_low_.size() != rows.C.rows() || box_low_.size() != n) return false;
-  const Indices held_rows = where(row_low_ || row_up_), held_box = where(box_low_ || box_up_);
-  const Indices free = where(!(box_low_ || box_up_));
-  const Eigen::Index me = m + held_rows.size();
+  // the index sets and every matrix below kept from step to step: on the last step's active
+  // set this allocates only in Eigen's rcond estimate (its indexed views copy their indices,
+  // so the gathers and the products on held unknowns are loops)
+  where(row_low_ || row_up_, held_rows_);
+  where(box_low_ || box_up_, held_box_);
+  where(!(box_low_ || box_up_), free_);
+  const Indices &held_rows = held_rows_, &held_box = held_box_, &free = free_;
+  const Eigen::Index me = m + held_rows.size(), nf = free.size(), nh = held_box.size();
   if (me + held_box.size() > n) return false;  // more equalities than unknowns: proxsuite
   // H x + g + E^T lambda + (the held bounds' multipliers nu on their unknowns) = 0, E x = e,
   // x_B = the held bounds: x_F = -H_FF^-1 (r_F + E_F^T lambda), r_F = g_F + H_FB x_B, and
-  // S lambda = -(e - E_B x_B) - E_F H_FF^-1 r_F with S = E_F H_FF^-1 E_F^T
+  // S lambda = -(e - E_B x_B) - E_F H_FF^-1 r_F with S = E_F H_FF^-1 E_F^T. With H_FF = L L^T,
+  // z = L^-1 r_F and V = L^-1 E_F^T: S = V^T V, S lambda = -(e - E_B x_B + V^T z) and
+  // x_F = -L^-T (z + V lambda), one triangular solve of E_F^T where H_FF^-1 E_F^T takes two
   E_.resize(me, n);
   e_.resize(me);
   if (m) {
@@ -199,31 +206,51 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
     const Eigen::Index i = held_box(j);
     guess_(i) = box_low_(i) ? lower(i) : upper(i);
   }
-  x_held_ = guess_(held_box);
+  x_held_.resize(nh);
+  for (Eigen::Index j = 0; j < nh; ++j) x_held_(j) = guess_(held_box(j));
   if (!finite(e_) || !finite(x_held_)) return false;
-  H_free_ = H(free, free);
-  r_free_ = g(free) + H(free, held_box) * x_held_;
-  E_free_ = E_(Eigen::all, free);
-  e_ -= E_(Eigen::all, held_box) * x_held_;
+  H_free_.resize(nf, nf);
+  r_free_.resize(nf);
+  E_free_.resize(me, nf);
+  for (Eigen::Index b = 0; b < nf; ++b) {
+    for (Eigen::Index a = 0; a < nf; ++a) H_free_(a, b) = H(free(a), free(b));
+    r_free_(b) = g(free(b));
+    E_free_.col(b) = E_.col(free(b));
+  }
+  for (Eigen::Index j = 0; j < nh; ++j) {
+    for (Eigen::Index a = 0; a < nf; ++a) r_free_(a) += H(free(a), held_box(j)) * x_held_(j);
+    e_ -= E_.col(held_box(j)) * x_held_(j);
+  }
   llt_.compute(H_free_);
   if (llt_.info() != Eigen::Success) return false;
-  z_ = llt_.solve(r_free_);
+  z_ = r_free_;
+  llt_.matrixL().solveInPlace(z_);
+  x_free_ = z_;
   if (me) {
-    Y_ = llt_.solve(E_free_.transpose());
-    S_.noalias() = E_free_ * Y_;
+    V_ = E_free_.transpose();
+    llt_.matrixL().solveInPlace(V_);
+    S_.setZero(me, me);  // its lower triangle, all the Cholesky reads
+    S_.selfadjointView<Eigen::Lower>().rankUpdate(V_.transpose());
     schur_.compute(S_);
     // rows that are (nearly) dependent: proxsuite decides
     if (schur_.info() != Eigen::Success || !(schur_.rcond() > 1e-12)) return false;
-    lambda_ = schur_.solve(-(e_ + E_free_ * z_));
-    x_free_ = -z_ - Y_ * lambda_;
+    lambda_ = e_;
+    lambda_.noalias() += V_.transpose() * z_;
+    lambda_ = -lambda_;
+    schur_.solveInPlace(lambda_);
+    x_free_.noalias() += V_ * lambda_;
   } else {
     lambda_.resize(0);
-    x_free_ = -z_;
   }
-  guess_(free) = x_free_;
+  llt_.matrixU().solveInPlace(x_free_);
+  guess_(free) = -x_free_;
   // the held bounds' multipliers: nu = -(H x + g + E^T lambda) on their unknowns
-  nu_ = -(H(held_box, Eigen::all) * guess_ + g(held_box));
-  if (me) nu_.noalias() -= E_(Eigen::all, held_box).transpose() * lambda_;
+  nu_.resize(nh);
+  for (Eigen::Index j = 0; j < nh; ++j) {
+    const Eigen::Index i = held_box(j);
+    nu_(j) = -(H.col(i).dot(guess_) + g(i));  // H symmetric: row i is column i
+    if (me) nu_(j) -= E_.col(i).dot(lambda_);
+  }
   // met to proxsuite's own tolerance, the multipliers' signs to kFaceTol of the terms' size
   const double met = 1e-9, size_of = kFaceTol * (1.0 + H.cwiseAbs().maxCoeff() *
                                                     guess_.cwiseAbs().maxCoeff() +
@@ -296,9 +323,8 @@ std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
 }
 
 Indices where(const Mask& mask) {
-  Indices out(mask.count());
-  for (Eigen::Index i = 0, k = 0; i < mask.size(); ++i)
-    if (mask(i)) out(k++) = i;
+  Indices out;
+  where(mask, out);
   return out;
 }
 

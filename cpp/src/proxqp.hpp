@@ -14,6 +14,7 @@
 namespace prrr {
 
 using Mask = Eigen::Array<bool, Eigen::Dynamic, 1>;
+using Indices = Eigen::Array<Eigen::Index, Eigen::Dynamic, 1>;
 
 // the bounds x lies on, to kMargin (a point box counts as its lower bound)
 void mark_held(const VectorXd& x, const VectorXd& lower, const VectorXd& upper, Mask& at_lower,
@@ -81,7 +82,8 @@ class ProxQP {
   VectorXd Cx_;     // C x of the last answer (or guess) checked
   // the last active set's solve: the held bounds' unknowns fixed, the equality rows (A's and
   // the held rows) through a Schur complement on a Cholesky of H over the free unknowns
-  MatrixXd H_free_, E_, E_free_, Y_, S_;
+  MatrixXd H_free_, E_, E_free_, V_, S_;
+  Indices held_rows_, held_box_, free_;
   VectorXd e_, x_held_, r_free_, z_, lambda_, x_free_, nu_;
   Eigen::LLT<MatrixXd> llt_, schur_;
 };
@@ -149,8 +151,14 @@ class FaceGuess {
   FaceWork work_;
 };
 
-using Indices = Eigen::Array<Eigen::Index, Eigen::Dynamic, 1>;
 Indices where(const Mask& mask);  // the indices where mask holds
+// the same into out, resized only where their count changes (a mask expression unevaluated)
+template <class Derived>
+void where(const Eigen::ArrayBase<Derived>& mask, Indices& out) {
+  out.resize(mask.count());
+  for (Eigen::Index i = 0, k = 0; i < mask.size(); ++i)
+    if (mask(i)) out(k++) = i;
+}
 
 // a singular value of some of J's columns below this counts as zero: max(J.shape) eps times
 // J's largest entry in size, numpy's rank test on the scale of the whole J (a joint that does
