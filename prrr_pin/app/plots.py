@@ -25,7 +25,7 @@ Positions = Callable[[np.ndarray], np.ndarray]  # configurations (N, nq) -> posi
 #: [in] the margins around the panels (left: the tick and axis labels; bottom: the time axis)
 #: and the gap between stacked panels: fixed, where a tight layout would draw each figure once
 #: more to measure its labels
-LEFT, RIGHT, BOTTOM, TOP, GAP = 1.0, 0.25, 0.5, 0.15, 0.2
+LEFT, RIGHT, BOTTOM, TOP, GAP = 1.0, 0.25, 0.5, 0.3, 0.3
 
 
 def _placed(fig: Figure) -> Figure:
