@@ -54,14 +54,14 @@ def _meshcat_visualizer() -> type:
     """Pinocchio's MeshcatVisualizer. Its package imports every visualizer it has, and the viser
     one imports trimesh (0.4 s) before it looks for viser: where viser is missing, that
     visualizer cannot work either way, and trimesh is held back for the import."""
-    if "trimesh" in sys.modules or find_spec("viser") is not None:
-        from pinocchio.visualize import MeshcatVisualizer
-        return MeshcatVisualizer
-    sys.modules["trimesh"] = None  # type: ignore[assignment]  # `import trimesh` fails
+    held = "trimesh" not in sys.modules and find_spec("viser") is None
+    if held:
+        sys.modules["trimesh"] = None  # type: ignore[assignment]  # `import trimesh` fails
     try:
         from pinocchio.visualize import MeshcatVisualizer
     finally:
-        del sys.modules["trimesh"]
+        if held:
+            del sys.modules["trimesh"]
     return MeshcatVisualizer
 
 

@@ -117,11 +117,12 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
     return out
 
 
-def _joule_losses(torque: np.ndarray, effort_limit: np.ndarray, dt: float) -> float:
-    """sum over the joints with an effort limit and the steps of (tau_i / effort_i)^2 dt [s],
-    a joint at a time (a temporary of one column)."""
+def _joule_losses(torque: np.ndarray, effort_limit: np.ndarray, limited: np.ndarray,
+                  dt: float) -> float:
+    """sum over the ``limited`` joints (those with an effort limit) and the steps of
+    (tau_i / effort_i)^2 dt [s], a joint at a time (a temporary of one column)."""
     total = 0.0
-    for j in np.flatnonzero(np.isfinite(effort_limit)):
+    for j in np.flatnonzero(limited):
         tau = torque[:, j]
         total += float(tau.dot(tau)) / effort_limit[j] ** 2
     return total * dt
@@ -160,7 +161,7 @@ def energy_metrics(
         "potential_change": float(U[-1] - U[0]),
         "work": float(record.power.sum() * dt),
         "positive_work": positive,
-        "joule_losses": _joule_losses(record.torque, effort_limit, dt)
+        "joule_losses": _joule_losses(record.torque, effort_limit, limited, dt)
         if limited.any() else None,
         "torque_peak": dict(zip(joint_names, peak.tolist(), strict=True)),
         "effort_ratio_peak": float((peak[limited] / effort_limit[limited]).max())
