@@ -84,8 +84,8 @@ class State {
   const pinocchio::SE3& placement(int frame);
   const Matrix6x& jacobian(int frame);
   // the centre of mass [m] and its (3, nv) Jacobian, both in the world, computed once per update
-  const Eigen::Vector3d& com();
-  const Eigen::Matrix<double, 3, Eigen::Dynamic>& com_jacobian();
+  const Eigen::Vector3d& com() const;
+  const Eigen::Matrix<double, 3, Eigen::Dynamic>& com_jacobian() const;
 
   // the step it is at: from q after the joint velocity qdot_previous, for dt seconds (set by
   // the loop before the parts run; a term that reads them is linear in the step's torque)
@@ -103,7 +103,8 @@ class State {
   std::shared_ptr<const pinocchio::Model> owned_;  // the model, where the state holds it
   std::vector<long> placed_;  // the update a frame was last placed in
   std::vector<Matrix6x> jacobians_;
-  long updates_ = 0, com_update_ = -1;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> com_jacobian_;
+  long updates_ = 0;
 };
 
 // a frame's orientation error against R_des, the rows of the orientation task and of a flat

@@ -1,8 +1,6 @@
 // The kinematic state of one step: one Pinocchio pass at q, read by every part of the step.
-#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
-#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 
 #include "core.hpp"
@@ -13,7 +11,9 @@ State::State(const pinocchio::Model& m)
     : model(m), data(m), q(VectorXd::Zero(m.nq)), g(VectorXd::Zero(m.nv)),
       D(MatrixXd::Zero(m.nv, m.nv)), identity(MatrixXd::Identity(m.nv, m.nv)),
       qdot_previous(VectorXd::Zero(m.nv)), placed_(m.nframes, -1),
-      jacobians_(m.nframes, Matrix6x::Zero(6, m.nv)) {}
+      jacobians_(m.nframes, Matrix6x::Zero(6, m.nv)), com_jacobian_(3, m.nv) {
+  com_jacobian_.setZero();
+}
 
 State::State(std::shared_ptr<const pinocchio::Model> m) : State(*m) { owned_ = std::move(m); }
 
@@ -29,13 +29,18 @@ const VectorXd& State::nonlinear_effects(const VectorXd& v) {
 void State::update(const VectorXd& qk) {
   q = qk;
   ++updates_;
-  pinocchio::computeJointJacobians(model, data, q);  // forward kinematics included
-  pinocchio::crba(model, data, q);
+  // in the world's convention one pass gives it all: the forward pass places the joints and
+  // fills their world Jacobians (data.J), the backward pass D(q) and the momentum matrix A_g,
+  // whose linear rows are mass J_com (each subtree's inertia acting on its joints' columns)
+  pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
   // crba fills the upper triangle; D is the whole symmetric matrix, as pin's Python returns it
   data.M.triangularView<Eigen::StrictlyLower>() =
       data.M.transpose().triangularView<Eigen::StrictlyLower>();
   D = data.M;
-  g = pinocchio::computeGeneralizedGravity(model, data, q);
+  const auto momentum = data.Ag.topRows<3>();
+  com_jacobian_ = momentum / data.mass[0];
+  // U = -mass g_0 . c, so g(q) = dU/dq = -(mass J_com)^T g_0
+  g.noalias() = -(momentum.transpose() * model.gravity.linear());
 }
 
 void State::place(int frame) {
@@ -57,18 +62,10 @@ const Matrix6x& State::jacobian(int frame) {
   return jacobians_[frame];
 }
 
-const Eigen::Vector3d& State::com() {
-  com_jacobian();
-  return data.com[0];
-}
+const Eigen::Vector3d& State::com() const { return data.com[0]; }
 
-const Eigen::Matrix<double, 3, Eigen::Dynamic>& State::com_jacobian() {
-  if (com_update_ != updates_) {
-    // from the update's placements (its joint Jacobians recomputed alike, unchanged)
-    pinocchio::jacobianCenterOfMass(model, data, false);
-    com_update_ = updates_;
-  }
-  return data.Jcom;
+const Eigen::Matrix<double, 3, Eigen::Dynamic>& State::com_jacobian() const {
+  return com_jacobian_;
 }
 
 }  // namespace prrr
