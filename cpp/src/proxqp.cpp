@@ -177,8 +177,8 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
   const Eigen::Index n = H.rows(), m = A ? A->rows() : 0;
   if (row_low_.size() != rows.C.rows() || box_low_.size() != n) return false;
   // the index sets and every matrix below kept from step to step: on the last step's active
-  // set this allocates only in Eigen's rcond estimate (its indexed views copy their indices,
-  // so the gathers and the products on held unknowns are loops)
+  // set this allocates nothing (Eigen's indexed views copy their indices, so the gathers and
+  // the products on held unknowns are loops)
   where(row_low_ || row_up_, held_rows_);
   where(box_low_ || box_up_, held_box_);
   where(!(box_low_ || box_up_), free_);
@@ -189,7 +189,8 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
   // x_B = the held bounds: x_F = -H_FF^-1 (r_F + E_F^T lambda), r_F = g_F + H_FB x_B, and
   // S lambda = -(e - E_B x_B) - E_F H_FF^-1 r_F with S = E_F H_FF^-1 E_F^T. With H_FF = L L^T,
   // z = L^-1 r_F and V = L^-1 E_F^T: S = V^T V, S lambda = -(e - E_B x_B + V^T z) and
-  // x_F = -L^-T (z + V lambda), one triangular solve of E_F^T where H_FF^-1 E_F^T takes two
+  // x_F = -L^-T (z + V lambda), one triangular solve of E_F^T where H_FF^-1 E_F^T takes two.
+  // A dependent row shows as a pivot of S that is a vanishing share of its diagonal entry
   E_.resize(me, n);
   e_.resize(me);
   if (m) {
@@ -221,28 +222,27 @@ bool ProxQP::on_last_active_set(const MatrixXd& H, const VectorXd& g, const Matr
     for (Eigen::Index a = 0; a < nf; ++a) r_free_(a) += H(free(a), held_box(j)) * x_held_(j);
     e_ -= E_.col(held_box(j)) * x_held_(j);
   }
-  llt_.compute(H_free_);
-  if (llt_.info() != Eigen::Success) return false;
+  if (!llt_.compute(H_free_)) return false;
   z_ = r_free_;
-  llt_.matrixL().solveInPlace(z_);
+  llt_.L().solveInPlace(z_);
   x_free_ = z_;
   if (me) {
-    V_ = E_free_.transpose();
-    llt_.matrixL().solveInPlace(V_);
+    // V^T = E_F L^-T in place of E_F, solved from the right (faster than V from the left)
+    llt_.U().solveInPlace<Eigen::OnTheRight>(E_free_);
+    const MatrixXd& Vt = E_free_;
     S_.setZero(me, me);  // its lower triangle, all the Cholesky reads
-    S_.selfadjointView<Eigen::Lower>().rankUpdate(V_.transpose());
-    schur_.compute(S_);
+    S_.selfadjointView<Eigen::Lower>().rankUpdate(Vt);
     // rows that are (nearly) dependent: proxsuite decides
-    if (schur_.info() != Eigen::Success || !(schur_.rcond() > 1e-12)) return false;
+    if (!schur_.compute(S_) || !(schur_.least_pivot_share(S_) > 1e-12)) return false;
     lambda_ = e_;
-    lambda_.noalias() += V_.transpose() * z_;
+    lambda_.noalias() += Vt * z_;
     lambda_ = -lambda_;
-    schur_.solveInPlace(lambda_);
-    x_free_.noalias() += V_ * lambda_;
+    schur_.solve_in_place(lambda_);
+    x_free_.noalias() += Vt.transpose() * lambda_;
   } else {
     lambda_.resize(0);
   }
-  llt_.matrixU().solveInPlace(x_free_);
+  llt_.U().solveInPlace(x_free_);
   guess_(free) = -x_free_;
   // the held bounds' multipliers: nu = -(H x + g + E^T lambda) on their unknowns
   nu_.resize(nh);
@@ -284,10 +284,9 @@ std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
                                          Mask& at_lower, Mask& at_upper) {
   // -M^-1 rhs into x by Cholesky; false where M is not positive definite
   auto negated_solve = [&](const MatrixXd& M, const VectorXd& rhs, VectorXd& x) {
-    llt_.compute(M);
-    if (llt_.info() != Eigen::Success) return false;
+    if (!llt_.compute(M)) return false;
     x = rhs;
-    llt_.solveInPlace(x);
+    llt_.solve_in_place(x);
     x = -x;
     return true;
   };
@@ -320,6 +319,15 @@ std::optional<VectorXd> FaceGuess::solve(const MatrixXd& H, const VectorXd& g,
   };
   return settled(VectorXd::Zero(n), lower, upper, at_lower, at_upper, Mask::Constant(n, false),
                  on_face, 0.0, work_);
+}
+
+bool Cholesky::compute(const MatrixXd& A) {
+  L_ = A;
+  return Eigen::internal::llt_inplace<double, Eigen::Lower>::unblocked(L_) == -1;
+}
+
+double Cholesky::least_pivot_share(const MatrixXd& A) const {
+  return (L_.diagonal().array().square() / A.diagonal().array()).minCoeff();
 }
 
 Indices where(const Mask& mask) {

@@ -26,6 +26,27 @@ bool finite(const MatrixXd& a);
 bool finite(const VectorXd& a);
 double seconds_since(std::chrono::steady_clock::time_point start);
 
+// A = L L^T of a symmetric positive definite A, L kept: Eigen's column-by-column LLT, which its
+// blocked LLT calls below 32 rows and which is faster above, at the sizes of a step
+// (docs/benchmarks.md); no condition estimate
+class Cholesky {
+ public:
+  explicit Cholesky(Eigen::Index n = 0) : L_(n, n) {}
+  bool compute(const MatrixXd& A);  // false where A is not positive definite
+  auto L() const { return L_.triangularView<Eigen::Lower>(); }
+  auto U() const { return L_.transpose().triangularView<Eigen::Upper>(); }  // L^T
+  // the least of L's diagonal entries squared against A's own diagonal: each row's share
+  // independent of the rows before it (in A's metric), 0 for a dependent one
+  double least_pivot_share(const MatrixXd& A) const;
+  template <class Rhs>
+  void solve_in_place(Rhs& x) const {  // x = A^-1 x
+    L().solveInPlace(x);
+    U().solveInPlace(x);
+  }
+ private:
+  MatrixXd L_;
+};
+
 // Built once (init on the first step), then update and solve. A solve warm-starts from the
 // previous result when that one was solved, and starts from proxsuite's equality-constrained
 // guess otherwise: warm-starting from no result or from an infeasible one made proxsuite report
@@ -82,10 +103,10 @@ class ProxQP {
   VectorXd Cx_;     // C x of the last answer (or guess) checked
   // the last active set's solve: the held bounds' unknowns fixed, the equality rows (A's and
   // the held rows) through a Schur complement on a Cholesky of H over the free unknowns
-  MatrixXd H_free_, E_, E_free_, V_, S_;
+  MatrixXd H_free_, E_, E_free_, S_;
   Indices held_rows_, held_box_, free_;
   VectorXd e_, x_held_, r_free_, z_, lambda_, x_free_, nu_;
-  Eigen::LLT<MatrixXd> llt_, schur_;
+  Cholesky llt_, schur_;
 };
 
 // the buffers of settled, sized once: a step on the guess's path allocates nothing in it
@@ -147,7 +168,7 @@ class FaceGuess {
  private:
   MatrixXd A_;
   VectorXd b_;
-  Eigen::LLT<MatrixXd> llt_;
+  Cholesky llt_;
   FaceWork work_;
 };
 
