@@ -120,7 +120,8 @@ Eigen::Matrix3d orientation_rows(State& state, int frame,
   Eigen::Matrix3d Jlog;
   pinocchio::Jlog3(R_err, Jlog);
   e = pinocchio::log3(R_err);
-  J.noalias() = Jlog * (R.transpose() * state.jacobian(frame).bottomRows<3>());
+  const Eigen::Matrix3d JlogRt = Jlog * R.transpose();  // first: no (3, nv) temporary
+  J.noalias() = JlogRt * state.jacobian(frame).bottomRows<3>();
   return Jlog;
 }
 

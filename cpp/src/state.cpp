@@ -34,9 +34,8 @@ void State::update(const VectorXd& qk) {
   // whose linear rows are mass J_com (each subtree's inertia acting on its joints' columns)
   pinocchio::crba(model, data, q, pinocchio::Convention::WORLD);
   // crba fills the upper triangle; D is the whole symmetric matrix, as pin's Python returns it
-  data.M.triangularView<Eigen::StrictlyLower>() =
-      data.M.transpose().triangularView<Eigen::StrictlyLower>();
-  D = data.M;
+  D.triangularView<Eigen::Upper>() = data.M;
+  D.triangularView<Eigen::StrictlyLower>() = data.M.transpose();
   const auto momentum = data.Ag.topRows<3>();
   com_jacobian_ = momentum / data.mass[0];
   // U = -mass g_0 . c, so g(q) = dU/dq = -(mass J_com)^T g_0
