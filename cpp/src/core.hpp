@@ -378,11 +378,15 @@ class Pipeline : public StageFiller {
   std::vector<std::unique_ptr<BoxLimit>> boxes_;
   std::vector<std::unique_ptr<RowLimit>> row_limits_;
   std::unique_ptr<Method> method_;
-  // the step's problem at q after previous, the tasks at sample i: their errors into ``error``
-  void fill(const VectorXd& q, const VectorXd& previous, double dt, int i, Problem& p,
-            VectorXd& error);
+  // the step's problem at q after previous, in two parts timed apart (the phases terms and
+  // assembly): the state and the tasks' rows at sample i (their errors into ``error``), then
+  // the objective terms, the box and the limits' rows
+  void fill_tasks(const VectorXd& q, const VectorXd& previous, double dt, int i, Problem& p,
+                  VectorXd& error);
+  void fill_limits(const VectorXd& q, const VectorXd& previous, double dt, Problem& p);
   Problem problem_;
-  // fill's: the next box limit's bounds, and the box's lower bounds before they are applied
+  // fill_limits': the next box limit's bounds, and the box's lower bounds before they are
+  // applied
   VectorXd lo_, hi_, box_lower_;
   VectorXd error_, ff_, q_in_, previous_in_, gains_, error_ahead_, q_step_;
   mutable VectorXd displacement_;  // integrate's qdot dt

@@ -76,8 +76,9 @@ const StepResult& Pipeline::step(const VectorXd& q, const VectorXd& previous, do
   sample_ = i;
   dt_ = dt;
   q_step_ = q;
-  fill(q, previous, dt, i, problem_, error_);
+  fill_tasks(q, previous, dt, i, problem_, error_);
   const auto got_terms = clock_type::now();
+  fill_limits(q, previous, dt, problem_);
   const StepResult& result = method_->solve(problem_);
   const auto solved = clock_type::now();
   phases[0] = std::chrono::duration<double>(got_terms - start).count();
@@ -91,11 +92,12 @@ void Pipeline::fill_ahead(int ahead, const VectorXd& q, const VectorXd& previous
   for (const auto& task : tasks_)
     if (const auto* table = dynamic_cast<const TableTask*>(task.get()))
       i = std::min(i, table->samples() - 1);
-  fill(q, previous, dt_, std::max(i, sample_), p, error_ahead_);
+  fill_tasks(q, previous, dt_, std::max(i, sample_), p, error_ahead_);
+  fill_limits(q, previous, dt_, p);
 }
 
-void Pipeline::fill(const VectorXd& q, const VectorXd& previous, double dt, int i, Problem& p,
-                    VectorXd& error) {
+void Pipeline::fill_tasks(const VectorXd& q, const VectorXd& previous, double dt, int i,
+                          Problem& p, VectorXd& error) {
   state_.update(q);
   state_.set_step(previous, dt);
   for (size_t t = 0; t < tasks_.size(); ++t) {
@@ -105,6 +107,9 @@ void Pipeline::fill(const VectorXd& q, const VectorXd& previous, double dt, int 
     task.compute(state_, i, e, p.J.middleRows(r, n), ff_.segment(r, n));
     p.v.segment(r, n) = ff_.segment(r, n) - task.gain.cwiseProduct(e);  // v = ff - K e
   }
+}
+
+void Pipeline::fill_limits(const VectorXd& q, const VectorXd& previous, double dt, Problem& p) {
   objective_.fill(state_, p.W, p.c);
   // the box: the first limit's bounds, each next one's clipped into the box so far
   boxes_.front()->bounds(q, previous, dt, p.lower, p.upper);
