@@ -681,6 +681,29 @@ def test_a_step_like_the_last_is_solved_on_its_active_set_and_is_cvxopts(seed: i
 
 
 @pytest.mark.parametrize("seed", range(6))
+def test_a_held_row_given_twice_goes_to_proxsuite_and_is_cvxopts(seed: int) -> None:
+    """An equality row (l = u, a contact's) given twice, the second scaled by 3: the last
+    active set's solve finds the held rows dependent and leaves every step to proxsuite,
+    whose answer is cvxopt's with the row once, as an equality."""
+    terms, v, lower, upper, (C, _, _) = with_rows(seed)
+    row = C[:1]
+    held = float(row[0] @ (0.5 * (lower + upper)))  # met inside the box: feasible
+    method = DriftQP(4, 2, n_in=2)
+    for k in range(6):
+        moved = v + 0.002 * k * np.array([1.0, -0.5])
+        step = problem(terms, moved, lower, upper, n_in=2)
+        bound = held * np.array([1.0, 3.0])
+        step.C, step.l, step.u = np.vstack([row, 3.0 * row]), bound, bound
+        result = method.solve(step)
+        once = (row, np.array([-np.inf]), np.array([np.inf]))  # no inequality row
+        sol = cvxopt_with_rows(*drift_problem(terms, moved, 300.0), lower, upper, once, row,
+                               np.array([held]))
+        assert result.status == Status.SOLVED and sol["status"] == "optimal"
+        assert result.iterations > 0
+        np.testing.assert_allclose(result.qdot, np.array(sol["x"]).ravel(), atol=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(6))
 @pytest.mark.parametrize("make", [BoundedQP, DriftQP, Prioritized])
 def test_rows_without_a_bound_leave_the_answer_as_it_is(make, seed: int) -> None:
     """Rows with l = -inf and u = inf (a far pair's) stay out of proxsuite: each step's answer
