@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 import trimesh
 from conftest import LINKS, PRRR_URDF, Q_START, ROOT, lowest_corner, paper_fk, random_prrr_q
@@ -22,6 +23,7 @@ from prrr_pin.step.limits.collision import (
     Body,
     CapsuleObstacle,
     CollisionLimit,
+    CylinderObstacle,
     HalfspaceObstacle,
     MeshObstacle,
     SphereObstacle,
@@ -205,6 +207,82 @@ def test_distance_between_the_hand_and_a_capsule_is_to_its_segment_less_the_radi
         nearest = np.array([np.clip(hand_xz[0], 0.75, 1.25), -0.5])
         expected = np.linalg.norm(hand_xz - nearest) - 0.15
         np.testing.assert_allclose(limit.witnesses(state)[0][0], expected, atol=1e-8)
+
+
+def test_distance_between_the_hand_and_a_cylinder_is_to_its_side_or_its_end(prrr) -> None:
+    """A ball on the hand against a cylinder across the arm's plane: the distance from the
+    ball's centre to the solid cylinder (its side, its end's disc or their rim), less the
+    ball's radius, with the hand beside the side and beyond the ends."""
+    tip = np.eye(4)
+    tip[0, 3] = LINKS[2]
+    hand = Body("hand", "sphere", np.array([0.05]), 4, tip)
+    radius, length, centre = 0.1, 0.6, np.array([1.0, 0.0, -0.5])
+    # its axis turned from z onto x by a pitch of 90 deg: x in [0.7, 1.3]
+    post = obstacle_body(CylinderObstacle(type="cylinder", radius=radius, length=length,
+                                          position=tuple(centre), rpy=(0.0, np.pi / 2, 0.0)), 0)
+    limit = CollisionLimit([hand, post], [(0, 1)], VMAX, 0.1, 0.02, 0.5)
+    state, rng, beside, beyond = KinematicState(prrr), np.random.default_rng(8), 0, 0
+    for _ in range(60):
+        q = random_prrr_q(rng)
+        state.update(q)
+        x, z = paper_fk(q)
+        along, across = abs(x - centre[0]), abs(z - centre[2])  # the axis is x
+        out_along, out_across = max(along - length / 2, 0.0), max(across - radius, 0.0)
+        if out_along == out_across == 0.0:
+            continue  # the ball's centre inside
+        beside += out_along == 0.0
+        beyond += out_along > 0.0
+        d, p_a, p_b, n = limit.witnesses(state)
+        assert d[0] == pytest.approx(np.hypot(out_along, out_across) - 0.05, abs=1e-8)
+        np.testing.assert_allclose(p_b[0] - p_a[0], d[0] * n[0], atol=1e-8)
+    assert beside > 5 and beyond > 5
+
+
+def test_a_tilted_half_space_is_as_far_as_each_shapes_lowest_point() -> None:
+    """The Panda's hulls at yourdfpy's link poses, and a ball, a box, a capsule and a cylinder
+    on its hand, against a tilted half-space: each distance is the least height over the plane
+    of the shape's vertices, or its closed form, the witness on the plane below the shape's."""
+    panda = load_robot("panda")
+    hulls = [b for b in robot_bodies(panda.model) if b.kind == "convex" and b.joint]
+    hand = next(b for b in hulls if b.link == "panda_hand")
+    assert panda.model.model.names[hand.joint] == "panda_joint7"
+    at = np.eye(4)
+    at[:3, :3] = pin.rpy.rpyToMatrix(0.4, -0.3, 0.2)
+    at[:3, 3] = [0.02, -0.03, 0.15]
+    shapes = [Body(kind, kind, np.array(p), hand.joint, at) for kind, p in
+              [("sphere", [0.04]), ("box", [0.1, 0.06, 0.04]), ("capsule", [0.03, 0.12]),
+               ("cylinder", [0.03, 0.12])]]
+    normal = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
+    floor = obstacle_body(HalfspaceObstacle(type="halfspace", normal=tuple(normal),
+                                            offset=0.05), 0)
+    bodies = [*hulls, *shapes, floor]
+    limit = CollisionLimit(bodies, [(i, len(bodies) - 1) for i in range(len(bodies) - 1)],
+                           np.ones(panda.model.nv), 0.1, 0.02, 0.5)
+    rng, state = np.random.default_rng(9), KinematicState(panda.model)
+    for _ in range(5):
+        q = panda.random_q(rng)
+        state.update(q)
+        panda.urdf.update_cfg(panda.cfg(q))
+        d, p_a, p_b, n = limit.witnesses(state)
+        expected = []
+        for body in hulls:
+            origin = panda.urdf.link_map[body.link].collisions[0].origin
+            pose = panda.urdf.get_transform(body.link) @ (np.eye(4) if origin is None
+                                                          else origin)
+            points = body.parameters.reshape(-1, 3) @ pose[:3, :3].T + pose[:3, 3]
+            expected.append((points @ normal).min())
+        pose = panda.urdf.get_transform("panda_link7") @ at  # the hand's joint's link
+        R, c = pose[:3, :3], pose[:3, 3]
+        u = R.T @ normal  # the normal in the shapes' frame
+        ends = [c + R[:, 2] * 0.06, c - R[:, 2] * 0.06]
+        expected += [normal @ c - 0.04, normal @ c - np.abs(u) @ [0.05, 0.03, 0.02],
+                     min(normal @ e for e in ends) - 0.03,
+                     min(normal @ e for e in ends) - 0.03 * np.linalg.norm(u[:2])]
+        expected = np.array(expected) - 0.05
+        np.testing.assert_allclose(d, expected, atol=1e-9)
+        np.testing.assert_allclose(p_a @ normal - 0.05, d, atol=1e-9)  # on the shape, lowest
+        np.testing.assert_allclose(p_a - p_b, d[:, None] * normal, atol=1e-9)
+        np.testing.assert_allclose(n, np.tile(-normal, (len(d), 1)), atol=1e-12)
 
 
 def hull_distance(points: np.ndarray, pose: np.ndarray, centre: np.ndarray) -> float:

@@ -9,7 +9,9 @@
 // witness, kApart or more from it, while the pair was within d_i. A pair at d_i or farther has
 // free rows (0 in [-inf, inf]); the broadphase finds most such pairs without a distance query,
 // from the bodies' envelopes and the distance last queried, and the rows are the same with it
-// or without.
+// or without. A pair with a half-space is in closed form (the other shape's point lowest
+// under the plane); one with a cylinder is its capsule's pair where the capsule's witness lies
+// on the cylinder's side, which GJK finds exactly in a few steps.
 #include <coal/distance.h>
 #include <coal/shape/geometric_shapes.h>
 #include <nanobind/stl/pair.h>
@@ -33,6 +35,9 @@ using Vec3 = Eigen::Vector3d;
 // body, its row holding the old point to first order; one that jumps farther (to the other end
 // of a bar) leaves the old point a row of its own
 constexpr double kApart = 0.01;
+// [m] a direction's component this small is taken as zero, and a point this far past a
+// cylinder's end as on its side (coal's precision for its supports)
+constexpr double kFlat = 1e-12;
 
 // a body: a coal shape on joint ``joint`` (0: fixed in the world) at ``placement`` in that
 // joint's frame
@@ -56,6 +61,80 @@ Envelope envelope(const coal::CollisionGeometry& shape) {
     return {true, half->n, Vec3::Zero(), half->d};
   const coal::AABB& box = shape.aabb_local;
   return {false, shape.aabb_center, 0.5 * (box.max_ - box.min_), shape.aabb_radius};
+}
+
+// a shape whose point least along a direction is found without coal's query, for its
+// distance to a half-space: that point's height over the plane (a convex by its vertices, in
+// the shape's frame); kOther for a half-space itself and the shapes left to coal
+struct Profile {
+  enum Kind { kOther, kSphere, kBox, kCapsule, kCylinder, kConvex } kind = kOther;
+  double radius = 0.0;           // [m] a sphere's, a capsule's or a cylinder's
+  Vec3 half = Vec3::Zero();      // [m] a box's half sides; a capsule's or cylinder's half
+                                 // length along z
+  Eigen::Matrix3Xd vertices;     // [m] a convex's
+};
+
+Profile profile(const coal::CollisionGeometry& shape) {
+  Profile it;
+  if (const auto* sphere = dynamic_cast<const coal::Sphere*>(&shape)) {
+    it.kind = Profile::kSphere;
+    it.radius = sphere->radius;
+  } else if (const auto* box = dynamic_cast<const coal::Box*>(&shape)) {
+    it.kind = Profile::kBox;
+    it.half = box->halfSide;
+  } else if (const auto* capsule = dynamic_cast<const coal::Capsule*>(&shape)) {
+    it.kind = Profile::kCapsule;
+    it.radius = capsule->radius;
+    it.half = Vec3(0.0, 0.0, capsule->halfLength);
+  } else if (const auto* cylinder = dynamic_cast<const coal::Cylinder*>(&shape)) {
+    it.kind = Profile::kCylinder;
+    it.radius = cylinder->radius;
+    it.half = Vec3(0.0, 0.0, cylinder->halfLength);
+  } else if (const auto* convex = dynamic_cast<const coal::ConvexBase*>(&shape)) {
+    it.kind = Profile::kConvex;
+    it.vertices.resize(3, convex->num_points);
+    for (unsigned int i = 0; i < convex->num_points; ++i) it.vertices.col(i) = (*convex->points)[i];
+  }
+  return it;
+}
+
+// the point of the shape least along the unit u, both in the shape's frame [m]: a box's
+// corner, or the middle of its edge or face where u is flat along its axes (to kFlat, as
+// coal's support), a capsule's or cylinder's end likewise, a convex's first vertex of the
+// least height
+Vec3 lowest(const Profile& shape, const Vec3& u) {
+  auto side = [&](int i) {
+    return u[i] < -kFlat ? shape.half[i] : u[i] > kFlat ? -shape.half[i] : 0.0;
+  };
+  switch (shape.kind) {
+    case Profile::kSphere:
+      return -shape.radius * u;
+    case Profile::kBox:
+      return Vec3(side(0), side(1), side(2));
+    case Profile::kCapsule:
+      return Vec3(0.0, 0.0, side(2)) - shape.radius * u;
+    case Profile::kCylinder: {
+      const double across = u.head<2>().norm();
+      Vec3 rim(0.0, 0.0, side(2));
+      if (across > kFlat) rim.head<2>() = -shape.radius / across * u.head<2>();
+      return rim;
+    }
+    case Profile::kConvex: {
+      Eigen::Index least = 0;
+      double height = u.dot(shape.vertices.col(0));
+      for (Eigen::Index i = 1; i < shape.vertices.cols(); ++i) {
+        const double h = u.dot(shape.vertices.col(i));
+        if (h < height) {
+          height = h;
+          least = i;
+        }
+      }
+      return shape.vertices.col(least);
+    }
+    case Profile::kOther:
+      break;
+  }
+  throw std::logic_error("no lowest point for this shape");
 }
 
 // the shape of ``kind`` from its parameters [m]: sphere (r), box (x, y, z: its sides), capsule
@@ -124,7 +203,14 @@ class CollisionLimit : public RowLimit {
         qdot_max_(std::move(qdot_max)), last_(pairs_.size()), other_(pairs_.size()),
         known_(pairs_.size()), guesses_(pairs_.size()),
         point_(std::make_shared<coal::Sphere>(0.0)) {
-    for (const Body& body : bodies_) envelopes_.push_back(envelope(*body.shape));
+    for (const Body& body : bodies_) {
+      envelopes_.push_back(envelope(*body.shape));
+      profiles_.push_back(profile(*body.shape));
+      const Profile& it = profiles_.back();
+      capsules_.push_back(it.kind == Profile::kCylinder
+                              ? shape("capsule", Eigen::Vector2d(it.radius, 2.0 * it.half[2]))
+                              : nullptr);
+    }
     poses_.resize(bodies_.size());
     centres_.resize(bodies_.size());
     if (!(safety < influence))
@@ -134,8 +220,15 @@ class CollisionLimit : public RowLimit {
           b >= static_cast<int>(bodies_.size()) || a == b)
         throw std::invalid_argument("a pair names two different bodies of the list");
     for (const auto& [a, b] : pairs_) {
-      queries_.emplace_back(bodies_[a].shape.get(), bodies_[b].shape.get());
-      point_queries_.emplace_back(point_.get(), bodies_[b].shape.get());
+      const auto* shape_a = bodies_[a].shape.get();
+      const auto* shape_b = bodies_[b].shape.get();
+      Queries pair{{shape_a, shape_b}, {point_.get(), shape_b}, {}, {}};
+      if (capsules_[a] || capsules_[b]) {
+        const auto* round_b = capsules_[b] ? capsules_[b].get() : shape_b;
+        pair.rounded.emplace(capsules_[a] ? capsules_[a].get() : shape_a, round_b);
+        pair.point_rounded.emplace(point_.get(), round_b);
+      }
+      queries_.push_back(std::move(pair));
     }
     request_.enable_signed_distance = true;
     request_.gjk_initial_guess = coal::GJKInitialGuess::CachedGuess;
@@ -164,8 +257,6 @@ class CollisionLimit : public RowLimit {
   // witnesses lasts while it is within d_i
   void rows(State& state, const VectorXd&, double, Eigen::Ref<MatrixXd> C,
             Eigen::Ref<VectorXd> l, Eigen::Ref<VectorXd> u) override {
-    const int nv = state.model.nv;
-    if (J_a_.cols() != nv) J_a_ = J_b_ = PointJacobian::Zero(3, nv);
     for (size_t i = 0; i < bodies_.size(); ++i) {
       poses_[i] = placement(state, static_cast<int>(i));
       centres_[i] = poses_[i].act(envelopes_[i].centre);
@@ -174,7 +265,7 @@ class CollisionLimit : public RowLimit {
       const auto [a, b] = pairs_[k];
       const pinocchio::SE3 &on_a = poses_[a], &on_b = poses_[b];
       const bool far = broadphase && surely_far(k);
-      const Witness now = far ? Witness{} : witness(queries_[k], on_a, on_b, guesses_[k][0]);
+      const Witness now = far ? Witness{} : witness(k, false, on_a, on_b, guesses_[k][0]);
       if (!far)
         known_[k] = Known{now.d, centres_[a], centres_[b], on_a.rotation(), on_b.rotation()};
       if (far || now.d >= influence) {
@@ -191,7 +282,7 @@ class CollisionLimit : public RowLimit {
       // a point near the witness would be a row near its row, which the solvers take badly
       if (other_[k] && !near(*other_[k], here)) {
         const pinocchio::SE3 at_point(Eigen::Matrix3d::Identity(), on_a.act(*other_[k]));
-        damper(state, a, b, witness(point_queries_[k], at_point, on_b, guesses_[k][1]),
+        damper(state, a, b, witness(k, true, at_point, on_b, guesses_[k][1]),
                C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
       } else {
         free_row(C.row(2 * k + 1), l[2 * k + 1], u[2 * k + 1]);
@@ -203,7 +294,7 @@ class CollisionLimit : public RowLimit {
   Witness witness(State& state, size_t k) {
     Guess fresh;
     const auto [a, b] = pairs_[k];
-    return witness(queries_[k], placement(state, a), placement(state, b), fresh);
+    return witness(k, false, placement(state, a), placement(state, b), fresh);
   }
 
   const double influence, safety, gain;  // d_i, d_s [m], xi [m/s]
@@ -237,7 +328,6 @@ class CollisionLimit : public RowLimit {
   }
 
  private:
-  using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic>;
   static bool near(const Vec3& p, const Vec3& q) { return (p - q).norm() <= kApart; }
   // whether pair k is at d_i or farther for sure, at this step's poses_ and centres_: its
   // envelopes' spheres lie that far apart, or the distance last queried less how far any point
@@ -284,12 +374,34 @@ class CollisionLimit : public RowLimit {
     const double trace = R0.cwiseProduct(R).sum();  // of R0^T R
     return (centres_[i] - c0).norm() + e.radius * std::sqrt(std::max(3.0 - trace, 0.0));
   }
-  // a pair's query (its two shapes, coal's solver for them kept) at the placements of its
-  // first and second shape: the distance [m], the witness points and the normal from the first
-  // to the second; GJK starts from ``guess`` and leaves its end there (a pair's answer moves
-  // little from one step to the next)
-  Witness witness(const coal::ComputeDistance& query, const pinocchio::SE3& on_first,
+  // pair k's witness, of body a or of a point (``at_point``: its second row's) at placement
+  // ``on_first`` against body b at ``on_second``: the distance [m], the witness points and the
+  // normal from the first to the second; in closed form against a half-space (over_plane),
+  // else by coal's query (its solver kept), GJK starting from ``guess`` and leaving its end
+  // there (a pair's answer moves little from one step to the next)
+  Witness witness(size_t k, bool at_point, const pinocchio::SE3& on_first,
                   const pinocchio::SE3& on_second, Guess& guess) {
+    const auto [a, b] = pairs_[k];
+    const Profile& first = at_point ? point_profile_ : profiles_[a];
+    if (envelopes_[b].plane && first.kind != Profile::kOther)
+      return over_plane(first, on_first, envelopes_[b], on_second, false);
+    if (!at_point && envelopes_[a].plane && profiles_[b].kind != Profile::kOther)
+      return over_plane(profiles_[b], on_second, envelopes_[a], on_first, true);
+    // a cylinder is as near as its capsule where the capsule's witness lies on the
+    // cylinder's side (that point is then the cylinder's nearest); GJK ends on a capsule's
+    // segment in a few steps, on a cylinder's curved side only to its tolerance
+    const Queries& pair = queries_[k];
+    if (const auto& rounded = at_point ? pair.point_rounded : pair.rounded) {
+      const Witness w = coal_witness(*rounded, on_first, on_second, guess);
+      if (w.d > 0 && (at_point || on_side(a, on_first, w.p_a)) && on_side(b, on_second, w.p_b))
+        return w;
+    }
+    return coal_witness(at_point ? pair.point : pair.exact, on_first, on_second, guess);
+  }
+  // coal's answer to ``query`` at the placements of its first and second shape, GJK starting
+  // from ``guess`` and leaving its end there
+  Witness coal_witness(const coal::ComputeDistance& query, const pinocchio::SE3& on_first,
+                       const pinocchio::SE3& on_second, Guess& guess) {
     result_.clear();
     request_.cached_gjk_guess = guess.direction;
     request_.cached_support_func_guess = guess.support;
@@ -297,15 +409,36 @@ class CollisionLimit : public RowLimit {
     guess = {result_.cached_gjk_guess, result_.cached_support_func_guess};
     return {d, result_.nearest_points[0], result_.nearest_points[1], result_.normal};
   }
+  // whether point p [m] of body i at placement ``on`` lies on its side, within its length,
+  // where it is a cylinder (any point of another body)
+  bool on_side(int i, const pinocchio::SE3& on, const Vec3& p) const {
+    const Profile& it = profiles_[i];
+    return it.kind != Profile::kCylinder || std::abs(on.actInv(p)[2]) <= it.half[2] + kFlat;
+  }
+  // a shape's witness against a half-space (``plane``: its unit normal and offset in its own
+  // frame), the first of the pair where ``plane_first``: the shape's point least along the
+  // plane's normal n, at its height over the plane, and its foot on the plane; the normal from
+  // the first to the second is n or -n
+  static Witness over_plane(const Profile& shape, const pinocchio::SE3& on_shape,
+                            const Envelope& plane, const pinocchio::SE3& on_plane,
+                            bool plane_first) {
+    const Vec3 n = on_plane.rotation() * plane.centre;
+    const double offset = plane.radius + n.dot(on_plane.translation());
+    const Vec3 p = on_shape.act(lowest(shape, on_shape.rotation().transpose() * n));
+    const double d = n.dot(p) - offset;
+    const Vec3 foot = p - d * n;
+    if (plane_first) return {d, foot, p, n};
+    return {d, p, foot, -n};
+  }
   // the damper's row for a pair at witness w: free beyond d_i; inside d_s the pair separates
   // at half the speed the joints' velocity limits allow along it at most, or at xi if less
   // (a start deep inside would otherwise ask more than the joints can give)
   template <class Row>
   void damper(State& state, int a, int b, const Witness& w, Row row, double& low, double& high) {
     if (w.d >= influence) return free_row(row, low, high);
-    point_jacobian(state, a, w.p_a, J_a_);
-    point_jacobian(state, b, w.p_b, J_b_);
-    row.noalias() = w.n.transpose() * (J_b_ - J_a_);
+    row.setZero();
+    add_rate(state, b, w.p_b, w.n, 1.0, row);
+    add_rate(state, a, w.p_a, w.n, -1.0, row);
     const double reach = 0.5 * row.cwiseAbs().dot(qdot_max_);
     low = std::min(-gain * (w.d - safety) / (influence - safety), std::min(gain, reach));
     high = kInf;
@@ -323,24 +456,27 @@ class CollisionLimit : public RowLimit {
   static coal::Transform3s transform(const pinocchio::SE3& M) {
     return coal::Transform3s(M.rotation(), M.translation());
   }
-  // into Jp (3, nv): the world velocity of point p [m] carried by the body's joint,
-  // v_0 + w x p for each column of the joints that move it (Pinocchio's world-frame joint
-  // Jacobians, data.J: v_0 the velocity of the point at the world's origin); zero elsewhere
-  void point_jacobian(State& state, int body, const Vec3& p, PointJacobian& Jp) {
-    Jp.setZero();
+  // adds ``sign`` n^T J_p to ``row`` (nv,): the rate along the unit n of point p [m] carried
+  // by the body's joint, n.(v_0 + w x p) = n.v_0 + (p x n).w for each column of the joints
+  // that move it (Pinocchio's world-frame joint Jacobians, data.J: v_0 the velocity of the
+  // point at the world's origin)
+  template <class Row>
+  void add_rate(State& state, int body, const Vec3& p, const Vec3& n, double sign, Row& row) {
     const int joint = bodies_[body].joint;
     if (!joint) return;
+    const Vec3 lever = p.cross(n);
     for (const auto support : state.model.supports[joint]) {
       const int first = state.model.idx_vs[support];
       for (int c = first; c < first + state.model.nvs[support]; ++c) {
         const auto column = state.data.J.col(c);
-        Jp.col(c) = column.head<3>() + column.tail<3>().cross(p);
+        row[c] += sign * (n.dot(column.head<3>()) + lever.dot(column.tail<3>()));
       }
     }
   }
 
   std::vector<Body> bodies_;
   std::vector<Envelope> envelopes_;  // bodies_'s, for the broadphase
+  std::vector<Profile> profiles_;    // bodies_'s, for a half-space's distance to them
   std::vector<std::pair<int, int>> pairs_;
   VectorXd qdot_max_;  // (nv,) the joints' speed limits [m/s or rad/s], inf where none
   // each pair's witness on a at the last step and the latest one before that elsewhere on a,
@@ -353,15 +489,22 @@ class CollisionLimit : public RowLimit {
   };
   std::vector<std::optional<Known>> known_;
   std::vector<std::array<Guess, 2>> guesses_;  // each pair's, for its two rows
-  // each pair's queries, of a against b and of a point against b (a solver made once each:
-  // coal::distance makes one a call)
-  std::vector<coal::ComputeDistance> queries_, point_queries_;
+  // a pair's queries, each with coal's solver for its two shapes kept (coal::distance makes
+  // one a call): of a against b and of a point against b; and the same with the pair's
+  // cylinders as capsules, where it has one
+  struct Queries {
+    coal::ComputeDistance exact, point;
+    std::optional<coal::ComputeDistance> rounded, point_rounded;
+  };
+  std::vector<Queries> queries_;
+  // each body's capsule of the same radius and length where it is a cylinder, else null
+  std::vector<std::shared_ptr<const coal::CollisionGeometry>> capsules_;
   std::vector<pinocchio::SE3> poses_;  // each body's pose at this step
   std::vector<Vec3> centres_;          // its envelope's centre in the world
   std::shared_ptr<const coal::Sphere> point_;  // a point, as coal's shape
+  Profile point_profile_ = profile(*point_);
   coal::DistanceRequest request_;
   coal::DistanceResult result_;
-  PointJacobian J_a_, J_b_;
 };
 
 const Bound python_face([](nb::module_& m) {
