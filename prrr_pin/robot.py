@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -147,6 +148,15 @@ class Robot:
         """The model as Pinocchio's archive (``pin.Model.saveToString``), how it crosses into
         the compiled core; made once, as the model is fixed once loaded."""
         return self.model.saveToString()
+
+    @cached_property
+    def core_model(self) -> Any:
+        """The model as the compiled core holds it (``prrr_pin._core.Model``), parsed from
+        :attr:`archive` once: every kinematic state of the robot shares it, every pipeline
+        and energy account copies it."""
+        from .native import core
+
+        return core.Model(self.archive)
 
     def frame_id(self, frame: str) -> int:
         """The index of the frame named ``frame``. Raises ModelError listing the frames."""

@@ -5,14 +5,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import PRRR_URDF, Q_START
+from conftest import PRRR_URDF, Q_START, ROOT
 from oracles import PANDA_LOCKED, Robot, frame_pose, load_robot
 from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
+import prrr_pin.native
+from prrr_pin.config import load_config
 from prrr_pin.errors import ModelError, PrrrPinError
+from prrr_pin.experiment import build
 from prrr_pin.robot import Robot as Model
 from prrr_pin.sources.example_robot_data import ExampleRobotData
+from prrr_pin.step.state import KinematicState
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -132,3 +136,24 @@ def test_a_urdf_file_takes_a_free_flyer_root_when_asked() -> None:
     shifted = Rotation.from_euler("z", np.pi / 2).as_matrix() @ shifted[:3, 3] + [0.5, 0.0, 0.2]
     np.testing.assert_allclose(floating.frame_pose(q, floating.frame_id("ee"))[:3, 3], shifted,
                                atol=1e-12)
+
+
+def test_the_core_parses_a_robots_model_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two runs of one experiment and two kinematic states: the archive is parsed into the
+    core's model once, and each of them works on that model (the run's q is the same)."""
+    parsed = []
+    made = prrr_pin.native.core.Model
+
+    def counted(archive: str):
+        parsed.append(len(archive))
+        return made(archive)
+
+    monkeypatch.setattr(prrr_pin.native.core, "Model", counted)
+    config = load_config(ROOT / "configs" / "drift_corrected.yaml",
+                         {"trajectory.duration": 0.05})[0]
+    exp = build(config)
+    first, second = exp.run(), exp.run()
+    KinematicState(exp.robot).update(exp.q0)
+    KinematicState(exp.robot)
+    assert len(parsed) == 1 and exp.robot.core_model.nv == exp.robot.nv
+    np.testing.assert_array_equal(first.q, second.q)

@@ -9,6 +9,21 @@
 namespace prrr {
 
 void bind_state(nb::module_& m) {
+  nb::class_<SharedModel>(m, "Model", "a robot's model, parsed once, which the core's states "
+                                      "share and its pipelines and energy accounts copy")
+      .def(
+          "__init__",
+          [](SharedModel* shared, const std::string& archive) {
+            std::shared_ptr<const pinocchio::Model> model;
+            {
+              nb::gil_scoped_release free;  // the archive's parse: runs in threads go on
+              model = std::make_shared<const pinocchio::Model>(load_model(archive));
+            }
+            new (shared) SharedModel{std::move(model)};
+          },
+          nb::arg("archive"), "the model of pin.Model.saveToString()")
+      .def_prop_ro("nq", [](const SharedModel& s) { return s.model->nq; })
+      .def_prop_ro("nv", [](const SharedModel& s) { return s.model->nv; });
   nb::class_<pinocchio::SE3>(m, "Placement", "a frame's pose in the world (Pinocchio's SE3)")
       .def_prop_ro("translation",
                    [](const pinocchio::SE3& M) -> const Eigen::Vector3d& {
@@ -25,9 +40,7 @@ void bind_state(nb::module_& m) {
                     "Python). The arrays it returns are new ones: they never alias the core's.")
       .def("__init__",
            [](State* state, nb::handle robot) {
-             const std::string archive =
-                 nb::cast<std::string>(robot.attr("model").attr("saveToString")());
-             new (state) State(std::make_shared<const pinocchio::Model>(load_model(archive)));
+             new (state) State(nb::cast<const SharedModel&>(robot.attr("core_model")).model);
            },
            nb::arg("robot"), "the state of a robot (prrr_pin.Robot), at its neutral q")
       .def(

@@ -20,7 +20,7 @@ namespace {
 
 // the parts of one pipeline, gathered in order, then moved into it
 struct Builder {
-  explicit Builder(const std::string& archive) : model(load_model(archive)) {}
+  explicit Builder(const SharedModel& shared) : model(*shared.model) {}
   Builder(const Builder&) = delete;
 
   std::unique_ptr<Pipeline> build() {
@@ -168,23 +168,19 @@ NB_MODULE(_core, m) {
 
   nb::class_<Dynamics>(m, "Dynamics")
       .def("__init__",
-           [](Dynamics* d, const std::string& archive, std::vector<int> contact_frames,
+           [](Dynamics* d, const SharedModel& shared, std::vector<int> contact_frames,
               bool flat_contacts) {
-             pinocchio::Model model;
-             {
-               nb::gil_scoped_release free;  // the archive's parse: runs in threads go on
-               model = load_model(archive);
-             }
+             const pinocchio::Model& model = *shared.model;
              if (!contact_frames.empty() &&
                  (model.njoints < 2 || model.joints[1].shortname() != "JointModelFreeFlyer"))
                throw nb::value_error("contacts split the base's rows of a free-flyer robot");
              for (int f : contact_frames)
                if (f < 0 || f >= model.nframes) throw nb::index_error("no such frame");
-             new (d) Dynamics(std::move(model), std::move(contact_frames), flat_contacts);
+             new (d) Dynamics(model, std::move(contact_frames), flat_contacts);
            },
            nb::arg("model"), nb::arg("contact_frames") = std::vector<int>{},
            nb::arg("flat_contacts") = false,
-           "the model of pin.Model.saveToString(), and the frames contacts hold (position "
+           "on a copy of the robot's model (Model), with the frames contacts hold (position "
            "rows, and orientation rows where flat)")
       .def_prop_ro("nv", [](const Dynamics& d) { return d.model.nv; })
       .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
@@ -205,9 +201,9 @@ NB_MODULE(_core, m) {
            "configurations, written into the given arrays (F, 16 njoints), (F, 16), (F, 3)");
 
   nb::class_<Builder>(m, "Builder")
-      .def(nb::init<const std::string&>(), nb::arg("model"),
+      .def(nb::init<const SharedModel&>(), nb::arg("model"),
            nb::call_guard<nb::gil_scoped_release>(),
-           "the parts on the model of pin.Model.saveToString()")
+           "the parts on a copy of the robot's model (Model)")
       .def_prop_ro("nq", [](const Builder& b) { return b.model.nq; })
       .def_prop_ro("nv", [](const Builder& b) { return b.model.nv; })
       .def_prop_ro("nframes", [](const Builder& b) { return static_cast<int>(b.model.nframes); })

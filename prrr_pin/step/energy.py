@@ -44,7 +44,7 @@ def motion_dynamics(robot: Robot, contacts: ContactLimit | None = None
     the step loop), tau and f alone are computed."""
     frames = [] if contacts is None else list(contacts.frame_ids)
     flat = contacts is not None and contacts.orientation
-    dynamics = core.Dynamics(robot.archive, frames, flat)
+    dynamics = core.Dynamics(robot.core_model, frames, flat)
     rows = len(frames) * (6 if flat else 3)
 
     def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray,

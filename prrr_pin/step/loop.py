@@ -86,10 +86,10 @@ def _python_part(builder: Any, part: Any) -> None:
 def pipeline(
     robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits, method: Method
 ) -> Any:
-    """The core's pipeline of these parts, on the robot's own model (Pinocchio's archive of
-    it: any model crosses, once per pipeline). The method comes last: a method of your own is
-    built for the parts before it."""
-    builder = core.Builder(robot.archive)
+    """The core's pipeline of these parts, on a copy of the robot's own model (its
+    :attr:`~prrr_pin.robot.Robot.core_model`: any model crosses). The method comes last: a
+    method of your own is built for the parts before it."""
+    builder = core.Builder(robot.core_model)
     for part in (*tasks, *objective.terms, *limits.limits, method):
         add = in_core(part)
         if add is None:

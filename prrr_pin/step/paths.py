@@ -22,7 +22,7 @@ PosesAlong = Callable[[np.ndarray, int], tuple[np.ndarray, ...]]
 def poses_along(robot: Robot) -> PosesAlong:
     """The poses along configurations of ``robot``, by forward kinematics in a loop in the
     core."""
-    dynamics = core.Dynamics(robot.archive)
+    dynamics = core.Dynamics(robot.core_model)
 
     def along(q: np.ndarray, frame_id: int) -> tuple[np.ndarray, ...]:
         joints, frame = np.empty((len(q), 16 * dynamics.njoints)), np.empty((len(q), 16))
