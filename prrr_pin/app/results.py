@@ -59,6 +59,7 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
                             (rec.qdot_min[:, j] - rec.qdot[:, j]).max(initial=0.0))
                         for j in range(rec.qdot.shape[1])])
     total_us = rec.step_time.sum(axis=1) * 1e6
+    phases = np.median(rec.step_time, axis=0) * 1e6 if total_us.size else np.zeros(len(PHASES))
     summary = {
         "steps": rec.n_steps,
         "tracking_error_max": float(error.max()),
@@ -71,10 +72,7 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
         "iterations_max": int(rec.iterations.max()) if rec.n_steps else 0,
         "step_time_median_us": float(np.median(total_us)) if total_us.size else 0.0,
         "step_time_p95_us": float(np.percentile(total_us, 95)) if total_us.size else 0.0,
-        "phase_median_us": {
-            phase: float(np.median(rec.step_time[:, i]) * 1e6) if total_us.size else 0.0
-            for i, phase in enumerate(PHASES)
-        },
+        "phase_median_us": dict(zip(PHASES, phases.tolist(), strict=True)),
         "wall_time_s": wall_time,
     }
     if rec.clearance is not None:
