@@ -15,12 +15,15 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from .errors import InputError, ModelError, first_line
+
+if TYPE_CHECKING:
+    from ._core import Model as CoreModel
 
 
 @dataclass(frozen=True)
@@ -150,7 +153,7 @@ class Robot:
         return self.model.saveToString()
 
     @cached_property
-    def core_model(self) -> Any:
+    def core_model(self) -> CoreModel:
         """The model as the compiled core holds it (``prrr_pin._core.Model``), parsed from
         :attr:`archive` once: every kinematic state of the robot shares it, every pipeline
         and energy account copies it."""

@@ -15,6 +15,7 @@ namespace prrr {
 namespace nb = nanobind;
 
 void bind_state(nb::module_& m);  // bind_state.cpp: the robot's model, the kinematic state
+void bind_kinds(nb::module_& m);  // bind_kinds.cpp: the kinds' bases, the step problem
 
 // a robot's model as the core holds it (prrr_pin._core.Model, a Robot's core_model): parsed
 // once from Pinocchio's archive, shared by the states made of it and copied into each pipeline
@@ -22,7 +23,6 @@ void bind_state(nb::module_& m);  // bind_state.cpp: the robot's model, the kine
 struct SharedModel {
   std::shared_ptr<const pinocchio::Model> model;
 };
-void bind_kinds(nb::module_& m);  // bind_kinds.cpp: the kinds' bases, the step problem
 
 // a part's binding, run by the module after the kinds' bases: a built-in part's file holds one,
 //   const Bound python_face([](nb::module_& m) { nb::class_<Kinetic, Term>(m, ...); });
