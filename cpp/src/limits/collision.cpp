@@ -223,11 +223,10 @@ class CollisionLimit : public RowLimit {
       const auto* shape_a = bodies_[a].shape.get();
       const auto* shape_b = bodies_[b].shape.get();
       Queries pair{{shape_a, shape_b}, {point_.get(), shape_b}, {}, {}};
-      if (capsules_[a] || capsules_[b]) {
-        const auto* round_b = capsules_[b] ? capsules_[b].get() : shape_b;
-        pair.rounded.emplace(capsules_[a] ? capsules_[a].get() : shape_a, round_b);
-        pair.point_rounded.emplace(point_.get(), round_b);
-      }
+      if (capsules_[a] || capsules_[b])
+        pair.rounded.emplace(capsules_[a] ? capsules_[a].get() : shape_a,
+                             capsules_[b] ? capsules_[b].get() : shape_b);
+      if (capsules_[b]) pair.point_rounded.emplace(point_.get(), capsules_[b].get());
       queries_.push_back(std::move(pair));
     }
     request_.enable_signed_distance = true;
@@ -490,8 +489,8 @@ class CollisionLimit : public RowLimit {
   std::vector<std::optional<Known>> known_;
   std::vector<std::array<Guess, 2>> guesses_;  // each pair's, for its two rows
   // a pair's queries, each with coal's solver for its two shapes kept (coal::distance makes
-  // one a call): of a against b and of a point against b; and the same with the pair's
-  // cylinders as capsules, where it has one
+  // one a call): of a against b and of a point against b; and the same with the cylinders
+  // among those shapes as capsules, where there is one
   struct Queries {
     coal::ComputeDistance exact, point;
     std::optional<coal::ComputeDistance> rounded, point_rounded;
