@@ -258,8 +258,18 @@ def with_settings(data: Any, settings: Mapping[str, Any]) -> Any:
     """A copy of a parsed experiment file with each dotted key of ``settings`` set to its
     value (a mapping missing on the way is created; a number indexes a list). Raises
     ConfigError where a key's parent is neither. What is set is then validated as the file
-    is."""
-    out = copy.deepcopy(data)
+    is. Only the mappings and lists on a key's way are copied: ``data`` is left as it was,
+    and shares the rest with the copy."""
+    own: set[int] = set()  # the containers of the copy, made here
+
+    def owned(node: Any) -> Any:
+        if not isinstance(node, dict | list) or id(node) in own:
+            return node
+        node = copy.copy(node)
+        own.add(id(node))
+        return node
+
+    out = owned(data)
     for key, value in settings.items():
         parts = key.split(".")
         node = out
@@ -272,12 +282,12 @@ def with_settings(data: Any, settings: Mapping[str, Any]) -> Any:
                 else:
                     if node.get(part) is None:  # absent or null: a mapping opens
                         node[part] = {}
-                    node = node[part]
+                    node[part] = node = owned(node[part])
             elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
                 if last:
                     node[int(part)] = value
                 else:
-                    node = node[int(part)]
+                    node[int(part)] = node = owned(node[int(part)])
             else:
                 kind = "a list of " + str(len(node)) if isinstance(node, list) else repr(node)
                 raise ConfigError(f"--set {key}: {where} is {kind}, not a mapping")

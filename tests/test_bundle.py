@@ -8,7 +8,7 @@ from pathlib import Path
 from conftest import ROOT
 
 from prrr_pin.app.bundle import Bundle, files_read, meshes_of, paths_in
-from prrr_pin.config import load_config
+from prrr_pin.config import load_config, parse_config
 
 URDF = """<robot name="two">
   <link name="a"><visual><geometry><mesh filename="meshes/a.stl"/></geometry></visual></link>
@@ -56,6 +56,9 @@ def test_unpacked_files_mirror_the_client_s_paths_and_the_config_reads_them(tmp_
     assert urdf == root / (ROOT / "urdf" / "prrr.urdf").relative_to("/")
     assert urdf.read_bytes() == (ROOT / "urdf" / "prrr.urdf").read_bytes()
     assert placed.model_copy(update={"robot": config.robot}) == config  # nothing else moved
+    dumped = config.model_dump()
+    dumped["robot"]["urdf"] = urdf
+    assert placed == parse_config(dumped, "moved")  # the config the moved file would give
     assert bundle.unpacked(tmp_path / "worker") == root  # once per digest
     changed = Bundle({str(ROOT / "urdf" / "prrr.urdf"): b"<robot/>"})
     assert changed.digest != bundle.digest

@@ -18,7 +18,9 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from ..config import ExperimentConfig, parse_config
+from pydantic import BaseModel
+
+from ..config import ExperimentConfig
 
 #: a URDF's file names (its meshes)
 FILENAME = re.compile(r'filename\s*=\s*"([^"]+)"')
@@ -28,22 +30,37 @@ PACKAGE = "package://"
 def paths_in(config: ExperimentConfig) -> list[Path]:
     """Every file a resolved config names, in order, each once (its paths are absolute)."""
     found: list[Path] = []
-    _mapped(config.model_dump(), lambda path: found.append(path) or path)
+    _mapped(config, lambda path: found.append(path) or path)
     return list(dict.fromkeys(found))
 
 
 def moved(config: ExperimentConfig, move: Callable[[Path], Path]) -> ExperimentConfig:
-    """``config`` with each file it names at ``move(path)``."""
-    return parse_config(_mapped(config.model_dump(), lambda path: str(move(path))), "config")
+    """``config`` with each file it names at ``move(path)``; what names no file is shared with
+    ``config``, and nothing is validated again (a path stays a path)."""
+    return _mapped(config, move)
 
 
 def _mapped(value: Any, move: Callable[[Path], Any]) -> Any:
+    """``value`` with each path in it (through models, mappings and sequences) replaced by
+    ``move(path)``: a new container only where one of its items changed."""
     if isinstance(value, Path):
         return move(value)
+    if isinstance(value, BaseModel):
+        changed = {}
+        for name in type(value).model_fields:
+            old = getattr(value, name)
+            new = _mapped(old, move)
+            if new is not old:
+                changed[name] = new
+        return value.model_copy(update=changed) if changed else value
     if isinstance(value, dict):
-        return {key: _mapped(item, move) for key, item in value.items()}
+        items = {key: _mapped(item, move) for key, item in value.items()}
+        same = all(items[key] is item for key, item in value.items())
+        return value if same else items
     if isinstance(value, list | tuple):
-        return [_mapped(item, move) for item in value]
+        listed = [_mapped(item, move) for item in value]
+        same = all(new is old for new, old in zip(listed, value, strict=True))
+        return value if same else type(value)(listed)
     return value
 
 
