@@ -190,7 +190,7 @@ class Robot:
     def nv(self) -> int:
         return self.model.nv
 
-    @property
+    @cached_property
     def floating_base(self) -> bool:
         """Whether its root is a free flyer: velocity rows 0..5 its base's twist."""
         return self.model.njoints > 1 and self.model.joints[1].shortname() == "JointModelFreeFlyer"
@@ -203,9 +203,13 @@ class Robot:
     @property
     def joint_names(self) -> list[str]:
         """A name per velocity row: the moving joints in the order of qd, a free-flyer base's
-        six rows as :data:`BASE_ROWS`."""
+        six rows as :data:`BASE_ROWS` (a new list)."""
+        return list(self._row_names)
+
+    @cached_property
+    def _row_names(self) -> tuple[str, ...]:
         names = list(self.model.names[1:])
-        return [*BASE_ROWS, *names[1:]] if self.floating_base else names
+        return (*BASE_ROWS, *names[1:]) if self.floating_base else tuple(names)
 
     def _unbounded_base(self, limit: np.ndarray) -> np.ndarray:
         limit[: self.actuated.start] = np.inf

@@ -25,6 +25,7 @@ from ..config import respelled
 from ..errors import PrrrPinError
 from ..interrupts import STOPS
 from ..schema import AXES
+from ..step.loop import CHUNK
 from ..step.problem import Status
 from ..step.recording import (
     PHASES,
@@ -50,16 +51,20 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
     """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, the
     smallest share of the command applied (alpha) and the most QP iterations of a step, step
     times [us] of a run (whole steps, and the median of each phase)."""
-    # one temporary of the run's length at a time: a long run's arrays are most of its memory
-    squared = np.zeros(len(rec.x))
-    for a in range(rec.x.shape[1]):
-        squared += (rec.x[:, a] - rec.x_des[:, a]) ** 2
-    error = np.sqrt(squared, out=squared)
-    over = max([0.0] + [max((rec.qdot[:, j] - rec.qdot_max[:, j]).max(initial=0.0),
-                            (rec.qdot_min[:, j] - rec.qdot[:, j]).max(initial=0.0))
-                        for j in range(rec.qdot.shape[1])])
+    # CHUNK rows at a time: a long run's arrays are most of its memory
+    error, over = np.zeros(len(rec.x)), 0.0
+    for k in range(0, len(rec.x), CHUNK):
+        rows = slice(k, k + CHUNK)
+        apart = rec.x[rows] - rec.x_des[rows]
+        for a in range(apart.shape[1]):
+            error[rows] += apart[:, a] ** 2
+        qdot = rec.qdot[rows]
+        over = max(over, (qdot - rec.qdot_max[rows]).max(initial=0.0),
+                   (rec.qdot_min[rows] - qdot).max(initial=0.0))
+    np.sqrt(error, out=error)
     total_us = rec.step_time.sum(axis=1) * 1e6
     phases = np.median(rec.step_time, axis=0) * 1e6 if total_us.size else np.zeros(len(PHASES))
+    whole = np.percentile(total_us, [50.0, 95.0]) if total_us.size else np.zeros(2)
     summary = {
         "steps": rec.n_steps,
         "tracking_error_max": float(error.max()),
@@ -70,8 +75,8 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
             rec.status, minlength=len(Status)).tolist(), strict=True)),
         "alpha_min": float(rec.alpha.min()) if rec.n_steps else 1.0,
         "iterations_max": int(rec.iterations.max()) if rec.n_steps else 0,
-        "step_time_median_us": float(np.median(total_us)) if total_us.size else 0.0,
-        "step_time_p95_us": float(np.percentile(total_us, 95)) if total_us.size else 0.0,
+        "step_time_median_us": float(whole[0]),
+        "step_time_p95_us": float(whole[1]),
         "phase_median_us": dict(zip(PHASES, phases.tolist(), strict=True)),
         "wall_time_s": wall_time,
     }

@@ -6,6 +6,7 @@ run shows of it (:class:`TaskView`)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -197,7 +198,7 @@ class Recording:
     ) -> int:
         """The memory [bytes] of a run's arrays (:meth:`row_shapes`), with ``more`` bytes per
         sample and per step (its energy account's)."""
-        row = {name: np.dtype(dtype).itemsize * int(np.prod(shape))
+        row = {name: np.dtype(dtype).itemsize * math.prod(shape)
                for name, (shape, dtype) in shapes.items()}
         return ((n_steps + 1) * (sum(row[name] for name in cls.PER_SAMPLE) + more[0])
                 + n_steps * (sum(row[name] for name in cls.PER_STEP) + more[1]))
