@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 
@@ -88,22 +87,26 @@ class Experiment:
         """The step loop alone (:func:`prrr_pin.step.loop.simulate`), with the path's desired and
         actual positions and the orientation error (the first task's whose error is an angle)
         drawn from the task errors."""
-        timing = self.config.trajectory
+        timing, path = self.config.trajectory, self.path
         rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method, self.q0,
-                       timing.dt, timing.n_steps, on_progress)
+                       timing.dt, timing.n_steps, on_progress,
+                       None if path is None else next(
+                           i for i, task in enumerate(self.tasks) if task is path[0]))
         self.record_paths(rec)
         return rec
 
     def record_paths(self, rec: Recording) -> None:
-        """Fill the path's desired and actual positions and the orientation error of ``rec``
-        from its task errors (the first task's whose error is an angle)."""
+        """Fill the path's actual positions and the orientation error of ``rec`` from its task
+        errors (the first task's whose error is an angle), and the path's desired positions
+        where the step loop did not keep them."""
         if self.path is not None:
             task, block = self.path
             n, p = rec.t.size, len(block[0].axes)
-            rec.x_des, rec.xdot_des = np.empty((n, p)), np.empty((n, p))
-            for k in range(0, n, CHUNK):
-                rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = task.reference(
-                    rec.t[k : k + CHUNK])
+            if rec.x_des.shape != (n, p):
+                rec.x_des, rec.xdot_des = np.empty((n, p)), np.empty((n, p))
+                for k in range(0, n, CHUNK):
+                    rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = task.reference(
+                        rec.t[k : k + CHUNK])
             rec.x = rec.x_des + rec.error_of(block)
         turn = first_task(self.tasks, is_angle)
         if turn is not None:
@@ -354,10 +357,10 @@ def check_memory(n_steps: int, needed: int) -> None:
     """A run's arrays must fit in the memory this machine has available (Linux), with half as
     much again for saving and plotting them."""
     try:
-        lines = Path("/proc/meminfo").read_text().splitlines()
-        available = 1024 * next(int(line.split()[1]) for line in lines
-                                if line.startswith("MemAvailable:"))
-    except (OSError, StopIteration, ValueError):
+        with open("/proc/meminfo", "rb", buffering=0) as meminfo:  # one read, no decoding
+            text = meminfo.read(8192)
+        available = 1024 * int(text.split(b"MemAvailable:", 1)[1].split(maxsplit=1)[0])
+    except (OSError, IndexError, ValueError):
         return  # not Linux: nothing to check against
     if 1.5 * needed > available:
         raise ConfigError(f"trajectory.duration: {n_steps} steps need {_size(1.5 * needed)} of "

@@ -25,7 +25,7 @@ from prrr_pin.step import loop
 from prrr_pin.step.limits import Limit, Limits
 from prrr_pin.step.limits.position import PositionLimit
 from prrr_pin.step.limits.velocity import VelocityLimit
-from prrr_pin.step.loop import simulate
+from prrr_pin.step.loop import CHUNK, simulate
 from prrr_pin.step.methods.analytic import Analytic
 from prrr_pin.step.methods.drift_qp import DriftQP
 from prrr_pin.step.objective import Objective
@@ -70,6 +70,16 @@ def test_recorded_arrays_are_consistent(prrr: Robot) -> None:
     assert np.all(rec.alpha == 1.0) and np.all(rec.iterations == 0)  # no QP in analytic
     assert np.all(rec.step_time >= 0) and np.all(rec.step_time[:, 2] > 0)  # solver time
     assert not rec.interrupted
+
+
+def test_the_path_s_reference_is_kept_as_the_steps_were_given_it(prrr: Robot) -> None:
+    n = CHUNK + 100  # two chunks of the reference
+    rec = run(prrr, Analytic(4, 2), n, path=0)
+    x_des, xdot_des = paper_circle(START).sample(rec.t)
+    np.testing.assert_allclose(rec.x_des, x_des, rtol=0.0, atol=1e-15)
+    np.testing.assert_allclose(rec.xdot_des, xdot_des, rtol=0.0, atol=1e-15)
+    assert rec.x.shape == (n + 1, 0)  # the actual path is the experiment's to draw
+    assert run(prrr, Analytic(4, 2), 10).x_des.shape == (11, 0)  # no path: none kept
 
 
 def test_open_loop_pseudo_inverse_follows_the_paper_circle(prrr: Robot) -> None:
@@ -128,13 +138,15 @@ def test_ctrl_c_keeps_the_steps_done(prrr: Robot) -> None:
         if k >= 3000:
             raise KeyboardInterrupt
 
-    rec = run(prrr, Analytic(4, 2), 20_000, on_progress=stop_at_3000)  # 20 ms and more
+    rec = run(prrr, Analytic(4, 2), 20_000, on_progress=stop_at_3000, path=0)  # 20 ms and more
     assert rec.interrupted
     n = rec.n_steps
     assert 3000 <= n < 20_000
     assert rec.q.shape == (n + 1, 4) and rec.t.shape == (n + 1,) and rec.status.shape == (n,)
     x_des, _ = paper_circle(START).sample(rec.t[n : n + 1])
     np.testing.assert_allclose(rec.task_error[n], paper_fk(rec.q[n]) - x_des[0], atol=1e-14)
+    assert rec.x_des.shape == (n + 1, 2)  # the path's reference to the last sample done
+    np.testing.assert_allclose(rec.x_des[n], x_des[0], rtol=0.0, atol=1e-15)
 
 
 @pytest.fixture(scope="module")

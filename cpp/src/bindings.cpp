@@ -176,6 +176,7 @@ NB_MODULE(_core, m) {
                throw nb::value_error("contacts split the base's rows of a free-flyer robot");
              for (int f : contact_frames)
                if (f < 0 || f >= model.nframes) throw nb::index_error("no such frame");
+             nb::gil_scoped_release free;  // the model's copy: runs in threads go on
              new (d) Dynamics(model, std::move(contact_frames), flat_contacts);
            },
            nb::arg("model"), nb::arg("contact_frames") = std::vector<int>{},
@@ -243,6 +244,7 @@ NB_MODULE(_core, m) {
              b.method = python_method(std::move(method), b.model.nv, b.m(), b.n_in());
            },
            "a method written in Python (prrr_pin.step.methods.Method), for the parts added so far")
-      .def("build", &Builder::build, "the pipeline of the parts and the method");
+      .def("build", &Builder::build, nb::call_guard<nb::gil_scoped_release>(),
+           "the pipeline of the parts and the method");
 
 }

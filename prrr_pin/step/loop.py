@@ -24,6 +24,7 @@ or one step at a time in your own loop::
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -58,10 +59,22 @@ def in_core(part: Any) -> str | None:
     """The Builder method that copies ``part`` into a pipeline, where the core computes it
     whole (a built-in part, or a subclass that overrides none of its computation); None
     where Python must be called."""
+    kind = type(part)
+    if kind not in _DECIDED:
+        _DECIDED[kind] = _in_core(kind)
+    return _DECIDED[kind]
+
+
+#: :func:`in_core` of each part class met so far, decided at its first part (a method given
+#: to the class after that is not seen); a class leaves it when it is freed
+_DECIDED: weakref.WeakKeyDictionary[type, str | None] = weakref.WeakKeyDictionary()
+
+
+def _in_core(kind: type) -> str | None:
     for base, add, computes in _KINDS:
-        if isinstance(part, base):
-            own = next(c for c in type(part).__mro__ if c.__module__ == core.__name__)
-            same = all(getattr(type(part), name, None) is getattr(own, name, None)
+        if issubclass(kind, base):
+            own = next(c for c in kind.__mro__ if c.__module__ == core.__name__)
+            same = all(getattr(kind, name, None) is getattr(own, name, None)
                        for name in computes)
             return add if same else None
     return None
@@ -105,9 +118,12 @@ def _nothing(k: int) -> None:
 
 def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits,
              method: Method, q0: np.ndarray, dt: float, n: int,
-             on_progress: Callable[[int], None] | None = None) -> Recording:
-    """Run ``n`` steps of ``dt`` seconds from ``q0``. The path and orientation arrays of the
-    recording are left empty (:meth:`prrr_pin.experiment.Experiment.simulate` fills them).
+             on_progress: Callable[[int], None] | None = None,
+             path: int | None = None) -> Recording:
+    """Run ``n`` steps of ``dt`` seconds from ``q0``. With ``path`` (a task's index), the
+    recording's x_des and xdot_des are that task's reference as the steps were given it; x
+    and the orientation error are left empty (:meth:`prrr_pin.experiment.Experiment.simulate`
+    fills them).
 
     ``on_progress(k)`` is called at most a hundred times and a thousand times a second, and
     at the end (``k = n``). Ctrl-C (KeyboardInterrupt,
@@ -116,13 +132,17 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
     t = np.arange(n + 1, dtype=float) * dt
     core_run = pipeline(robot, tasks, objective, limits, method)
     copied = [in_core(task) is not None for task in tasks]  # as the pipeline took them
+    rows = 0 if path is None else tasks[path].n_rows
+    x_des, xdot_des = np.empty((n + 1, rows)), np.empty((n + 1, rows))
 
     def references(k0: int, k1: int) -> list[Any]:
         """Each task's reference at samples [k0, k1): a built-in one's as tables with a row
         per sample, a Python task's as its ``reference`` gives it."""
         tables = []
-        for task, as_tables in zip(tasks, copied, strict=True):
+        for i, (task, as_tables) in enumerate(zip(tasks, copied, strict=True)):
             reference = task.reference(t[k0:k1])
+            if i == path:
+                x_des[k0:k1], xdot_des[k0:k1] = reference
             if as_tables:
                 reference = [np.ascontiguousarray(a, float).reshape(k1 - k0, -1)
                              for a in reference]
@@ -144,7 +164,7 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
     empty = np.zeros((done + 1, 0))
     return Recording(
         t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1], x=empty,
-        x_des=empty, xdot_des=empty, orientation_error=empty,
+        x_des=x_des[: done + 1], xdot_des=xdot_des[: done + 1], orientation_error=empty,
         qdot=run.qdot[:done],
         qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
         status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],
