@@ -2,6 +2,7 @@
 // an experiment one by one, and the Pipeline it builds, which runs a whole experiment or one
 // step; the kinds of part and each built-in part are bound in files of their own
 // (bindings.hpp).
+#include <optional>
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 #include <nanobind/stl/function.h>
@@ -52,6 +53,7 @@ struct Builder {
   std::vector<std::unique_ptr<BoxLimit>> boxes;
   std::vector<std::unique_ptr<RowLimit>> rows;
   std::unique_ptr<Method> method;
+  bool python_parts = false;  // a part written in Python: its objects are freed under the GIL
 };
 
 // a built-in task, whose reference is two tables
@@ -219,20 +221,26 @@ NB_MODULE(_core, m) {
            nb::arg("limit"), "a built-in inequality limit (a copy of it)")
       .def("python_task",
            [](Builder& b, nb::object task, int n_rows, VectorXd gain, double weight) {
+             b.python_parts = true;
              b.tasks.push_back(python_task(std::move(task), n_rows, std::move(gain), weight));
            },
            "a task written in Python (prrr_pin.step.tasks.Task), called from the compiled step")
       .def("python_term",
            [](Builder& b, nb::object term, bool quadratic, bool linear) {
+             b.python_parts = true;
              b.terms.push_back(python_term(std::move(term), quadratic, linear, b.model.nv));
            },
            "an objective term written in Python (prrr_pin.step.objective.ObjectiveTerm), with the "
            "parts it defines")
       .def("python_limit",
-           [](Builder& b, nb::object limit) { b.boxes.push_back(python_limit(std::move(limit))); },
+           [](Builder& b, nb::object limit) {
+             b.python_parts = true;
+             b.boxes.push_back(python_limit(std::move(limit)));
+           },
            "a box limit written in Python (prrr_pin.step.limits.Limit)")
       .def("python_inequality",
            [](Builder& b, nb::object limit, int n_rows) {
+             b.python_parts = true;
              b.rows.push_back(python_inequality(std::move(limit), n_rows));
            },
            "an inequality limit written in Python (prrr_pin.step.limits.Inequality)")
@@ -241,10 +249,18 @@ NB_MODULE(_core, m) {
            "a built-in method (one of the same options that has solved nothing)")
       .def("python_method",
            [](Builder& b, nb::object method) {
+             b.python_parts = true;
              b.method = python_method(std::move(method), b.model.nv, b.m(), b.n_in());
            },
            "a method written in Python (prrr_pin.step.methods.Method), for the parts added so far")
-      .def("build", &Builder::build, nb::call_guard<nb::gil_scoped_release>(),
+      .def("build",
+           [](Builder& b) {
+             // without the GIL where no part holds a Python object (a failed build frees the
+             // parts it took)
+             std::optional<nb::gil_scoped_release> free;
+             if (!b.python_parts) free.emplace();
+             return b.build();
+           },
            "the pipeline of the parts and the method");
 
 }
