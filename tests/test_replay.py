@@ -30,6 +30,7 @@ from meshcat.transformations import quaternion_from_matrix
 from PIL import Image
 from pinocchio.visualize import MeshcatVisualizer
 
+from prrr_pin.app import replay
 from prrr_pin.app.outputs import replay_run
 from prrr_pin.app.replay import (
     FPS,
@@ -177,11 +178,14 @@ class Recorder:
         self.poses[self.path.lower()] = np.array(matrix, dtype=float)
 
 
-def test_the_arm_moves_as_pinocchios_visualizer_places_it() -> None:
+@pytest.mark.parametrize("at_a_time", [None, 7])  # the frames' poses in one piece, and by 7
+def test_the_arm_moves_as_pinocchios_visualizer_places_it(at_a_time, monkeypatch) -> None:
     """Every visual's track, at sampled frames, is the pose Pinocchio's MeshcatVisualizer
     sets for that sample's q (one visual given a mesh scale, which that pose carries and the
     tracks leave to the first pose: a scaled matrix gives meshcat the same quaternion); the
     poses from the core's loop."""
+    if at_a_time is not None:
+        monkeypatch.setattr(replay, "POSE_FRAMES", at_a_time)
     run = short_run()
     visual = run.robot.visual_model()
     visual.geometryObjects[2].meshScale = np.array([2.0, 1.0, 0.5])
@@ -216,6 +220,26 @@ def test_the_replay_takes_pinocchios_meshcat_visualizer_without_trimesh() -> Non
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.split() == ["False", "True"]
+
+
+def test_a_command_is_written_into_the_page_a_slice_at_a_time(run, page_file, tmp_path,
+                                                              monkeypatch) -> None:
+    """Base64 of whole 3-byte groups, slice after slice, is the command's base64: the page's
+    commands decode to those of the command encoded in one piece (meshcat's uuids aside: a
+    page drawn again draws new ones)."""
+    monkeypatch.setattr(replay, "_BASE64_SLICE", 3 * 5)
+    sliced = tmp_path / "sliced.html"
+    write_html(sliced, [run], "short run")
+    assert _without_uuids(commands(sliced)) == _without_uuids(commands(page_file))
+
+
+def _without_uuids(value: object) -> object:
+    uuid = re.compile(r"^[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}$")
+    if isinstance(value, dict):
+        return {k: _without_uuids(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_without_uuids(v) for v in value]
+    return "uuid" if isinstance(value, str) and uuid.match(value) else value
 
 
 def floats(packed: umsgpack.Ext) -> np.ndarray:

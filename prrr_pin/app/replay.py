@@ -47,6 +47,8 @@ CLOSEST_COLOR = 0xE74C3C  #: the closest pair's segment
 CONTACT_COLOR, CONTACT_RADIUS = 0xC0392B, 0.025  #: a held frame's marker, a sphere [m]
 PLANE_SIZE, PLANE_OPACITY = 1.5, 0.2  #: [m] the side of the square drawn for a half-space
 FOV_DEG = 75.0  #: vertical field of view of meshcat's default camera
+#: frames whose joints' 4x4 poses are made at a time (0.6 MB on the PRRR, 5 MB on Talos)
+POSE_FRAMES = 1024
 READY_FLAG = "replayReady"  #: ``window.replayReady`` is true once the page has run every command
 
 
@@ -176,7 +178,8 @@ def _set_camera(vis: meshcat.Visualizer, points: np.ndarray, task_axes: set[str]
 @dataclass
 class _DrawnRun:
     root: str  #: the run's node under /meshcat
-    #: (frames, 4, 4) world pose of each animated node, by its path, one frame per shown sample
+    #: (frames, 7) world pose of each animated node, by its path, one frame per shown sample
+    #: (:func:`pose_tracks`)
     poses: dict[str, np.ndarray]
     #: (n, 3) what the camera must frame: paths, joint origins and obstacles' centres [m]
     points: np.ndarray
@@ -272,7 +275,7 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     names = [vis.path.append(viz.getViewerNodeName(g, pin.GeometryType.VISUAL)).lower()
              for g in visual.geometryObjects]
     visuals, marker, joints = _poses(run, visual, frame_steps(rec.t), along)
-    poses = dict(zip(names, visuals.swapaxes(0, 1), strict=True))
+    poses = dict(zip(names, visuals, strict=True))
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
     lines = [line for path in paths for line in (path.actual, path.desired)]
     scales, framed = {}, [*lines, joints]
@@ -292,25 +295,43 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
         vis[segment].set_object(mg.Cylinder(1.0, 0.006),
                                 mg.MeshLambertMaterial(color=CLOSEST_COLOR))
         path = vis.path.append(segment).lower()
-        poses[path], scales[path] = _closest_segment(run, frame_steps(rec.t))
+        segments, scales[path] = _closest_segment(run, frame_steps(rec.t))
+        poses[path] = pose_tracks(segments)
     return _DrawnRun(root, poses, np.vstack(framed), scales)
 
 
 def _poses(
     run: ReplayRun, visual: pin.GeometryModel, steps: np.ndarray, along: PosesAlong
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
     """World poses at the recorded samples ``steps`` (F of them), one forward kinematics each
-    (``along``):
-    (F, G, 4, 4) of the G visuals, each its joint's pose times its own placement (the rotation
-    and position Pinocchio's MeshcatVisualizer.display sets: the tracks carry no scale, the
-    mesh scale set with the first pose stays); (F, 4, 4) of the task frame; (F * joints, 3)
-    joint origins [m]."""
-    joints, marker, _ = along(run.recording.q[steps], run.frame_id)
-    visuals = np.empty((len(steps), len(visual.geometryObjects), 4, 4))
-    for g, geometry in enumerate(visual.geometryObjects):
-        np.matmul(joints[:, geometry.parentJoint], geometry.placement.homogeneous,
-                  out=visuals[:, g])
-    return visuals, marker, joints[:, :, :3, 3].reshape(-1, 3)
+    (``along``), :data:`POSE_FRAMES` at a time (a long run's frames are never all 4x4
+    matrices):
+    (F, 7) tracks (:func:`pose_tracks`) of each of the G visuals, its joint's pose times its
+    own placement (the rotation and position Pinocchio's MeshcatVisualizer.display sets: the
+    tracks carry no scale, the mesh scale set with the first pose stays); (F, 7) of the task
+    frame; (F * joints, 3) joint origins [m]."""
+    q = run.recording.q
+    visuals = [np.empty((len(steps), 7), np.float32) for _ in visual.geometryObjects]
+    marker = np.empty((len(steps), 7), np.float32)
+    origins = np.empty((len(steps), run.robot.model.njoints, 3))
+    for k in range(0, len(steps), POSE_FRAMES):
+        frames = slice(k, k + POSE_FRAMES)
+        joints, frame, _ = along(q[steps[frames]], run.frame_id)
+        for g, geometry in enumerate(visual.geometryObjects):
+            visuals[g][frames] = pose_tracks(joints[:, geometry.parentJoint]
+                                             @ geometry.placement.homogeneous)
+        marker[frames] = pose_tracks(frame)
+        origins[frames] = joints[:, :, :3, 3]
+    return visuals, marker, origins.reshape(-1, 3)
+
+
+def pose_tracks(M: np.ndarray) -> np.ndarray:
+    """(F, 7) float32 rows [x, y, z, qx, qy, qz, qw] of (F, 4, 4) transforms: the position and
+    :func:`quaternions` tracks, as three.js keeps them (a tenth of the matrices' memory)."""
+    out = np.empty((len(M), 7), np.float32)
+    out[:, :3] = M[:, :3, 3]
+    out[:, 3:] = quaternions(M)
+    return out
 
 
 def quaternions(M: np.ndarray) -> np.ndarray:
@@ -345,14 +366,14 @@ class _Animation:
     position and quaternion tracks, frame k at k / FPS seconds."""
 
     def __init__(self, poses: dict[str, np.ndarray], scales: dict[str, np.ndarray]):
-        self.poses = poses  #: (frames, 4, 4) per node path
+        self.poses = poses  #: (frames, 7) per node path (:func:`pose_tracks`)
         self.scales = scales  #: (frames, 3) per node path that has a scale track
 
     def lower(self) -> list[dict[str, object]]:
         clips = []
-        for path, M in self.poses.items():
-            tracks = [_track("position", "vector3", M[:, :3, 3]),
-                      _track("quaternion", "quaternion", quaternions(M))]
+        for path, pose in self.poses.items():
+            tracks = [_track("position", "vector3", pose[:, :3]),
+                      _track("quaternion", "quaternion", pose[:, 3:])]
             if path in self.scales:
                 tracks.append(_track("scale", "vector3", self.scales[path]))
             clips.append({"path": path, "clip": {"fps": FPS, "name": "default",
@@ -431,15 +452,22 @@ def _legend(runs: Sequence[ReplayRun]) -> str:
 
 
 def _page(out: BinaryIO, title: str, runs: Sequence[ReplayRun], commands: list[bytes]) -> None:
-    """The page into ``out``, each command base64-encoded as it is written (a long run's
-    animation is tens of MB: never a second copy of it whole)."""
+    """The page into ``out``, each command base64-encoded as it is written, a slice at a time
+    (a long run's animation is tens of MB: never a second copy of it whole)."""
     viewer_js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
     head, tail = _PAGE.format(title=html.escape(title), legend=_legend(runs),
                               viewer_js=viewer_js, ready=READY_FLAG).split(_COMMANDS)
     out.write(head.encode())
     for i, command in enumerate(commands):
-        out.write(b'"' + base64.b64encode(command) + (b'",\n' if i < len(commands) - 1 else b'"'))
+        out.write(b'"')
+        view = memoryview(command)
+        for k in range(0, len(view), _BASE64_SLICE):  # whole 3-byte groups: no padding inside
+            out.write(base64.b64encode(view[k : k + _BASE64_SLICE]))
+        out.write(b'",\n' if i < len(commands) - 1 else b'"')
     out.write(tail.encode())
+
+
+_BASE64_SLICE = 3 << 18  #: bytes of a command encoded at a time (768 KiB, a multiple of 3)
 
 
 _COMMANDS = "@COMMANDS@"  #: where the page's commands go
