@@ -8,6 +8,7 @@
 #include <nanobind/stl/function.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
 #include <nanobind/stl/unique_ptr.h>
 #include <nanobind/stl/vector.h>
 
@@ -102,11 +103,13 @@ NB_MODULE(_core, m) {
       .def_ro("status", &Run::status)
       .def_ro("iterations", &Run::iterations)
       .def_ro("alpha", &Run::alpha)
-      .def_ro("kinetic", &Run::kinetic)
-      .def_ro("potential", &Run::potential)
       .def(
-          "take_gravity", [](Run& r) { return RowMatrix(std::move(r.gravity)); },
-          "g at each step, moved out of the run (an array of its own, freed with it)")
+          "take_energy",
+          [](Run& r) {
+            return std::make_tuple(VectorXd(std::move(r.kinetic)), VectorXd(std::move(r.potential)),
+                                   RowMatrix(std::move(r.gravity)));
+          },
+          "(T, U, g) at each step, moved out of the run (arrays of their own, freed with them)")
       .def_ro("done", &Run::done);
   nb::class_<Pipeline>(m, "Pipeline")
       .def_ro("nv", &Pipeline::nv)

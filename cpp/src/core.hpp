@@ -3,6 +3,7 @@
 // file of its kind's folder), the step problem and the pipeline that runs a step.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -326,10 +327,12 @@ class Method {
 // loop.cpp: the step loop (prrr_pin.step.loop.simulate drives it)
 struct Run {
   RowMatrix q, qdot, qdot_min, qdot_max, task_error, step_time;
-  Eigen::VectorXi status, iterations;
+  Eigen::Matrix<std::int8_t, Eigen::Dynamic, 1> status;  // a Status each step, as recorded
+  Eigen::VectorXi iterations;
   VectorXd alpha;
   // at each step's q, from the step's kinematic state: T_k = 1/2 qd_k^T D qd_k, U(q_k) [J] and
-  // g(q_k), which the energy account takes instead of computing them again
+  // g(q_k), which the energy account takes instead of computing them again (moved out of the
+  // run: they go with the account's use of them)
   VectorXd kinetic, potential;
   RowMatrix gravity;
   int done = 0;  // steps run (fewer than asked where Ctrl-C stopped the run)

@@ -168,7 +168,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
     run.qdot_min.row(k) = problem_.lower.transpose();
     run.qdot_max.row(k) = problem_.upper.transpose();
     run.qdot.row(k) = result.qdot.transpose();
-    run.status[k] = result.status;
+    run.status[k] = static_cast<std::int8_t>(result.status);
     run.alpha[k] = result.alpha;
     run.iterations[k] = result.iterations;
     // the step's kinematic state at q_k (where the method looked ahead, it moved on: back)

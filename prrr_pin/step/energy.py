@@ -88,16 +88,16 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
     it is cleared), computed along the steps otherwise."""
     n, nv = rec.n_steps, robot.nv
     along = motion_dynamics(robot, contacts)
-    out = EnergyRecord(
-        kinetic_energy=np.empty(n), objective=np.empty(n), torque=np.empty((n, nv)),
-        power=np.empty(n), potential_energy=np.empty(n + 1),
+    known = rec.at_steps if rec.at_steps is not None and rec.at_steps.kinetic.size == n else None
+    out = EnergyRecord(  # the loop's T is the account's as it is
+        kinetic_energy=np.empty(n) if known is None else known.kinetic, objective=np.empty(n),
+        torque=np.empty((n, nv)), power=np.empty(n), potential_energy=np.empty(n + 1),
     )
     held = None
     if contacts is not None:
         drift, turn = held_drift(contacts, robot, rec.q)
         held = ContactRecord(np.empty((n, contacts.n_rows)), drift, turn,
                              np.array(contacts.names, dtype=str))
-    known = rec.at_steps if rec.at_steps is not None and rec.at_steps.kinetic.size == n else None
     for steps, before, v, a in step_velocities(rec.qdot, dt):
         qdot = rec.qdot[steps]
         given = None if known is None else (known.kinetic[steps], known.potential[steps],

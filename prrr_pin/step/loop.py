@@ -167,7 +167,7 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         x_des=x_des[: done + 1], xdot_des=xdot_des[: done + 1], orientation_error=empty,
         qdot=run.qdot[:done],
         qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
-        status=run.status[:done].astype(np.int8), alpha=run.alpha[:done],
-        iterations=run.iterations[:done].astype(np.int32), step_time=run.step_time[:done],
+        status=run.status[:done], alpha=run.alpha[:done],
+        iterations=run.iterations[:done], step_time=run.step_time[:done],
         interrupted=done < n, tasks=task_blocks(tasks),
-        at_steps=StepEnergy(run.kinetic[:done], run.potential[:done], run.take_gravity()[:done]))
+        at_steps=StepEnergy(*(a[:done] for a in run.take_energy())))
