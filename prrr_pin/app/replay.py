@@ -181,7 +181,7 @@ class _DrawnRun:
     #: (frames, 7) world pose of each animated node, by its path, one frame per shown sample
     #: (:func:`pose_tracks`)
     poses: dict[str, np.ndarray]
-    #: (n, 3) what the camera must frame: paths, joint origins and obstacles' centres [m]
+    #: (n, 3) what the camera must frame: paths, the joint origins' box and obstacles' centres [m]
     points: np.ndarray
     #: (frames, 3) the scale of the nodes that have one, by path
     scales: dict[str, np.ndarray] = field(default_factory=dict)
@@ -274,11 +274,11 @@ def _draw_run(vis: meshcat.Visualizer, i: int, run: ReplayRun) -> _DrawnRun:
     vis[f"{root}/ee_frame"].set_transform(run.robot.frame_pose(rec.q[0], run.frame_id))
     names = [vis.path.append(viz.getViewerNodeName(g, pin.GeometryType.VISUAL)).lower()
              for g in visual.geometryObjects]
-    visuals, marker, joints = _poses(run, visual, frame_steps(rec.t), along)
+    visuals, marker, joint_box = _poses(run, visual, frame_steps(rec.t), along)
     poses = dict(zip(names, visuals, strict=True))
     poses[vis.path.append(f"{root}/ee_frame").lower()] = marker
     lines = [line for path in paths for line in (path.actual, path.desired)]
-    scales, framed = {}, [*lines, joints]
+    scales, framed = {}, [*lines, joint_box]
     if rec.contacts is not None:  # where each held frame is held: its place at the start
         for name in rec.contacts.contact_frames:
             held = f"{root}/contacts/{node_name(str(name))}"
@@ -309,11 +309,11 @@ def _poses(
     (F, 7) tracks (:func:`pose_tracks`) of each of the G visuals, its joint's pose times its
     own placement (the rotation and position Pinocchio's MeshcatVisualizer.display sets: the
     tracks carry no scale, the mesh scale set with the first pose stays); (F, 7) of the task
-    frame; (F * joints, 3) joint origins [m]."""
+    frame; (2, 3) the corners of the box of the joint origins [m] (what the camera frames)."""
     q = run.recording.q
     visuals = [np.empty((len(steps), 7), np.float32) for _ in visual.geometryObjects]
     marker = np.empty((len(steps), 7), np.float32)
-    origins = np.empty((len(steps), run.robot.model.njoints, 3))
+    corners = []
     for k in range(0, len(steps), POSE_FRAMES):
         frames = slice(k, k + POSE_FRAMES)
         joints, frame, _ = along(q[steps[frames]], run.frame_id)
@@ -321,8 +321,10 @@ def _poses(
             visuals[g][frames] = pose_tracks(joints[:, geometry.parentJoint]
                                              @ geometry.placement.homogeneous)
         marker[frames] = pose_tracks(frame)
-        origins[frames] = joints[:, :, :3, 3]
-    return visuals, marker, origins.reshape(-1, 3)
+        origins = joints[:, :, :3, 3].reshape(-1, 3)
+        corners += [origins.min(axis=0), origins.max(axis=0)]
+    box = np.array(corners)
+    return visuals, marker, np.array([box.min(axis=0), box.max(axis=0)])
 
 
 def pose_tracks(M: np.ndarray) -> np.ndarray:
