@@ -199,13 +199,35 @@ def test_each_task_has_its_own_weight(panda_turn) -> None:
     assert np.linalg.norm(light.task_error[:, :3], axis=1).max() < 2e-3
 
 
-def test_a_reference_sampled_in_chunks_gives_the_same_run(panda_turn, monkeypatch) -> None:
-    *_, turn = panda_turn
-    whole = turn(40)  # one chunk
-    monkeypatch.setattr(loop, "CHUNK", 7)  # 6 chunks, the last one short
-    chunked = turn(40)
-    for name in ("task_error", "q", "qdot"):
-        np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name), err_msg=name)
+def test_a_reference_sampled_in_chunks_gives_the_same_run(panda_turn) -> None:
+    """The core samples the references CHUNK samples at a time: across a chunk's end, each
+    step is the one a pipeline gives fed the references sampled whole (a turn still under
+    way there)."""
+    robot, frame, start, goal, turn = panda_turn
+    q0, dt, slow = turn(1).q[0], 0.002, 2.0 * CHUNK * 0.002  # half turned at the chunk's end
+
+    def parts() -> tuple:
+        tasks = [
+            FramePosition("panda_hand_tcp", frame, [0, 1, 2],
+                          Line(start[:3, 3], start[:3, 3] + 0.05, duration=slow), 10.0, 300.0),
+            FrameOrientation("panda_hand_tcp", frame, Orientation(start[:3, :3], goal, slow),
+                             10.0, 300.0),
+        ]
+        limits = Limits([VelocityLimit(-robot.velocity_limit, robot.velocity_limit),
+                         PositionLimit(robot.position_limits, 7)], 7)
+        return tasks, Objective([Kinetic(1.0, "mass")]), limits, DriftQP(7, 6)
+
+    rec = simulate(robot, *parts(), q0, dt, CHUNK + 4)  # two chunks
+    tasks, *others = parts()
+    core = loop.pipeline(robot, tasks, *others)
+    references = [task.reference(rec.t) for task in tasks]
+    for k in range(CHUNK - 4, CHUNK + 4):
+        for i, (x_des, xdot_des) in enumerate(references):
+            core.set_reference(i, np.reshape(x_des[k : k + 1], (1, -1)),
+                               np.reshape(xdot_des[k : k + 1], (1, -1)))
+        result = core.step(rec.q[k], rec.qdot[k - 1], dt, 0)
+        assert result.status == rec.status[k]
+        assert np.abs(result.qdot - rec.qdot[k]).max() < 1e-12, k
 
 
 @pytest.mark.parametrize("config", ["drift_corrected", "panda_circle"])
