@@ -22,7 +22,7 @@ from .step.energy import account
 from .step.limits import Limits
 from .step.limits.collision import CollisionLimit, clearance
 from .step.limits.contact import ContactLimit, ContactLimitOptions
-from .step.loop import CHUNK, simulate
+from .step.loop import CHUNK, chunks, simulate
 from .step.methods import Method
 from .step.objective import Objective
 from .step.recording import (
@@ -104,9 +104,8 @@ class Experiment:
             n, p = rec.t.size, len(block[0].axes)
             if rec.x_des.shape != (n, p):
                 rec.x_des, rec.xdot_des = np.empty((n, p)), np.empty((n, p))
-                for k in range(0, n, CHUNK):
-                    rec.x_des[k : k + CHUNK], rec.xdot_des[k : k + CHUNK] = task.reference(
-                        rec.t[k : k + CHUNK])
+                for rows in chunks(n, CHUNK):
+                    rec.x_des[rows], rec.xdot_des[rows] = task.reference(rec.t[rows])
             rec.x = rec.x_des + rec.error_of(block)
         turn = first_task(self.tasks, is_angle)
         if turn is not None:

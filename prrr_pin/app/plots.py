@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..schema import AXES
-from ..step.loop import CHUNK
+from ..step.loop import CHUNK, chunks
 from ..step.paths import PosesAlong, TaskPath, task_paths
 from ..step.recording import Recording
 from .results import write_whole
@@ -175,8 +175,8 @@ def tracking_error(runs: Sequence[Run]):
             ax = axes[units.index(view.unit)]
             alone = sum(other.unit == view.unit for other, _ in rec.tasks) == 1
             error = np.empty(len(rec.t))  # CHUNK samples at a time: a long run's temporaries
-            for k in range(0, len(error), CHUNK):
-                error[k : k + CHUNK] = np.linalg.norm(rec.task_error[k : k + CHUNK, rows], axis=1)
+            for samples in chunks(len(error), CHUNK):
+                error[samples] = np.linalg.norm(rec.task_error[samples, rows], axis=1)
             ax.semilogy(*envelope(rec.t, np.maximum(error, 1e-12, out=error)), lw=1.3,
                         label=label if alone else f"{label}: {view.name}")
     for ax, unit in zip(axes, units, strict=True):

@@ -31,6 +31,7 @@ from ..errors import PrrrPinError
 from ..robot import Robot
 from ..schema import AXES
 from ..step.limits.collision import Body, CollisionLimit
+from ..step.loop import chunks
 from ..step.paths import PosesAlong, poses_along, task_paths
 from ..step.recording import Recording
 from ..step.state import KinematicState
@@ -314,8 +315,7 @@ def _poses(
     visuals = [np.empty((len(steps), 7), np.float32) for _ in visual.geometryObjects]
     marker = np.empty((len(steps), 7), np.float32)
     corners = []
-    for k in range(0, len(steps), POSE_FRAMES):
-        frames = slice(k, k + POSE_FRAMES)
+    for frames in chunks(len(steps), POSE_FRAMES):
         joints, frame, _ = along(q[steps[frames]], run.frame_id)
         for g, geometry in enumerate(visual.geometryObjects):
             visuals[g][frames] = pose_tracks(joints[:, geometry.parentJoint]

@@ -25,7 +25,7 @@ from ..config import respelled
 from ..errors import PrrrPinError
 from ..interrupts import STOPS
 from ..schema import AXES
-from ..step.loop import CHUNK
+from ..step.loop import CHUNK, chunks
 from ..step.problem import Status
 from ..step.recording import (
     PHASES,
@@ -53,8 +53,7 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
     times [us] of a run (whole steps, and the median of each phase)."""
     # CHUNK rows at a time: a long run's arrays are most of its memory
     error, over = np.zeros(len(rec.x)), 0.0
-    for k in range(0, len(rec.x), CHUNK):
-        rows = slice(k, k + CHUNK)
+    for rows in chunks(len(rec.x), CHUNK):
         apart = rec.x[rows] - rec.x_des[rows]
         for a in range(apart.shape[1]):
             error[rows] += apart[:, a] ** 2

@@ -29,7 +29,7 @@ import numpy as np
 from ..native import core
 from ..robot import Robot
 from .limits.contact import ContactLimit, held_drift
-from .loop import CHUNK
+from .loop import CHUNK, chunks
 from .objective import Objective, RecordedSteps
 from .recording import ContactRecord, EnergyRecord, Recording
 
@@ -70,8 +70,7 @@ def step_velocities(
     difference over dt, with ``qd_-1 = 0`` (the arm starts at rest)."""
     n = qdot.shape[0]
     previous = np.zeros(qdot.shape[1])
-    for k in range(0, n, CHUNK):
-        steps = slice(k, min(k + CHUNK, n))
+    for steps in chunks(n, CHUNK):
         now = qdot[steps]
         before = np.empty_like(now)
         before[0] = previous

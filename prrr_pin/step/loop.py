@@ -25,7 +25,7 @@ or one step at a time in your own loop::
 from __future__ import annotations
 
 import weakref
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -42,6 +42,12 @@ from .tasks import Task, task_blocks
 #: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
 #: long the run (cpp/src/constants.hpp)
 CHUNK: int = core.CHUNK
+
+
+def chunks(n: int, size: int) -> Iterator[slice]:
+    """[0, n) as slices of ``size`` samples, the last one shorter: what a long run's
+    temporaries are made for, one at a time."""
+    return (slice(k, min(k + size, n)) for k in range(0, n, size))
 
 
 #: each kind of the core's parts: how a pipeline takes one (a copy), and the Python methods
