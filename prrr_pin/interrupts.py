@@ -35,6 +35,17 @@ def stopping() -> Iterator[None]:
     finally:
         for stop, handler in before.items():
             signal.signal(stop, handler)
+        if _received:
+            _forget_unhandled()
+
+
+def _forget_unhandled() -> None:
+    """Clears CPython's mark of an unhandled KeyboardInterrupt. CPython (3.10 to 3.13) sets it
+    when a KeyboardInterrupt leaves any ``exec`` of a string (dataclasses and namedtuple build
+    their methods so), caught later or not, and under ``python -m`` a process whose last such
+    ``exec`` was interrupted ends by SIGINT (-2) in place of its exit code. Each ``exec`` of a
+    string clears the mark before it runs, so an empty one that completes leaves it clear."""
+    exec("")
 
 
 def exit_code() -> int:
