@@ -32,6 +32,7 @@ from pinocchio.visualize import MeshcatVisualizer
 
 from prrr_pin.app import replay
 from prrr_pin.app.outputs import replay_run
+from prrr_pin.app.packing import packb
 from prrr_pin.app.replay import (
     FPS,
     READY_FLAG,
@@ -82,6 +83,11 @@ def commands(page_file: Path) -> list[dict]:
     block = text[text.index("const commands = [") :]
     packed = re.findall(r'^"([A-Za-z0-9+/=]+)",?$', block, re.MULTILINE)
     return [umsgpack.unpackb(base64.b64decode(p)) for p in packed]
+
+
+def decoded(log: CommandLog) -> list[dict]:
+    """The commands a log kept, packed and decoded as the page's viewer receives them."""
+    return [umsgpack.unpackb(packb(command)) for command in log.commands]
 
 
 def line_points(command: dict) -> np.ndarray:
@@ -191,7 +197,7 @@ def test_the_arm_moves_as_pinocchios_visualizer_places_it(at_a_time, monkeypatch
     visual.geometryObjects[2].meshScale = np.array([2.0, 1.0, 0.5])
     log = CommandLog()
     load_scene(meshcat.Visualizer(window=log), [run])
-    (anim,) = [c for c in map(umsgpack.unpackb, log.commands) if c["type"] == "set_animation"]
+    (anim,) = [c for c in decoded(log) if c["type"] == "set_animation"]
     tracks = {a["path"]: {t["name"]: floats(t["values"]) for t in a["clip"]["tracks"]}
               for a in anim["animations"]}
     vis = meshcat.Visualizer(window=CommandLog())
@@ -264,7 +270,7 @@ def test_quaternions_are_meshcats_for_rotations_and_a_scaled_mesh() -> None:
 def test_loop_repeats_the_animation_without_end(run: ReplayRun) -> None:
     log = CommandLog()
     load_scene(meshcat.Visualizer(window=log), [run], loop=True)
-    (anim,) = [c for c in map(umsgpack.unpackb, log.commands) if c["type"] == "set_animation"]
+    (anim,) = [c for c in decoded(log) if c["type"] == "set_animation"]
     assert anim["options"] == {"play": True, "repetitions": np.inf}
 
 

@@ -14,17 +14,16 @@ import base64
 import html
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from importlib.util import find_spec
 from pathlib import Path
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
 import meshcat
 import meshcat.geometry as mg
 import numpy as np
 import pinocchio as pin
-import umsgpack
 import zmq
 
 from ..errors import PrrrPinError
@@ -35,6 +34,7 @@ from ..step.loop import chunks
 from ..step.paths import PosesAlong, poses_along, task_paths
 from ..step.recording import Recording
 from ..step.state import KinematicState
+from .packing import Float32Buffer, packb, pieces
 from .results import write_whole
 from .shown import evenly
 
@@ -105,13 +105,14 @@ def node_name(label: str) -> str:
 
 
 class CommandLog:
-    """Stands in for meshcat's viewer window: keeps each command, packed, instead of sending."""
+    """Stands in for meshcat's viewer window: keeps each command, lowered, instead of sending
+    (packed as the page is written: :func:`~prrr_pin.app.packing.pieces`)."""
 
     def __init__(self) -> None:
-        self.commands: list[bytes] = []
+        self.commands: list[dict[str, Any]] = []
 
     def send(self, command: object) -> None:
-        self.commands.append(umsgpack.packb(command.lower()))  # type: ignore[attr-defined]
+        self.commands.append(command.lower())  # type: ignore[attr-defined]
 
 
 class _ServerWindow:
@@ -130,7 +131,7 @@ class _ServerWindow:
         data = command.lower()  # type: ignore[attr-defined]
         try:
             self._socket.send_multipart(
-                [data["type"].encode(), data["path"].encode(), umsgpack.packb(data)]
+                [data["type"].encode(), data["path"].encode(), packb(data)]
             )
             self._socket.recv()
         except zmq.Again:
@@ -357,10 +358,11 @@ def quaternions(M: np.ndarray) -> np.ndarray:
 def _track(name: str, kind: str, values: np.ndarray) -> dict[str, object]:
     """A three.js keyframe track of one value per frame, as flat float32 arrays (what
     three.js keeps anyway): one packed buffer each, where meshcat's Animation packs a
-    dictionary per key (0.5 ms a frame for the PRRR's seven nodes)."""
-    times = np.arange(len(values), dtype=np.float32)
-    return {"name": f".{name}", "type": kind, "times": umsgpack.Ext(0x17, times.tobytes()),
-            "values": umsgpack.Ext(0x17, values.astype(np.float32).tobytes())}
+    dictionary per key (0.5 ms a frame for the PRRR's seven nodes); the floats are copied
+    only as the page is written."""
+    return {"name": f".{name}", "type": kind,
+            "times": Float32Buffer(np.arange(len(values), dtype=np.float32)),
+            "values": Float32Buffer(values)}
 
 
 class _Animation:
@@ -453,23 +455,34 @@ def _legend(runs: Sequence[ReplayRun]) -> str:
     return "<br>".join(rows)
 
 
-def _page(out: BinaryIO, title: str, runs: Sequence[ReplayRun], commands: list[bytes]) -> None:
-    """The page into ``out``, each command base64-encoded as it is written, a slice at a time
-    (a long run's animation is tens of MB: never a second copy of it whole)."""
+def _page(out: BinaryIO, title: str, runs: Sequence[ReplayRun],
+          commands: list[dict[str, Any]]) -> None:
+    """The page into ``out``, each command packed and base64-encoded as it is written, a
+    slice at a time (a long run's animation is tens of MB: never a copy of it whole)."""
     viewer_js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
     head, tail = _PAGE.format(title=html.escape(title), legend=_legend(runs),
                               viewer_js=viewer_js, ready=READY_FLAG).split(_COMMANDS)
     out.write(head.encode())
     for i, command in enumerate(commands):
         out.write(b'"')
-        view = memoryview(command)
-        for k in range(0, len(view), _BASE64_SLICE):  # whole 3-byte groups: no padding inside
-            out.write(base64.b64encode(view[k : k + _BASE64_SLICE]))
+        _write_base64(out, pieces(command))
         out.write(b'",\n' if i < len(commands) - 1 else b'"')
     out.write(tail.encode())
 
 
 _BASE64_SLICE = 3 << 18  #: bytes of a command encoded at a time (768 KiB, a multiple of 3)
+
+
+def _write_base64(out: BinaryIO, data: Iterable[bytes | memoryview]) -> None:
+    """The base64 of the pieces ``data`` together, encoded whole 3-byte groups at a time (so
+    no padding inside), at most :data:`_BASE64_SLICE` bytes at once."""
+    pending = bytearray()
+    for piece in data:
+        pending += piece
+        while len(pending) >= _BASE64_SLICE:
+            out.write(base64.b64encode(pending[:_BASE64_SLICE]))
+            del pending[:_BASE64_SLICE]
+    out.write(base64.b64encode(pending))
 
 
 _COMMANDS = "@COMMANDS@"  #: where the page's commands go
