@@ -17,11 +17,11 @@ import pytest
 import yaml
 
 import prrr_pin
-from prrr_pin.app import shipped
+from prrr_pin.app import results, shipped
 from prrr_pin.app.cli import main
-from prrr_pin.app.outputs import recorded
+from prrr_pin.app.outputs import recorded, run_experiment
 from prrr_pin.app.replay import write_html
-from prrr_pin.app.results import read_run
+from prrr_pin.app.results import ResultsError, read_run
 from prrr_pin.config import parse_config
 from prrr_pin.errors import ModelError
 from prrr_pin.step.problem import Status
@@ -160,3 +160,16 @@ def test_a_read_only_mount_point_is_refused_before_the_run(tmp_path: Path, capsy
         assert err == (f"prrr-pin: error: {volume}: cannot write results here (Read-only file "
                        "system)\n")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "volume"]
+
+
+def test_arrays_that_cannot_be_written_leave_no_summary(tmp_path: Path, monkeypatch) -> None:
+    """The arrays are written in a thread while the figures are drawn: a full disk there is
+    the run's error, naming the file, and the folder gets no summary (it is not whole)."""
+    def full(f, arrays) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(results, "save_npz", full)
+    out = tmp_path / "run"
+    with pytest.raises(ResultsError, match=r"trajectory\.npz: cannot write \(No space left"):
+        run_experiment("prrr:drift_corrected", out, settings={"trajectory.duration": 0.2})
+    assert not out.exists() or not (out / "summary.json").exists()

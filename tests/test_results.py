@@ -3,14 +3,17 @@ Python, on a prioritized run with LIMITED steps and bounds that bind."""
 
 from __future__ import annotations
 
+import io
 import math
+import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import ROOT
 
 from prrr_pin.app.outputs import run_experiment
-from prrr_pin.app.results import metrics, read_run
+from prrr_pin.app.results import metrics, read_run, run_arrays, save_npz
 from prrr_pin.config import load_config, parse_config
 from prrr_pin.experiment import build
 from prrr_pin.step.problem import Status
@@ -112,3 +115,28 @@ def test_a_collision_runs_clearance_is_written_read_back_and_summarised(tmp_path
     assert got["active_rows_max"] == max(near.active_rows.tolist()) > 0
     assert got["pairs"] == 4
     assert not any("convex hulls" in note for note in summary["notes"])  # boxes, no mesh
+
+
+def test_trajectory_npz_holds_what_np_savez_writes(tmp_path: Path) -> None:
+    """A collision run's arrays (floats, int8 statuses, strings, the clearance's scalars), a
+    strided view and an F-ordered copy: the same zip members in the same order as np.savez
+    gives them, each .npy byte for byte (the zip's own timestamps aside); the run folder's
+    trajectory.npz holds its arrays so."""
+    rec, summary = run_experiment("prrr:floor_circle", tmp_path / "run", plots=False,
+                                  replay=False, settings={"trajectory.duration": 0.3})
+    arrays = run_arrays(rec, summary)
+    more = arrays | {"strided": rec.q[:, 1:3], "fortran": np.asfortranarray(rec.qdot)}
+
+    def members(data: bytes) -> list[tuple[str, bytes]]:
+        with zipfile.ZipFile(io.BytesIO(data)) as zf:
+            return [(name, zf.read(name)) for name in zf.namelist()]
+
+    for given, ours in ((more, io.BytesIO()), (arrays, None)):
+        theirs = io.BytesIO()
+        np.savez(theirs, **given)
+        if ours is None:
+            written = (tmp_path / "run" / "trajectory.npz").read_bytes()
+        else:
+            save_npz(ours, given)
+            written = ours.getvalue()
+        assert members(written) == members(theirs.getvalue())

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator, Mapping
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from functools import cache
@@ -40,8 +41,8 @@ from .results import (
     metrics,
     read_run,
     task_entry,
-    write_run,
-    write_summary,
+    write_arrays,
+    write_files,
 )
 
 if TYPE_CHECKING:
@@ -139,27 +140,44 @@ def write_results(
     label: str, products: Products = EVERYTHING,
 ) -> int:
     """A run's files into ``folder``: arrays, summary, the robot's URDF, and the ``products``
-    (the replay's size [bytes] returned; 0 without). A stop signal while the arrays and
-    summary are written is held off until they are whole; then, or while the products are
-    made, it marks the run interrupted (figures or replay missing) and raises
+    (the replay's size [bytes] returned; 0 without). The arrays go to the disk in a thread of
+    their own while the products are made (the kernel's copy and the disk's wait run without
+    the GIL); the summary is written last, once the arrays are whole. A stop signal while the
+    products are made, or while the arrays and summary are written (held off until they are
+    whole), marks the run interrupted (figures or replay missing) and raises
     KeyboardInterrupt, as does a summary marked interrupted after the loop."""
-    with interrupts.deferred() as stop:
-        write_run(folder, rec, summary, config_text, exp.robot.urdf)
-    try:
-        if stop.requested or (summary["interrupted"] and not rec.interrupted):
-            raise KeyboardInterrupt  # the stop came after the loop: no figures, no replay
-        if products.plots:
-            save_plots(folder / "plots", exp, [(label, rec)])
-        if not products.replay:
-            return 0
-        from .replay import write_html
+    folder.mkdir(parents=True, exist_ok=True)
+    stopped = summary["interrupted"] and not rec.interrupted  # the stop came after the loop
+    size = 0
+    with ThreadPoolExecutor(1, thread_name_prefix="prrr_pin-arrays") as pool:
+        arrays = pool.submit(write_arrays, folder, rec, summary)
+        try:
+            if not stopped:
+                size = _products(folder, exp, rec, label, products)
+        except KeyboardInterrupt:
+            stopped = True
+        with interrupts.deferred() as stop:
+            arrays.result()
+            stopped |= stop.requested
+            summary["interrupted"] |= stopped
+            write_files(folder, summary, config_text, exp.robot.urdf)
+    if stopped:
+        raise KeyboardInterrupt
+    return size
 
-        return write_html(folder / "replay.html", [replay_run(label, exp, rec)],
-                          exp.config.name or label)
-    except KeyboardInterrupt:
-        summary["interrupted"] = True
-        write_summary(folder, summary)
-        raise
+
+def _products(folder: Path, exp: Experiment, rec: Recording, label: str,
+              products: Products) -> int:
+    """The figures and the replay, as ``products`` asks (the replay's size [bytes]; 0
+    without)."""
+    if products.plots:
+        save_plots(folder / "plots", exp, [(label, rec)])
+    if not products.replay:
+        return 0
+    from .replay import write_html
+
+    return write_html(folder / "replay.html", [replay_run(label, exp, rec)],
+                      exp.config.name or label)
 
 
 def save_plots(folder: Path, exp: Experiment, runs: list[tuple[str, Recording]]) -> None:

@@ -171,27 +171,30 @@ def run_arrays(rec: Recording, summary: dict[str, Any]) -> dict[str, np.ndarray]
     return arrays
 
 
-def write_run(
-    out_dir: Path, rec: Recording, summary: dict[str, Any], config_text: str,
-    urdf: Path | None = None,
-) -> None:
-    """Write the files of a run into ``out_dir`` (created if needed), with a copy of ``urdf``:
-    :func:`run_files`, the arrays streamed to the disk."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+def write_arrays(out_dir: Path, rec: Recording, summary: dict[str, Any]) -> None:
+    """A run's trajectory.npz into ``out_dir`` (:func:`save_npz`: its arrays go to the disk
+    from where they lie)."""
     arrays = run_arrays(rec, summary)
-    write_whole(out_dir / "trajectory.npz", lambda f: np.savez(f, **arrays))
+    write_whole(out_dir / "trajectory.npz", lambda f: save_npz(f, arrays))
+
+
+def write_files(out_dir: Path, summary: dict[str, Any], config_text: str,
+                urdf: Path | None = None) -> None:
+    """The files of a run but its trajectory.npz into ``out_dir``, with a copy of ``urdf``,
+    the summary last (:func:`run_files`)."""
     for name, data in run_files(None, summary, config_text, urdf).items():
         write_whole(out_dir / name, lambda f, data=data: f.write(data))
 
 
 def run_files(rec: Recording | None, summary: dict[str, Any], config_text: str,
               urdf: Path | None = None) -> dict[str, bytes]:
-    """A run's files by name, as :func:`write_run` writes them (without trajectory.npz where
-    ``rec`` is None), the summary last: a folder with a summary has all its files."""
+    """A run's files by name, as :func:`write_arrays` and :func:`write_files` write them
+    (without trajectory.npz where ``rec`` is None), the summary last: a folder with a summary
+    has all its files."""
     files = {}
     if rec is not None:
         buffer = io.BytesIO()
-        np.savez(buffer, **run_arrays(rec, summary))
+        save_npz(buffer, run_arrays(rec, summary))
         files["trajectory.npz"] = buffer.getvalue()
     files["config.yaml"] = config_text.encode()
     if urdf is not None:
@@ -200,14 +203,26 @@ def run_files(rec: Recording | None, summary: dict[str, Any], config_text: str,
     return files
 
 
+def save_npz(f: BinaryIO, arrays: dict[str, Any]) -> None:
+    """``arrays`` as ``np.savez(f, **arrays)`` writes them, byte for byte, each C-ordered
+    array's bytes handed to the zip file from where they lie (np.savez copies them 16 MiB at
+    a time, a copy the figures drawn meanwhile would have beside them)."""
+    with zipfile.ZipFile(f, mode="w", compression=zipfile.ZIP_STORED, allowZip64=True) as zf:
+        for name, value in arrays.items():
+            array = np.asanyarray(value)
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
+                if not array.flags.c_contiguous or array.dtype.hasobject:
+                    np.lib.format.write_array(entry, array)
+                    continue
+                np.lib.format.write_array_header_1_0(
+                    entry, np.lib.format.header_data_from_array_1_0(array))
+                if array.size:
+                    entry.write(array.reshape(-1).view(np.uint8))
+
+
 def summary_text(summary: dict[str, Any]) -> str:
     """summary.json's text."""
     return json.dumps(summary, indent=2, default=str) + "\n"
-
-
-def write_summary(out_dir: Path, summary: dict[str, Any]) -> None:
-    text = summary_text(summary)
-    write_whole(out_dir / "summary.json", lambda f: f.write(text.encode()))
 
 
 class OutputFolder:
