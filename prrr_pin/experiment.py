@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -50,18 +50,24 @@ class Experiment:
     #: what the run will do that the config did not say, a line each (``validate`` and
     #: ``run`` print them)
     notes: tuple[str, ...] = ()
+    #: each task's view and rows (:func:`~prrr_pin.step.tasks.task_blocks`), made once from
+    #: the tasks it is built with: the path and the recording's task errors are read by them
+    blocks: tuple[TaskBlock, ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.blocks = task_blocks(self.tasks)
 
     @property
     def path(self) -> tuple[Task, TaskBlock] | None:
         """The task whose path the results draw: the first whose rows are a point on world
         axes (:class:`~prrr_pin.step.recording.TaskView`)."""
-        return first_task(self.tasks, is_point)
+        return first_task(self.tasks, self.blocks, is_point)
 
     @property
     def marker_frame(self) -> int:
         """The frame the replay marks: the first task's that names one, else the robot's last
         frame."""
-        marked = first_task(self.tasks, lambda view: view.frame_id is not None)
+        marked = first_task(self.tasks, self.blocks, lambda view: view.frame_id is not None)
         return self.robot.model.nframes - 1 if marked is None else marked[1][0].frame_id
 
     @property
@@ -107,7 +113,7 @@ class Experiment:
                 for rows in chunks(n, CHUNK):
                     rec.x_des[rows], rec.xdot_des[rows] = task.reference(rec.t[rows])
             rec.x = rec.x_des + rec.error_of(block)
-        turn = first_task(self.tasks, is_angle)
+        turn = first_task(self.tasks, self.blocks, is_angle)
         if turn is not None:
             rec.orientation_error = rec.error_of(turn[1]).copy()
 
@@ -170,11 +176,11 @@ def is_angle(view: TaskView) -> bool:
     return view.unit == "rad"
 
 
-def first_task(tasks: list[Task], shows: Callable[[TaskView], bool]
-               ) -> tuple[Task, TaskBlock] | None:
-    """The first of ``tasks`` whose view ``shows``, and its block."""
-    blocks = zip(tasks, task_blocks(tasks), strict=True)
-    return next(((task, block) for task, block in blocks if shows(block[0])), None)
+def first_task(tasks: Sequence[Task], blocks: Sequence[TaskBlock],
+               shows: Callable[[TaskView], bool]) -> tuple[Task, TaskBlock] | None:
+    """The first of ``tasks`` whose view ``shows``, and its block (of ``blocks``, theirs)."""
+    pairs = zip(tasks, blocks, strict=True)
+    return next(((task, block) for task, block in pairs if shows(block[0])), None)
 
 
 def _vector(values: list[float], size: int, key: str, what: str) -> np.ndarray:
@@ -262,7 +268,8 @@ def _build(config: ExperimentConfig,
         tasks.append(options.build(own_path(context, options, key), key, gain, weight))
         row += options.n_rows
     _check_tasks(tasks, [key for key, _ in task_options], context)
-    point, angle = first_task(tasks, is_point), first_task(tasks, is_angle)
+    blocks = task_blocks(tasks)
+    point, angle = first_task(tasks, blocks, is_point), first_task(tasks, blocks, is_angle)
     if traj.goal_rpy is not None and angle is None:
         raise ConfigError("trajectory.goal_rpy: only with an orientation task "
                           "(robot.orientation: true, or a frame_orientation task)")

@@ -37,7 +37,6 @@ from .extras import require
 from .step.problem import Status
 from .step.recording import PHASES, Recording
 from .step.state import KinematicState
-from .step.tasks import task_blocks
 from .step.tasks.frame_orientation import FrameOrientation
 from .step.tasks.frame_position import FramePosition
 
@@ -302,7 +301,7 @@ def _recording(exp: Experiment, t: np.ndarray, references: list[Any], q: np.ndar
     solver's phase)."""
     n, nv = qdot.shape
     state = KinematicState(exp.robot)
-    blocks = task_blocks(exp.tasks)
+    blocks = exp.blocks
     task_error = np.empty((n + 1, blocks[-1][1].stop if blocks else 0))
     for k in range(n + 1):
         state.update(q[k])

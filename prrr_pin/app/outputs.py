@@ -32,7 +32,6 @@ from ..optimum import (
 )
 from ..step.energy import energy_metrics
 from ..step.recording import Recording
-from ..step.tasks import task_blocks
 from . import shipped
 from .results import (
     URDF_COPY,
@@ -217,7 +216,7 @@ def recorded_run(run_dir: str | Path) -> tuple[ReplayRun, Experiment, dict[str, 
             update={"robot": config.robot.model_copy(update={"urdf": copy.resolve()})})
     exp = build(config, source)
     if not rec.tasks:  # a folder written before summary.json listed them
-        rec.tasks = task_blocks(exp.tasks)
+        rec.tasks = exp.blocks
     return replay_run(run_dir.resolve().name, exp, rec), exp, summary
 
 
