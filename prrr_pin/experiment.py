@@ -6,8 +6,8 @@ This is the one place that turns configuration into solver objects.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -162,8 +162,38 @@ def simulate_many(experiments: Sequence[Experiment], threads: int = 1) -> list[R
 
         if threads == 1:
             return [one(exp) for exp in experiments]
-        with ThreadPoolExecutor(threads, thread_name_prefix="prrr_pin") as pool:
-            return list(pool.map(one, experiments))
+        return _in_threads(one, experiments, threads)
+
+
+def _in_threads(one: Callable[[Experiment], Recording | None],
+                experiments: Sequence[Experiment], threads: int) -> list[Recording | None]:
+    """``one`` of each experiment, ``threads`` threads taking the next one not begun until
+    none is left; the calling thread waits for them once, at the end (where a pool would
+    wake it for every run, taking the GIL from the runs each time). An exception in a run
+    stops the threads at their next run and is raised here."""
+    results: list[Recording | None] = [None] * len(experiments)
+    failed: list[BaseException] = []
+    order, taking = iter(range(len(experiments))), threading.Lock()
+
+    def work() -> None:
+        while not failed:
+            with taking:
+                i = next(order, None)
+            if i is None:
+                return
+            try:
+                results[i] = one(experiments[i])
+            except BaseException as exc:  # raised in the caller's thread, below
+                failed.append(exc)
+
+    workers = [threading.Thread(target=work, name=f"prrr_pin-{k}") for k in range(threads)]
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join()
+    if failed:
+        raise failed[0]
+    return results
 
 
 def is_point(view: TaskView) -> bool:

@@ -1,6 +1,6 @@
 """Many runs in one process (simulate_many): threads give each run's recording bit for bit as
 it comes alone, a part written in Python runs in them too (the loop takes the GIL for its
-call), and Ctrl-C stops the runs under way and starts no other."""
+call), and Ctrl-C, or a run that raises, stops the runs under way and starts no other."""
 
 from __future__ import annotations
 
@@ -65,3 +65,32 @@ def test_ctrl_c_stops_the_runs_under_way_and_starts_no_other() -> None:
 def test_threads_are_a_count() -> None:
     with pytest.raises(InputError, match="threads: 0, at least 1"):
         simulate_many([], threads=0)
+
+
+class Failing(Damping):
+    """A term of your own whose computation fails at its first step."""
+
+    def quadratic(self, state):
+        raise RuntimeError("the term failed")
+
+
+def test_a_run_that_raises_raises_from_simulate_many_and_starts_no_other(monkeypatch) -> None:
+    """The first run's Python term raises: the exception comes out of simulate_many, and of
+    the two threads none starts a run after it (the second thread's run was already under
+    way: two of the four runs at most)."""
+    base = experiment("case2_energy")
+    failing = replace(base, objective=Objective([*base.objective.terms, Failing(0.3)]))
+    runs = [failing, *(experiment("drift_corrected", duration=5.0) for _ in range(3))]
+    started = []
+
+    def counted(exp: Experiment):
+        def run(on_progress=None):
+            started.append(exp)
+            return Experiment.run(exp, on_progress)
+        return run
+
+    for exp in runs:
+        monkeypatch.setattr(exp, "run", counted(exp))
+    with pytest.raises(RuntimeError, match="the term failed"):
+        simulate_many(runs, threads=2)
+    assert runs[0] in started and len(started) <= 2
