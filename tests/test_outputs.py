@@ -162,9 +162,10 @@ def test_a_read_only_mount_point_is_refused_before_the_run(tmp_path: Path, capsy
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "volume"]
 
 
-def test_arrays_that_cannot_be_written_leave_no_summary(tmp_path: Path, monkeypatch) -> None:
+def test_arrays_that_cannot_be_written_leave_nothing(tmp_path: Path, monkeypatch) -> None:
     """The arrays are written in a thread while the figures are drawn: a full disk there is
-    the run's error, naming the file, and the folder gets no summary (it is not whole)."""
+    the run's error, naming the file, and nothing of the run is left (no folder without its
+    arrays, no summary)."""
     def full(f, arrays) -> None:
         raise OSError(28, "No space left on device")
 
@@ -172,4 +173,4 @@ def test_arrays_that_cannot_be_written_leave_no_summary(tmp_path: Path, monkeypa
     out = tmp_path / "run"
     with pytest.raises(ResultsError, match=r"trajectory\.npz: cannot write \(No space left"):
         run_experiment("prrr:drift_corrected", out, settings={"trajectory.duration": 0.2})
-    assert not out.exists() or not (out / "summary.json").exists()
+    assert not out.exists() and list(tmp_path.iterdir()) == []  # nothing left behind
