@@ -29,10 +29,6 @@ class Float32Buffer:
     def data(self) -> memoryview:
         return memoryview(np.ascontiguousarray(self.values, np.float32)).cast("B")
 
-    def ext(self) -> umsgpack.Ext:
-        """The same extension as umsgpack's: a copy of the floats in bytes."""
-        return umsgpack.Ext(FLOAT32_EXT, self.data().tobytes())
-
 
 def _header(small: int, marker16: int, n: int) -> bytes:
     """A map's or array's header (msgpack spec): fix form below 16 entries, else 16 or 32 bit."""
@@ -43,7 +39,7 @@ def _header(small: int, marker16: int, n: int) -> bytes:
     return struct.pack(">BI", marker16 + 1, n)
 
 
-def ext_header(length: int, ext_type: int) -> bytes:
+def _ext_header(length: int, ext_type: int) -> bytes:
     """An extension's header (msgpack spec) for a payload of ``length`` bytes."""
     if length in _FIXEXT:
         return struct.pack(">Bb", _FIXEXT[length], ext_type)
@@ -56,7 +52,7 @@ def ext_header(length: int, ext_type: int) -> bytes:
 
 def pieces(value: Any) -> Iterator[bytes | memoryview]:
     """The msgpack of ``value`` in pieces, together ``umsgpack.packb(value)`` with each
-    :class:`Float32Buffer` as its :meth:`~Float32Buffer.ext`."""
+    :class:`Float32Buffer` as ``umsgpack.Ext(FLOAT32_EXT, its float32 bytes)``."""
     if isinstance(value, dict):
         yield _header(0x80, 0xDE, len(value))
         for key, item in value.items():
@@ -68,7 +64,7 @@ def pieces(value: Any) -> Iterator[bytes | memoryview]:
             yield from pieces(item)
     elif isinstance(value, Float32Buffer):
         data = value.data()
-        yield ext_header(len(data), FLOAT32_EXT)
+        yield _ext_header(len(data), FLOAT32_EXT)
         yield data
     else:
         yield umsgpack.packb(value)
