@@ -7,8 +7,9 @@ This is the one place that turns configuration into solver objects.
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -22,8 +23,8 @@ from .step.energy import account
 from .step.limits import Limits
 from .step.limits.collision import CollisionLimit, clearance
 from .step.limits.contact import ContactLimit, ContactLimitOptions
-from .step.loop import CHUNK, chunks, simulate
-from .step.methods import Method
+from .step.loop import CHUNK, chunks, in_core, simulate
+from .step.methods import Method, MethodOptions
 from .step.objective import Objective
 from .step.recording import (
     ClearanceRecord,
@@ -36,6 +37,18 @@ from .step.recording import (
 )
 from .step.state import KinematicState
 from .step.tasks import Task, TaskOptions, task_blocks
+
+
+@dataclass(frozen=True)
+class Built:
+    """A part of a build, what it was built from besides the robot and the trajectory
+    section (its options, and the values it was given) and the notes its build added: a
+    later build on the same robot section and trajectory section takes it as it is where its
+    inputs are equal (:func:`build`'s ``reusing``)."""
+
+    inputs: tuple[Any, ...]
+    part: Any
+    notes: tuple[str, ...] = ()
 
 
 @dataclass
@@ -53,6 +66,9 @@ class Experiment:
     #: each task's view and rows (:func:`~prrr_pin.step.tasks.task_blocks`), made once from
     #: the tasks it is built with: the path and the recording's task errors are read by them
     blocks: tuple[TaskBlock, ...] = field(init=False, repr=False)
+    #: what a later build may take of this one's (:class:`Built`), by part: ("start",) the
+    #: robot, q0 and the context there, ("task", i), ("term", i), ("limit", i), ("method",)
+    built: Mapping[tuple[Any, ...], Built] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         self.blocks = task_blocks(self.tasks)
@@ -220,15 +236,21 @@ def _vector(values: list[float], size: int, key: str, what: str) -> np.ndarray:
 
 
 def build(config: ExperimentConfig, source: str = "config",
-          robots: Callable[[RobotConfig], tuple[Robot, np.ndarray]] | None = None) -> Experiment:
+          robots: Callable[[RobotConfig], tuple[Robot, np.ndarray]] | None = None,
+          reusing: Experiment | None = None) -> Experiment:
     """Check the config against the robot and build the run; ``robots`` gives the robot of a
     ``robot`` section and its default start (default :func:`load_robot`; a sweep's worker
-    keeps those it loaded).
+    keeps those it loaded). With ``reusing``, an experiment built before: where both have the
+    same robot section, its robot, start and the checks made there are taken, and where the
+    trajectory sections are equal too, each of its parts that the core copies into a run's
+    pipeline (a part of your own in Python is built anew) built from the same options and
+    values; the experiments share those parts. A run of the result equals, bit for bit, the
+    run of the config built alone.
 
     Raises ConfigError, its message prefixed with ``source`` (the config file's name).
     """
     try:
-        return _build(config, robots or load_robot)
+        return _build(config, robots or load_robot, {} if reusing is None else reusing.built)
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
 
@@ -259,11 +281,44 @@ def load_robot(robot: RobotConfig) -> tuple[Robot, np.ndarray]:
     return loaded, q_default
 
 
-def _build(config: ExperimentConfig,
-           robots: Callable[[RobotConfig], tuple[Robot, np.ndarray]]) -> Experiment:
-    robot_keys, ik, traj = config.robot, config.ik, config.trajectory
+class _Parts:
+    """The parts a build makes, each taken from an earlier build where it was built from the
+    same inputs (:class:`Built`), and the record of them for a later build."""
+
+    def __init__(self, earlier: Mapping[tuple[Any, ...], Built]):
+        self.earlier = earlier
+        self.built: dict[tuple[Any, ...], Built] = {}
+        self.made: set[tuple[Any, ...]] = set()  #: the parts built here, not taken
+
+    def get(self, key: tuple[Any, ...], inputs: tuple[Any, ...], notes: list[str],
+            make: Callable[..., Any], *args: Any) -> Any:
+        """The part ``key`` built by ``make(*args)`` from ``inputs``, or the earlier build's
+        from equal ones; the notes its build added to ``notes`` are added again where it is
+        taken."""
+        old = self.earlier.get(key)
+        if old is not None and old.inputs == inputs:
+            notes.extend(old.notes)
+            self.built[key] = old
+            return old.part
+        before = len(notes)
+        part = make(*args)
+        self.made.add(key)
+        if part is None or in_core(part) is not None:  # a run takes a copy of it
+            self.built[key] = Built(inputs, part, tuple(notes[before:]))
+        return part
+
+    def same(self, key: tuple[Any, ...], options: Any) -> bool:
+        """Whether the part ``key`` is the earlier build's kind, from the same options (its
+        first input)."""
+        old = self.earlier.get(key)
+        return old is not None and key in self.built and old.inputs[0] == options
+
+
+def _start(robot_keys: RobotConfig, trajectory: Any,
+           robots: Callable[[RobotConfig], tuple[Robot, np.ndarray]]) -> BuildContext:
+    """The context at the start: the robot of a ``robot`` section at its q0, checked within
+    the URDF's position limits. Raises ConfigError."""
     robot, q_default = robots(robot_keys)
-    nq, nv = robot.nq, robot.nv
     if robot_keys.q0 is None:
         q0 = q_default
         start = (f"no q0 given, and the SRDF's reference posture of {robot.source} has "
@@ -271,7 +326,7 @@ def _build(config: ExperimentConfig,
                  "no q0 given, and the neutral configuration has ")
     else:
         joints = ", ".join(robot.joint_names)
-        q0 = robot.configuration(_vector(robot_keys.q0, nv, "robot.q0",
+        q0 = robot.configuration(_vector(robot_keys.q0, robot.nv, "robot.q0",
                                          f"one per joint: {joints}"))
         start = ""
     outside = robot.outside_limits(q0)
@@ -279,25 +334,45 @@ def _build(config: ExperimentConfig,
         hint = "; give robot.q0" if robot_keys.q0 is None else ""
         raise ConfigError(
             f"robot.q0: {start}{'; '.join(outside)} (the URDF's position limits){hint}")
+    return BuildContext(robot, q0, KinematicState(robot).update(q0), trajectory)
+
+
+def _build(config: ExperimentConfig, robots: Callable[[RobotConfig], tuple[Robot, np.ndarray]],
+           earlier: Mapping[tuple[Any, ...], Built]) -> Experiment:
+    ik, traj = config.ik, config.trajectory
+    old = earlier.get(("context",))
+    if old is not None and old.inputs[0] == config.robot:  # the same robot at the same q0
+        context = replace(old.part, trajectory=traj, notes=[])
+        parts = _Parts(earlier if old.inputs[1] == traj else {})
+    else:
+        context = _start(config.robot, traj, robots)
+        parts = _Parts({})
+    parts.built[("context",)] = Built((config.robot, traj), context)
+    robot, q0 = context.robot, context.q0
+    nq, nv = robot.nq, robot.nv
     task_options = config.task_list()
     m = sum(options.n_rows for _, options in task_options)
     if traj.dt > traj.duration:
         raise ConfigError(f"trajectory.dt: {traj.dt:g} s is longer than the run "
                           f"(trajectory.duration {traj.duration:g} s)")
-    context = BuildContext(robot, q0, KinematicState(robot).update(q0), traj)
     gains = (_vector(ik.K, m, "ik.K", "one per task row") if isinstance(ik.K, list)
              else np.full(m, ik.K))
     tasks, row = [], 0
-    for key, options in task_options:
+    for i, (key, options) in enumerate(task_options):
         gain = gains[row : row + options.n_rows]
         if options.K is not None:
             gain = (_vector(options.K, options.n_rows, f"{key}.K", "one per task row")
                     if isinstance(options.K, list) else np.full(options.n_rows, options.K))
         _check_gain(gain, traj.dt, f"{key}.K" if options.K is not None else "ik.K")
         weight = ik.wt if options.weight is None else options.weight
-        tasks.append(options.build(own_path(context, options, key), key, gain, weight))
+        own = own_path(context, options, key)
+        tasks.append(parts.get(("task", i), (options, tuple(gain.tolist()), weight),
+                               context.notes, options.build, own, key, gain, weight))
         row += options.n_rows
-    _check_tasks(tasks, [key for key, _ in task_options], context)
+    # a task taken, or built again from the same options (another gain or weight: the same
+    # rows' Jacobian), was checked where it was first built
+    _check_tasks([(task, key) for i, (task, (key, options)) in enumerate(
+        zip(tasks, task_options, strict=True)) if not parts.same(("task", i), options)], context)
     blocks = task_blocks(tasks)
     point, angle = first_task(tasks, blocks, is_point), first_task(tasks, blocks, is_angle)
     if traj.goal_rpy is not None and angle is None:
@@ -316,7 +391,8 @@ def _build(config: ExperimentConfig,
         more = tuple(a + b for a, b in zip(more, ContactRecord.row_bytes(rows, frames),
                                            strict=True))
     check_memory(traj.n_steps, Recording.bytes_needed(traj.n_steps, shapes, more))
-    terms = [options.build(context, f"objective[{i}]")
+    terms = [parts.get(("term", i), (options,), context.notes, options.build, context,
+                       f"objective[{i}]")
              for i, options in enumerate(config.objective)]
     try:
         objective = Objective(terms)
@@ -333,7 +409,8 @@ def _build(config: ExperimentConfig,
         if options.type in ik.refused_limits:
             raise ConfigError(f"{key}: {ik.method} takes no {options.type} limit: "
                               f"{ik.refused_limits[options.type]}")
-        limit = options.build(replace(noted, limits=tuple(limits)), key)
+        limit = parts.get(("limit", i), (options, *limits), noted.notes, options.build,
+                          replace(noted, limits=tuple(limits)), key)
         if isinstance(limit, CollisionLimit) and any(isinstance(it, CollisionLimit)
                                                      for it in limits):
             raise ConfigError(f"{key}: a second collision limit: give one, its obstacles and "
@@ -347,9 +424,12 @@ def _build(config: ExperimentConfig,
         combined = Limits(limits, nv)
     except InputError as exc:
         raise ConfigError(f"limits: {exc}") from None
-    method = ik.build(nv, m, combined.n_rows)
+    own_keys = {name: value for name, value in ik if name not in MethodOptions.TASK_DEFAULTS}
+    method = parts.get(("method",), (type(ik), own_keys, nv, m, combined.n_rows), [],
+                       ik.build, nv, m, combined.n_rows)
     notes = [*traj.notes(), *context.notes, *(noted.notes if ik.honours_limits else ())]
-    return Experiment(config, robot, q0, tasks, objective, combined, method, notes=tuple(notes))
+    return Experiment(config, robot, q0.copy(), tasks, objective, combined, method,
+                      notes=tuple(notes), built=parts.built)
 
 
 def own_path(context: BuildContext, options: TaskOptions, key: str) -> BuildContext:
@@ -379,9 +459,10 @@ def _check_gain(gain: np.ndarray, dt: float, key: str) -> None:
                           f"(e_k+1 = (1 - K dt) e_k): keep K below {2.0 / dt:g}")
 
 
-def _check_tasks(tasks: list[Task], keys: list[str], context: BuildContext) -> None:
-    """A task that no joint moves would make every step meaningless: found at q0."""
-    for task, key in zip(tasks, keys, strict=True):
+def _check_tasks(tasks: list[tuple[Task, str]], context: BuildContext) -> None:
+    """A task that no joint moves would make every step meaningless: found at q0 (each task
+    with its key)."""
+    for task, key in tasks:
         _, J_e, _ = task.compute(context.start, task.reference(np.zeros(1)), 0)
         if not np.abs(J_e).max() > 1e-12:
             hint = ": pick a frame on the arm" if hasattr(task, "frame_id") else ""

@@ -186,16 +186,20 @@ def registered() -> Iterator[None]:
         parts[:] = before
 
 
+#: an experiment of the new task, term, limit, trajectory and robot source, beside built-in parts
+NEW_PARTS = {
+    "robot": {"pinocchio_sample": "manipulator"},
+    "tasks": [{"type": "frame_position", "frame": "effector_body", "axes": ["x", "y", "z"]},
+              {"type": "joint_position", "joint": "wrist2_joint", "weight": 10.0}],
+    "ik": {"method": "drift_qp", "K": 5.0},
+    "objective": [{"type": "kinetic"}, {"type": "damping", "d": 0.1}],
+    "limits": [{"type": "velocity"}, {"type": "speed_share", "share": 0.2}],
+    "trajectory": {"type": "hold", "dt": 0.01, "duration": 0.5},
+}
+
+
 def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registered) -> None:
-    config = parse_config({
-        "robot": {"pinocchio_sample": "manipulator"},
-        "tasks": [{"type": "frame_position", "frame": "effector_body", "axes": ["x", "y", "z"]},
-                  {"type": "joint_position", "joint": "wrist2_joint", "weight": 10.0}],
-        "ik": {"method": "drift_qp", "K": 5.0},
-        "objective": [{"type": "kinetic"}, {"type": "damping", "d": 0.1}],
-        "limits": [{"type": "velocity"}, {"type": "speed_share", "share": 0.2}],
-        "trajectory": {"type": "hold", "dt": 0.01, "duration": 0.5},
-    }, "parts")
+    config = parse_config(NEW_PARTS, "parts")
     exp = build(config, "parts")
     assert exp.robot.nv == 6 and exp.robot.source == "pinocchio sample 'manipulator'"
     # the new task, term and limit are called from the compiled step
@@ -216,6 +220,18 @@ def test_a_config_uses_a_new_task_term_limit_trajectory_and_robot_source(registe
     T, qdot = rec.energy.kinetic_energy, rec.qdot
     expected = T + 0.5 * 0.1 * np.einsum("ki,ki->k", qdot, qdot)
     np.testing.assert_allclose(rec.energy.objective, expected, atol=1e-12)
+
+
+def test_a_build_reusing_another_builds_the_parts_written_in_python_anew(registered) -> None:
+    """The core copies its own parts into each run, and a build reusing another's takes them;
+    a part written in Python is called as it is from the loop, and is built anew."""
+    config = parse_config(NEW_PARTS, "parts")
+    earlier = build(config, "parts")
+    later = build(config, "parts", reusing=earlier)
+    pairs = zip((*later.tasks, *later.objective.terms, *later.limits.limits),
+                (*earlier.tasks, *earlier.objective.terms, *earlier.limits.limits), strict=True)
+    assert [a is b for a, b in pairs] == [True, False, True, False, True, False]
+    assert later.method is earlier.method
 
 
 def test_the_new_parts_run_through_the_command_with_figures_and_replay(registered,

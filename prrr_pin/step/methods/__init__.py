@@ -48,10 +48,13 @@ class MethodOptions(Section):
     wt: TaskWeight = 300.0
     """The soft methods' task weight, for tasks without their own."""
 
+    #: the keys that are the tasks' defaults: a method is built from the others alone
+    TASK_DEFAULTS: ClassVar[frozenset[str]] = frozenset({"K", "wt"})
     honours_limits: ClassVar[bool] = True  #: whether the limits shape its answer
     #: the limits it cannot take, by type: why (a config giving one is refused)
     refused_limits: ClassVar[dict[str, str]] = {}
 
     def build(self, nv: int, m: int, n_in: int) -> Method:
-        """The method for ``nv`` joints, ``m`` task rows and ``n_in`` inequality rows."""
+        """The method for ``nv`` joints, ``m`` task rows and ``n_in`` inequality rows, from
+        its own keys (not :attr:`TASK_DEFAULTS`)."""
         raise NotImplementedError
