@@ -323,20 +323,31 @@ def load_config(path: str | Path, settings: Mapping[str, Any] | None = None
     return config_of(data, path, settings), config_text(data, text, path, settings)
 
 
-def config_of(data: Any, path: Path, settings: Mapping[str, Any] | None = None
-              ) -> ExperimentConfig:
+def config_of(data: Any, path: Path, settings: Mapping[str, Any] | None = None,
+              base: ExperimentConfig | None = None) -> ExperimentConfig:
     """The config of :func:`load_config`, of an experiment file ``path`` already read and
-    parsed (``data``). Raises ConfigError."""
+    parsed (``data``). With ``base``, the config of ``data`` without settings: the sections
+    no setting is in are taken from it as they are (validated and resolved once for a sweep's
+    points), the others validated; the same config as without it. Raises ConfigError."""
     if settings:
         data = with_settings(data, settings)
+    touched = None
+    if base is not None and type(base) is experiment_model() and isinstance(data, dict):
+        touched = {key.split(".", 1)[0] for key in settings or ()}
+        fields = type(base).model_fields
+        data = {name: value if name in touched or name not in fields else getattr(base, name)
+                for name, value in data.items()}
     config = parse_config(data, str(path))
-    source, value = config.robot.source()
-    resolved = {source.key: source.resolved(value, path.parent)}
-    if config.robot.srdf is not None:
-        resolved["srdf"] = file_in(path.parent, config.robot.srdf)
-    robot = config.robot.model_copy(update=resolved)
-    limits = [options.resolved(path.parent) for options in config.limits]
-    return config.model_copy(update={"robot": robot, "limits": limits})
+    update: dict[str, Any] = {"robot": config.robot, "limits": config.limits}
+    if touched is None or "robot" in touched:
+        source, value = config.robot.source()
+        resolved = {source.key: source.resolved(value, path.parent)}
+        if config.robot.srdf is not None:
+            resolved["srdf"] = file_in(path.parent, config.robot.srdf)
+        update["robot"] = config.robot.model_copy(update=resolved)
+    if touched is None or "limits" in touched:
+        update["limits"] = [options.resolved(path.parent) for options in config.limits]
+    return config.model_copy(update=update)
 
 
 def config_text(data: Any, text: str, path: Path, settings: Mapping[str, Any] | None = None
