@@ -5,8 +5,9 @@ whole of it there: build, runs, rows), the cluster's start, and the client's res
 through a long sweep.
 
 Every point is the paper's drift-corrected circle (``configs/drift_corrected.yaml``) cut to
-``--steps`` steps, with its own task weight. Sweep rates are over the points once the cluster
-is up (the wall time of the whole call is given beside them).
+``--steps`` steps, with its own task weight. Sweep rates are over the points, from the cluster
+up to the last row stored (the wall time of the whole call, start and stop included, is given
+beside them).
 """
 
 from __future__ import annotations
@@ -18,10 +19,10 @@ from pathlib import Path
 
 import yaml
 
-from prrr_pin.app.outputs import summarize
+from prrr_pin.app.outputs import run_metrics
 from prrr_pin.app.sweep import Point, cluster, load_sweep, row_of, run_sweep
 from prrr_pin.config import RobotConfig, config_of, read_yaml
-from prrr_pin.experiment import build, load_robot, simulate_many
+from prrr_pin.experiment import Experiment, build, load_robot, simulate_many
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -47,9 +48,11 @@ def sweep_points(folder: Path, n: int, steps: int) -> list[Point]:
 
 def in_one_process(points: list[Point], threads: int) -> tuple[float, float]:
     """(simulate_many's wall time alone, the best of two; the wall time of build, runs and
-    rows) [s], each base read once and its robot loaded once, as on a sweep's worker."""
+    rows) [s], each base read and validated once, its robot loaded once, and each point built
+    reusing the parts of the one before it, as on a sweep's worker."""
     start = time.perf_counter()
     read = {base: read_yaml(Path(base)) for base in {p.base for p in points}}
+    bases = {base: config_of(data, Path(base)) for base, (data, _) in read.items()}
     robots: dict[str, tuple] = {}
 
     def robot(section: RobotConfig) -> tuple:
@@ -58,13 +61,15 @@ def in_one_process(points: list[Point], threads: int) -> tuple[float, float]:
             robots[key] = load_robot(section)
         return robots[key][0], robots[key][1].copy()
 
-    exps = [build(config_of(read[p.base][0], Path(p.base), p.settings), robots=robot)
-            for p in points]
+    exps: list[Experiment] = []
+    for p in points:
+        config = config_of(read[p.base][0], Path(p.base), p.settings, base=bases[p.base])
+        exps.append(build(config, robots=robot, reusing=exps[-1] if exps else None))
     built = time.perf_counter()
     recs = simulate_many(exps, threads)
     ran = time.perf_counter()
     for point, exp, rec in zip(points, exps, recs, strict=True):
-        row_of(point, summarize(exp, rec, 0.0, point.settings))
+        row_of(point, run_metrics(exp, rec, 0.0))
     whole = time.perf_counter() - start
     again = time.perf_counter()  # simulate_many again: the best of two (the machine's noise)
     simulate_many(exps, threads)
@@ -72,18 +77,26 @@ def in_one_process(points: list[Point], threads: int) -> tuple[float, float]:
 
 
 def swept(points: list[Point], out: Path, keep: str, workers: int,
-          samples: list[tuple[int, float]] | None = None) -> tuple[float, list[dict]]:
-    """(wall time [s] of the whole call, the rows)."""
+          samples: list[tuple[int, float]] | None = None
+          ) -> tuple[float, float, list[dict]]:
+    """(wall time [s] of the whole call, of its points: from the cluster up to the last row
+    stored, the rows)."""
+    up, last = [0.0], [0.0]
+
     def on_done(done: int, total: int) -> None:
+        last[0] = time.perf_counter()
         if samples is not None and (done % max(1, total // 10) < 50 or done == total):
             samples.append((done, rss_mb()))
 
+    def said(text: str) -> None:
+        if text.startswith("dask:"):  # the cluster is up
+            up[0] = time.perf_counter()
+
     start = time.perf_counter()
-    result = run_sweep(points, out, keep, workers=workers, say=lambda text: None,
-                       on_done=on_done)
+    result = run_sweep(points, out, keep, workers=workers, say=said, on_done=on_done)
     assert len(result.rows) == len(points), "a point is missing"
     assert all(row["status"] == "done" for row in result.rows), "a point failed"
-    return time.perf_counter() - start, result.rows
+    return time.perf_counter() - start, last[0] - up[0], result.rows
 
 
 def main() -> None:
@@ -116,9 +129,9 @@ def main() -> None:
                          n / whole, "-"))
         on_worker = {}
         for keep in ("table", "arrays"):
-            wall, table = swept(points, folder / f"sweep-{keep}", keep, 2)
-            rows.append((f"sweep, 2 workers, --keep {keep}", wall - startup,
-                         n / (wall - startup), f"{wall:.2f}"))
+            wall, running, table = swept(points, folder / f"sweep-{keep}", keep, 2)
+            rows.append((f"sweep, 2 workers, --keep {keep}", running, n / running,
+                         f"{wall:.2f}"))
             on_worker[keep] = sum(row["point_time_s"] for row in table) / n
         print(f"{n} points of {options.steps} steps (drift_qp on the PRRR); the local "
               f"cluster's start and stop: {startup:.2f} s\n")
@@ -136,7 +149,7 @@ def main() -> None:
             many = sweep_points(folder / "many", options.memory_points, options.steps)
             samples: list[tuple[int, float]] = []
             before = rss_mb()
-            wall, table = swept(many, folder / "many" / "out", "table", 2, samples)
+            wall, _, table = swept(many, folder / "many" / "out", "table", 2, samples)
             print(f"\n{len(table)} points of {options.steps} steps, --keep table, 2 workers: "
                   f"{wall:.1f} s, {len(many) / wall:.0f} points/s; every point in the table; "
                   "client resident memory [MB]:\n")

@@ -1,5 +1,6 @@
 """What a sweep carries to workers that share no disk: the files a config names and the
-meshes its URDF names, mirrored under a worker's own folder so that the names resolve there."""
+meshes its URDF names, mirrored under a worker's own folder so that the names resolve there
+(a point's config placed once its base's sections are)."""
 
 from __future__ import annotations
 
@@ -7,8 +8,8 @@ from pathlib import Path
 
 from conftest import ROOT
 
-from prrr_pin.app.bundle import Bundle, files_read, meshes_of, paths_in
-from prrr_pin.config import load_config, parse_config
+from prrr_pin.app.bundle import Bundle, files_read, meshes_of, paths_in, sections_moved
+from prrr_pin.config import config_of, load_config, parse_config, read_yaml
 
 URDF = """<robot name="two">
   <link name="a"><visual><geometry><mesh filename="meshes/a.stl"/></geometry></visual></link>
@@ -62,3 +63,21 @@ def test_unpacked_files_mirror_the_client_s_paths_and_the_config_reads_them(tmp_
     assert bundle.unpacked(tmp_path / "worker") == root  # once per digest
     changed = Bundle({str(ROOT / "urdf" / "prrr.urdf"): b"<robot/>"})
     assert changed.digest != bundle.digest
+
+
+def test_a_points_sections_shared_with_its_base_are_taken_placed(tmp_path) -> None:
+    """A sweep's point shares the sections its settings leave alone with its base's config:
+    those are taken as the base's were placed, the others placed anew; the same config as
+    placed whole, a setting in the section with the URDF or in another."""
+    path = ROOT / "configs" / "drift_corrected.yaml"
+    data, _ = read_yaml(path)
+    base = config_of(data, path)
+    bundle = Bundle.of(files_read(base))
+    root = bundle.unpacked(tmp_path / "worker")
+    known = sections_moved(base, bundle.placed(base, root))
+    for settings in ({"ik.wt": 5.0}, {"robot.q0": [0.1, 0.5, -1.0, 0.8]}):
+        point = config_of(data, path, settings, base=base)
+        placed = bundle.placed(point, root, known)
+        assert placed == bundle.placed(point, root)
+        assert placed.robot.urdf.is_relative_to(root)
+        assert (placed.robot is known[id(base.robot)]) is ("robot.q0" not in settings)

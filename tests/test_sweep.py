@@ -69,7 +69,7 @@ def test_the_table_is_what_the_points_give_one_by_one(tmp_path, capsys) -> None:
         assert main(["run", str(tmp_path / "base.yaml"), "--set", f"ik.wt={wt}", "--set",
                      f"objective.1.wp={wp}", "--out", str(single), "--quiet", "--no-plots",
                      "--no-replay"]) == 0
-        expected = timeless(flat_metrics(read_run(single)[1]))
+        expected = timeless(flat_metrics(read_run(single)[1]["metrics"]))
         got = {k: row[k] for k in expected}
         assert got == pytest.approx(expected, rel=0, abs=0, nan_ok=True), row["point"]
         summary = read_run(out / "runs" / row["point"])[1]
@@ -330,7 +330,7 @@ def test_workers_that_cannot_see_the_client_s_folder_run_the_whole_sweep(tmp_pat
             assert main(["run", str(client / "base.yaml"), "--set", f"ik.wt={row['ik.wt']}",
                          "--set", f"objective.1.wp={row['objective.1.wp']}", "--out",
                          str(single), "--quiet", "--no-plots", "--no-replay"]) == 0
-            expected = timeless(flat_metrics(read_run(single)[1]))
+            expected = timeless(flat_metrics(read_run(single)[1]["metrics"]))
             assert {k: row[k] for k in expected} == pytest.approx(expected, rel=0, abs=0)
             rec, summary = read_run(out / "runs" / row["point"])
             assert np.array_equal(rec.q, read_run(single)[0].q)

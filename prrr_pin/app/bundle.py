@@ -12,7 +12,7 @@ import os
 import re
 import shutil
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -30,35 +30,54 @@ PACKAGE = "package://"
 def paths_in(config: ExperimentConfig) -> list[Path]:
     """Every file a resolved config names, in order, each once (its paths are absolute)."""
     found: list[Path] = []
-    _mapped(config, lambda path: found.append(path) or path)
+    _mapped(config, lambda path: found.append(path) or path, {})
     return list(dict.fromkeys(found))
 
 
-def moved(config: ExperimentConfig, move: Callable[[Path], Path]) -> ExperimentConfig:
+def moved(config: ExperimentConfig, move: Callable[[Path], Path],
+          known: Mapping[int, BaseModel] | None = None) -> ExperimentConfig:
     """``config`` with each file it names at ``move(path)``; what names no file is shared with
-    ``config``, and nothing is validated again (a path stays a path)."""
-    return _mapped(config, move)
+    ``config``, and nothing is validated again (a path stays a path). ``known``: models
+    moved before, by identity (:func:`sections_moved`), taken as they were moved."""
+    return _mapped(config, move, known or {})
 
 
-def _mapped(value: Any, move: Callable[[Path], Any]) -> Any:
+def sections_moved(config: ExperimentConfig, moved: ExperimentConfig) -> dict[int, BaseModel]:
+    """The ``known`` of :func:`moved` for configs that share sections with ``config`` (a
+    sweep's points with their base): each section of it, and each entry of a list section,
+    by identity -> the same in ``moved``, its moved form."""
+    known = {}
+    for name in type(config).model_fields:
+        pairs = zip(*(_entries(getattr(c, name)) for c in (config, moved)), strict=True)
+        known |= {id(old): new for old, new in pairs if isinstance(old, BaseModel)}
+    return known
+
+
+def _entries(section: Any) -> list[Any]:
+    return list(section) if isinstance(section, list) else [section]
+
+
+def _mapped(value: Any, move: Callable[[Path], Any], known: Mapping[int, BaseModel]) -> Any:
     """``value`` with each path in it (through models, mappings and sequences) replaced by
     ``move(path)``: a new container only where one of its items changed."""
     if isinstance(value, Path):
         return move(value)
     if isinstance(value, BaseModel):
+        if id(value) in known:
+            return known[id(value)]
         changed = {}
         for name in type(value).model_fields:
             old = getattr(value, name)
-            new = _mapped(old, move)
+            new = _mapped(old, move, known)
             if new is not old:
                 changed[name] = new
         return value.model_copy(update=changed) if changed else value
     if isinstance(value, dict):
-        items = {key: _mapped(item, move) for key, item in value.items()}
+        items = {key: _mapped(item, move, known) for key, item in value.items()}
         same = all(items[key] is item for key, item in value.items())
         return value if same else items
     if isinstance(value, list | tuple):
-        listed = [_mapped(item, move) for item in value]
+        listed = [_mapped(item, move, known) for item in value]
         same = all(new is old for new, old in zip(listed, value, strict=True))
         return value if same else type(value)(listed)
     return value
@@ -124,11 +143,13 @@ class Bundle:
             shutil.rmtree(own, ignore_errors=True)
         return root
 
-    def placed(self, config: ExperimentConfig, root: Path) -> ExperimentConfig:
+    def placed(self, config: ExperimentConfig, root: Path,
+               known: Mapping[int, BaseModel] | None = None) -> ExperimentConfig:
         """``config`` reading its files from the bundle unpacked at ``root`` (a file the
-        bundle does not hold is read where it is)."""
+        bundle does not hold is read where it is); ``known``: sections placed before
+        (:func:`sections_moved`)."""
         return moved(config, lambda path: mirrored(root, path) if str(path) in self.files
-                     else path)
+                     else path, known)
 
 
 def mirrored(root: Path, path: Path) -> Path:

@@ -105,25 +105,32 @@ def versions() -> dict[str, str | None]:
     return found
 
 
+def run_metrics(exp: Experiment, rec: Recording, wall_time: float) -> dict[str, Any]:
+    """The ``metrics`` of a run's summary: :func:`~prrr_pin.app.results.metrics`, and its
+    energy account's (:func:`~prrr_pin.step.energy.energy_metrics`, None without one)."""
+    figures = metrics(rec, wall_time)
+    figures["energy"] = None if rec.energy is None else energy_metrics(
+        rec, exp.config.trajectory.dt, exp.robot.joint_names, exp.robot.effort_limit,
+        exp.robot.actuated)
+    return figures
+
+
 def summarize(exp: Experiment, rec: Recording, wall_time: float,
-              settings: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """summary.json: the resolved config and the ``settings`` it was made with, the joints
-    and task axes, the build's notes (a mesh replaced by its hull, ...), and the metrics
-    (energy among them) of a run that took ``wall_time`` seconds. A stop signal meanwhile is
-    held off until they are computed, and marks the summary interrupted
+              settings: Mapping[str, Any] | None = None,
+              config: ExperimentConfig | None = None) -> dict[str, Any]:
+    """summary.json: the resolved config (``config``, default the experiment's: a sweep's
+    point gives its files as the client names them) and the ``settings`` it was made with,
+    the joints and task axes, the build's notes (a mesh replaced by its hull, ...), and the
+    metrics (energy among them) of a run that took ``wall_time`` seconds. A stop signal
+    meanwhile is held off until they are computed, and marks the summary interrupted
     (:func:`write_results` then writes the run without its figures)."""
-    names, dt = exp.robot.joint_names, exp.config.trajectory.dt
     with interrupts.deferred() as stop:
-        figures = metrics(rec, wall_time)
-        figures["energy"] = (
-            None if rec.energy is None
-            else energy_metrics(rec, dt, names, exp.robot.effort_limit, exp.robot.actuated)
-        )
+        figures = run_metrics(exp, rec, wall_time)
     return {
         "name": exp.config.name,
-        "config": exp.config.model_dump(mode="json"),
+        "config": (exp.config if config is None else config).model_dump(mode="json"),
         "settings": dict(settings or {}),
-        "joint_names": names,
+        "joint_names": exp.robot.joint_names,
         "task_axes": exp.task_axes,
         "tasks": [task_entry(block) for block in rec.tasks],
         "notes": list(exp.notes),  # what the run did that its config does not say

@@ -482,8 +482,8 @@ def task_block(entry: dict[str, Any]) -> TaskBlock:
     return view, slice(first, end)
 
 
-def flat_metrics(summary: dict[str, Any]) -> dict[str, Any]:
-    """A summary's metrics as one level: nested keys joined by dots
+def flat_metrics(metrics: dict[str, Any]) -> dict[str, Any]:
+    """A summary's ``metrics`` as one level: nested keys joined by dots
     (``energy.torque_peak.q1``), values as they are."""
     flat: dict[str, Any] = {}
 
@@ -494,7 +494,7 @@ def flat_metrics(summary: dict[str, Any]) -> dict[str, Any]:
         else:
             flat[prefix] = node
 
-    walk("", summary["metrics"])
+    walk("", metrics)
     return flat
 
 
@@ -521,7 +521,8 @@ def write_metrics_table(out_dir: Path, runs: Sequence[tuple[str, dict[str, Any]]
     """``metrics.csv`` (every metric of every run, a row per run, full precision) and
     ``metrics.md`` (the tracking and energy figures side by side, 3 significant digits) for
     labelled summaries."""
-    rows = [{"run": label, **_objective_columns(s)} | flat_metrics(s) for label, s in runs]
+    rows = [{"run": label, **_objective_columns(s)} | flat_metrics(s["metrics"])
+            for label, s in runs]
     _over_optimum(rows, [s for _, s in runs])
     columns = list(dict.fromkeys(key for row in rows for key in row))
     text = io.StringIO()

@@ -3,10 +3,12 @@ seeded random samples, an explicit list), each point the base with ``--set``-sty
 Every point is checked before anything runs; the points run in batches on a Dask cluster (a
 LocalCluster of worker processes, or a running scheduler) whose workers need nothing of the
 client's disk: what the points read travels through Dask, once per worker, and each worker
-keeps the robots it loaded. Their rows, and the files a sweep keeps of each point
-(``--keep``: the row alone, the run's arrays, or its figures and replay too), come back the
-same way; the client writes them to its folder or a storage URL (``DIR/runs/<point>/``), and
-the sweep's table holds a row per point (:mod:`prrr_pin.app.sweep_table`).
+keeps the robots it loaded, each base's config and its last point's parts, which the next
+point's build takes where its settings leave them as they were. Their rows, and the files a
+sweep keeps of each point (``--keep``: the row alone, the run's arrays, or its figures and
+replay too), come back the same way; the client writes them to its folder or a storage URL
+(``DIR/runs/<point>/``), and the sweep's table holds a row per point
+(:mod:`prrr_pin.app.sweep_table`).
 
 A point is done when its row is stored (with its run folder whole where files are kept); a
 rerun into the same folder runs only the points not done, and Ctrl-C keeps every point done."""
@@ -36,15 +38,22 @@ import numpy as np
 from pydantic import Field, Strict
 
 from .. import interrupts
-from ..config import RobotConfig, config_of, config_text, read_yaml, validated
+from ..config import (
+    ExperimentConfig,
+    RobotConfig,
+    config_of,
+    config_text,
+    read_yaml,
+    validated,
+)
 from ..errors import ConfigError, InputError, PrrrPinError, first_line
-from ..experiment import build, load_robot
+from ..experiment import Experiment, build, load_robot
 from ..extras import EXTRAS, require
 from ..robot import Robot
 from ..schema import FiniteFloat, PositiveFloat, Section, Text
 from . import shipped
-from .bundle import Bundle, files_read, paths_in
-from .outputs import Products, summarize, write_results
+from .bundle import Bundle, files_read, paths_in, sections_moved
+from .outputs import Products, run_metrics, summarize, write_results
 from .results import ResultsError, flat_metrics, run_files
 from .store import Store
 
@@ -137,19 +146,20 @@ def _point(written: str, base: str, settings: dict[str, Any]) -> Point:
     return Point(f"{Path(base).stem}-{digest[:10]}", base, settings)
 
 
-def row_of(point: Point, summary: dict[str, Any] | None, error: str = "",
+def row_of(point: Point, metrics: dict[str, Any] | None, error: str = "",
            worker: str = "") -> dict[str, Any]:
     """The table's row of a point: id, base, its settings (a column per dotted key),
     ``status`` (done, or failed with the one-line ``error``), ``worker`` and every metric of
-    its summary (:func:`prrr_pin.app.results.flat_metrics`); :func:`run_batch` adds
+    its run (its summary's ``metrics``, :func:`prrr_pin.app.results.flat_metrics`); None for
+    a point that failed; :func:`run_batch` adds
     ``point_time_s``, the point's whole time on its worker [s] (check, run, files), and
     ``worker_peak_mb``, the worker's peak resident memory after it [MB]."""
     row: dict[str, Any] = {"point": point.id, "base": point.base}
     row |= {key: _cell(value) for key, value in point.settings.items()}
-    row |= {"status": "failed" if summary is None else "done", "error": error,
+    row |= {"status": "failed" if metrics is None else "done", "error": error,
             "worker": worker}
-    if summary is not None:
-        row |= flat_metrics(summary)
+    if metrics is not None:
+        row |= flat_metrics(metrics)
     return row
 
 
@@ -180,7 +190,26 @@ class Bases:
 #: per worker process: the robots loaded (by their ``robot`` section, its files by
 #: content), a few at a time
 _ROBOTS: dict[str, tuple[Robot, np.ndarray]] = {}
-_KEPT_ROBOTS = 8
+#: how many robots, and how many bases, a worker keeps
+_KEPT = 8
+
+
+@dataclass
+class _Base:
+    """What a worker keeps of a base experiment: its parsed file (``data``, the object the
+    sweep sent), its config, whose sections a point's settings leave alone the point's config
+    takes (:func:`~prrr_pin.config.config_of`), those sections placed in the worker's bundle,
+    and the last point's experiment, whose parts the next point's build takes where it
+    builds them from the same inputs (:func:`~prrr_pin.experiment.build`)."""
+
+    data: Any
+    config: ExperimentConfig
+    placed: dict[int, Any]
+    last: Experiment | None = None
+
+
+#: per worker process: the bases its points came from, by their file, a few at a time
+_BASES: dict[str, _Base] = {}
 
 
 def products_kept(keep: str) -> Products:
@@ -193,7 +222,7 @@ def _robot(section: RobotConfig) -> tuple[Robot, np.ndarray]:
     """The robot of a ``robot`` section and its default start, loaded once per worker."""
     key = section.model_dump_json()
     if key not in _ROBOTS:
-        if len(_ROBOTS) >= _KEPT_ROBOTS:
+        if len(_ROBOTS) >= _KEPT:
             _ROBOTS.pop(next(iter(_ROBOTS)))
         _ROBOTS[key] = load_robot(section)
     robot, start = _ROBOTS[key]
@@ -219,20 +248,37 @@ def run_batch(points: list[Point], bases: Bases, keep: str) -> list[tuple[dict[s
     return out
 
 
+def _base(point: Point, bases: Bases, root: Path) -> _Base:
+    """The worker's :class:`_Base` of a point's base, made at its first point of a sweep."""
+    data, _ = bases.read[point.base]
+    kept = _BASES.get(point.base)
+    if kept is None or kept.data is not data:  # another sweep's, or not met yet
+        if len(_BASES) >= _KEPT:
+            _BASES.pop(next(iter(_BASES)))
+        config = config_of(data, Path(point.base))
+        kept = _BASES[point.base] = _Base(data, config, sections_moved(
+            config, bases.files.placed(config, root)))
+    return kept
+
+
 def _run_point(point: Point, bases: Bases, root: Path, products: Products, keep: str,
                worker: str) -> tuple[dict[str, Any], dict[str, bytes]]:
     data, text = bases.read[point.base]
-    config = config_of(data, Path(point.base), point.settings)
-    exp = build(bases.files.placed(config, root), point.base, robots=_robot)
+    base = _base(point, bases, root)
+    config = config_of(data, Path(point.base), point.settings, base=base.config)
+    exp = build(bases.files.placed(config, root, base.placed), point.base, robots=_robot,
+                reusing=base.last)
+    base.last = exp
     products.check(exp)
     start = time.perf_counter()
     rec = exp.run()
-    summary = summarize(exp, rec, time.perf_counter() - start, point.settings)
-    summary |= {"config": config.model_dump(mode="json"),  # its files as the client names them
-                "sweep": {"point": point.id, "worker": worker}}
-    row = row_of(point, summary, worker=worker)
-    if keep == "table":
-        return row, {}
+    wall_time = time.perf_counter() - start
+    if keep == "table":  # the row alone: no summary made
+        return row_of(point, run_metrics(exp, rec, wall_time), worker=worker), {}
+    summary = summarize(exp, rec, wall_time, point.settings,
+                        config)  # its files as the client names them
+    summary["sweep"] = {"point": point.id, "worker": worker}
+    row = row_of(point, summary["metrics"], worker=worker)
     text = config_text(data, text, Path(point.base), point.settings)
     if not products.plots and not products.replay:
         return row, run_files(rec, summary, text, exp.robot.urdf)
@@ -501,5 +547,5 @@ def _done_rows(store: Store, keep: str, points: list[Point]) -> dict[str, dict[s
         summary = finished(store.read(f"runs/{point.id}/summary.json"))
         if summary is not None:
             done[point.id] = found.get(point.id) or row_of(
-                point, summary, worker=summary.get("sweep", {}).get("worker", ""))
+                point, summary["metrics"], worker=summary.get("sweep", {}).get("worker", ""))
     return done
