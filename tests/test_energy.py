@@ -118,6 +118,18 @@ def test_work_energy_theorem_holds_on_every_shipped_config(config: Path) -> None
     assert m["work"] <= m["positive_work"]
     assert m["start_velocity_jump"] == np.abs(rec.qdot[0]).max()
     assert list(m["torque_peak"].values()) == list(np.abs(record.torque).max(axis=0))
+    # what positive work and the Joule losses sum, step by step, joint by joint
+    before = np.vstack([np.zeros((1, rec.qdot.shape[1])), rec.qdot[:-1]])
+    drawn = np.maximum(record.torque * 0.5 * (before + rec.qdot), 0.0)
+    limited = np.isfinite(exp.robot.effort_limit)
+    losses = (record.torque[:, limited] / exp.robot.effort_limit[limited]) ** 2
+    assert m["positive_work"] == pytest.approx(drawn.sum() * dt, rel=1e-12)
+    assert m["joule_losses"] == (pytest.approx(losses.sum() * dt, rel=1e-12) if limited.any()
+                                 else None)
+    actuated = energy_metrics(rec, dt, exp.robot.joint_names, exp.robot.effort_limit,
+                              exp.robot.actuated)
+    assert actuated["positive_work"] == pytest.approx(
+        drawn[:, exp.robot.actuated].sum() * dt, rel=1e-12)
 
 
 def test_the_mass_metric_spends_the_least_kinetic_energy() -> None:

@@ -25,6 +25,16 @@ def median(values: list[float]) -> float:
     return ordered[n // 2] if n % 2 else 0.5 * (ordered[n // 2 - 1] + ordered[n // 2])
 
 
+def percentile(values: list[float], level: float) -> float:
+    """The value at ``level`` (0 to 1) of the way from the least to the largest, in order,
+    interpolated between the two samples around it."""
+    ordered = sorted(values)
+    at = level * (len(ordered) - 1)
+    k = math.floor(at)
+    above = ordered[min(k + 1, len(ordered) - 1)]
+    return ordered[k] + (above - ordered[k]) * (at - k)
+
+
 def test_metrics_are_the_samples_figures() -> None:
     exp = build(load_config(ROOT / "configs" / "prioritized.yaml",
                             {"trajectory.duration": 1.5})[0])
@@ -48,6 +58,7 @@ def test_metrics_are_the_samples_figures() -> None:
     assert got["alpha_min"] == min(rec.alpha.tolist())
     assert got["iterations_max"] == max(rec.iterations.tolist())
     assert got["step_time_median_us"] == pytest.approx(median(totals), rel=1e-12)
+    assert got["step_time_p95_us"] == pytest.approx(percentile(totals, 0.95), rel=1e-12)
     for i, phase in enumerate(PHASES):
         column = [row[i] * 1e6 for row in rec.step_time.tolist()]
         assert got["phase_median_us"][phase] == pytest.approx(median(column), rel=1e-12)
@@ -140,3 +151,4 @@ def test_trajectory_npz_holds_what_np_savez_writes(tmp_path: Path) -> None:
             save_npz(ours, given)
             written = ours.getvalue()
         assert members(written) == members(theirs.getvalue())
+

@@ -206,6 +206,46 @@ NB_MODULE(_core, m) {
            "the joints' and a frame's world poses and the centre of mass along "
            "configurations, written into the given arrays (F, 16 njoints), (F, 16), (F, 3)");
 
+  nb::class_<RunFigures>(m, "RunFigures")
+      .def_ro("tracking_max", &RunFigures::tracking_max, "the largest |x - x_des| [m]")
+      .def_ro("tracking_rms", &RunFigures::tracking_rms, "its root mean square over the samples")
+      .def_ro("tracking_final", &RunFigures::tracking_final, "at the last sample")
+      .def_ro("bound_violation_max", &RunFigures::bound_violation_max,
+              "the most qdot went outside [qdot_min, qdot_max], 0 inside")
+      .def_ro("status_counts", &RunFigures::status_counts, "the steps of each status")
+      .def_ro("alpha_min", &RunFigures::alpha_min, "the least alpha (1 without steps)")
+      .def_ro("iterations_max", &RunFigures::iterations_max, "the most iterations of a step")
+      .def_ro("phase_median", &RunFigures::phase_median, "each phase's median time [s]")
+      .def_ro("step_median", &RunFigures::step_median, "a whole step's median time [s]")
+      .def_ro("step_p95", &RunFigures::step_p95, "its 95th percentile [s]");
+  m.def("run_figures", &run_figures, nb::arg("x"), nb::arg("x_des"), nb::arg("qdot"),
+        nb::arg("qdot_min"), nb::arg("qdot_max"), nb::arg("status"), nb::arg("alpha"),
+        nb::arg("iterations"), nb::arg("step_time"), nb::arg("n_statuses"),
+        nb::call_guard<nb::gil_scoped_release>(),
+        "a recorded run's tracking, bound, status and step time figures (RunFigures), each "
+        "array read once");
+  nb::class_<EnergyFigures>(m, "EnergyFigures")
+      .def_ro("kinetic_integral", &EnergyFigures::kinetic_integral, "sum T dt [J s]")
+      .def_ro("kinetic_peak", &EnergyFigures::kinetic_peak, "the largest T [J]")
+      .def_ro("kinetic_final", &EnergyFigures::kinetic_final, "T of the last step [J]")
+      .def_ro("potential_change", &EnergyFigures::potential_change,
+              "U at the end less at the start [J]")
+      .def_ro("work", &EnergyFigures::work, "sum P dt [J]")
+      .def_ro("positive_work", &EnergyFigures::positive_work,
+              "sum over the chosen joints and the steps of max(tau_j v_j, 0) dt [J]")
+      .def_ro("start_velocity_jump", &EnergyFigures::start_velocity_jump,
+              "the largest |qd_0| component")
+      .def_ro("joule_losses", &EnergyFigures::joule_losses,
+              "sum of (tau_j / effort_j)^2 dt over the joints with an effort limit [s]")
+      .def_ro("effort_ratio_peak", &EnergyFigures::effort_ratio_peak,
+              "the largest |tau_j| / effort_j over those joints")
+      .def_ro("torque_peak", &EnergyFigures::torque_peak, "each joint's largest |tau_j|");
+  m.def("energy_figures", &energy_figures, nb::arg("T"), nb::arg("U"), nb::arg("power"),
+        nb::arg("torque"), nb::arg("qdot"), nb::arg("dt"), nb::arg("effort_limit"),
+        nb::arg("first"), nb::arg("last"), nb::call_guard<nb::gil_scoped_release>(),
+        "an energy account's figures (EnergyFigures), positive work over the joints "
+        "[first, last)");
+
   nb::class_<Builder>(m, "Builder")
       .def(nb::init<const SharedModel&>(), nb::arg("model"),
            nb::call_guard<nb::gil_scoped_release>(),

@@ -25,6 +25,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using Matrix6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Statuses = Eigen::Matrix<std::int8_t, Eigen::Dynamic, 1>;  // a Status each step
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 
@@ -70,6 +71,43 @@ class Dynamics {
               const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
               Eigen::Ref<RowMatrix> forces);
 };
+
+// figures.cpp: a recorded run's figures, each in one pass over its arrays (the summary's
+// metrics: prrr_pin.app.results.metrics and prrr_pin.step.energy.energy_metrics name them)
+struct RunFigures {
+  double tracking_max = 0.0, tracking_rms = 0.0, tracking_final = 0.0;  // |x - x_des| [m]
+  double bound_violation_max = 0.0;     // the most qdot went outside [qdot_min, qdot_max]
+  std::vector<int64_t> status_counts;   // the steps of each status
+  double alpha_min = 1.0;               // 1 without steps
+  int iterations_max = 0;
+  VectorXd phase_median;                // each phase's median time [s] (zero without steps)
+  double step_median = 0.0, step_p95 = 0.0;  // a whole step's [s]
+};
+RunFigures run_figures(const Eigen::Ref<const RowMatrix>& x,
+                       const Eigen::Ref<const RowMatrix>& x_des,
+                       const Eigen::Ref<const RowMatrix>& qdot,
+                       const Eigen::Ref<const RowMatrix>& qdot_min,
+                       const Eigen::Ref<const RowMatrix>& qdot_max,
+                       const Eigen::Ref<const Statuses>& status,
+                       const Eigen::Ref<const VectorXd>& alpha,
+                       const Eigen::Ref<const Eigen::VectorXi>& iterations,
+                       const Eigen::Ref<const RowMatrix>& step_time, int n_statuses);
+// the energy account's, over n steps of dt: T and the power P (n,), U (n + 1,), tau and qdot
+// (n, nv); positive work over the joints [first, last) alone; the Joule losses and the effort
+// ratio over the joints with a finite effort limit (none without one)
+struct EnergyFigures {
+  double kinetic_integral = 0.0, kinetic_peak = 0.0, kinetic_final = 0.0;
+  double potential_change = 0.0, work = 0.0, positive_work = 0.0, start_velocity_jump = 0.0;
+  std::optional<double> joule_losses, effort_ratio_peak;
+  VectorXd torque_peak;  // max_k |tau_k,j| of each joint
+};
+EnergyFigures energy_figures(const Eigen::Ref<const VectorXd>& T,
+                             const Eigen::Ref<const VectorXd>& U,
+                             const Eigen::Ref<const VectorXd>& power,
+                             const Eigen::Ref<const RowMatrix>& torque,
+                             const Eigen::Ref<const RowMatrix>& qdot, double dt,
+                             const Eigen::Ref<const VectorXd>& effort_limit, int first,
+                             int last);
 
 // state.cpp: the kinematic state of one step (prrr_pin.KinematicState), one Pinocchio pass at
 // q that every part of the step reads
@@ -327,7 +365,7 @@ class Method {
 // loop.cpp: the step loop (prrr_pin.step.loop.simulate drives it)
 struct Run {
   RowMatrix q, qdot, qdot_min, qdot_max, task_error, step_time;
-  Eigen::Matrix<std::int8_t, Eigen::Dynamic, 1> status;  // a Status each step, as recorded
+  Statuses status;
   Eigen::VectorXi iterations;
   VectorXd alpha;
   // at each step's q, from the step's kinematic state: T_k = 1/2 qd_k^T D qd_k, U(q_k) [J] and

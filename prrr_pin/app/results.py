@@ -24,8 +24,8 @@ import numpy as np
 from ..config import respelled
 from ..errors import PrrrPinError
 from ..interrupts import STOPS
+from ..native import core
 from ..schema import AXES
-from ..step.loop import CHUNK, chunks
 from ..step.problem import Status
 from ..step.recording import (
     PHASES,
@@ -51,32 +51,21 @@ def metrics(rec: Recording, wall_time: float) -> dict[str, Any]:
     """Tracking error [m] (and [rad] for pose tasks), bound violation, status counts, the
     smallest share of the command applied (alpha) and the most QP iterations of a step, step
     times [us] of a run (whole steps, and the median of each phase)."""
-    # CHUNK rows at a time: a long run's arrays are most of its memory
-    error, over = np.zeros(len(rec.x)), 0.0
-    for rows in chunks(len(rec.x), CHUNK):
-        apart = rec.x[rows] - rec.x_des[rows]
-        for a in range(apart.shape[1]):
-            error[rows] += apart[:, a] ** 2
-        qdot = rec.qdot[rows]
-        over = max(over, (qdot - rec.qdot_max[rows]).max(initial=0.0),
-                   (rec.qdot_min[rows] - qdot).max(initial=0.0))
-    np.sqrt(error, out=error)
-    total_us = rec.step_time.sum(axis=1) * 1e6
-    phases = np.median(rec.step_time, axis=0) * 1e6 if total_us.size else np.zeros(len(PHASES))
-    whole = np.percentile(total_us, [50.0, 95.0]) if total_us.size else np.zeros(2)
+    # each array read once, in the core (cpp/src/figures.cpp)
+    run = core.run_figures(rec.x, rec.x_des, rec.qdot, rec.qdot_min, rec.qdot_max, rec.status,
+                           rec.alpha, rec.iterations, rec.step_time, len(Status))
     summary = {
         "steps": rec.n_steps,
-        "tracking_error_max": float(error.max()),
-        "tracking_error_rms": float(np.sqrt(error.dot(error) / error.size)),
-        "tracking_error_final": float(error[-1]),
-        "bound_violation_max": float(over) + 0.0,  # -0.0 (a bound met exactly) as 0.0
-        "status_counts": dict(zip([s.name for s in Status], np.bincount(
-            rec.status, minlength=len(Status)).tolist(), strict=True)),
-        "alpha_min": float(rec.alpha.min()) if rec.n_steps else 1.0,
-        "iterations_max": int(rec.iterations.max()) if rec.n_steps else 0,
-        "step_time_median_us": float(whole[0]),
-        "step_time_p95_us": float(whole[1]),
-        "phase_median_us": dict(zip(PHASES, phases.tolist(), strict=True)),
+        "tracking_error_max": run.tracking_max,
+        "tracking_error_rms": run.tracking_rms,
+        "tracking_error_final": run.tracking_final,
+        "bound_violation_max": run.bound_violation_max,
+        "status_counts": dict(zip([s.name for s in Status], run.status_counts, strict=True)),
+        "alpha_min": run.alpha_min,
+        "iterations_max": run.iterations_max,
+        "step_time_median_us": run.step_median * 1e6,
+        "step_time_p95_us": run.step_p95 * 1e6,
+        "phase_median_us": dict(zip(PHASES, (run.phase_median * 1e6).tolist(), strict=True)),
         "wall_time_s": wall_time,
     }
     if rec.clearance is not None:

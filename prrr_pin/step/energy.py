@@ -116,17 +116,6 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
     return out
 
 
-def _joule_losses(torque: np.ndarray, effort_limit: np.ndarray, limited: np.ndarray,
-                  dt: float) -> float:
-    """sum over the ``limited`` joints (those with an effort limit) and the steps of
-    (tau_i / effort_i)^2 dt [s], a joint at a time (a temporary of one column)."""
-    total = 0.0
-    for j in np.flatnonzero(limited):
-        tau = torque[:, j]
-        total += float(tau.dot(tau)) / effort_limit[j] ** 2
-    return total * dt
-
-
 def energy_metrics(
     rec: Recording, dt: float, joint_names: Sequence[str], effort_limit: np.ndarray,
     actuated: slice | None = None,
@@ -144,26 +133,19 @@ def energy_metrics(
     commanded at t = 0."""
     record = rec.energy
     assert record is not None, "the run has no energy account"
-    n = rec.n_steps
-    positive, actuated = 0.0, slice(None) if actuated is None else actuated
-    for steps, _, v, _ in step_velocities(rec.qdot, dt):
-        positive += float(np.maximum(record.torque[steps, actuated] * v[:, actuated], 0.0)
-                          .sum()) * dt
-    peak = (np.maximum(record.torque.max(axis=0), -record.torque.min(axis=0)) if n
-            else np.zeros(len(joint_names)))
-    limited = np.isfinite(effort_limit)
-    T, U = record.kinetic_energy, record.potential_energy
+    first, last, _ = (slice(None) if actuated is None else actuated).indices(rec.qdot.shape[1])
+    # each array read once, in the core (cpp/src/figures.cpp)
+    figures = core.energy_figures(record.kinetic_energy, record.potential_energy, record.power,
+                                  record.torque, rec.qdot, dt, effort_limit, first, last)
     return {
-        "kinetic_integral": float(T.sum() * dt),
-        "kinetic_peak": float(T.max()) if n else 0.0,
-        "kinetic_final": float(T[-1]) if n else 0.0,
-        "potential_change": float(U[-1] - U[0]),
-        "work": float(record.power.sum() * dt),
-        "positive_work": positive,
-        "joule_losses": _joule_losses(record.torque, effort_limit, limited, dt)
-        if limited.any() else None,
-        "torque_peak": dict(zip(joint_names, peak.tolist(), strict=True)),
-        "effort_ratio_peak": float((peak[limited] / effort_limit[limited]).max())
-        if limited.any() else None,
-        "start_velocity_jump": float(np.abs(rec.qdot[0]).max()) if n else 0.0,
+        "kinetic_integral": figures.kinetic_integral,
+        "kinetic_peak": figures.kinetic_peak,
+        "kinetic_final": figures.kinetic_final,
+        "potential_change": figures.potential_change,
+        "work": figures.work,
+        "positive_work": figures.positive_work,
+        "joule_losses": figures.joule_losses,
+        "torque_peak": dict(zip(joint_names, figures.torque_peak.tolist(), strict=True)),
+        "effort_ratio_peak": figures.effort_ratio_peak,
+        "start_velocity_jump": figures.start_velocity_jump,
     }
