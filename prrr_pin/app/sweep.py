@@ -414,9 +414,10 @@ class SweepRun:
 
 
 #: the most points a worker is handed at once, and how many hand-outs each worker gets at
-#: least (a batch is about a tenth of a second of 500-step points: dispatch costs a
-#: millisecond a hand-out, and Ctrl-C waits for nothing longer)
-BATCH = 50
+#: least (a batch is about a sixth of a second of 500-step points: a hand-out costs the
+#: client's process some 10 ms of a core, which the workers' cores share, and Ctrl-C waits
+#: for nothing longer)
+BATCH = 100
 HANDOUTS_PER_WORKER = 4
 
 
