@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import gc
 import json
 import select
 import signal
@@ -146,6 +147,25 @@ def test_other_robots_track_their_circles(tmp_path: Path) -> None:
         assert np.ptp(rec.x, axis=0).max() > 0.19  # the circle was travelled, not skipped
     assert m["orientation_error_max"] < 1e-3
     assert summary["joint_names"] == [f"panda_joint{i}" for i in range(1, 8)]
+
+
+def test_the_command_settles_its_modules_out_of_the_garbage_collectors_way(tmp_path) -> None:
+    """The process's own command line loads its modules (a run's figures and replay among
+    them) with the cyclic collector off, then freezes what they made and turns it back on;
+    main called with arguments, from a script or a test, leaves the collector alone."""
+    script = ("import gc, sys; from prrr_pin.app.cli import main; "
+              "sys.argv = ['prrr-pin', 'run', 'prrr:drift_corrected', '--set', "
+              "'trajectory.duration=0.001', '--quiet', '--out', sys.argv[1]]; code = main(); "
+              "print(code, gc.isenabled(), gc.get_freeze_count(), "
+              "'matplotlib.figure' in sys.modules, 'meshcat' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", script, str(tmp_path / "run")],
+                          capture_output=True, text=True, timeout=120)
+    code, enabled, frozen, figures, replay = done.stdout.split()
+    assert (code, enabled, figures, replay) == ("0", "True", "True", "True")
+    assert int(frozen) > 100_000  # the modules' objects: pinocchio, matplotlib, meshcat, ...
+    before = gc.get_freeze_count()
+    assert main(["validate", str(ROOT / "configs" / "drift_corrected.yaml")]) == 0
+    assert gc.get_freeze_count() == before and gc.isenabled()
 
 
 def test_failed_steps_are_said_and_exit_3(tmp_path: Path, capsys) -> None:

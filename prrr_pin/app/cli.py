@@ -4,9 +4,12 @@ runs; inspect a robot; benchmark. What each command does is in :mod:`prrr_pin.ap
 from __future__ import annotations
 
 import argparse
+import contextlib
+import gc
 import importlib.util
 import os
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import NoReturn
 
@@ -183,17 +186,36 @@ def _bench(argv: list[str]) -> int:
     return bench.main(argv)
 
 
+@contextlib.contextmanager
+def settled() -> Iterator[None]:
+    """No cyclic garbage collection while the block loads modules (what they make lives as
+    long as the process), then all of it moved out of the collector's way (gc.freeze): a
+    full collection would scan it again each time, and once more at exit, 0.6 s of a
+    one-step run's 2.4 (docs/benchmarks.md)."""
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        gc.enable()
+
+
 def main(argv: list[str] | None = None) -> int:
     """The command line; the commands' modules are imported inside, so that Ctrl-C (or
-    SIGTERM, SIGHUP) at any moment, imports included, ends without a traceback."""
+    SIGTERM, SIGHUP) at any moment, imports included, ends without a traceback. Without
+    ``argv``, the process's own arguments: the command owns the process, and its garbage
+    collector is settled once the command's modules are loaded (:func:`settled`)."""
+    own = argv is None
     argv = sys.argv[1:] if argv is None else argv
     try:
         with interrupts.stopping():
             if argv[:1] == ["bench"]:
                 return _bench(argv[1:])
             args = parser().parse_args(argv)
-            from . import commands
+            with settled() if own else contextlib.nullcontext():
+                from . import commands
 
+                commands.load(args)
             return getattr(commands, f"cmd_{args.command}")(args)
     except PrrrPinError as exc:
         print(f"prrr-pin: error: {exc}", file=sys.stderr)

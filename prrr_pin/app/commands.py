@@ -88,6 +88,13 @@ def _products(args: argparse.Namespace) -> Products:
     return Products(plots=not args.no_plots, replay=not args.no_replay)
 
 
+def load(args: argparse.Namespace) -> None:
+    """Import what the command will use beyond this module: the modules of the figures and
+    the replay where it makes them. Raises PrrrPinError where their extra is missing."""
+    if hasattr(args, "no_plots") and hasattr(args, "no_replay"):
+        _products(args).load()
+
+
 def _settings(args: argparse.Namespace) -> dict[str, Any]:
     """The ``--set KEY=VALUE`` options, in order (a key given twice: the last value)."""
     return dict(parse_setting(text) for text in args.set or [])

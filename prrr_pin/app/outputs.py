@@ -58,11 +58,20 @@ class Products:
     plots: bool = True
     replay: bool = True
 
+    def load(self) -> None:
+        """Import the modules the products are made with (the figures', the replay's).
+        Raises PrrrPinError where their extra is not installed."""
+        require("viz", [("figures", "matplotlib", "--no-plots")] * self.plots
+                + [("replay", "meshcat", "--no-replay")] * self.replay)
+        if self.plots:
+            from . import plots  # noqa: F401
+        if self.replay:
+            from . import replay  # noqa: F401
+
     def check(self, exp: Experiment) -> None:
         """Raise PrrrPinError now if a product cannot be made: its extra is not installed, or
         (the replay) the robot's visuals do not load."""
-        require("viz", [("figures", "matplotlib", "--no-plots")] * self.plots
-                + [("replay", "meshcat", "--no-replay")] * self.replay)
+        self.load()
         if self.replay:
             try:
                 exp.robot.visual_model()
