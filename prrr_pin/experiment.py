@@ -66,8 +66,8 @@ class Experiment:
     #: each task's view and rows (:func:`~prrr_pin.step.tasks.task_blocks`), made once from
     #: the tasks it is built with: the path and the recording's task errors are read by them
     blocks: tuple[TaskBlock, ...] = field(init=False, repr=False)
-    #: what a later build may take of this one's (:class:`Built`), by part: ("start",) the
-    #: robot, q0 and the context there, ("task", i), ("term", i), ("limit", i), ("method",)
+    #: what a later build may take of this one's (:class:`Built`), by part: ("context",) the
+    #: robot, q0 and the state there, ("task", i), ("term", i), ("limit", i), ("method",)
     built: Mapping[tuple[Any, ...], Built] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -288,7 +288,6 @@ class _Parts:
     def __init__(self, earlier: Mapping[tuple[Any, ...], Built]):
         self.earlier = earlier
         self.built: dict[tuple[Any, ...], Built] = {}
-        self.made: set[tuple[Any, ...]] = set()  #: the parts built here, not taken
 
     def get(self, key: tuple[Any, ...], inputs: tuple[Any, ...], notes: list[str],
             make: Callable[..., Any], *args: Any) -> Any:
@@ -302,14 +301,14 @@ class _Parts:
             return old.part
         before = len(notes)
         part = make(*args)
-        self.made.add(key)
         if part is None or in_core(part) is not None:  # a run takes a copy of it
             self.built[key] = Built(inputs, part, tuple(notes[before:]))
         return part
 
     def same(self, key: tuple[Any, ...], options: Any) -> bool:
-        """Whether the part ``key`` is the earlier build's kind, from the same options (its
-        first input)."""
+        """Whether the part ``key``, one the core copies, is built here from the options (its
+        first input) the earlier build's was built from: what depends on them alone was
+        checked there."""
         old = self.earlier.get(key)
         return old is not None and key in self.built and old.inputs[0] == options
 

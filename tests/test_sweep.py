@@ -20,10 +20,12 @@ import yaml
 from conftest import ROOT
 
 from prrr_pin.app.cli import main
-from prrr_pin.app.outputs import Products, prepare
+from prrr_pin.app.outputs import Products, prepare, run_metrics
 from prrr_pin.app.results import flat_metrics, read_run
-from prrr_pin.app.sweep import _not_teardown, load_sweep
+from prrr_pin.app.sweep import _checked, _not_teardown, load_sweep, run_batch
 from prrr_pin.app.sweep_table import pareto_mask
+from prrr_pin.config import config_of
+from prrr_pin.experiment import build
 
 GRID = {"ik.wt": [100.0, 1000.0], "objective.1.wp": [0.0, 0.25, 0.5]}
 
@@ -387,3 +389,21 @@ def test_keep_all_brings_each_point_s_figures_and_replay(tmp_path) -> None:
     assert (run / "replay.html").stat().st_size > 10_000
     assert (run / "plots" / "joint_velocities.png").is_file()
     assert read_run(run)[1]["sweep"]["point"] == run.name
+
+
+def test_points_whose_settings_complete_their_base_run(tmp_path) -> None:
+    """A base that is no experiment alone (its task weight below zero), each point's setting
+    making it one: a worker validates such points whole, and runs them as they run alone."""
+    base = yaml.safe_load(short_base(tmp_path, duration=0.05).read_text())
+    base["ik"]["wt"] = -1.0
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
+    points = load_sweep(sweep_file(tmp_path, points=[{"ik.wt": 30.0}, {"ik.wt": 300.0}]))
+    rows, pending = [], []
+    bases = _checked(points, {}, "table", print, rows, pending)
+    assert not rows and len(pending) == 2
+    table = [row for row, _ in run_batch(pending, bases, "table")]
+    assert [row["status"] for row in table] == ["done", "done"]
+    for point, row in zip(pending, table, strict=True):
+        exp = build(config_of(bases.read[point.base][0], Path(point.base), point.settings))
+        expected = timeless(flat_metrics(run_metrics(exp, exp.run(), 0.0)))
+        assert {key: row[key] for key in expected} == pytest.approx(expected, rel=0, abs=0)

@@ -203,7 +203,7 @@ class _Base:
     builds them from the same inputs (:func:`~prrr_pin.experiment.build`)."""
 
     data: Any
-    config: ExperimentConfig
+    config: ExperimentConfig | None  #: None where the base alone is no experiment
     placed: dict[int, Any]
     last: Experiment | None = None
 
@@ -255,9 +255,13 @@ def _base(point: Point, bases: Bases, root: Path) -> _Base:
     if kept is None or kept.data is not data:  # another sweep's, or not met yet
         if len(_BASES) >= _KEPT:
             _BASES.pop(next(iter(_BASES)))
-        config = config_of(data, Path(point.base))
-        kept = _BASES[point.base] = _Base(data, config, sections_moved(
-            config, bases.files.placed(config, root)))
+        try:
+            config: ExperimentConfig | None = config_of(data, Path(point.base))
+        except ConfigError:  # each point's settings complete it: validated whole
+            config = None
+        placed = {} if config is None else sections_moved(config,
+                                                          bases.files.placed(config, root))
+        kept = _BASES[point.base] = _Base(data, config, placed)
     return kept
 
 
