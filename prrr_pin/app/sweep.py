@@ -208,8 +208,9 @@ class _Base:
     last: Experiment | None = None
 
 
-#: per worker process: the bases its points came from, by their file, a few at a time
-_BASES: dict[str, _Base] = {}
+#: per worker process: the bases its points came from, by their file and the parsed file the
+#: sweep sent (its identity: the entry holds it), a few at a time
+_BASES: dict[tuple[str, int], _Base] = {}
 
 
 def products_kept(keep: str) -> Products:
@@ -218,14 +219,19 @@ def products_kept(keep: str) -> Products:
     return Products(plots=keep == "all", replay=keep == "all")
 
 
+def _kept_in(cache: dict[Any, Any], key: Any, make: Callable[[], Any]) -> Any:
+    """``cache[key]``, made by ``make()`` where it is missing, the oldest entry dropped where
+    the cache holds :data:`_KEPT` already."""
+    if key not in cache:
+        if len(cache) >= _KEPT:
+            cache.pop(next(iter(cache)))
+        cache[key] = make()
+    return cache[key]
+
+
 def _robot(section: RobotConfig) -> tuple[Robot, np.ndarray]:
     """The robot of a ``robot`` section and its default start, loaded once per worker."""
-    key = section.model_dump_json()
-    if key not in _ROBOTS:
-        if len(_ROBOTS) >= _KEPT:
-            _ROBOTS.pop(next(iter(_ROBOTS)))
-        _ROBOTS[key] = load_robot(section)
-    robot, start = _ROBOTS[key]
+    robot, start = _kept_in(_ROBOTS, section.model_dump_json(), lambda: load_robot(section))
     return robot, start.copy()
 
 
@@ -251,18 +257,17 @@ def run_batch(points: list[Point], bases: Bases, keep: str) -> list[tuple[dict[s
 def _base(point: Point, bases: Bases, root: Path) -> _Base:
     """The worker's :class:`_Base` of a point's base, made at its first point of a sweep."""
     data, _ = bases.read[point.base]
-    kept = _BASES.get(point.base)
-    if kept is None or kept.data is not data:  # another sweep's, or not met yet
-        if len(_BASES) >= _KEPT:
-            _BASES.pop(next(iter(_BASES)))
+
+    def made() -> _Base:
         try:
             config: ExperimentConfig | None = config_of(data, Path(point.base))
         except ConfigError:  # each point's settings complete it: validated whole
             config = None
         placed = {} if config is None else sections_moved(config,
                                                           bases.files.placed(config, root))
-        kept = _BASES[point.base] = _Base(data, config, placed)
-    return kept
+        return _Base(data, config, placed)
+
+    return _kept_in(_BASES, (point.base, id(data)), made)
 
 
 def _run_point(point: Point, bases: Bases, root: Path, products: Products, keep: str,
