@@ -102,12 +102,11 @@ EnergyFigures energy_figures(const Eigen::Ref<const VectorXd>& T,
     out.kinetic_final = T[n - 1];
     out.start_velocity_jump = qdot.row(0).cwiseAbs().maxCoeff();
   }
-  for (Eigen::Index j = 0; j < nv; ++j) {
-    if (!std::isfinite(effort_limit[j])) continue;
-    out.joule_losses = losses * dt;
-    out.effort_ratio_peak = std::max(out.effort_ratio_peak.value_or(0.0),
-                                     out.torque_peak[j] / effort_limit[j]);
-  }
+  for (Eigen::Index j = 0; j < nv; ++j)
+    if (std::isfinite(effort_limit[j]))
+      out.effort_ratio_peak = std::max(out.effort_ratio_peak.value_or(0.0),
+                                       out.torque_peak[j] / effort_limit[j]);
+  if (out.effort_ratio_peak) out.joule_losses = losses * dt;  // a joint with an effort limit
   return out;
 }
 
