@@ -70,14 +70,20 @@ class Experiment:
     #: robot, q0 and the state there, ("task", i), ("term", i), ("limit", i), ("method",)
     built: Mapping[tuple[Any, ...], Built] = field(default_factory=dict, repr=False)
 
+    #: the index of :attr:`path`'s task (none without a path), found with the blocks
+    path_index: int | None = field(init=False, repr=False)
+
     def __post_init__(self) -> None:
         self.blocks = task_blocks(self.tasks)
+        self.path_index = next((i for i, (view, _) in enumerate(self.blocks) if is_point(view)),
+                               None)
 
     @property
     def path(self) -> tuple[Task, TaskBlock] | None:
         """The task whose path the results draw: the first whose rows are a point on world
         axes (:class:`~prrr_pin.step.recording.TaskView`)."""
-        return first_task(self.tasks, self.blocks, is_point)
+        i = self.path_index
+        return None if i is None else (self.tasks[i], self.blocks[i])
 
     @property
     def marker_frame(self) -> int:
@@ -109,11 +115,9 @@ class Experiment:
         """The step loop alone (:func:`prrr_pin.step.loop.simulate`), with the path's desired and
         actual positions and the orientation error (the first task's whose error is an angle)
         drawn from the task errors."""
-        timing, path = self.config.trajectory, self.path
+        timing = self.config.trajectory
         rec = simulate(self.robot, self.tasks, self.objective, self.limits, self.method, self.q0,
-                       timing.dt, timing.n_steps, on_progress,
-                       None if path is None else next(
-                           i for i, task in enumerate(self.tasks) if task is path[0]))
+                       timing.dt, timing.n_steps, on_progress, self.path_index, self.blocks)
         self.record_paths(rec)
         return rec
 

@@ -232,32 +232,43 @@ def test_a_posture_term_keeps_the_panda_near_its_start_and_reports_its_value() -
 
 
 def python_dynamics(robot, q, qdot, velocity, acceleration):
-    """T, U, g, tau along recorded steps by Pinocchio's calls from Python, one step at a
-    time."""
+    """T, U, g, tau and P = tau^T v along recorded steps by Pinocchio's calls from Python, one
+    step at a time, and U at the sample after the last step."""
     model, data = robot.model, robot.model.createData()
     n = len(qdot)
-    T, U, g, tau = np.empty(n), np.empty(n), np.empty((n, model.nv)), np.empty((n, model.nv))
+    T, U, g, tau = np.empty(n), np.empty(n + 1), np.empty((n, model.nv)), np.empty((n, model.nv))
     for k in range(n):
         T[k] = pin.computeKineticEnergy(model, data, q[k], qdot[k])
         U[k] = pin.computePotentialEnergy(model, data)
         g[k] = pin.computeGeneralizedGravity(model, data, q[k])
         tau[k] = pin.rnea(model, data, q[k], velocity[k], acceleration[k])
-    return T, U, g, tau
+    pin.forwardKinematics(model, data, q[n])
+    U[n] = pin.computePotentialEnergy(model, data)
+    return T, U, g, tau, np.array([t @ v for t, v in zip(tau, velocity, strict=True)])
 
 
 @pytest.mark.parametrize("stem", ["drift_corrected", "panda_circle"])
 def test_the_motion_dynamics_are_pinocchios_from_python(stem: str) -> None:
-    """The energy account's loop over the steps, in the core, against the same Pinocchio
-    calls from Python (the Panda with its fingers locked)."""
+    """The energy account's loops over the steps, in the core, against the same Pinocchio
+    calls from Python (the Panda with its fingers locked): T, U and g along the samples, and
+    tau and P of the steps, qd_-1 = 0, given in two parts (the second after the first's last
+    velocity)."""
     exp = build(load_config(ROOT / "configs" / f"{stem}.yaml")[0])
     rec = exp.simulate()
-    dt = exp.config.trajectory.dt
-    v = 0.5 * (np.vstack([np.zeros(exp.robot.nv), rec.qdot[:-1]]) + rec.qdot)
-    a = np.diff(np.vstack([np.zeros(exp.robot.nv), rec.qdot]), axis=0) / dt
-    *fast, forces = energy.motion_dynamics(exp.robot)(rec.q[:-1], rec.qdot, v, a)
-    slow = python_dynamics(exp.robot, rec.q[:-1], rec.qdot, v, a)
-    assert forces.shape == (rec.n_steps, 0)  # no contacts on a fixed base
-    for got, want in zip(fast, slow, strict=True):
+    dt, n, nv = exp.config.trajectory.dt, rec.n_steps, exp.robot.nv
+    v = 0.5 * (np.vstack([np.zeros(nv), rec.qdot[:-1]]) + rec.qdot)
+    a = np.diff(np.vstack([np.zeros(nv), rec.qdot]), axis=0) / dt
+    dynamics = energy.motion_dynamics(exp.robot)
+    T, U, g = np.empty(n), np.empty(n + 1), np.empty((n, nv))
+    dynamics.states_along(rec.q, rec.qdot, T, U, g)
+    tau, power, forces = np.empty((n, nv)), np.empty(n), np.empty((n, 0))
+    half = n // 2
+    dynamics.account(rec.q[:half], rec.qdot[:half], np.zeros(nv), dt, tau[:half], power[:half],
+                     forces[:half])
+    dynamics.account(rec.q[half:-1], rec.qdot[half:], rec.qdot[half - 1], dt, tau[half:],
+                     power[half:], forces[half:])
+    slow = python_dynamics(exp.robot, rec.q, rec.qdot, v, a)
+    for got, want in zip((T, U, g, tau, power), slow, strict=True):
         assert np.abs(got - want).max() <= 1e-12 * max(1.0, np.abs(want).max())
 
 

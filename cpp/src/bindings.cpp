@@ -109,7 +109,8 @@ NB_MODULE(_core, m) {
             return std::make_tuple(VectorXd(std::move(r.kinetic)), VectorXd(std::move(r.potential)),
                                    RowMatrix(std::move(r.gravity)));
           },
-          "(T, U, g) at each step, moved out of the run (arrays of their own, freed with them)")
+          "(T, U, g): T and g at each step, U at each sample, moved out of the run (arrays of "
+          "their own, freed with them)")
       .def_ro("done", &Run::done);
   nb::class_<Pipeline>(m, "Pipeline")
       .def_ro("nv", &Pipeline::nv)
@@ -189,16 +190,21 @@ NB_MODULE(_core, m) {
            "on a copy of the robot's model (Model), with the frames contacts hold (position "
            "rows, and orientation rows where flat)")
       .def_prop_ro("nv", [](const Dynamics& d) { return d.model.nv; })
-      .def("along", &Dynamics::along, nb::arg("q"), nb::arg("qdot"), nb::arg("velocity"),
-           nb::arg("acceleration"), nb::arg("T").noconvert(), nb::arg("U").noconvert(),
-           nb::arg("g").noconvert(), nb::arg("tau").noconvert(), nb::arg("forces").noconvert(),
+      .def("states_along", &Dynamics::states_along, nb::arg("q"), nb::arg("qdot"),
+           nb::arg("T").noconvert(), nb::arg("U").noconvert(), nb::arg("g").noconvert(),
            nb::call_guard<nb::gil_scoped_release>(),
-           "T, U, g, tau and the contact forces (N, rows) [N, N m] along recorded steps, "
-           "written into the given arrays")
+           "T and g (N,) at the N steps, U (N + 1,) at the samples [J, N m], written into the "
+           "given arrays")
+      .def("account", &Dynamics::account, nb::arg("q"), nb::arg("qdot"),
+           nb::arg("qdot_previous"), nb::arg("dt"), nb::arg("tau").noconvert(),
+           nb::arg("power").noconvert(), nb::arg("forces").noconvert(),
+           nb::call_guard<nb::gil_scoped_release>(),
+           "tau, P and the contact forces (N, rows) of N steps after qdot_previous [N m, W, "
+           "N], written into the given arrays")
       .def("torques_along", &Dynamics::torques_along, nb::arg("q"), nb::arg("velocity"),
            nb::arg("acceleration"), nb::arg("tau").noconvert(), nb::arg("forces").noconvert(),
            nb::call_guard<nb::gil_scoped_release>(),
-           "tau and the contact forces alone, where the loop gave T, U and g")
+           "tau and the contact forces at the given velocities and accelerations")
       .def_prop_ro("njoints", [](const Dynamics& d) { return d.model.njoints; })
       .def("poses_along", &Dynamics::poses_along, nb::arg("q"), nb::arg("frame_id"),
            nb::arg("joints").noconvert(), nb::arg("frame").noconvert(),

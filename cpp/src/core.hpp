@@ -32,21 +32,28 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // model.cpp: the model of Pinocchio's text archive ``archive`` (pin.Model.saveToString)
 pinocchio::Model load_model(const std::string& archive);
 
-// dynamics.cpp: the energy account's dynamics (prrr_pin.step.energy.motion_dynamics), row k of
-// each array a recorded step: T_k = 1/2 qd_k^T D qd_k, U(q_k), g(q_k), tau_k = rnea(q_k, v_k, a_k)
-// and, on a free-flyer base held by contacts, the contact forces f_k that supply its rows:
+// dynamics.cpp: the energy account's dynamics (prrr_pin.step.energy.account) along recorded
+// steps, row k of each array step k: and, on a free-flyer base held by contacts, the contact
+// forces f_k that supply its rows of tau:
 //   J_c,base^T f = tau_base (the least-norm f),  tau <- tau - J_c^T f,
 // J_c the held frames' Jacobians (world-aligned; linear rows, and angular for flat contacts)
 class Dynamics {
  public:
   explicit Dynamics(pinocchio::Model model, std::vector<int> contact_frames = {},
                     bool flat_contacts = false);
-  void along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<const RowMatrix>& qdot,
-             const Eigen::Ref<const RowMatrix>& velocity,
-             const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
-             Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau,
-             Eigen::Ref<RowMatrix> forces);
-  // tau_k and f_k alone, where the loop gave T, U and g (Run)
+  // T_k = 1/2 qd_k^T D(q_k) qd_k and g(q_k) at the steps of qdot (n rows), U(q_k) at the
+  // samples of q (n + 1 rows), where the loop did not give them (Run)
+  void states_along(const Eigen::Ref<const RowMatrix>& q,
+                    const Eigen::Ref<const RowMatrix>& qdot, Eigen::Ref<VectorXd> T,
+                    Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g);
+  // the torques and the power of steps after qdot_previous (qd_-1, zero at a run's start):
+  //   v_k = (qd_k-1 + qd_k) / 2,  a_k = (qd_k - qd_k-1) / dt,
+  //   tau_k = rnea(q_k, v_k, a_k) less what the contacts supply (f_k),  P_k = tau_k^T v_k
+  void account(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<const RowMatrix>& qdot,
+               const Eigen::Ref<const VectorXd>& qdot_previous, double dt,
+               Eigen::Ref<RowMatrix> tau, Eigen::Ref<VectorXd> power,
+               Eigen::Ref<RowMatrix> forces);
+  // tau_k and f_k at the given velocities and accelerations (the losses term's value)
   void torques_along(const Eigen::Ref<const RowMatrix>& q,
                      const Eigen::Ref<const RowMatrix>& velocity,
                      const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
@@ -64,12 +71,10 @@ class Dynamics {
   MatrixXd Jc_;   // (rows, nv) the held frames' Jacobians at a step
   Matrix6x J6_;
   Eigen::CompleteOrthogonalDecomposition<MatrixXd> base_rows_;  // of J_c,base^T
-  VectorXd f_;
-  // tau and f at one step, T, U and g there computed already where asked
-  void torque(Eigen::Index k, const Eigen::Ref<const RowMatrix>& q,
-              const Eigen::Ref<const RowMatrix>& velocity,
-              const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
-              Eigen::Ref<RowMatrix> forces);
+  VectorXd f_, v_, a_;
+  // tau_k and f_k at q_k, v, a into row k of tau and forces
+  void torque(Eigen::Index k, const Eigen::Ref<const RowMatrix>& q, const VectorXd& v,
+              const VectorXd& a, Eigen::Ref<RowMatrix> tau, Eigen::Ref<RowMatrix> forces);
 };
 
 // figures.cpp: a recorded run's figures, each in one pass over its arrays (the summary's
@@ -368,9 +373,10 @@ struct Run {
   Statuses status;
   Eigen::VectorXi iterations;
   VectorXd alpha;
-  // at each step's q, from the step's kinematic state: T_k = 1/2 qd_k^T D qd_k, U(q_k) [J] and
-  // g(q_k), which the energy account takes instead of computing them again (moved out of the
-  // run: they go with the account's use of them)
+  // from each step's kinematic state: T_k = 1/2 qd_k^T D qd_k [J] and g(q_k) at the steps, U(q_k)
+  // [J] at the samples (the last one's with the last task error), which the energy account
+  // takes instead of computing them again (moved out of the run: they go with the account's
+  // use of them)
   VectorXd kinetic, potential;
   RowMatrix gravity;
   int done = 0;  // steps run (fewer than asked where Ctrl-C stopped the run)

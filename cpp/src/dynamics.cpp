@@ -18,17 +18,34 @@ Dynamics::Dynamics(pinocchio::Model m, std::vector<int> frames, bool flat)
                          model.nv)),
       J6_(Matrix6x::Zero(6, model.nv)) {}
 
-void Dynamics::along(const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<const RowMatrix>& qdot,
-                     const Eigen::Ref<const RowMatrix>& velocity,
-                     const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<VectorXd> T,
-                     Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g, Eigen::Ref<RowMatrix> tau,
-                     Eigen::Ref<RowMatrix> forces) {
-  for (Eigen::Index k = 0; k < qdot.rows(); ++k) {
+void Dynamics::states_along(const Eigen::Ref<const RowMatrix>& q,
+                            const Eigen::Ref<const RowMatrix>& qdot, Eigen::Ref<VectorXd> T,
+                            Eigen::Ref<VectorXd> U, Eigen::Ref<RowMatrix> g) {
+  for (Eigen::Index k = 0; k < q.rows(); ++k) {
     const auto q_k = q.row(k).transpose();
-    T[k] = pinocchio::computeKineticEnergy(model, data_, q_k, qdot.row(k).transpose());
+    if (k == qdot.rows()) {  // the last sample: U alone
+      pinocchio::forwardKinematics(model, data_, q_k);
+    } else {
+      T[k] = pinocchio::computeKineticEnergy(model, data_, q_k, qdot.row(k).transpose());
+      g.row(k) = pinocchio::computeGeneralizedGravity(model, data_, q_k).transpose();
+    }
     U[k] = pinocchio::computePotentialEnergy(model, data_);  // from those placements
-    g.row(k) = pinocchio::computeGeneralizedGravity(model, data_, q_k).transpose();
-    torque(k, q, velocity, acceleration, tau, forces);
+  }
+}
+
+void Dynamics::account(const Eigen::Ref<const RowMatrix>& q,
+                       const Eigen::Ref<const RowMatrix>& qdot,
+                       const Eigen::Ref<const VectorXd>& qdot_previous, double dt,
+                       Eigen::Ref<RowMatrix> tau, Eigen::Ref<VectorXd> power,
+                       Eigen::Ref<RowMatrix> forces) {
+  for (Eigen::Index k = 0; k < qdot.rows(); ++k) {
+    const auto now = qdot.row(k).transpose();
+    const auto before = k == 0 ? Eigen::Ref<const VectorXd>(qdot_previous)
+                               : Eigen::Ref<const VectorXd>(qdot.row(k - 1).transpose());
+    v_ = 0.5 * (before + now);
+    a_ = (now - before) / dt;
+    torque(k, q, v_, a_, tau, forces);
+    power[k] = tau.row(k).transpose().dot(v_);
   }
 }
 
@@ -36,18 +53,19 @@ void Dynamics::torques_along(const Eigen::Ref<const RowMatrix>& q,
                              const Eigen::Ref<const RowMatrix>& velocity,
                              const Eigen::Ref<const RowMatrix>& acceleration,
                              Eigen::Ref<RowMatrix> tau, Eigen::Ref<RowMatrix> forces) {
-  for (Eigen::Index k = 0; k < velocity.rows(); ++k)
-    torque(k, q, velocity, acceleration, tau, forces);
+  for (Eigen::Index k = 0; k < velocity.rows(); ++k) {
+    v_ = velocity.row(k).transpose();
+    a_ = acceleration.row(k).transpose();
+    torque(k, q, v_, a_, tau, forces);
+  }
 }
 
-void Dynamics::torque(Eigen::Index k, const Eigen::Ref<const RowMatrix>& q,
-                      const Eigen::Ref<const RowMatrix>& velocity,
-                      const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
+void Dynamics::torque(Eigen::Index k, const Eigen::Ref<const RowMatrix>& q, const VectorXd& v,
+                      const VectorXd& a, Eigen::Ref<RowMatrix> tau,
                       Eigen::Ref<RowMatrix> forces) {
   const int per = flat_contacts ? 6 : 3;
   const auto q_k = q.row(k).transpose();
-  tau.row(k) = pinocchio::rnea(model, data_, q_k, velocity.row(k).transpose(),
-                               acceleration.row(k).transpose()).transpose();
+  tau.row(k) = pinocchio::rnea(model, data_, q_k, v, a).transpose();
   if (contact_frames.empty()) return;
   pinocchio::computeJointJacobians(model, data_, q_k);
   for (size_t i = 0; i < contact_frames.size(); ++i) {

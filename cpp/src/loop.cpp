@@ -142,7 +142,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
   run.iterations.resize(n);
   run.alpha.resize(n);
   run.kinetic.resize(n);
-  run.potential.resize(n);
+  run.potential.resize(n + 1);
   run.gravity.resize(n, nv);
   run.q.row(0) = q0;
   VectorXd q = q0, next(model.nq), previous = VectorXd::Zero(nv);  // qd_-1 = 0: at rest
@@ -189,7 +189,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
     }
   }
   if (run.done == n) report(n);
-  // the task error at the last sample
+  // the task error and U at the last sample
   state_.update(run.q.row(run.done).transpose());
   const int i = sample(run.done);
   for (size_t t = 0; t < tasks_.size(); ++t) {
@@ -198,6 +198,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
                        ff_.segment(r, nr));
   }
   run.task_error.row(run.done) = error_.transpose();
+  run.potential[run.done] = pinocchio::computePotentialEnergy(model, state_.data);
   return run;
 }
 

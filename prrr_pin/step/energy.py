@@ -21,7 +21,7 @@ Held frames do no work (J_c qd = 0), so the work account above still holds.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -31,52 +31,28 @@ from ..robot import Robot
 from .limits.contact import ContactLimit, held_drift
 from .loop import CHUNK, chunks
 from .objective import Objective, RecordedSteps
-from .recording import ContactRecord, EnergyRecord, Recording
+from .recording import ContactRecord, EnergyRecord, Recording, StepEnergy
 
 
-def motion_dynamics(robot: Robot, contacts: ContactLimit | None = None
-                    ) -> Callable[..., tuple[np.ndarray, ...]]:
-    """The energy account's dynamics along recorded steps, (q, qdot, v, a) -> (T, U, g, tau,
-    f), row k a step: T_k = 1/2 qd_k^T D(q_k) qd_k [J], U(q_k) [J], g(q_k), tau_k = rnea(q_k,
-    v_k, a_k) [N m or N] less what ``contacts`` supply, f_k (their forces, none without
-    them); its loop over the steps in the core (1.5 us a step against 4.0 us for the same
-    Pinocchio calls from Python on the PRRR). Given ``known`` (T, U, g of those steps, from
-    the step loop), tau and f alone are computed."""
+def motion_dynamics(robot: Robot, contacts: ContactLimit | None = None) -> Any:
+    """The core's dynamics along recorded steps on a copy of ``robot``'s model (its loops over
+    the steps in the core: 1.5 us a step against 4.0 us for the same Pinocchio calls from
+    Python on the PRRR), with the frames ``contacts`` hold (their forces split off tau)."""
     frames = [] if contacts is None else list(contacts.frame_ids)
-    flat = contacts is not None and contacts.orientation
-    dynamics = core.Dynamics(robot.core_model, frames, flat)
-    rows = len(frames) * (6 if flat else 3)
-
-    def along(q: np.ndarray, qdot: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray,
-              known: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-              ) -> tuple[np.ndarray, ...]:
-        n, nv = qdot.shape
-        tau, f = np.empty((n, nv)), np.empty((n, rows))
-        if known is not None:
-            dynamics.torques_along(q, velocity, acceleration, tau, f)
-            return (*known, tau, f)
-        T, U, g = np.empty(n), np.empty(n), np.empty((n, nv))
-        dynamics.along(q, qdot, velocity, acceleration, T, U, g, tau, f)
-        return T, U, g, tau, f
-
-    return along
+    return core.Dynamics(robot.core_model, frames, contacts is not None and contacts.orientation)
 
 
-def step_velocities(
-    qdot: np.ndarray, dt: float
-) -> Iterator[tuple[slice, np.ndarray, np.ndarray, np.ndarray]]:
-    """(steps, qd_k-1, v_k, a_k) for the steps of a run, CHUNK steps at a time (its
-    temporaries stay small however long the run): v_k the mean of qd_k-1 and qd_k, a_k their
-    difference over dt, with ``qd_-1 = 0`` (the arm starts at rest)."""
-    n = qdot.shape[0]
+def previous_velocities(qdot: np.ndarray) -> Iterator[tuple[slice, np.ndarray]]:
+    """(steps, qd_k-1) for the steps of a run, CHUNK steps at a time (its temporaries stay
+    small however long the run), with ``qd_-1 = 0`` (the arm starts at rest)."""
     previous = np.zeros(qdot.shape[1])
-    for steps in chunks(n, CHUNK):
+    for steps in chunks(qdot.shape[0], CHUNK):
         now = qdot[steps]
         before = np.empty_like(now)
         before[0] = previous
         before[1:] = now[:-1]
         previous = now[-1]
-        yield steps, before, 0.5 * (before + now), (now - before) / dt
+        yield steps, before
 
 
 def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
@@ -86,31 +62,28 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
     T, U and g are the step loop's where the recording holds them (``rec.at_steps``, taken:
     it is cleared), computed along the steps otherwise."""
     n, nv = rec.n_steps, robot.nv
-    along = motion_dynamics(robot, contacts)
-    known = rec.at_steps if rec.at_steps is not None and rec.at_steps.kinetic.size == n else None
-    out = EnergyRecord(  # the loop's T is the account's as it is
-        kinetic_energy=np.empty(n) if known is None else known.kinetic, objective=np.empty(n),
-        torque=np.empty((n, nv)), power=np.empty(n), potential_energy=np.empty(n + 1),
+    dynamics = motion_dynamics(robot, contacts)
+    known = rec.at_steps
+    if known is None or known.kinetic.size != n:
+        # g a view of one row more: where n = 0, strides the core takes (numpy gives an
+        # empty array zero strides)
+        known = StepEnergy(np.empty(n), np.empty(n + 1), np.empty((n + 1, nv))[:n])
+        dynamics.states_along(rec.q, rec.qdot, known.kinetic, known.potential, known.gravity)
+    out = EnergyRecord(  # the loop's T and U are the account's as they are
+        kinetic_energy=known.kinetic, objective=np.empty(n), torque=np.empty((n, nv)),
+        power=np.empty(n), potential_energy=known.potential,
     )
+    forces = np.empty((n, 0 if contacts is None else contacts.n_rows))
     held = None
     if contacts is not None:
         drift, turn = held_drift(contacts, robot, rec.q)
-        held = ContactRecord(np.empty((n, contacts.n_rows)), drift, turn,
-                             np.array(contacts.names, dtype=str))
-    for steps, before, v, a in step_velocities(rec.qdot, dt):
-        qdot = rec.qdot[steps]
-        given = None if known is None else (known.kinetic[steps], known.potential[steps],
-                                            known.gravity[steps])
-        T, U, g, tau, f = along(rec.q[steps], qdot, v, a, given)
-        out.kinetic_energy[steps] = T
-        out.potential_energy[steps] = U
-        out.torque[steps] = tau
-        if held is not None:
-            held.contact_force[steps] = f
-        out.objective[steps] = objective.value(RecordedSteps(rec.q[steps], qdot, before, dt, T,
-                                                             g))
-        out.power[steps] = np.einsum("ki,ki->k", tau, v)
-    out.potential_energy[n] = robot.potential_energy(rec.q[n])
+        held = ContactRecord(forces, drift, turn, np.array(contacts.names, dtype=str))
+    for steps, before in previous_velocities(rec.qdot):
+        dynamics.account(rec.q[steps], rec.qdot[steps], before[0], dt, out.torque[steps],
+                         out.power[steps], forces[steps])
+        out.objective[steps] = objective.value(RecordedSteps(
+            rec.q[steps], rec.qdot[steps], before, dt, known.kinetic[steps],
+            known.gravity[steps]))
     rec.contacts = held
     rec.at_steps = None  # taken: its g goes
     return out

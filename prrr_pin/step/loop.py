@@ -36,7 +36,7 @@ from ..robot import Robot
 from .limits import Inequality, Limits
 from .methods import Method
 from .objective import Objective, ObjectiveTerm, defines
-from .recording import Recording, StepEnergy
+from .recording import Recording, StepEnergy, TaskBlock
 from .tasks import Task, task_blocks
 
 #: samples of the reference evaluated at a time: its temporaries stay below a megabyte however
@@ -125,11 +125,12 @@ def _nothing(k: int) -> None:
 def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: Limits,
              method: Method, q0: np.ndarray, dt: float, n: int,
              on_progress: Callable[[int], None] | None = None,
-             path: int | None = None) -> Recording:
+             path: int | None = None, blocks: Sequence[TaskBlock] | None = None) -> Recording:
     """Run ``n`` steps of ``dt`` seconds from ``q0``. With ``path`` (a task's index), the
     recording's x_des and xdot_des are that task's reference as the steps were given it; x
     and the orientation error are left empty (:meth:`prrr_pin.experiment.Experiment.simulate`
-    fills them).
+    fills them). ``blocks`` are the tasks' :func:`~prrr_pin.step.tasks.task_blocks`, where the
+    caller has them.
 
     ``on_progress(k)`` is called at most a hundred times and a thousand times a second, and
     at the end (``k = n``). Ctrl-C (KeyboardInterrupt,
@@ -168,6 +169,7 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         run = core_run.run(q0, dt, n, references, report)
     done = run.done
     empty = np.zeros((done + 1, 0))
+    kinetic, potential, gravity = run.take_energy()
     return Recording(
         t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1], x=empty,
         x_des=x_des[: done + 1], xdot_des=xdot_des[: done + 1], orientation_error=empty,
@@ -175,5 +177,5 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         qdot_min=run.qdot_min[:done], qdot_max=run.qdot_max[:done],
         status=run.status[:done], alpha=run.alpha[:done],
         iterations=run.iterations[:done], step_time=run.step_time[:done],
-        interrupted=done < n, tasks=task_blocks(tasks),
-        at_steps=StepEnergy(*(a[:done] for a in run.take_energy())))
+        interrupted=done < n, tasks=task_blocks(tasks) if blocks is None else tuple(blocks),
+        at_steps=StepEnergy(kinetic[:done], potential[: done + 1], gravity[:done]))

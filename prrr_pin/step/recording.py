@@ -62,17 +62,18 @@ class EnergyRecord:
 
 @dataclass
 class StepEnergy:
-    """What the loop's kinematic state held at each of N steps' q, for the energy account to
-    take instead of computing again; not saved (the account keeps T and U)."""
+    """What the loop's kinematic state held at each of N steps' q (U: at the N + 1 samples'),
+    for the energy account to take instead of computing again; not saved (the account keeps T
+    and U)."""
 
     kinetic: np.ndarray  #: (N,) T_k = 1/2 qd_k^T D(q_k) qd_k [J]
-    potential: np.ndarray  #: (N,) U(q_k) [J]
+    potential: np.ndarray  #: (N + 1,) U(q_k) [J]
     gravity: np.ndarray  #: (N, nv) g(q_k) [N m or N]
 
     @staticmethod
     def row_bytes(nv: int) -> tuple[int, int]:
         """Its memory [bytes] per sample and per step, for ``nv`` joints."""
-        return 0, 8 * (2 + nv)
+        return 8, 8 * (1 + nv)
 
 
 @dataclass

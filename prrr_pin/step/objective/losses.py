@@ -34,13 +34,14 @@ class Losses(core.Losses):
             raise InputError(f"losses: wl > 0 and r >= 0 with one entry per joint ({robot.nv}),"
                              f" got {wl} and {r.tolist()}")
         super().__init__(r, wl)
-        self._along = motion_dynamics(robot)  #: for the recorded value
+        self._dynamics = motion_dynamics(robot)  #: for the recorded value
 
     def value(self, steps: RecordedSteps) -> np.ndarray:
         """wl sum_i r_i tau_i^2 with each step's torque as the step took it: rnea(q_k,
         qd_k-1, (qd_k - qd_k-1) / dt) = D a + h(q_k, qd_k-1)."""
         acceleration = (steps.qdot - steps.qdot_previous) / steps.dt
-        tau = self._along(steps.q, steps.qdot, steps.qdot_previous, acceleration)[3]
+        tau, no_forces = np.empty_like(steps.qdot), np.empty((len(steps.qdot), 0))
+        self._dynamics.torques_along(steps.q, steps.qdot_previous, acceleration, tau, no_forces)
         return self.wl * (tau**2) @ self.r
 
 
