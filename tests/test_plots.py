@@ -68,3 +68,37 @@ def test_the_labels_fit_the_fixed_margins(scale: float) -> None:
             assert fig.bbox.y0 <= box.y0 and box.y1 <= fig.bbox.y1
         for upper, lower in itertools.pairwise(boxes):
             assert lower.y1 <= upper.y0
+
+
+def _power(label: str) -> float:
+    """A tick label of the form 10⁻⁵ or 3×10⁻⁵ read back as a number."""
+    coefficient, _, power = label.rpartition("\N{MULTIPLICATION SIGN}")
+    assert power.startswith("10"), label
+    exponent = int(power[2:].translate(str.maketrans("⁻⁰¹²³⁴⁵⁶⁷⁸⁹", "-0123456789")))
+    return float(coefficient or 1) * 10.0**exponent
+
+
+@pytest.mark.parametrize(("low", "high", "with_coefficient"), [(1e-12, 1e-2, False),
+                                                               (2e-5, 6e-5, True)])
+def test_the_log_axes_label_their_ticks_as_powers_of_ten(low, high, with_coefficient) -> None:
+    """The tracking error's log axis, over ten decades and within one: each label in view, in
+    plain text (no mathtext), reads back as its tick's value; within a decade the ticks between
+    powers of ten are labelled too (3×10⁻⁵)."""
+    exp = build(parse_config(ELBOW_HELD, "two"))
+    rec = exp.run()
+    rows = rec.tasks[0][1]
+    rec.task_error[:] = 0.0
+    rec.task_error[:, rows.start] = np.geomspace(low, high, len(rec.t))
+    rec.tasks = rec.tasks[:1]
+    figure = plots.tracking_error([("a", rec)])
+    FigureCanvasAgg(figure).draw()
+    axis = figure.axes[0].yaxis
+    lo, hi = axis.get_view_interval()
+    labelled = [(tick.get_loc(), tick.label1.get_text())
+                for tick in (*axis.get_major_ticks(), *axis.get_minor_ticks())
+                if tick.label1.get_text() and lo <= tick.get_loc() <= hi]
+    assert len(labelled) >= 2
+    for value, label in labelled:
+        assert "$" not in label
+        assert _power(label) == pytest.approx(value, rel=1e-9)
+    assert any("\N{MULTIPLICATION SIGN}" in label for _, label in labelled) == with_coefficient

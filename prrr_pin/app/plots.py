@@ -5,11 +5,14 @@ list of labelled runs, so one run and a comparison of several are drawn by the s
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import LogFormatter
 
 from ..schema import AXES
 from ..step.loop import CHUNK, chunks
@@ -27,6 +30,31 @@ Positions = Callable[[np.ndarray], np.ndarray]  # configurations (N, nq) -> posi
 #: and the gap between stacked panels: fixed, where a tight layout would draw each figure once
 #: more to measure its labels
 LEFT, RIGHT, BOTTOM, TOP, GAP = 1.0, 0.25, 0.5, 0.3, 0.3
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+_TIMES = "\N{MULTIPLICATION SIGN}"
+
+
+class PowerLabels(LogFormatter):
+    """A log axis's tick labels as powers of ten in plain text, 10⁻⁵ and 3×10⁻⁵, on the ticks
+    matplotlib's own label (in mathtext, whose parser costs a command's first log axis about
+    0.1 s)."""
+
+    def _num_to_string(self, x: float, vmin: float, vmax: float) -> str:
+        exponent = math.floor(math.log10(x) + 1e-9)
+        coefficient = round(x / 10.0**exponent)
+        if coefficient == 10:
+            coefficient, exponent = 1, exponent + 1
+        power = "10" + str(exponent).translate(_SUPERSCRIPT)
+        return power if coefficient == 1 else f"{coefficient}{_TIMES}{power}"
+
+
+def _log_scale(ax: Axes) -> None:
+    """``ax``'s y axis logarithmic, labelled by :class:`PowerLabels`."""
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(PowerLabels())
+    ax.yaxis.set_minor_formatter(PowerLabels())
 
 
 def _placed(fig: Figure) -> Figure:
@@ -177,9 +205,10 @@ def tracking_error(runs: Sequence[Run]):
             error = np.empty(len(rec.t))  # CHUNK samples at a time: a long run's temporaries
             for samples in chunks(len(error), CHUNK):
                 error[samples] = np.linalg.norm(rec.task_error[samples, rows], axis=1)
-            ax.semilogy(*envelope(rec.t, np.maximum(error, 1e-12, out=error)), lw=1.3,
-                        label=label if alone else f"{label}: {view.name}")
+            ax.plot(*envelope(rec.t, np.maximum(error, 1e-12, out=error)), lw=1.3,
+                    label=label if alone else f"{label}: {view.name}")
     for ax, unit in zip(axes, units, strict=True):
+        _log_scale(ax)
         ax.set_ylabel(f"|e| [{unit}]" if unit else "|e|")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
@@ -222,7 +251,8 @@ def contact_forces(runs: Sequence[Run]):
         axes[1].plot(*envelope(rec.t[:-1], rec.contacts.normal_force().sum(axis=1)), lw=1.3,
                      label=label)
         drift = np.maximum(rec.contacts.contact_drift.max(axis=1), 1e-12)
-        axes[2].semilogy(*envelope(rec.t, drift), lw=1.3, label=label)
+        axes[2].plot(*envelope(rec.t, drift), lw=1.3, label=label)
+    _log_scale(axes[2])
     for ax, ylabel in zip(axes[:2], ("each frame's [N]", "total normal force [N]"),
                           strict=True):
         ax.axhline(0.0, color="r", lw=0.8)
