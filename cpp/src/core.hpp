@@ -33,7 +33,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 pinocchio::Model load_model(const std::string& archive);
 
 // dynamics.cpp: the energy account's dynamics (prrr_pin.step.energy.account) along recorded
-// steps, row k of each array step k: and, on a free-flyer base held by contacts, the contact
+// steps (row k of each array: step k) and, on a free-flyer base held by contacts, the contact
 // forces f_k that supply its rows of tau:
 //   J_c,base^T f = tau_base (the least-norm f),  tau <- tau - J_c^T f,
 // J_c the held frames' Jacobians (world-aligned; linear rows, and angular for flat contacts)
