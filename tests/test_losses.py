@@ -12,8 +12,8 @@ from conftest import PRRR_URDF, ROOT
 from prrr_pin.config import parse_config
 from prrr_pin.errors import ConfigError
 from prrr_pin.experiment import build
+from prrr_pin.native import core
 from prrr_pin.robot import Robot
-from prrr_pin.step.objective import RecordedSteps
 from prrr_pin.step.objective.losses import Losses
 from prrr_pin.step.state import KinematicState
 
@@ -61,10 +61,12 @@ def test_its_recorded_value_is_the_steps_losses(prrr: Robot) -> None:
     qdot = rng.normal(size=(n, prrr.nv))
     before = np.vstack([np.zeros(prrr.nv), qdot[:-1]])
     r = 1.0 / prrr.effort_limit**2
-    steps = RecordedSteps(q, qdot, before, DT, np.zeros(n), np.zeros((n, prrr.nv)))
     expected = [losses_by_rnea(prrr.model, r, 2.0, q[k], before[k], qdot[k], DT)
                 for k in range(n)]
-    assert Losses(prrr, r, 2.0).value(steps) == pytest.approx(expected, rel=1e-10)
+    got = np.empty(n)
+    core.objective_along(prrr.core_model, [Losses(prrr, r, 2.0)], q, qdot, np.zeros(prrr.nv), DT,
+                         got)
+    assert got == pytest.approx(expected, rel=1e-10)
 
 
 def drift_corrected(duration: float, *terms: dict) -> dict:

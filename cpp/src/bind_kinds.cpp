@@ -160,7 +160,10 @@ void bind_kinds(nb::module_& m) {
   nb::class_<TableTask, Task>(m, "TableTask", "a task whose reference is two tables")
       .def("compute", &rows_at, nb::arg("state"), nb::arg("reference"), nb::arg("i"), kCompute);
 
-  nb::class_<Term>(m, "Term", "an objective term the core computes");
+  nb::class_<Term>(m, "Term", "an objective term the core computes")
+      .def("value_at", &Term::value, nb::arg("state"), nb::arg("qdot"),
+           "its value at the step's qd, the state at the step (its q after its qdot_previous "
+           "for its dt): the energy account's objective");
 
   nb::class_<PositionLimits>(m, "PositionLimits",
                             "finite position limits: velocity row v_index[i] limits q entry "

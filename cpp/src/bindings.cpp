@@ -107,10 +107,11 @@ NB_MODULE(_core, m) {
           "take_energy",
           [](Run& r) {
             return std::make_tuple(VectorXd(std::move(r.kinetic)), VectorXd(std::move(r.potential)),
-                                   RowMatrix(std::move(r.gravity)));
+                                   RowMatrix(std::move(r.gravity)),
+                                   VectorXd(std::move(r.objective)));
           },
-          "(T, U, g): T and g at each step, U at each sample, moved out of the run (arrays of "
-          "their own, freed with them)")
+          "(T, U, g, the objective): U at each sample, the others at each step, moved out of "
+          "the run (arrays of their own, freed with them)")
       .def_ro("done", &Run::done);
   nb::class_<Pipeline>(m, "Pipeline")
       .def_ro("nv", &Pipeline::nv)
@@ -211,6 +212,19 @@ NB_MODULE(_core, m) {
            nb::arg("com").noconvert(), nb::call_guard<nb::gil_scoped_release>(),
            "the joints' and a frame's world poses and the centre of mass along "
            "configurations, written into the given arrays (F, 16 njoints), (F, 16), (F, 3)");
+
+  m.def(
+      "objective_along",
+      [](const SharedModel& model, const std::vector<const Term*>& terms,
+         const Eigen::Ref<const RowMatrix>& q, const Eigen::Ref<const RowMatrix>& qdot,
+         const Eigen::Ref<const VectorXd>& qdot_previous, double dt, Eigen::Ref<VectorXd> out) {
+        objective_along(model.model, terms, q, qdot, qdot_previous, dt, out);
+      },
+      nb::arg("model"), nb::arg("terms"), nb::arg("q"), nb::arg("qdot"),
+      nb::arg("qdot_previous"), nb::arg("dt"), nb::arg("out").noconvert(),
+      nb::call_guard<nb::gil_scoped_release>(),
+      "the terms' summed value (N,) along N recorded steps after qdot_previous, written into "
+      "out");
 
   nb::class_<RunFigures>(m, "RunFigures")
       .def_ro("tracking_max", &RunFigures::tracking_max, "the largest |x - x_des| [m]")

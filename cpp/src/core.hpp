@@ -238,15 +238,29 @@ class Term {
   virtual std::unique_ptr<Term> copy() const = 0;
   virtual bool quadratic(State&, double& s, const MatrixXd*& A) { return false; }
   virtual bool linear(State&, double& r, const VectorXd*& b) { return false; }
+  // its value at the step's qd, the state at the step (q_k after qd_k-1 for dt): what the
+  // energy account records as the objective, the term written out whole (no constant left
+  // out, as the parts leave it)
+  virtual double value(State& state, const VectorXd& qdot) = 0;
 };
 
 class Objective {  // the sum of prrr_pin.step.objective.Objective
  public:
   explicit Objective(std::vector<std::unique_ptr<Term>> terms);
   void fill(State& state, MatrixXd& W, VectorXd& c);
+  double value(State& state, const VectorXd& qdot);  // the sum of the terms' values
  private:
   std::vector<std::unique_ptr<Term>> terms_;
 };
+
+// kinds.cpp: the objective's value (Objective::value) along recorded steps after qdot_previous
+// (qd_-1, zero at a run's start) into ``out``, on a state of the model's own, where the loop
+// did not record it
+void objective_along(std::shared_ptr<const pinocchio::Model> model,
+                     const std::vector<const Term*>& terms, const Eigen::Ref<const RowMatrix>& q,
+                     const Eigen::Ref<const RowMatrix>& qdot,
+                     const Eigen::Ref<const VectorXd>& qdot_previous, double dt,
+                     Eigen::Ref<VectorXd> out);
 
 // prrr_pin.step.limits: box limits combine in order, row limits stack
 class BoxLimit {
@@ -379,6 +393,7 @@ struct Run {
   // use of them)
   VectorXd kinetic, potential;
   RowMatrix gravity;
+  VectorXd objective;  // the objective's value at each step's qd (Objective::value)
   int done = 0;  // steps run (fewer than asked where Ctrl-C stopped the run)
 };
 

@@ -1,5 +1,5 @@
 // What the parts of each kind share: a task's gain and weight and a table task's reference,
-// the objective's sum of its terms' parts, a method's FAILED answer.
+// the objective's sum of its terms' parts and of their values, a method's FAILED answer.
 #include "core.hpp"
 
 namespace prrr {
@@ -30,6 +30,31 @@ void Objective::fill(State& state, MatrixXd& W, VectorXd& c) {
     }
   }
   if (first_linear) c.setZero();
+}
+
+double Objective::value(State& state, const VectorXd& qdot) {
+  double total = 0.0;
+  for (auto& term : terms_) total += term->value(state, qdot);
+  return total;
+}
+
+void objective_along(std::shared_ptr<const pinocchio::Model> model,
+                     const std::vector<const Term*>& terms, const Eigen::Ref<const RowMatrix>& q,
+                     const Eigen::Ref<const RowMatrix>& qdot,
+                     const Eigen::Ref<const VectorXd>& qdot_previous, double dt,
+                     Eigen::Ref<VectorXd> out) {
+  std::vector<std::unique_ptr<Term>> copies;  // its own: a term keeps what a step computed
+  for (const Term* term : terms) copies.push_back(term->copy());
+  Objective objective(std::move(copies));
+  State state(std::move(model));
+  VectorXd previous = qdot_previous, now;
+  for (Eigen::Index k = 0; k < qdot.rows(); ++k) {
+    state.update(q.row(k).transpose());
+    state.set_step(previous, dt);
+    now = qdot.row(k).transpose();
+    out[k] = objective.value(state, now);
+    previous = now;
+  }
 }
 
 const StepResult& Method::failed() {

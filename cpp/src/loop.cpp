@@ -144,6 +144,7 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
   run.kinetic.resize(n);
   run.potential.resize(n + 1);
   run.gravity.resize(n, nv);
+  run.objective.resize(n);
   run.q.row(0) = q0;
   VectorXd q = q0, next(model.nq), previous = VectorXd::Zero(nv);  // qd_-1 = 0: at rest
   int chunk = -1;  // the first sample of the references set
@@ -173,6 +174,8 @@ Run Pipeline::run(const VectorXd& q0, double dt, int n,
     run.iterations[k] = result.iterations;
     // the step's kinematic state at q_k (where the method looked ahead, it moved on: back)
     if (method_->horizon() > 1) state_.update(run.q.row(k).transpose());
+    state_.set_step(previous, dt);  // the step's (a method looking ahead set others)
+    run.objective[k] = objective_.value(state_, result.qdot);
     run.kinetic[k] = 0.5 * result.qdot.dot(state_.D * result.qdot);
     run.potential[k] = pinocchio::computePotentialEnergy(model, state_.data);
     run.gravity.row(k) = state_.g.transpose();

@@ -68,6 +68,8 @@ class PythonTerm : public Copyable<PythonTerm, Term> {
     b = &b_;
     return true;
   }
+  // its value is its own value(steps), which the energy account adds along the run
+  double value(State&, const VectorXd&) override { return 0.0; }
 
  private:
   nb::object term_;

@@ -21,7 +21,7 @@ Held frames do no work (J_c qd = 0), so the work account above still holds.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -29,7 +29,7 @@ import numpy as np
 from ..native import core
 from ..robot import Robot
 from .limits.contact import ContactLimit, held_drift
-from .loop import CHUNK, chunks
+from .loop import CHUNK, chunks, in_core
 from .objective import Objective, RecordedSteps
 from .recording import ContactRecord, EnergyRecord, Recording, StepEnergy
 
@@ -42,35 +42,28 @@ def motion_dynamics(robot: Robot, contacts: ContactLimit | None = None) -> Any:
     return core.Dynamics(robot.core_model, frames, contacts is not None and contacts.orientation)
 
 
-def previous_velocities(qdot: np.ndarray) -> Iterator[tuple[slice, np.ndarray]]:
-    """(steps, qd_k-1) for the steps of a run, CHUNK steps at a time (its temporaries stay
-    small however long the run), with ``qd_-1 = 0`` (the arm starts at rest)."""
-    previous = np.zeros(qdot.shape[1])
-    for steps in chunks(qdot.shape[0], CHUNK):
-        now = qdot[steps]
-        before = np.empty_like(now)
-        before[0] = previous
-        before[1:] = now[:-1]
-        previous = now[-1]
-        yield steps, before
-
-
 def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
             contacts: ContactLimit | None = None) -> EnergyRecord:
     """The energy account of ``rec``, run on ``robot`` with ``objective`` and steps of ``dt``
     seconds; with ``contacts`` (a free-flyer base's), what they supply into ``rec.contacts``.
-    T, U and g are the step loop's where the recording holds them (``rec.at_steps``, taken:
-    it is cleared), computed along the steps otherwise."""
+    T, U, g and the core's terms' values are the step loop's where the recording holds them
+    (``rec.at_steps``, taken: it is cleared), computed along the steps otherwise; a term
+    written in Python adds its own ``value`` at the recorded steps. The steps go CHUNK at a
+    time (a Python term's temporaries stay small however long the run), ``qd_-1 = 0``."""
     n, nv = rec.n_steps, robot.nv
     dynamics = motion_dynamics(robot, contacts)
     known = rec.at_steps
-    if known is None or known.kinetic.size != n:
+    computed = [term for term in objective.terms if in_core(term) is not None]
+    own = [term for term in objective.terms if in_core(term) is None]  # written in Python
+    from_loop = known is not None and known.kinetic.size == n
+    if not from_loop:
         # g a view of one row more: where n = 0, strides the core takes (numpy gives an
         # empty array zero strides)
-        known = StepEnergy(np.empty(n), np.empty(n + 1), np.empty((n + 1, nv))[:n])
+        known = StepEnergy(np.empty(n), np.empty(n + 1), np.empty((n + 1, nv))[:n],
+                           np.empty(n))
         dynamics.states_along(rec.q, rec.qdot, known.kinetic, known.potential, known.gravity)
-    out = EnergyRecord(  # the loop's T and U are the account's as they are
-        kinetic_energy=known.kinetic, objective=np.empty(n), torque=np.empty((n, nv)),
+    out = EnergyRecord(  # the loop's T, U and objective are the account's as they are
+        kinetic_energy=known.kinetic, objective=known.objective, torque=np.empty((n, nv)),
         power=np.empty(n), potential_energy=known.potential,
     )
     forces = np.empty((n, 0 if contacts is None else contacts.n_rows))
@@ -78,12 +71,21 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
     if contacts is not None:
         drift, turn = held_drift(contacts, robot, rec.q)
         held = ContactRecord(forces, drift, turn, np.array(contacts.names, dtype=str))
-    for steps, before in previous_velocities(rec.qdot):
-        dynamics.account(rec.q[steps], rec.qdot[steps], before[0], dt, out.torque[steps],
-                         out.power[steps], forces[steps])
-        out.objective[steps] = objective.value(RecordedSteps(
-            rec.q[steps], rec.qdot[steps], before, dt, known.kinetic[steps],
-            known.gravity[steps]))
+    previous = np.zeros(nv)
+    for steps in chunks(n, CHUNK):
+        q, qdot = rec.q[steps], rec.qdot[steps]
+        dynamics.account(q, qdot, previous, dt, out.torque[steps], out.power[steps],
+                         forces[steps])
+        if not from_loop:
+            core.objective_along(robot.core_model, computed, q, qdot, previous, dt,
+                                 out.objective[steps])
+        if own:
+            before = np.concatenate([previous[None], qdot[:-1]])
+            recorded = RecordedSteps(q, qdot, before, dt, known.kinetic[steps],
+                                     known.gravity[steps])
+            for term in own:
+                out.objective[steps] += term.value(recorded)
+        previous = qdot[-1]
     rec.contacts = held
     rec.at_steps = None  # taken: its g goes
     return out

@@ -169,7 +169,7 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         run = core_run.run(q0, dt, n, references, report)
     done = run.done
     empty = np.zeros((done + 1, 0))
-    kinetic, potential, gravity = run.take_energy()
+    kinetic, potential, gravity, values = run.take_energy()
     return Recording(
         t=t[: done + 1], q=run.q[: done + 1], task_error=run.task_error[: done + 1], x=empty,
         x_des=x_des[: done + 1], xdot_des=xdot_des[: done + 1], orientation_error=empty,
@@ -178,4 +178,4 @@ def simulate(robot: Robot, tasks: Sequence[Task], objective: Objective, limits: 
         status=run.status[:done], alpha=run.alpha[:done],
         iterations=run.iterations[:done], step_time=run.step_time[:done],
         interrupted=done < n, tasks=task_blocks(tasks) if blocks is None else tuple(blocks),
-        at_steps=StepEnergy(kinetic[:done], potential[: done + 1], gravity[:done]))
+        at_steps=StepEnergy(kinetic[:done], potential[: done + 1], gravity[:done], values[:done]))

@@ -69,11 +69,14 @@ class StepEnergy:
     kinetic: np.ndarray  #: (N,) T_k = 1/2 qd_k^T D(q_k) qd_k [J]
     potential: np.ndarray  #: (N + 1,) U(q_k) [J]
     gravity: np.ndarray  #: (N, nv) g(q_k) [N m or N]
+    #: (N,) the values of the objective's terms the core computes, at each step's qd (a term
+    #: of your own, written in Python, adds its own value in the account)
+    objective: np.ndarray
 
     @staticmethod
     def row_bytes(nv: int) -> tuple[int, int]:
         """Its memory [bytes] per sample and per step, for ``nv`` joints."""
-        return 8, 8 * (1 + nv)
+        return 8, 8 * (2 + nv)
 
 
 @dataclass

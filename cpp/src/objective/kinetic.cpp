@@ -13,6 +13,9 @@ class Kinetic : public Copyable<Kinetic, Term> {
     A = mass_metric ? &state.D : &state.identity;
     return true;
   }
+  double value(State& state, const VectorXd& qdot) override {
+    return 0.5 * wk * (mass_metric ? qdot.dot(state.D * qdot) : qdot.squaredNorm());
+  }
   const double wk;
   const bool mass_metric;
 };

@@ -24,6 +24,12 @@ class Losses : public Copyable<Losses, Term> {
     b = &DRo_;
     return true;
   }
+  // wl sum_i r_i tau_i^2 at the step's torque tau = D (qd - qd_prev) / dt + h(q, qd_prev)
+  double value(State& state, const VectorXd& qdot) override {
+    offset_ = state.nonlinear_effects(state.qdot_previous);
+    offset_.noalias() += state.D * ((qdot - state.qdot_previous) / state.dt);
+    return wl * r.dot(offset_.cwiseAbs2());
+  }
   const VectorXd r;  // [1/(N m)^2 or 1/N^2]
   const double wl;
 

@@ -21,6 +21,10 @@ class Posture : public Copyable<Posture, Term> {
     b = &back_;
     return true;
   }
+  double value(State& state, const VectorXd& qdot) override {
+    back_ = pinocchio::difference(state.model, state.q, q_ref);
+    return 0.5 * weight * (qdot - gain * back_).squaredNorm();
+  }
   const VectorXd q_ref;
   const double weight, gain;
 

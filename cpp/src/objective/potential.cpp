@@ -13,6 +13,7 @@ class Potential : public Copyable<Potential, Term> {
     b = &state.g;
     return true;
   }
+  double value(State& state, const VectorXd& qdot) override { return wp * state.g.dot(qdot); }
   const double wp;
 };
 

@@ -3,10 +3,12 @@
     min  1/2 qd^T W qd + c^T qd,   W = sum_i s_i A_i(q),   c = sum_i r_i b_i(q)
 
 Each term gives its quadratic part s A (nv, nv) and its linear part r b (nv,) from the step's
-kinematic state, as a scale and an array (either may be absent), and reports its value for
-recorded joint velocities (the energy account's ``objective``). A term is built by its
-options, an entry of the config's ``objective`` list chosen by its ``type`` tag;
-:mod:`prrr_pin.registry` lists the built-in ones.
+kinematic state, as a scale and an array (either may be absent), and its value at the step's
+joint velocity (the energy account's ``objective``, the term written out whole): the core's
+terms (the built-in ones) in the core, which the step loop records step by step
+(``value_at(state, qdot)`` from Python), a term of your own by its ``value`` at recorded steps.
+A term is built by its options, an entry of the config's ``objective`` list chosen by its
+``type`` tag; :mod:`prrr_pin.registry` lists the built-in ones.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ class ObjectiveTerm(ABC):
 
     @abstractmethod
     def value(self, steps: RecordedSteps) -> np.ndarray:
-        """The term's value at recorded steps (N,)."""
+        """The term's value at recorded steps (N,) (the core's terms have theirs in the core)."""
 
 
 #: the core's terms (the built-in ones) are objective terms too
@@ -67,13 +69,6 @@ class Objective:
         self.terms = tuple(terms)
         if not any(defines(term, "quadratic") for term in self.terms):
             raise InputError("an objective needs a term with a quadratic part (W > 0)")
-
-    def value(self, steps: RecordedSteps) -> np.ndarray:
-        """1/2 qd^T W qd + c^T qd at recorded steps (N,) (see :meth:`ObjectiveTerm.value`)."""
-        total = np.zeros(steps.qdot.shape[0])
-        for term in self.terms:
-            total = total + term.value(steps)
-        return total
 
 
 class TermOptions(Section):

@@ -11,7 +11,7 @@ from ...errors import ConfigError, InputError
 from ...native import core
 from ...schema import PositiveFloat
 from ..context import BuildContext
-from . import RecordedSteps, TermOptions
+from . import TermOptions
 
 Metric = Literal["identity", "mass"]
 
@@ -27,12 +27,6 @@ class Kinetic(core.Kinetic):
             raise InputError(f"metric must be 'identity' or 'mass', got {metric!r}")
         super().__init__(wk, metric == "mass")
         self.metric = metric
-
-    def value(self, steps: RecordedSteps) -> np.ndarray:
-        mass = self.metric == "mass"
-        quadratic = (2.0 * steps.kinetic if mass
-                     else np.einsum("ki,ki->k", steps.qdot, steps.qdot))
-        return 0.5 * self.wk * quadratic
 
 
 class KineticOptions(TermOptions):

@@ -20,8 +20,7 @@ from ...native import core
 from ...robot import Robot
 from ...schema import FiniteFloat, PositiveFloat
 from ..context import BuildContext, refuse_floating_base
-from ..energy import motion_dynamics
-from . import RecordedSteps, TermOptions
+from . import TermOptions
 
 
 class Losses(core.Losses):
@@ -34,15 +33,6 @@ class Losses(core.Losses):
             raise InputError(f"losses: wl > 0 and r >= 0 with one entry per joint ({robot.nv}),"
                              f" got {wl} and {r.tolist()}")
         super().__init__(r, wl)
-        self._dynamics = motion_dynamics(robot)  #: for the recorded value
-
-    def value(self, steps: RecordedSteps) -> np.ndarray:
-        """wl sum_i r_i tau_i^2 with each step's torque as the step took it: rnea(q_k,
-        qd_k-1, (qd_k - qd_k-1) / dt) = D a + h(q_k, qd_k-1)."""
-        acceleration = (steps.qdot - steps.qdot_previous) / steps.dt
-        tau, no_forces = np.empty_like(steps.qdot), np.empty((len(steps.qdot), 0))
-        self._dynamics.torques_along(steps.q, steps.qdot_previous, acceleration, tau, no_forces)
-        return self.wl * (tau**2) @ self.r
 
 
 class LossesOptions(TermOptions):

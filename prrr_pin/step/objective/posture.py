@@ -11,30 +11,22 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-import pinocchio as pin
 
 from ...errors import ConfigError, InputError
 from ...native import core
-from ...robot import Robot
 from ...schema import FiniteFloat, NonNegativeFloat, PositiveFloat
 from ..context import BuildContext
-from . import RecordedSteps, TermOptions
+from . import TermOptions
 
 
 class Posture(core.Posture):
-    """weight [in the objective's units per (rad/s)^2], gain [1/s], q_ref (nq,) on ``robot``;
-    its parts computed by the core (cpp/src/objective/posture.cpp)."""
+    """weight [in the objective's units per (rad/s)^2], gain [1/s], q_ref (nq,); its parts and
+    value computed by the core (cpp/src/objective/posture.cpp)."""
 
-    def __init__(self, robot: Robot, q_ref: np.ndarray, weight: float, gain: float = 1.0):
+    def __init__(self, q_ref: np.ndarray, weight: float, gain: float = 1.0):
         if not weight > 0.0 or not gain >= 0.0:
             raise InputError(f"posture: weight > 0 and gain >= 0, got {weight} and {gain}")
         super().__init__(np.array(q_ref, dtype=float), weight, gain)
-        self.model = robot.model  #: for the value at recorded steps
-
-    def value(self, steps: RecordedSteps) -> np.ndarray:
-        back = np.array([pin.difference(self.model, q_k, self.q_ref) for q_k in steps.q])
-        off = steps.qdot - self.gain * back
-        return 0.5 * self.weight * np.einsum("ki,ki->k", off, off)
 
 
 class PostureOptions(TermOptions):
@@ -57,4 +49,4 @@ class PostureOptions(TermOptions):
                               f"{robot.nv} (one per joint: {names})")
         else:
             q_ref = robot.configuration(self.q_ref)
-        return Posture(robot, q_ref, self.weight, self.gain)
+        return Posture(q_ref, self.weight, self.gain)

@@ -4,12 +4,10 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
-
 from ...native import core
 from ...schema import NonNegativeFloat
 from ..context import BuildContext
-from . import RecordedSteps, TermOptions
+from . import TermOptions
 
 
 class Potential(core.Potential):
@@ -18,9 +16,6 @@ class Potential(core.Potential):
 
     def __init__(self, wp: float = 0.0):
         super().__init__(wp)
-
-    def value(self, steps: RecordedSteps) -> np.ndarray:
-        return self.wp * np.einsum("ki,ki->k", steps.gravity, steps.qdot)
 
 
 class PotentialOptions(TermOptions):
