@@ -29,7 +29,8 @@ file(GLOB PARTS CONFIGURE_DEPENDS src/tasks/*.cpp src/objective/*.cpp src/limits
      src/methods/*.cpp)
 nanobind_add_module(_core NOMINSIZE
   src/model.cpp src/dynamics.cpp src/figures.cpp src/state.cpp src/kinds.cpp src/proxqp.cpp
-  src/loop.cpp src/python_parts.cpp src/bind_state.cpp src/bind_kinds.cpp src/bindings.cpp ${PARTS})
+  src/loop.cpp src/trajectories.cpp src/python_parts.cpp src/bind_state.cpp src/bind_kinds.cpp
+  src/bindings.cpp ${PARTS})
 target_link_libraries(_core PRIVATE pinocchio::pinocchio proxsuite::proxsuite coal::coal)
 # the headers every file reads (Eigen, Pinocchio's model, nanobind), parsed once: a part's file
 # then compiles in a few seconds

@@ -226,6 +226,15 @@ NB_MODULE(_core, m) {
       "the terms' summed value (N,) along N recorded steps after qdot_previous, written into "
       "out");
 
+  // short (a chunk of samples at most): they keep the GIL
+  m.def("circle_along", &circle_along, nb::arg("start"), nb::arg("radius"), nb::arg("omega"),
+        nb::arg("phase"), nb::arg("a"), nb::arg("b"), nb::arg("t"), nb::arg("x").noconvert(),
+        nb::arg("xdot").noconvert(),
+        "a circle's x_d [m] and xd_d [m/s] (N, axes) at the N times t, written into x and xdot");
+  m.def("sine_along", &sine_along, nb::arg("start"), nb::arg("amplitude"), nb::arg("period"),
+        nb::arg("t"), nb::arg("x").noconvert(), nb::arg("xdot").noconvert(),
+        "a sine's x_d [m] and xd_d [m/s] (N, axes) at the N times t, written into x and xdot");
+
   nb::class_<RunFigures>(m, "RunFigures")
       .def_ro("tracking_max", &RunFigures::tracking_max, "the largest |x - x_des| [m]")
       .def_ro("tracking_rms", &RunFigures::tracking_rms, "its root mean square over the samples")

@@ -114,6 +114,18 @@ EnergyFigures energy_figures(const Eigen::Ref<const VectorXd>& T,
                              const Eigen::Ref<const VectorXd>& effort_limit, int first,
                              int last);
 
+// trajectories.cpp: the periodic paths at times t (prrr_pin.step.trajectories), row k of x
+// [m] and xdot [m/s] at t[k]:
+//   a circle through start in the plane of task axes a, b, angle phase + omega t [rad]:
+//     x_a = start_a + radius (cos(angle) - cos(phase)), x_b likewise with sin, the others start;
+//   a sine, x = start + amplitude (1 - cos(2 pi t / period)) / 2
+void circle_along(const VectorXd& start, double radius, double omega, double phase, int a,
+                  int b, const Eigen::Ref<const VectorXd>& t, Eigen::Ref<RowMatrix> x,
+                  Eigen::Ref<RowMatrix> xdot);
+void sine_along(const VectorXd& start, const VectorXd& amplitude, double period,
+                const Eigen::Ref<const VectorXd>& t, Eigen::Ref<RowMatrix> x,
+                Eigen::Ref<RowMatrix> xdot);
+
 // state.cpp: the kinematic state of one step (prrr_pin.KinematicState), one Pinocchio pass at
 // q that every part of the step reads
 class State {

@@ -9,6 +9,7 @@ from typing import Literal
 import numpy as np
 
 from ...errors import ConfigError
+from ...native import core
 from ...schema import Axis, FiniteFloat, PositiveFloat
 from . import TrajectoryOptions
 
@@ -30,16 +31,11 @@ class Circle:
     plane: tuple[int, int] = (0, 1)
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Computed by the core (cpp/src/trajectories.cpp)."""
         t = np.asarray(t, dtype=float)
-        angle = self.phase + self.omega * t
-        cos, sin = np.cos(angle), np.sin(angle)
-        x_des = np.tile(self.start, (t.size, 1))
-        xdot_des = np.zeros_like(x_des)
-        a, b = self.plane
-        x_des[:, a] += self.radius * (cos - np.cos(self.phase))
-        x_des[:, b] += self.radius * (sin - np.sin(self.phase))
-        xdot_des[:, a] = -self.radius * self.omega * sin
-        xdot_des[:, b] = self.radius * self.omega * cos
+        x_des, xdot_des = np.empty((t.size, self.start.size)), np.empty((t.size, self.start.size))
+        core.circle_along(self.start, self.radius, self.omega, self.phase, *self.plane, t, x_des,
+                          xdot_des)
         return x_des, xdot_des
 
 

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 
 from ...errors import ConfigError
+from ...native import core
 from ...schema import FiniteFloat, PositiveFloat
 from . import TrajectoryOptions
 
@@ -23,10 +23,11 @@ class Sine:
     period: float
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        w = 2.0 * math.pi / self.period
-        t = np.asarray(t, dtype=float)[:, None]
-        return (self.start + 0.5 * self.amplitude * (1.0 - np.cos(w * t)),
-                0.5 * self.amplitude * w * np.sin(w * t))
+        """Computed by the core (cpp/src/trajectories.cpp)."""
+        t = np.asarray(t, dtype=float)
+        x, xdot = np.empty((t.size, self.start.size)), np.empty((t.size, self.start.size))
+        core.sine_along(self.start, self.amplitude, self.period, t, x, xdot)
+        return x, xdot
 
 
 class SineOptions(TrajectoryOptions):
