@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import Q_START, ROOT, paper_fk
-from oracles import PANDA_LOCKED, inverse_dynamics, load_robot
+from oracles import PANDA_LOCKED, gravity, inverse_dynamics, load_robot, mass_matrix
 from scipy.spatial.transform import Rotation
 from test_methods import lexicographic_by_faces
 
@@ -28,7 +28,7 @@ from prrr_pin.step.limits.velocity import VelocityLimit
 from prrr_pin.step.loop import CHUNK, simulate
 from prrr_pin.step.methods.analytic import Analytic
 from prrr_pin.step.methods.drift_qp import DriftQP
-from prrr_pin.step.objective import Objective
+from prrr_pin.step.objective import Objective, ObjectiveTerm
 from prrr_pin.step.objective.kinetic import Kinetic
 from prrr_pin.step.objective.potential import Potential
 from prrr_pin.step.problem import Status
@@ -412,6 +412,32 @@ def test_parts_written_in_python_run_inside_the_compiled_loop() -> None:
     assert (python.status == built_in.status).all()
     assert np.abs(python.q - built_in.q).max() <= 1e-12
     assert np.abs(python.task_error - built_in.task_error).max() <= 1e-12
+
+
+def test_the_account_of_terms_whose_parts_python_computes_is_the_built_ins() -> None:
+    """Subclasses of the kinetic and potential terms that compute their parts in Python have
+    the built-ins' values (the core's, along the recorded steps, where the loop recorded none
+    of theirs); a term of your own adds its own value (damping, 1/2 d |qd|^2)."""
+    exp = shipped_experiment("drift_corrected")
+    built_in, python = exp.run(), own_parts(exp).run()
+    np.testing.assert_allclose(python.energy.objective, built_in.energy.objective, rtol=1e-9,
+                               atol=1e-12)
+
+    class Damping(ObjectiveTerm):
+        def quadratic(self, state):
+            return 0.1, np.eye(state.D.shape[0])
+
+        def value(self, steps):
+            return 0.5 * 0.1 * np.einsum("ki,ki->k", steps.qdot, steps.qdot)
+
+    damped = dataclasses.replace(exp, objective=Objective([*exp.objective.terms, Damping()]))
+    rec, oracle = damped.run(), load_robot("prrr")
+    kinetic, potential = exp.objective.terms
+    for k in (0, 1, rec.n_steps // 2, rec.n_steps - 1):
+        q, qdot = rec.q[k], rec.qdot[k]
+        expected = (0.5 * kinetic.wk * qdot @ mass_matrix(oracle, q) @ qdot
+                    + potential.wp * gravity(oracle, q) @ qdot + 0.05 * qdot @ qdot)
+        assert rec.energy.objective[k] == pytest.approx(expected, rel=1e-6, abs=1e-9)
 
 
 def test_a_part_that_computes_nothing_of_its_own_is_copied_into_the_core() -> None:

@@ -53,14 +53,18 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
     n, nv = rec.n_steps, robot.nv
     dynamics = motion_dynamics(robot, contacts)
     known = rec.at_steps
-    computed = [term for term in objective.terms if in_core(term) is not None]
-    own = [term for term in objective.terms if in_core(term) is None]  # written in Python
     from_loop = known is not None and known.kinetic.size == n
+    # the loop recorded the values of the terms its pipeline copied (loop.in_core); a term of
+    # your own gives its value at recorded steps; a built-in's subclass whose parts Python
+    # computes has the built-in's value, in the core
+    own = [term for term in objective.terms if in_core(term) is None and hasattr(term, "value")]
+    computed = [term for term in objective.terms if not hasattr(term, "value")
+                and (not from_loop or in_core(term) is None)]
     if not from_loop:
         # g a view of one row more: where n = 0, strides the core takes (numpy gives an
         # empty array zero strides)
         known = StepEnergy(np.empty(n), np.empty(n + 1), np.empty((n + 1, nv))[:n],
-                           np.empty(n))
+                           np.zeros(n))
         dynamics.states_along(rec.q, rec.qdot, known.kinetic, known.potential, known.gravity)
     out = EnergyRecord(  # the loop's T, U and objective are the account's as they are
         kinetic_energy=known.kinetic, objective=known.objective, torque=np.empty((n, nv)),
@@ -71,14 +75,16 @@ def account(robot: Robot, rec: Recording, objective: Objective, dt: float,
     if contacts is not None:
         drift, turn = held_drift(contacts, robot, rec.q)
         held = ContactRecord(forces, drift, turn, np.array(contacts.names, dtype=str))
+    values = np.empty(min(n, CHUNK))
     previous = np.zeros(nv)
     for steps in chunks(n, CHUNK):
         q, qdot = rec.q[steps], rec.qdot[steps]
         dynamics.account(q, qdot, previous, dt, out.torque[steps], out.power[steps],
                          forces[steps])
-        if not from_loop:
+        if computed:
             core.objective_along(robot.core_model, computed, q, qdot, previous, dt,
-                                 out.objective[steps])
+                                 values[: len(qdot)])
+            out.objective[steps] += values[: len(qdot)]
         if own:
             before = np.concatenate([previous[None], qdot[:-1]])
             recorded = RecordedSteps(q, qdot, before, dt, known.kinetic[steps],
