@@ -250,8 +250,8 @@ def test_a_small_sweep_s_figure_keeps_its_labels_inside(tmp_path) -> None:
 
 def test_a_local_cluster_keeps_quiet_about_its_own_teardown() -> None:
     """A worker's heartbeat to a scheduler already gone (the client stopping), and a nanny's
-    unregistering cancelled as the cluster closes, are dropped from the terminal; their other
-    records are kept."""
+    unregistering cancelled or cut off as the cluster closes (its connection pool closed), are
+    dropped from the terminal; their other records are kept."""
     import asyncio
 
     from distributed.comm.core import CommClosedError
@@ -263,6 +263,8 @@ def test_a_local_cluster_keeps_quiet_about_its_own_teardown() -> None:
 
     assert not _not_teardown(record(CommClosedError("Stream is closed")))
     assert not _not_teardown(record(asyncio.CancelledError()))
+    assert not _not_teardown(record(RuntimeError("ConnectionPool is closed")))
+    assert _not_teardown(record(RuntimeError("a bug")))
     assert _not_teardown(record(ValueError("a bug")))
     assert _not_teardown(record(None))
 

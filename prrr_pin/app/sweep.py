@@ -382,8 +382,11 @@ def cluster(workers: int | None, scheduler: str | None,
     # no statistical profiler in the workers (the dashboard's Profile page): it samples every
     # thread's stack each 10 ms and keeps the samples, 1.3 MB a point of a sweep with figures
     # (docs/benchmarks.md)
-    nanny = logging.getLogger("distributed.nanny")  # the nannies run in the client's process
-    nanny.addFilter(_not_teardown)
+    # the nannies run in the client's process; asyncio reports a nanny's task when the task
+    # is collected, which may be after the cluster closed: its filter stays
+    reporting = [logging.getLogger(name) for name in ("distributed.nanny", "distributed.utils")]
+    for logger in (*reporting, logging.getLogger("asyncio")):
+        logger.addFilter(_not_teardown)
     try:
         with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(
             n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
@@ -391,7 +394,8 @@ def cluster(workers: int | None, scheduler: str | None,
         ) as local, Client(local) as client:
             yield client
     finally:
-        nanny.removeFilter(_not_teardown)
+        for logger in reporting:
+            logger.removeFilter(_not_teardown)
 
 
 def dask_setup(worker: Any) -> None:
@@ -405,11 +409,12 @@ def dask_setup(worker: Any) -> None:
 def _not_teardown(record: logging.LogRecord) -> bool:
     """False for a local cluster's report, logged with its traceback, of the cluster being
     torn down: a worker's OSError (the scheduler, in the client's process, is gone only while
-    the client stops the sweep), or a nanny's CancelledError (a worker ended by SIGTERM or
-    SIGHUP on the process group, whose nanny was still unregistering it as the cluster
-    closed)."""
+    the client stops the sweep), or a nanny's CancelledError or "ConnectionPool is closed"
+    (a worker ended by SIGTERM or SIGHUP on the process group, whose nanny was still
+    unregistering it as the cluster closed)."""
     error = record.exc_info[1] if record.exc_info else None
-    return not isinstance(error, OSError | asyncio.CancelledError)
+    closed = isinstance(error, RuntimeError) and str(error) == "ConnectionPool is closed"
+    return not (closed or isinstance(error, OSError | asyncio.CancelledError))
 
 
 @dataclass
