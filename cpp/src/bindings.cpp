@@ -202,10 +202,6 @@ NB_MODULE(_core, m) {
            nb::call_guard<nb::gil_scoped_release>(),
            "tau, P and the contact forces (N, rows) of N steps after qdot_previous [N m, W, "
            "N], written into the given arrays")
-      .def("torques_along", &Dynamics::torques_along, nb::arg("q"), nb::arg("velocity"),
-           nb::arg("acceleration"), nb::arg("tau").noconvert(), nb::arg("forces").noconvert(),
-           nb::call_guard<nb::gil_scoped_release>(),
-           "tau and the contact forces at the given velocities and accelerations")
       .def_prop_ro("njoints", [](const Dynamics& d) { return d.model.njoints; })
       .def("poses_along", &Dynamics::poses_along, nb::arg("q"), nb::arg("frame_id"),
            nb::arg("joints").noconvert(), nb::arg("frame").noconvert(),

@@ -53,11 +53,6 @@ class Dynamics {
                const Eigen::Ref<const VectorXd>& qdot_previous, double dt,
                Eigen::Ref<RowMatrix> tau, Eigen::Ref<VectorXd> power,
                Eigen::Ref<RowMatrix> forces);
-  // tau_k and f_k at the given velocities and accelerations (the losses term's value)
-  void torques_along(const Eigen::Ref<const RowMatrix>& q,
-                     const Eigen::Ref<const RowMatrix>& velocity,
-                     const Eigen::Ref<const RowMatrix>& acceleration, Eigen::Ref<RowMatrix> tau,
-                     Eigen::Ref<RowMatrix> forces);
   // the poses along a run (prrr_pin.step.paths.poses_along): row k of joints (njoints 4x4
   // matrices), frame (one) and com (the centre of mass [m])
   void poses_along(const Eigen::Ref<const RowMatrix>& q, int frame_id,

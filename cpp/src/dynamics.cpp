@@ -49,17 +49,6 @@ void Dynamics::account(const Eigen::Ref<const RowMatrix>& q,
   }
 }
 
-void Dynamics::torques_along(const Eigen::Ref<const RowMatrix>& q,
-                             const Eigen::Ref<const RowMatrix>& velocity,
-                             const Eigen::Ref<const RowMatrix>& acceleration,
-                             Eigen::Ref<RowMatrix> tau, Eigen::Ref<RowMatrix> forces) {
-  for (Eigen::Index k = 0; k < velocity.rows(); ++k) {
-    v_ = velocity.row(k).transpose();
-    a_ = acceleration.row(k).transpose();
-    torque(k, q, v_, a_, tau, forces);
-  }
-}
-
 void Dynamics::torque(Eigen::Index k, const Eigen::Ref<const RowMatrix>& q, const VectorXd& v,
                       const VectorXd& a, Eigen::Ref<RowMatrix> tau,
                       Eigen::Ref<RowMatrix> forces) {
